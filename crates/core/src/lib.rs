@@ -1,0 +1,24 @@
+//! Shared types at the bottom of the HPL workspace.
+//!
+//! Every other crate speaks in these types, so they are kept small and free of heavy
+//! dependencies: the six [`Symbol`]s children draw, a [`Program`] (a sequence of symbols), an
+//! axis-aligned [`BBox`] in pixel coordinates, the [`GroundTruth`] that the synthetic generator
+//! writes next to each photo, and the [`RobotProfile`] that turns symbols into motion.
+//!
+//! Symbol identifiers (`up`, `down`, `forward_right`, `forward_left`, `rotate_right`,
+//! `rotate_left`) are the project's names everywhere: data folders, CLI output, JSON and program
+//! text. They are defined once here.
+
+#![deny(missing_docs)]
+
+mod bbox;
+mod profile;
+mod program;
+mod symbol;
+mod truth;
+
+pub use bbox::BBox;
+pub use profile::RobotProfile;
+pub use program::{Program, ProgramParseError};
+pub use symbol::{Symbol, SYMBOL_COUNT, UnknownSymbol};
+pub use truth::{GroundTruth, LayoutMode, TruthSymbol};
