@@ -1,1 +1,132 @@
-//! Placeholder.
+//! Synthetic children's handwriting: the only source of HPL's training data.
+//!
+//! HPL reads phone photos of arrows hand-drawn by 9–12-year-olds. No real data set exists, so
+//! this crate draws them: [`render_glyph`] makes single-glyph crops for classifier training and
+//! [`render_page`] whole photos (a sheet with rows of arrows, or cards on a table) with exact
+//! ground truth for detector training and end-to-end evaluation.
+//!
+//! The generator is layered so each layer can be tested on its own:
+//!
+//! * [`strokes`] — a stroke-level model of how children draw each of the six arrows (the
+//!   variations of `shared/reference/symbols.md`: wobbly or slanted shafts, overshoot, seven
+//!   head styles, loops started anywhere, three corner styles of arc arrows, …);
+//! * [`render`] — anti-aliased rasterisation of strokes with pressure-dependent width, three
+//!   pen families (pencil, ballpoint, felt-tip) and exercise-book papers;
+//! * [`photo`] — uneven light, shadows, white balance, blur, sensor noise, JPEG artefacts;
+//! * [`page`] — scenes on a table seen through a perspective camera, with per-glyph label
+//!   layers for exact boxes.
+//!
+//! Everything is deterministic for a seed (ChaCha8); bulk writers derive item seeds from
+//! `(seed, index)` so parallel generation gives identical files.
+
+#![deny(missing_docs)]
+// Pixel and channel loops index several buffers at once; ranges read better than zips there.
+#![allow(clippy::needless_range_loop)]
+
+pub mod page;
+pub mod photo;
+pub mod render;
+pub mod strokes;
+mod util;
+
+use hpl_core::{GroundTruth, LayoutMode, Symbol};
+use image::RgbImage;
+use rayon::prelude::*;
+use std::path::Path;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+/// Why writing synthetic data failed.
+#[derive(Debug, thiserror::Error)]
+pub enum SynthError {
+    /// A file or folder could not be written.
+    #[error("i/o error: {0}")]
+    Io(#[from] std::io::Error),
+    /// An image could not be encoded.
+    #[error("image encoding failed: {0}")]
+    Image(#[from] image::ImageError),
+    /// Ground truth could not be serialised.
+    #[error("ground truth serialisation failed: {0}")]
+    Json(#[from] serde_json::Error),
+}
+
+/// A photo-like crop of one hand-drawn symbol on paper.
+///
+/// The glyph (40–260 px, log-uniform) plus a margin of 10–30 % of its size on each side,
+/// showing paper texture, ruling and lighting but no other glyph.
+pub fn render_glyph(symbol: Symbol, seed: u64) -> RgbImage {
+    page::render_glyph(symbol, seed)
+}
+
+/// A whole photo (long side 1600 px, 4:3, landscape or portrait at random) with ground truth.
+///
+/// `mode` `None` picks sheet or cards with equal probability. Boxes are tight boxes of each
+/// glyph's ink in the returned image, in program order; `image` of the truth is left empty.
+pub fn render_page(seed: u64, mode: Option<LayoutMode>) -> (RgbImage, GroundTruth) {
+    let portrait = util::mix(seed, 0x0f1e) & 1 == 1;
+    let (w, h) = if portrait { (1200, 1600) } else { (1600, 1200) };
+    render_page_sized(seed, mode, w, h)
+}
+
+/// Same as [`render_page`] with an explicit output size.
+pub fn render_page_sized(
+    seed: u64,
+    mode: Option<LayoutMode>,
+    width: u32,
+    height: u32,
+) -> (RgbImage, GroundTruth) {
+    page::render_page_sized(seed, mode, width, height)
+}
+
+/// Writes `out/<symbol id>/NNNNN.png`: `count` glyph crops spread evenly over the six classes.
+///
+/// Item `i` is class `i mod 6` with a seed derived from `(seed, i)`, so the output is
+/// reproducible and independent of thread scheduling. `progress` receives the number done.
+pub fn write_glyphs(
+    out: &Path,
+    count: usize,
+    seed: u64,
+    progress: &(dyn Fn(usize) + Sync),
+) -> Result<(), SynthError> {
+    for s in Symbol::ALL {
+        std::fs::create_dir_all(out.join(s.id()))?;
+    }
+    let done = AtomicUsize::new(0);
+    (0..count).into_par_iter().try_for_each(|i| {
+        let symbol = Symbol::ALL[i % Symbol::ALL.len()];
+        let img = render_glyph(symbol, util::mix(seed, i as u64));
+        img.save_with_format(
+            out.join(symbol.id()).join(format!("{i:05}.png")),
+            image::ImageFormat::Png,
+        )?;
+        progress(done.fetch_add(1, Ordering::Relaxed) + 1);
+        Ok::<(), SynthError>(())
+    })
+}
+
+/// Writes `out/page_NNNNN.jpg` and `out/page_NNNNN.json` (the [`GroundTruth`]) for `count`
+/// pages, JPEG quality 75–92, reproducible for a seed.
+pub fn write_pages(
+    out: &Path,
+    count: usize,
+    seed: u64,
+    mode: Option<LayoutMode>,
+    progress: &(dyn Fn(usize) + Sync),
+) -> Result<(), SynthError> {
+    std::fs::create_dir_all(out)?;
+    let done = AtomicUsize::new(0);
+    (0..count).into_par_iter().try_for_each(|i| {
+        let page_seed = util::mix(seed ^ 0x5eed_9a9e, i as u64);
+        let (img, mut truth) = render_page(page_seed, mode);
+        let name = format!("page_{i:05}.jpg");
+        truth.image = name.clone();
+        let quality = 75 + (util::mix(page_seed, 77) % 18) as u8;
+        let file = std::io::BufWriter::new(std::fs::File::create(out.join(&name))?);
+        image::codecs::jpeg::JpegEncoder::new_with_quality(file, quality).encode_image(&img)?;
+        let json = std::io::BufWriter::new(std::fs::File::create(
+            out.join(format!("page_{i:05}.json")),
+        )?);
+        serde_json::to_writer_pretty(json, &truth)?;
+        progress(done.fetch_add(1, Ordering::Relaxed) + 1);
+        Ok::<(), SynthError>(())
+    })
+}

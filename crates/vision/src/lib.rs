@@ -1,1 +1,337 @@
-//! Placeholder.
+//! The vision front end of HPL: from a phone photo to ordered glyph masks.
+//!
+//! Pipeline, one module per operation:
+//!
+//! 1. [`decode`](load_photo) — format sniffing, header-size check before decoding, DCT-domain
+//!    downscaling of JPEGs, EXIF orientation. See the `decode` module.
+//! 2. `preprocess` — flat-field (block-max background), colour-aware ink strength, hysteresis
+//!    binarisation with a global contrast floor, 3×3 closing.
+//! 3. `layout` — sheet vs cards from a low-resolution brightness map; sheet or card interiors.
+//! 4. `rulings` — removal of exercise-book rulings (restricted Hough, thin cross-runs only).
+//! 5. `components` + `segment` — connected components, stroke grouping, distractor rejection.
+//! 6. `order` — reading order by row chaining.
+//!
+//! Everything runs on the *working image* (long side ≤ 1600 px by default); all boxes are in its
+//! coordinates, and [`Photo::scale`] maps them back to the original photo.
+
+#![deny(missing_docs)]
+
+mod components;
+mod decode;
+mod layout;
+mod order;
+mod preprocess;
+mod rulings;
+mod segment;
+
+use hpl_core::{BBox, LayoutMode};
+use image::{GrayImage, RgbImage};
+
+pub use order::reading_order;
+
+/// Limits and sizes for [`load_photo`].
+#[derive(Debug, Clone)]
+pub struct LoadOptions {
+    /// Largest accepted picture, in pixels (width × height from the header), checked before
+    /// decoding.
+    pub max_pixels: u64,
+    /// Largest accepted file, in bytes.
+    pub max_bytes: u64,
+    /// Long side of the working image.
+    pub working_long_side: u32,
+}
+
+impl Default for LoadOptions {
+    fn default() -> Self {
+        LoadOptions {
+            max_pixels: 120_000_000,
+            max_bytes: 64 * 1024 * 1024,
+            working_long_side: 1600,
+        }
+    }
+}
+
+/// A decoded photo, upright, at working size.
+#[derive(Debug, Clone)]
+pub struct Photo {
+    /// Upright (EXIF orientation applied) working image, long side ≤ `working_long_side`.
+    pub rgb: RgbImage,
+    /// Original upright pixels per working pixel (≥ 1).
+    pub scale: f64,
+    /// Width of the upright original.
+    pub original_width: u32,
+    /// Height of the upright original.
+    pub original_height: u32,
+}
+
+/// One glyph found on the page.
+#[derive(Debug, Clone)]
+pub struct Glyph {
+    /// Working-image box, tight around the glyph's ink.
+    pub bbox: BBox,
+    /// Tight crop of the glyph's ink: 255 = ink, 0 = background.
+    pub mask: GrayImage,
+    /// Row (or card row) index, from 0.
+    pub row: usize,
+}
+
+/// The analysis of one photo.
+#[derive(Debug, Clone)]
+pub struct Page {
+    /// Sheet or cards (as detected, or as requested).
+    pub mode: LayoutMode,
+    /// Glyphs in reading order.
+    pub glyphs: Vec<Glyph>,
+    /// Binarised working image (255 = ink kept for segmentation), for debugging overlays.
+    pub ink: GrayImage,
+    /// Boxes of marks dropped as noise or distractors, for the overlay.
+    pub rejected: Vec<BBox>,
+}
+
+/// Why a photo could not be read or analysed. Messages are meant for a teacher.
+#[derive(Debug, thiserror::Error)]
+pub enum VisionError {
+    /// Zero bytes.
+    #[error("the file is empty")]
+    Empty,
+    /// The header announces more pixels than allowed.
+    #[error("the picture is too large ({width} × {height} pixels; the limit is {limit} pixels)")]
+    TooLarge {
+        /// Announced width.
+        width: u32,
+        /// Announced height.
+        height: u32,
+        /// The limit in pixels.
+        limit: u64,
+    },
+    /// The file has more bytes than allowed.
+    #[error("the file is too large ({bytes} bytes; the limit is {limit} bytes)")]
+    FileTooLarge {
+        /// File size.
+        bytes: u64,
+        /// The limit in bytes.
+        limit: u64,
+    },
+    /// Not a format we read.
+    #[error("unsupported picture format: {0}")]
+    UnsupportedFormat(String),
+    /// The data is damaged.
+    #[error("the picture could not be read: {0}")]
+    Decode(String),
+    /// No ink at all was found.
+    #[error("no drawing was found in the picture")]
+    NoInk,
+    /// Reading the file failed.
+    #[error("the file could not be read: {0}")]
+    Io(#[from] std::io::Error),
+}
+
+/// Decodes a photo from memory: format guessed from the bytes, size checked from the header
+/// before decoding, EXIF orientation applied, downscaled to the working size.
+pub fn load_photo(bytes: &[u8], options: &LoadOptions) -> Result<Photo, VisionError> {
+    decode::load_photo(bytes, options)
+}
+
+/// Makes a [`Photo`] from an already decoded upright image (downscaled like [`load_photo`]).
+pub fn photo_from_rgb(rgb: RgbImage, options: &LoadOptions) -> Photo {
+    decode::from_rgb(rgb, options)
+}
+
+/// Reads and decodes a photo file; the file size is checked before reading.
+pub fn load_photo_file(
+    path: &std::path::Path,
+    options: &LoadOptions,
+) -> Result<Photo, VisionError> {
+    decode::load_photo_file(path, options)
+}
+
+/// Analyses a photo. `mode` `None` detects sheet vs cards by itself. A page without arrows is
+/// `Ok` with no glyphs.
+pub fn analyse(photo: &Photo, mode: Option<LayoutMode>) -> Result<Page, VisionError> {
+    let rgb = &photo.rgb;
+    let (w, h) = (rgb.width() as usize, rgb.height() as usize);
+    if w == 0 || h == 0 {
+        return Err(VisionError::Decode("the picture has no pixels".to_string()));
+    }
+    let unit = w.max(h) as f64 / 1600.0;
+    let pre = preprocess::preprocess(rgb, preprocess::Params::PHOTO);
+    let lay = layout::analyse_layout(&pre.block_luma, pre.bw, pre.bh, pre.block);
+    let cards_mode = match mode {
+        Some(LayoutMode::Cards) => !lay.cards.is_empty(),
+        Some(LayoutMode::Sheet) => false,
+        None => !lay.cards.is_empty() && !lay.sheet_found,
+    };
+    let out_mode = mode.unwrap_or(if cards_mode {
+        LayoutMode::Cards
+    } else {
+        LayoutMode::Sheet
+    });
+    let mut ink = pre.ink;
+    let block = pre.block;
+    let bw = pre.bw;
+    let mask_with = |ink: &mut [u8], m: &[u8]| {
+        for y in 0..h {
+            let mrow = &m[(y / block) * bw..];
+            for x in 0..w {
+                if mrow[x / block] == 0 {
+                    ink[y * w + x] = 0;
+                }
+            }
+        }
+    };
+    let mut glyphs = Vec::new();
+    let mut rejected = Vec::new();
+    if cards_mode {
+        let mut all = vec![0u8; pre.bw * pre.bh];
+        for c in &lay.cards {
+            for (a, &b) in all.iter_mut().zip(&c.mask) {
+                *a |= b;
+            }
+        }
+        mask_with(&mut ink, &all);
+        let labels = components::label(&ink, w, h);
+        let speck = (10.0 * unit * unit).max(3.0);
+        // Assign each component to the card holding its first pixel's block.
+        let mut card_groups: Vec<segment::Group> = Vec::new();
+        let mut boxes = Vec::new();
+        for card in &lay.cards {
+            let cb = card.bbox;
+            let mut g = segment::Group {
+                bbox: cb,
+                area: 0,
+                members: Vec::new(),
+            };
+            let mut bbox: Option<BBox> = None;
+            for (k, c) in labels.components.iter().enumerate() {
+                let (cx, cy) = c.bbox.center();
+                let (bx, by) = (
+                    (cx as usize / block).min(pre.bw - 1),
+                    (cy as usize / block).min(pre.bh - 1),
+                );
+                if card.mask[by * pre.bw + bx] == 0
+                    && cb.intersection_area(&c.bbox) * 2 < c.bbox.area()
+                {
+                    continue;
+                }
+                if cb.intersection_area(&c.bbox) * 2 < c.bbox.area() {
+                    continue;
+                }
+                if (c.area as f64) < speck {
+                    continue;
+                }
+                // A long thin component along the card interior's border is edge junk.
+                let len = c.bbox.width().max(c.bbox.height()) as f64;
+                let card_len = cb.width().min(cb.height()) as f64;
+                if len > 0.6 * card_len && (c.area as f64 / len) < 4.0 * unit {
+                    rejected.push(c.bbox);
+                    continue;
+                }
+                g.members.push(k as u32 + 1);
+                g.area += c.area as u64;
+                bbox = Some(bbox.map_or(c.bbox, |b| b.union(&c.bbox)));
+            }
+            if let Some(b) = bbox {
+                g.bbox = b;
+                card_groups.push(g);
+                boxes.push(cb);
+            }
+        }
+        for (idx, row) in reading_order(&boxes) {
+            let g = &card_groups[idx];
+            glyphs.push(Glyph {
+                bbox: g.bbox,
+                mask: segment::group_mask(&labels, g),
+                row,
+            });
+        }
+    } else {
+        mask_with(&mut ink, &lay.sheet);
+        let ext = mask_extent(&lay.sheet, pre.bw, pre.bh, block);
+        rulings::remove_rulings(&mut ink, w, h, ext.0 as usize, ext.1 as usize, 0.4);
+        let labels = components::label(&ink, w, h);
+        let seg = segment::segment_sheet(&labels, unit, ext, 0.15);
+        rejected.extend(seg.rejected);
+        let boxes: Vec<BBox> = seg.glyphs.iter().map(|g| g.bbox).collect();
+        for (idx, row) in reading_order(&boxes) {
+            let g = &seg.glyphs[idx];
+            glyphs.push(Glyph {
+                bbox: g.bbox,
+                mask: segment::group_mask(&labels, g),
+                row,
+            });
+        }
+    }
+    let ink_img = GrayImage::from_raw(
+        w as u32,
+        h as u32,
+        ink.iter().map(|&v| if v != 0 { 255 } else { 0 }).collect(),
+    )
+    .expect("buffer size matches");
+    Ok(Page {
+        mode: out_mode,
+        glyphs,
+        ink: ink_img,
+        rejected,
+    })
+}
+
+fn mask_extent(mask: &[u8], bw: usize, bh: usize, block: usize) -> (u32, u32) {
+    let (mut x0, mut y0, mut x1, mut y1) = (usize::MAX, usize::MAX, 0, 0);
+    for y in 0..bh {
+        for x in 0..bw {
+            if mask[y * bw + x] != 0 {
+                x0 = x0.min(x);
+                y0 = y0.min(y);
+                x1 = x1.max(x + 1);
+                y1 = y1.max(y + 1);
+            }
+        }
+    }
+    if x0 == usize::MAX {
+        return ((bw * block) as u32, (bh * block) as u32);
+    }
+    (((x1 - x0) * block) as u32, ((y1 - y0) * block) as u32)
+}
+
+/// Extracts the glyph of a single-symbol image (a crop from a photo, or a training crop) with
+/// the same preprocessing as photos: strokes merged, specks, rulings and border junk dropped.
+/// Returns the tight mask (255 = ink). [`VisionError::NoInk`] when nothing is found.
+pub fn glyph_mask_from_image(rgb: &RgbImage) -> Result<GrayImage, VisionError> {
+    let (w, h) = (rgb.width() as usize, rgb.height() as usize);
+    if w == 0 || h == 0 {
+        return Err(VisionError::NoInk);
+    }
+    let pre = preprocess::preprocess(rgb, preprocess::Params::CROP);
+    let mut ink = pre.ink;
+    // Only lines crossing (nearly) the whole crop are rulings here: a glyph's own shaft may
+    // span most of a tight crop.
+    rulings::remove_rulings(&mut ink, w, h, w, h, 0.9);
+    let labels = components::label(&ink, w, h);
+    let long = w.max(h) as f64;
+    let speck = (long * long * 0.0004).clamp(3.0, 60.0);
+    let mut groups = Vec::new();
+    for (k, c) in labels.components.iter().enumerate() {
+        if (c.area as f64) < speck {
+            continue;
+        }
+        let b = c.bbox;
+        let touches = b.x0 == 0 || b.y0 == 0 || b.x1 as usize == w || b.y1 as usize == h;
+        let len = b.width().max(b.height()) as f64;
+        let thin = (c.area as f64 / len.max(1.0)) < 0.04 * long + 1.0;
+        let spans = b.width() as usize >= w * 9 / 10 || b.height() as usize >= h * 9 / 10;
+        if touches && thin && (spans || len < 0.15 * long) {
+            continue; // border junk: edge lines, ruling remnants, cut-off neighbours' tips
+        }
+        groups.push(segment::Group {
+            bbox: b,
+            area: c.area as u64,
+            members: vec![k as u32 + 1],
+        });
+    }
+    let groups = segment::merge_groups(groups, 0.3, None);
+    let best = groups
+        .into_iter()
+        .max_by_key(|g| g.area)
+        .ok_or(VisionError::NoInk)?;
+    Ok(segment::group_mask(&labels, &best))
+}

@@ -1,0 +1,360 @@
+//! The `hpl` command as a user runs it: generated photos and glyphs in, programs and tables out,
+//! and every kind of bad input answered with a clear message while the other files still go
+//! through.
+
+use image::{Rgb, RgbImage};
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn hpl(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_hpl"))
+        .args(args)
+        .output()
+        .expect("run hpl")
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn json_lines(o: &Output) -> Vec<Value> {
+    stdout(o)
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap_or_else(|e| panic!("bad JSON line {l}: {e}")))
+        .collect()
+}
+
+fn path_str(p: &Path) -> &str {
+    p.to_str().expect("utf-8 temp path")
+}
+
+fn synth_pages(dir: &Path, count: usize, seed: u64, mode: &str) -> Vec<PathBuf> {
+    let o = hpl(&[
+        "synth",
+        "sheets",
+        "--out",
+        path_str(dir),
+        "--count",
+        &count.to_string(),
+        "--seed",
+        &seed.to_string(),
+        "--mode",
+        mode,
+    ]);
+    assert!(o.status.success(), "synth failed: {}", stderr(&o));
+    let mut photos: Vec<PathBuf> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "jpg"))
+        .collect();
+    photos.sort();
+    assert_eq!(photos.len(), count);
+    photos
+}
+
+fn truth_program(photo: &Path) -> Vec<String> {
+    let truth: Value =
+        serde_json::from_str(&std::fs::read_to_string(photo.with_extension("json")).unwrap())
+            .unwrap();
+    truth["symbols"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| s["class"].as_str().unwrap().to_string())
+        .collect()
+}
+
+#[test]
+fn reads_generated_sheets_and_cards_with_the_shipped_model() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut photos = synth_pages(&dir.path().join("sheets"), 4, 901, "sheet");
+    photos.extend(synth_pages(&dir.path().join("cards"), 4, 902, "cards"));
+    let mut args = vec!["read", "--json"];
+    args.extend(photos.iter().map(|p| path_str(p)));
+    let o = hpl(&args);
+    let lines = json_lines(&o);
+    assert_eq!(lines.len(), photos.len(), "one JSON object per photo");
+    let mut exact = 0;
+    let mut symbols_right = 0;
+    let mut symbols_total = 0;
+    for (line, photo) in lines.iter().zip(&photos) {
+        assert_eq!(line["path"].as_str().unwrap(), path_str(photo));
+        let truth = truth_program(photo);
+        let Some(program) = line["program"].as_array() else {
+            panic!("{} not read: {line}", photo.display())
+        };
+        let program: Vec<String> = program
+            .iter()
+            .map(|v| v.as_str().unwrap().to_string())
+            .collect();
+        let symbols = line["symbols"].as_array().unwrap();
+        assert_eq!(symbols.len(), program.len());
+        for s in symbols {
+            let c = s["confidence"].as_f64().unwrap();
+            assert!((0.0..=1.0).contains(&c));
+            let b: Vec<u64> = s["box"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|v| v.as_u64().unwrap())
+                .collect();
+            assert!(b[0] < b[2] && b[1] < b[3], "box {b:?} is ordered");
+        }
+        symbols_total += truth.len();
+        symbols_right += truth.iter().zip(&program).filter(|(a, b)| a == b).count();
+        exact += (program == truth) as usize;
+    }
+    eprintln!(
+        "exact programs {exact}/{}; symbols in place {symbols_right}/{symbols_total}",
+        photos.len()
+    );
+    // Measured on these seeds with the shipped model; a regression in any stage shows here.
+    assert!(exact >= 5, "only {exact} of 8 programs read exactly");
+}
+
+#[test]
+fn overlay_and_text_output() {
+    let dir = tempfile::tempdir().unwrap();
+    let photos = synth_pages(dir.path(), 1, 77, "sheet");
+    let overlay = dir.path().join("overlay.png");
+    let o = hpl(&[
+        "read",
+        path_str(&photos[0]),
+        "--overlay",
+        path_str(&overlay),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = stdout(&o);
+    let (path, program) = out.trim().split_once(": ").expect("PATH: program");
+    assert_eq!(path, path_str(&photos[0]));
+    assert!(!program.is_empty());
+    let picture = image::open(&overlay).expect("overlay is an image").to_rgb8();
+    let original = image::open(&photos[0]).unwrap();
+    let ratio = original.width() as f64 / picture.width() as f64;
+    assert!(
+        (ratio - original.height() as f64 / picture.height() as f64).abs() < 0.01,
+        "overlay keeps the photo's proportions"
+    );
+    // The overlay draws green boxes for confident symbols or orange ones for unsure symbols.
+    let coloured = picture
+        .pixels()
+        .filter(|p| p.0 == [20, 160, 60] || p.0 == [240, 130, 0])
+        .count();
+    assert!(coloured > 100, "boxes drawn on the overlay");
+}
+
+fn crc32(bytes: &[u8]) -> u32 {
+    let mut crc = 0xffff_ffffu32;
+    for &b in bytes {
+        crc ^= b as u32;
+        for _ in 0..8 {
+            crc = if crc & 1 != 0 {
+                (crc >> 1) ^ 0xedb8_8320
+            } else {
+                crc >> 1
+            };
+        }
+    }
+    !crc
+}
+
+/// A PNG whose header claims 100000 × 100000 pixels and holds no image data.
+fn enormous_png() -> Vec<u8> {
+    let mut png = vec![0x89, b'P', b'N', b'G', 0x0d, 0x0a, 0x1a, 0x0a];
+    let mut chunk = b"IHDR".to_vec();
+    chunk.extend(100_000u32.to_be_bytes());
+    chunk.extend(100_000u32.to_be_bytes());
+    chunk.extend([8, 2, 0, 0, 0]);
+    png.extend(13u32.to_be_bytes());
+    png.extend(&chunk);
+    png.extend(crc32(&chunk).to_be_bytes());
+    png
+}
+
+#[test]
+fn bad_inputs_get_clear_errors_and_the_good_photo_is_still_read() {
+    let dir = tempfile::tempdir().unwrap();
+    let good = synth_pages(&dir.path().join("good"), 1, 5, "sheet").remove(0);
+    let jpeg = std::fs::read(&good).unwrap();
+    let files: Vec<(&str, Vec<u8>, &str)> = vec![
+        ("zero.jpg", vec![], "empty"),
+        ("noise.jpg", (0..5000u32).map(|i| (i * 7919 % 251) as u8).collect(), "image"),
+        ("notes.txt", b"up up rotate_left\n".to_vec(), "image"),
+        ("huge.png", enormous_png(), "100000"),
+        ("truncated.jpg", jpeg[..jpeg.len() / 3].to_vec(), ""),
+    ];
+    let mut paths = Vec::new();
+    for (name, bytes, _) in &files {
+        let p = dir.path().join(name);
+        std::fs::write(&p, bytes).unwrap();
+        paths.push(p);
+    }
+    let blank = dir.path().join("blank.png");
+    RgbImage::from_pixel(800, 600, Rgb([250, 250, 247]))
+        .save(&blank)
+        .unwrap();
+    paths.push(blank.clone());
+    paths.push(good.clone());
+    paths.push(dir.path().join("missing.jpg"));
+
+    let mut args = vec!["read", "--json"];
+    args.extend(paths.iter().map(|p| path_str(p)));
+    let o = hpl(&args);
+    assert!(!o.status.success(), "bad files make the exit status non-zero");
+    let err = stderr(&o);
+    assert!(!err.contains("panicked"), "no panic: {err}");
+    let lines = json_lines(&o);
+    assert_eq!(lines.len(), paths.len(), "every file answered: {}", stdout(&o));
+    for ((name, _, phrase), line) in files.iter().zip(&lines) {
+        let message = line["error"].as_str().unwrap_or_else(|| panic!("{name}: {line}"));
+        assert!(
+            message.to_lowercase().contains(phrase),
+            "{name}: message `{message}` should mention `{phrase}`"
+        );
+    }
+    let blank_line = &lines[files.len()];
+    assert_eq!(blank_line["error"], "no arrows found in the photo");
+    let good_line = &lines[files.len() + 1];
+    assert!(good_line["program"].is_array(), "good photo read: {good_line}");
+    assert!(lines[files.len() + 2]["error"].is_string());
+}
+
+#[test]
+fn classify_prints_one_tab_separated_line_per_image() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = hpl(&[
+        "synth", "glyphs", "--out", path_str(dir.path()), "--count", "12", "--seed", "3",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let mut images = Vec::new();
+    for id in ["up", "rotate_left"] {
+        for e in std::fs::read_dir(dir.path().join(id)).unwrap() {
+            images.push(e.unwrap().path());
+        }
+    }
+    images.sort();
+    let mut args = vec!["classify"];
+    args.extend(images.iter().map(|p| path_str(p)));
+    let o = hpl(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = stdout(&o);
+    let lines: Vec<&str> = out.lines().collect();
+    assert_eq!(lines.len(), images.len());
+    for (line, image) in lines.iter().zip(&images) {
+        let fields: Vec<&str> = line.split('\t').collect();
+        assert_eq!(fields.len(), 3, "{line}");
+        assert_eq!(fields[0], path_str(image));
+        assert!(fields[1].parse::<hpl_core::Symbol>().is_ok());
+        let c: f64 = fields[2].parse().unwrap();
+        assert!((0.0..=1.0).contains(&c));
+    }
+    let o = hpl(&["classify", "--json", path_str(&images[0])]);
+    let v = &json_lines(&o)[0];
+    assert!(v["class"].is_string() && v["confidence"].is_f64());
+}
+
+#[test]
+fn train_eval_and_compare_on_a_small_set_with_missing_classes() {
+    let dir = tempfile::tempdir().unwrap();
+    let data = dir.path().join("glyphs");
+    let o = hpl(&[
+        "synth", "glyphs", "--out", path_str(&data), "--count", "240", "--seed", "11",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    // Only four classes: the arcs are left out on purpose.
+    std::fs::remove_dir_all(data.join("forward_right")).unwrap();
+    std::fs::remove_dir_all(data.join("forward_left")).unwrap();
+    std::fs::create_dir(data.join("not_a_symbol")).unwrap();
+    let model = dir.path().join("model.json");
+    let o = hpl(&[
+        "train",
+        path_str(&data),
+        "--out",
+        path_str(&model),
+        "--classifier",
+        "forest",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("not_a_symbol"), "unknown folder reported");
+
+    let plot = dir.path().join("matrix.png");
+    let o = hpl(&[
+        "eval",
+        path_str(&data),
+        "--model",
+        path_str(&model),
+        "--json",
+        "--plot",
+        path_str(&plot),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v = &json_lines(&o)[0];
+    let accuracy = v["confusion"]["accuracy"].as_f64().unwrap();
+    assert!(accuracy > 0.8, "training-set accuracy {accuracy}");
+    let counts = v["confusion"]["counts"].as_array().unwrap();
+    for (row, id) in counts.iter().zip(hpl_core::Symbol::ALL) {
+        let predicted_arcs = row[2].as_u64().unwrap() + row[3].as_u64().unwrap();
+        assert_eq!(predicted_arcs, 0, "{id}: absent classes are never predicted");
+    }
+    assert!(image::open(&plot).is_ok(), "plot written");
+
+    let o = hpl(&["eval", path_str(&data), "--model", path_str(&model)]);
+    let table = stdout(&o);
+    assert!(table.contains("rotate_left") && table.to_lowercase().contains("f1"), "{table}");
+
+    let o = hpl(&["compare", path_str(&data), "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let rows = json_lines(&o).remove(0);
+    let names: Vec<&str> = rows
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| r["classifier"].as_str().unwrap())
+        .collect();
+    assert_eq!(names, ["tree", "svm", "mlp", "knn", "forest", "adaboost", "bayes"]);
+}
+
+#[test]
+fn a_page_of_one_hundred_arrows() {
+    let cell = 150u32;
+    let mut page = RgbImage::from_pixel(cell * 10, cell * 10, Rgb([245, 244, 240]));
+    let mut truth = Vec::new();
+    for i in 0..100u32 {
+        let symbol = hpl_core::Symbol::ALL[(i as usize * 5 + i as usize / 7) % 6];
+        truth.push(symbol.id().to_string());
+        // Each crop has its own paper; keep only its ink, drawn on one common page.
+        let crop = hpl_synth::render_glyph(symbol, 1000 + i as u64);
+        let mask = hpl_vision::glyph_mask_from_image(&crop).expect("glyph has ink");
+        let side = mask.width().max(mask.height()) as f64;
+        let s = (cell as f64 * 0.7) / side;
+        let (w, h) = ((mask.width() as f64 * s).max(1.0), (mask.height() as f64 * s).max(1.0));
+        let mask = image::imageops::resize(&mask, w as u32, h as u32, image::imageops::FilterType::Triangle);
+        let (x0, y0) = ((i % 10) * cell + (cell - mask.width()) / 2, (i / 10) * cell + (cell - mask.height()) / 2);
+        for (x, y, p) in mask.enumerate_pixels() {
+            if p.0[0] > 127 {
+                page.put_pixel(x0 + x, y0 + y, Rgb([30, 40, 110]));
+            }
+        }
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("hundred.png");
+    page.save(&path).unwrap();
+    let o = hpl(&["read", "--json", "--mode", "sheet", path_str(&path)]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v = &json_lines(&o)[0];
+    let program: Vec<&str> = v["program"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| s.as_str().unwrap())
+        .collect();
+    assert_eq!(program.len(), 100, "all hundred arrows found");
+    let right = program.iter().zip(&truth).filter(|(a, b)| *a == b).count();
+    eprintln!("100-arrow page: {right}/100 in place");
+    assert!(right >= 80, "only {right}/100 read in place");
+}

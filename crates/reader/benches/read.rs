@@ -1,0 +1,92 @@
+//! Speed of reading a phone photo, stage by stage.
+//!
+//! The photo is a synthetic 4032×3024 sheet encoded as a quality-90 JPEG, the size a phone takes.
+//! `decode_full_size` is the floor the issue sets: decoding that JPEG at full resolution with the
+//! `image` crate. The pipeline instead decodes at reduced scale in the DCT domain.
+//! Run with `cargo bench -p hpl-reader`.
+
+use hpl_core::LayoutMode;
+use hpl_reader::{Model, Reader};
+use image::codecs::jpeg::JpegEncoder;
+use std::sync::OnceLock;
+
+fn main() {
+    divan::main();
+}
+
+struct Fixture {
+    jpeg: Vec<u8>,
+    reader: Reader,
+}
+
+fn fixture() -> &'static Fixture {
+    static FIXTURE: OnceLock<Fixture> = OnceLock::new();
+    FIXTURE.get_or_init(|| {
+        let (image, _truth) =
+            hpl_synth::render_page_sized(7, Some(LayoutMode::Sheet), 4032, 3024);
+        let mut jpeg = Vec::new();
+        JpegEncoder::new_with_quality(&mut jpeg, 90)
+            .encode_image(&image)
+            .expect("encode benchmark photo");
+        let reader = Reader::new(Model::shipped().expect("shipped model"));
+        Fixture { jpeg, reader }
+    })
+}
+
+/// The floor: a full-size decode of the phone JPEG.
+#[divan::bench(sample_count = 10)]
+fn decode_full_size() -> image::DynamicImage {
+    image::load_from_memory(divan::black_box(&fixture().jpeg)).expect("decode")
+}
+
+/// Stage 1: decoding at reduced scale, EXIF orientation, downscaling to the working size.
+#[divan::bench(sample_count = 10)]
+fn load_photo() -> hpl_vision::Photo {
+    hpl_vision::load_photo(divan::black_box(&fixture().jpeg), &fixture().reader.load_options)
+        .expect("load")
+}
+
+/// Stage 2: preprocessing, segmentation and reading order on the working image.
+#[divan::bench(sample_count = 10)]
+fn analyse(bencher: divan::Bencher) {
+    let photo = hpl_vision::load_photo(&fixture().jpeg, &fixture().reader.load_options)
+        .expect("load");
+    bencher.bench(|| hpl_vision::analyse(divan::black_box(&photo), None).expect("analyse"));
+}
+
+/// Stage 3: features and classification of every glyph on the page.
+#[divan::bench(sample_count = 10)]
+fn classify_glyphs(bencher: divan::Bencher) {
+    let photo = hpl_vision::load_photo(&fixture().jpeg, &fixture().reader.load_options)
+        .expect("load");
+    let page = hpl_vision::analyse(&photo, None).expect("analyse");
+    let model = &fixture().reader.model;
+    bencher.bench(|| {
+        page.glyphs
+            .iter()
+            .map(|g| model.classify_mask(divan::black_box(&g.mask)).expect("classify"))
+            .count()
+    });
+}
+
+/// One glyph: features and classification.
+#[divan::bench(sample_count = 50)]
+fn classify_one_glyph(bencher: divan::Bencher) {
+    let photo = hpl_vision::load_photo(&fixture().jpeg, &fixture().reader.load_options)
+        .expect("load");
+    let page = hpl_vision::analyse(&photo, None).expect("analyse");
+    let mask = &page.glyphs[0].mask;
+    let model = &fixture().reader.model;
+    bencher.bench(|| model.classify_mask(divan::black_box(mask)).expect("classify"));
+}
+
+/// The whole of `hpl read` on the phone JPEG, bytes to program.
+#[divan::bench(sample_count = 10)]
+fn read_whole_photo() -> usize {
+    fixture()
+        .reader
+        .read_bytes(divan::black_box(&fixture().jpeg), None)
+        .expect("read")
+        .symbols
+        .len()
+}

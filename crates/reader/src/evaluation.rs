@@ -1,0 +1,197 @@
+//! Measuring a model: confusion matrices on glyph folders, exact-sequence rate on page folders,
+//! and the study's side-by-side comparison of the seven classifiers.
+//!
+//! On pages a read symbol is matched to a ground-truth symbol when their boxes overlap with an
+//! intersection-over-union of at least [`MATCH_IOU`] (greedy, best overlap first); the confusion
+//! matrix of a page folder counts matched symbols only, and missed or extra symbols are counted
+//! separately. The headline figure for pages is the *exact-sequence rate*: the share of photos
+//! whose whole program is read exactly, which is what a child experiences.
+
+use crate::dataset::{GlyphSample, PageSample};
+use crate::{Model, ReadError, Reader};
+use hpl_classify::{ClassifierKind, ConfusionMatrix};
+use rayon::prelude::*;
+use serde::Serialize;
+use std::time::Instant;
+
+/// Minimum box overlap for a read symbol to count as the ground-truth symbol it covers.
+pub const MATCH_IOU: f64 = 0.5;
+
+/// Confusion matrix of a model on labelled glyphs, and how many of them were flagged unsure.
+pub fn evaluate_glyphs(model: &Model, samples: &[&GlyphSample]) -> GlyphEvaluation {
+    let predictions: Vec<_> = samples
+        .par_iter()
+        .map(|s| (s.symbol.index(), model.predict(&s.features)))
+        .collect();
+    let mut matrix = ConfusionMatrix::new();
+    let mut unsure = 0;
+    let mut unsure_wrong = 0;
+    let mut wrong = 0;
+    for (truth, p) in predictions {
+        matrix.add(truth, p.class.index());
+        let is_wrong = truth != p.class.index();
+        wrong += is_wrong as usize;
+        if p.unsure {
+            unsure += 1;
+            unsure_wrong += is_wrong as usize;
+        }
+    }
+    GlyphEvaluation {
+        matrix,
+        unsure,
+        wrong,
+        unsure_wrong,
+    }
+}
+
+/// Result of [`evaluate_glyphs`].
+#[derive(Debug, Clone, Serialize)]
+pub struct GlyphEvaluation {
+    /// Rows true, columns predicted.
+    pub matrix: ConfusionMatrix,
+    /// Glyphs flagged unsure.
+    pub unsure: usize,
+    /// Glyphs misclassified.
+    pub wrong: usize,
+    /// Misclassified glyphs that were flagged unsure (the child would have been asked to redraw).
+    pub unsure_wrong: usize,
+}
+
+/// Result of [`evaluate_pages`].
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct PageEvaluation {
+    /// Photos evaluated.
+    pub pages: usize,
+    /// Photos whose program was read exactly.
+    pub exact: usize,
+    /// Photos where the number of symbols found was right.
+    pub right_count: usize,
+    /// Photos whose layout (sheet / cards) was detected right.
+    pub right_mode: usize,
+    /// Ground-truth symbols with no matching read symbol.
+    pub missed: usize,
+    /// Read symbols with no matching ground-truth symbol.
+    pub extra: usize,
+    /// Photos that could not be read at all, with the reason.
+    pub failures: Vec<(String, String)>,
+    /// Matched symbols, rows true, columns predicted.
+    pub matrix: ConfusionMatrix,
+}
+
+impl PageEvaluation {
+    /// Share of photos read exactly.
+    pub fn exact_rate(&self) -> f64 {
+        if self.pages == 0 {
+            0.0
+        } else {
+            self.exact as f64 / self.pages as f64
+        }
+    }
+}
+
+/// Reads every page and compares with its ground truth.
+pub fn evaluate_pages(
+    reader: &Reader,
+    pages: &[PageSample],
+    progress: &(dyn Fn(usize) + Sync),
+) -> PageEvaluation {
+    let done = std::sync::atomic::AtomicUsize::new(0);
+    let outcomes: Vec<_> = pages
+        .par_iter()
+        .map(|page| {
+            let r = reader.read_file(&page.image, None);
+            progress(done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1);
+            (page, r)
+        })
+        .collect();
+    let mut eval = PageEvaluation {
+        pages: pages.len(),
+        ..PageEvaluation::default()
+    };
+    for (page, outcome) in outcomes {
+        let truth = &page.truth;
+        let reading = match outcome {
+            Ok(r) => r,
+            Err(ReadError::NoArrows) => {
+                eval.missed += truth.symbols.len();
+                if truth.symbols.is_empty() {
+                    eval.exact += 1;
+                    eval.right_count += 1;
+                }
+                continue;
+            }
+            Err(e) => {
+                eval.missed += truth.symbols.len();
+                eval.failures
+                    .push((page.image.display().to_string(), e.to_string()));
+                continue;
+            }
+        };
+        eval.right_mode += (reading.mode == truth.mode) as usize;
+        eval.exact += (reading.program() == truth.program()) as usize;
+        eval.right_count += (reading.symbols.len() == truth.symbols.len()) as usize;
+        let mut pairs: Vec<(f64, usize, usize)> = Vec::new();
+        for (ti, t) in truth.symbols.iter().enumerate() {
+            for (ri, r) in reading.symbols.iter().enumerate() {
+                let iou = t.bbox.iou(&r.bbox);
+                if iou >= MATCH_IOU {
+                    pairs.push((iou, ti, ri));
+                }
+            }
+        }
+        pairs.sort_by(|a, b| b.0.total_cmp(&a.0));
+        let mut truth_used = vec![false; truth.symbols.len()];
+        let mut read_used = vec![false; reading.symbols.len()];
+        for (_, ti, ri) in pairs {
+            if truth_used[ti] || read_used[ri] {
+                continue;
+            }
+            truth_used[ti] = true;
+            read_used[ri] = true;
+            eval.matrix.add(
+                truth.symbols[ti].class.index(),
+                reading.symbols[ri].class.index(),
+            );
+        }
+        eval.missed += truth_used.iter().filter(|u| !**u).count();
+        eval.extra += read_used.iter().filter(|u| !**u).count();
+    }
+    eval
+}
+
+/// One classifier's line of the comparison.
+#[derive(Debug, Clone, Serialize)]
+pub struct ComparisonRow {
+    /// Which classifier.
+    pub classifier: ClassifierKind,
+    /// Test-split confusion matrix.
+    pub matrix: ConfusionMatrix,
+    /// Wall-clock seconds the fit took on this machine (informative, not a benchmark).
+    pub fit_seconds: f64,
+}
+
+/// Fits all seven classifiers on a seeded stratified 60/40 split and evaluates each on the 40 %.
+pub fn compare(
+    samples: &[GlyphSample],
+    seed: u64,
+    progress: &(dyn Fn(ClassifierKind) + Sync),
+) -> Result<Vec<ComparisonRow>, ReadError> {
+    let labels: Vec<usize> = samples.iter().map(|s| s.symbol.index()).collect();
+    let (train_idx, test_idx) = hpl_classify::stratified_split(&labels, 0.6, seed);
+    let train: Vec<&GlyphSample> = train_idx.iter().map(|&i| &samples[i]).collect();
+    let test: Vec<&GlyphSample> = test_idx.iter().map(|&i| &samples[i]).collect();
+    let mut rows = Vec::new();
+    for kind in ClassifierKind::ALL {
+        progress(kind);
+        let start = Instant::now();
+        let model = crate::training::train(&train, kind, seed)?;
+        let fit_seconds = start.elapsed().as_secs_f64();
+        let matrix = evaluate_glyphs(&model, &test).matrix;
+        rows.push(ComparisonRow {
+            classifier: kind,
+            matrix,
+            fit_seconds,
+        });
+    }
+    Ok(rows)
+}

@@ -1,0 +1,180 @@
+//! Model files: a fitted classifier and everything its features need, in one JSON document.
+//!
+//! The Hellinger features compare a glyph's density histograms with each class's centroid
+//! histograms *computed on the training set*, so the centroids are part of the model: a model
+//! without them could not describe a new glyph. The file also records how it was trained and the
+//! confidence below which a symbol is reported as unsure.
+//!
+//! JSON was chosen over a binary format so that a model can be inspected and diffed; the shipped
+//! model is small enough (an MLP's weights) that the size does not matter.
+
+use crate::ReadError;
+use hpl_classify::{ClassifierKind, FittedClassifier};
+use hpl_core::{SYMBOL_COUNT, Symbol};
+use hpl_features::{ClassCentroids, GlyphFeatures};
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// Version of the model file layout; bumped when a field changes meaning.
+const FORMAT_VERSION: u32 = 1;
+
+/// The shipped default model, trained by the command documented in the README.
+static SHIPPED_MODEL: &str = include_str!("../../../models/default.json");
+
+/// Confidence below which a symbol is flagged as unsure unless the model says otherwise.
+pub const DEFAULT_UNSURE_BELOW: f64 = 0.6;
+
+/// How a model was trained, kept for the record.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TrainingSummary {
+    /// Training glyphs per class, in class-index order.
+    pub samples_per_class: [usize; SYMBOL_COUNT],
+    /// Seed of the fit.
+    pub seed: u64,
+}
+
+/// A trained recogniser for single glyphs.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Model {
+    /// File layout version.
+    pub format_version: u32,
+    /// Number of features the classifier expects.
+    pub feature_count: usize,
+    /// Per-class centroid histograms for the Hellinger features.
+    pub centroids: ClassCentroids,
+    /// The fitted classifier.
+    pub classifier: FittedClassifier,
+    /// Symbols with a confidence below this are flagged as unsure.
+    pub unsure_below: f64,
+    /// How the model was trained.
+    pub training: TrainingSummary,
+}
+
+/// The model's answer for one glyph.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Prediction {
+    /// Most probable class.
+    pub class: Symbol,
+    /// Its probability.
+    pub confidence: f64,
+    /// Probabilities of all classes, in class-index order.
+    pub probabilities: [f64; SYMBOL_COUNT],
+    /// Whether the confidence is below the model's threshold.
+    pub unsure: bool,
+}
+
+impl Model {
+    /// Assembles a model from its parts.
+    pub fn new(
+        centroids: ClassCentroids,
+        classifier: FittedClassifier,
+        training: TrainingSummary,
+    ) -> Model {
+        Model {
+            format_version: FORMAT_VERSION,
+            feature_count: hpl_features::FEATURE_COUNT,
+            centroids,
+            classifier,
+            unsure_below: DEFAULT_UNSURE_BELOW,
+            training,
+        }
+    }
+
+    /// The classifier family.
+    pub fn kind(&self) -> ClassifierKind {
+        self.classifier.kind()
+    }
+
+    /// The default model shipped inside the binary.
+    pub fn shipped() -> Result<Model, ReadError> {
+        Model::from_json(SHIPPED_MODEL, "<shipped model>")
+    }
+
+    /// Loads a model file.
+    pub fn load(path: &Path) -> Result<Model, ReadError> {
+        let text = std::fs::read_to_string(path).map_err(|e| ReadError::io(path, e))?;
+        Model::from_json(&text, &path.display().to_string())
+    }
+
+    /// The model given by `path`, or the shipped one.
+    pub fn load_or_shipped(path: Option<&Path>) -> Result<Model, ReadError> {
+        match path {
+            Some(p) => Model::load(p),
+            None => Model::shipped(),
+        }
+    }
+
+    fn from_json(text: &str, origin: &str) -> Result<Model, ReadError> {
+        let bad = |reason: String| ReadError::Model {
+            path: origin.to_string(),
+            reason,
+        };
+        let value: serde_json::Value =
+            serde_json::from_str(text).map_err(|e| bad(format!("not a model file ({e})")))?;
+        match value.get("format_version").and_then(|v| v.as_u64()) {
+            None => {
+                return Err(bad(
+                    "not an HPL model (no format_version); train one with `hpl train`".into(),
+                ));
+            }
+            Some(v) if v != FORMAT_VERSION as u64 => {
+                return Err(bad(format!(
+                    "model format {v} is not supported (this build reads format {FORMAT_VERSION}); retrain it"
+                )));
+            }
+            Some(_) => {}
+        }
+        let model: Model =
+            serde_json::from_value(value).map_err(|e| bad(format!("damaged model file ({e})")))?;
+        if model.feature_count != hpl_features::FEATURE_COUNT {
+            return Err(bad(format!(
+                "model expects {} features but this build computes {}; retrain it",
+                model.feature_count,
+                hpl_features::FEATURE_COUNT
+            )));
+        }
+        Ok(model)
+    }
+
+    /// Saves the model as JSON.
+    pub fn save(&self, path: &Path) -> Result<(), ReadError> {
+        let text = serde_json::to_string(self).expect("models serialise");
+        std::fs::write(path, text).map_err(|e| ReadError::io(path, e))
+    }
+
+    /// Classifies a described glyph.
+    pub fn predict(&self, features: &GlyphFeatures) -> Prediction {
+        let vector = hpl_features::feature_vector(features, &self.centroids);
+        let probabilities = self.classifier.predict_proba(&vector);
+        self.prediction_from(probabilities)
+    }
+
+    /// Turns class probabilities into a prediction with this model's unsure threshold.
+    pub fn prediction_from(&self, probabilities: [f64; SYMBOL_COUNT]) -> Prediction {
+        let (index, confidence) = probabilities
+            .iter()
+            .copied()
+            .enumerate()
+            .fold((0, f64::MIN), |best, (i, p)| {
+                if p > best.1 { (i, p) } else { best }
+            });
+        Prediction {
+            class: Symbol::from_index(index).expect("index within SYMBOL_COUNT"),
+            confidence,
+            probabilities,
+            unsure: confidence < self.unsure_below,
+        }
+    }
+
+    /// Classifies a binary glyph mask (255 = ink).
+    pub fn classify_mask(&self, mask: &image::GrayImage) -> Result<Prediction, ReadError> {
+        let features = hpl_features::describe(mask)?;
+        Ok(self.predict(&features))
+    }
+
+    /// Classifies an image holding one symbol (a crop or a photo of one card).
+    pub fn classify_image(&self, rgb: &image::RgbImage) -> Result<Prediction, ReadError> {
+        let mask = hpl_vision::glyph_mask_from_image(rgb)?;
+        self.classify_mask(&mask)
+    }
+}

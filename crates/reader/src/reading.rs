@@ -1,0 +1,137 @@
+//! Reading a photo into a program.
+//!
+//! Boxes are reported in the coordinates of the photo as stored (upright, full resolution),
+//! although the work is done on a downscaled copy: a program of a dozen arrows does not need 12
+//! megapixels, and decoding at reduced scale is most of the speed-up.
+
+use crate::{Model, ReadError};
+use hpl_core::{BBox, LayoutMode, Program, Symbol};
+use hpl_vision::{LoadOptions, Page, Photo};
+use rayon::prelude::*;
+use serde::Serialize;
+
+/// One symbol as read from a photo.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ReadSymbol {
+    /// The most probable class.
+    pub class: Symbol,
+    /// Its probability.
+    pub confidence: f64,
+    /// Where it is, in the stored photo's upright pixel coordinates.
+    #[serde(rename = "box")]
+    pub bbox: BBox,
+    /// The model is not confident enough: ask the child to redraw this one.
+    pub unsure: bool,
+    /// Reading-order row (sheet) or card row.
+    pub row: usize,
+}
+
+/// Everything read from one photo.
+#[derive(Debug, Clone)]
+pub struct Reading {
+    /// Sheet or cards, as detected or as requested.
+    pub mode: LayoutMode,
+    /// The symbols in program order.
+    pub symbols: Vec<ReadSymbol>,
+    /// Marks that were ignored (specks, titles, stray lines), in photo coordinates.
+    pub rejected: Vec<BBox>,
+    /// The working copy of the photo, for overlays.
+    pub photo: Photo,
+}
+
+impl Reading {
+    /// The program, best guess for every symbol (unsure ones included).
+    pub fn program(&self) -> Program {
+        Program::new(self.symbols.iter().map(|s| s.class).collect())
+    }
+
+    /// Positions (0-based) of the symbols flagged as unsure.
+    pub fn unsure_positions(&self) -> Vec<usize> {
+        self.symbols
+            .iter()
+            .enumerate()
+            .filter(|(_, s)| s.unsure)
+            .map(|(i, _)| i)
+            .collect()
+    }
+}
+
+/// Reads photos with one model.
+#[derive(Debug, Clone)]
+pub struct Reader {
+    /// The glyph classifier.
+    pub model: Model,
+    /// Decoding limits and working resolution.
+    pub load_options: LoadOptions,
+}
+
+impl Reader {
+    /// A reader with default decoding limits.
+    pub fn new(model: Model) -> Reader {
+        Reader {
+            model,
+            load_options: LoadOptions::default(),
+        }
+    }
+
+    /// Reads a photo file.
+    pub fn read_file(
+        &self,
+        path: &std::path::Path,
+        mode: Option<LayoutMode>,
+    ) -> Result<Reading, ReadError> {
+        let photo = hpl_vision::load_photo_file(path, &self.load_options)?;
+        self.read_photo(photo, mode)
+    }
+
+    /// Reads photo bytes (any supported format).
+    pub fn read_bytes(&self, bytes: &[u8], mode: Option<LayoutMode>) -> Result<Reading, ReadError> {
+        let photo = hpl_vision::load_photo(bytes, &self.load_options)?;
+        self.read_photo(photo, mode)
+    }
+
+    /// Reads a decoded photo.
+    pub fn read_photo(&self, photo: Photo, mode: Option<LayoutMode>) -> Result<Reading, ReadError> {
+        let page = hpl_vision::analyse(&photo, mode)?;
+        self.read_page(photo, page)
+    }
+
+    fn read_page(&self, photo: Photo, page: Page) -> Result<Reading, ReadError> {
+        if page.glyphs.is_empty() {
+            return Err(ReadError::NoArrows);
+        }
+        let predictions: Vec<_> = page
+            .glyphs
+            .par_iter()
+            .map(|glyph| self.model.classify_mask(&glyph.mask))
+            .collect::<Result<_, _>>()?;
+        let to_photo = |b: &BBox| {
+            let scaled = b.scaled(photo.scale);
+            BBox::new(
+                scaled.x0.min(photo.original_width),
+                scaled.y0.min(photo.original_height),
+                scaled.x1.min(photo.original_width),
+                scaled.y1.min(photo.original_height),
+            )
+        };
+        let symbols = page
+            .glyphs
+            .iter()
+            .zip(predictions)
+            .map(|(glyph, p)| ReadSymbol {
+                class: p.class,
+                confidence: p.confidence,
+                bbox: to_photo(&glyph.bbox),
+                unsure: p.unsure,
+                row: glyph.row,
+            })
+            .collect();
+        let rejected = page.rejected.iter().map(to_photo).collect();
+        Ok(Reading {
+            mode: page.mode,
+            symbols,
+            rejected,
+            photo,
+        })
+    }
+}

@@ -1,0 +1,40 @@
+//! Fitting a [`Model`] on described glyphs.
+//!
+//! The order matters and is the reason this lives in one function: the class-centroid histograms
+//! are fitted on the training glyphs *only* (never on evaluation glyphs, which would leak their
+//! labels into the Hellinger features), then every training glyph's full feature vector is
+//! computed against those centroids, then the classifier is fitted on the vectors.
+
+use crate::dataset::GlyphSample;
+use crate::{Model, ReadError, TrainingSummary};
+use hpl_classify::ClassifierKind;
+use hpl_core::SYMBOL_COUNT;
+use hpl_features::ClassCentroids;
+
+/// Fits a model of the given kind on the samples.
+pub fn train(
+    samples: &[&GlyphSample],
+    kind: ClassifierKind,
+    seed: u64,
+) -> Result<Model, ReadError> {
+    let centroids =
+        ClassCentroids::fit(samples.iter().map(|s| (&s.features.histograms, s.symbol)));
+    let x: Vec<Vec<f64>> = samples
+        .iter()
+        .map(|s| hpl_features::feature_vector(&s.features, &centroids))
+        .collect();
+    let y: Vec<usize> = samples.iter().map(|s| s.symbol.index()).collect();
+    let classifier = hpl_classify::fit(kind, &x, &y, seed)?;
+    let mut samples_per_class = [0usize; SYMBOL_COUNT];
+    for &label in &y {
+        samples_per_class[label] += 1;
+    }
+    Ok(Model::new(
+        centroids,
+        classifier,
+        TrainingSummary {
+            samples_per_class,
+            seed,
+        },
+    ))
+}

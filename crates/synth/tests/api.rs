@@ -1,0 +1,110 @@
+//! End-to-end checks of the public API.
+
+use hpl_core::{LayoutMode, Symbol};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+#[test]
+fn glyphs_never_panic_and_have_sane_sizes() {
+    for seed in 0..200u64 {
+        let s = Symbol::ALL[seed as usize % 6];
+        let img = hpl_synth::render_glyph(s, seed);
+        assert!(img.width() >= 8 && img.height() >= 8);
+        assert!(
+            img.width() <= 600 && img.height() <= 600,
+            "{}x{}",
+            img.width(),
+            img.height()
+        );
+    }
+}
+
+#[test]
+fn pages_never_panic_and_boxes_are_valid() {
+    for seed in 0..200u64 {
+        let mode = if seed % 2 == 0 {
+            LayoutMode::Sheet
+        } else {
+            LayoutMode::Cards
+        };
+        let (w, h) = if seed % 3 == 0 {
+            (300, 400)
+        } else {
+            (400, 300)
+        };
+        let (img, truth) = hpl_synth::render_page_sized(seed, Some(mode), w, h);
+        assert_eq!(img.dimensions(), (w, h));
+        assert_eq!((truth.width, truth.height), (w, h));
+        assert_eq!(truth.mode, mode);
+        assert!(!truth.symbols.is_empty(), "seed {seed}");
+        if mode == LayoutMode::Cards {
+            assert!((2..=10).contains(&truth.symbols.len()));
+        } else {
+            assert!(truth.symbols.len() <= 20);
+        }
+        for (i, a) in truth.symbols.iter().enumerate() {
+            let b = a.bbox;
+            assert!(
+                b.x0 < b.x1 && b.y0 < b.y1 && b.x1 <= w && b.y1 <= h,
+                "seed {seed}: {b:?}"
+            );
+            for c in &truth.symbols[i + 1..] {
+                assert_eq!(
+                    b.intersection_area(&c.bbox),
+                    0,
+                    "seed {seed}: {b:?} {:?}",
+                    c.bbox
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn pages_are_reproducible_and_default_sized() {
+    let (a, ta) = hpl_synth::render_page(7, None);
+    let (b, tb) = hpl_synth::render_page(7, None);
+    assert_eq!(a.as_raw(), b.as_raw());
+    assert_eq!(ta, tb);
+    assert_eq!(a.width().max(a.height()), 1600);
+}
+
+#[test]
+fn write_glyphs_layout_and_reproducibility() {
+    let d1 = tempfile::tempdir().unwrap();
+    let d2 = tempfile::tempdir().unwrap();
+    let calls = AtomicUsize::new(0);
+    let progress = |_: usize| {
+        calls.fetch_add(1, Ordering::Relaxed);
+    };
+    hpl_synth::write_glyphs(d1.path(), 14, 3, &progress).unwrap();
+    hpl_synth::write_glyphs(d2.path(), 14, 3, &|_| {}).unwrap();
+    assert_eq!(calls.load(Ordering::Relaxed), 14);
+    let mut total = 0;
+    for s in Symbol::ALL {
+        let mut names: Vec<_> = std::fs::read_dir(d1.path().join(s.id()))
+            .unwrap()
+            .map(|e| e.unwrap().file_name().into_string().unwrap())
+            .collect();
+        names.sort();
+        assert!(names.len() == 2 || names.len() == 3, "{s}: {names:?}");
+        for n in &names {
+            assert!(n.ends_with(".png") && n.len() == 9, "{n}");
+            let a = std::fs::read(d1.path().join(s.id()).join(n)).unwrap();
+            let b = std::fs::read(d2.path().join(s.id()).join(n)).unwrap();
+            assert_eq!(a, b, "{s}/{n}");
+        }
+        total += names.len();
+    }
+    assert_eq!(total, 14);
+}
+
+#[test]
+fn write_pages_writes_jpeg_and_truth() {
+    let d = tempfile::tempdir().unwrap();
+    hpl_synth::write_pages(d.path(), 1, 9, Some(LayoutMode::Cards), &|_| {}).unwrap();
+    let json = std::fs::read_to_string(d.path().join("page_00000.json")).unwrap();
+    let truth: hpl_core::GroundTruth = serde_json::from_str(&json).unwrap();
+    assert_eq!(truth.image, "page_00000.jpg");
+    let img = image::open(d.path().join("page_00000.jpg")).unwrap();
+    assert_eq!((img.width(), img.height()), (truth.width, truth.height));
+}

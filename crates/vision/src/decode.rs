@@ -1,0 +1,294 @@
+//! Decoding: bytes → upright, downscaled working image.
+//!
+//! Design choices:
+//! - The format is guessed from the bytes (`ImageReader::with_guessed_format`), never from a file
+//!   name, so a mislabelled upload still works and a non-image is refused with a clear message.
+//! - The pixel count is read from the header and checked against [`LoadOptions::max_pixels`]
+//!   *before* any pixel buffer is allocated (a "decompression bomb" costs nothing). The `image`
+//!   decoders are also given an allocation limit as a second line of defence.
+//! - JPEGs (the phone case) are decoded with `jpeg-decoder` at a reduced scale in the DCT
+//!   domain: the smallest of 1/1, 1/2, 1/4, 1/8 whose result is still at least the working size.
+//!   For a 4032×3024 photo and a 1600-px working size this is 1/2 (2016×1512), which skips most of
+//!   the IDCT and colour-conversion work and a quarter of the memory traffic; the remaining factor
+//!   is done with a box/bilinear area filter (cheap, and exact enough for binarisation).
+//! - EXIF orientation is honoured: for the JPEG path the APP1 block is read by `jpeg-decoder` and
+//!   parsed by `image::metadata::Orientation::from_exif_chunk`; for other formats the `image`
+//!   decoder reports it. The rotation is applied *after* downscaling (same result, less work).
+//! - Every decoder call runs under `catch_unwind`, so a decoder bug on hostile input becomes a
+//!   [`VisionError::Decode`], never a panic in the caller.
+use crate::{LoadOptions, Photo, VisionError};
+use image::metadata::Orientation;
+use image::{DynamicImage, ImageDecoder, ImageFormat, ImageReader, RgbImage};
+use std::io::Cursor;
+use std::panic::{AssertUnwindSafe, catch_unwind};
+
+/// Decodes `bytes` into a [`Photo`]; see [`crate::load_photo`].
+pub fn load_photo(bytes: &[u8], options: &LoadOptions) -> Result<Photo, VisionError> {
+    if bytes.is_empty() {
+        return Err(VisionError::Empty);
+    }
+    if bytes.len() as u64 > options.max_bytes {
+        return Err(VisionError::FileTooLarge {
+            bytes: bytes.len() as u64,
+            limit: options.max_bytes,
+        });
+    }
+    let reader = ImageReader::new(Cursor::new(bytes))
+        .with_guessed_format()
+        .map_err(VisionError::Io)?;
+    let format = reader.format().ok_or_else(|| {
+        VisionError::UnsupportedFormat(
+            "the file is not a JPEG or PNG picture (unknown content)".to_string(),
+        )
+    })?;
+    match format {
+        ImageFormat::Jpeg => match decode_jpeg(bytes, options) {
+            Ok(photo) => Ok(photo),
+            // Too large is final; other failures get a second chance with `image`'s decoder,
+            // which accepts a few JPEG variants jpeg-decoder refuses.
+            Err(e @ VisionError::TooLarge { .. }) => Err(e),
+            Err(first) => decode_generic(bytes, format, options).map_err(|_| first),
+        },
+        ImageFormat::Png => decode_generic(bytes, format, options),
+        other => Err(VisionError::UnsupportedFormat(format!(
+            "{other:?} pictures are not supported; please send a JPEG or PNG photo"
+        ))),
+    }
+}
+
+/// Reads a file after checking its size; see [`crate::load_photo_file`].
+pub fn load_photo_file(
+    path: &std::path::Path,
+    options: &LoadOptions,
+) -> Result<Photo, VisionError> {
+    let meta = std::fs::metadata(path)?;
+    if meta.len() > options.max_bytes {
+        return Err(VisionError::FileTooLarge {
+            bytes: meta.len(),
+            limit: options.max_bytes,
+        });
+    }
+    let bytes = std::fs::read(path)?;
+    load_photo(&bytes, options)
+}
+
+fn check_pixels(width: u32, height: u32, options: &LoadOptions) -> Result<(), VisionError> {
+    if width == 0 || height == 0 {
+        return Err(VisionError::Decode("the picture has no pixels".to_string()));
+    }
+    if width as u64 * height as u64 > options.max_pixels {
+        return Err(VisionError::TooLarge {
+            width,
+            height,
+            limit: options.max_pixels,
+        });
+    }
+    Ok(())
+}
+
+fn guarded<T>(f: impl FnOnce() -> Result<T, VisionError>) -> Result<T, VisionError> {
+    match catch_unwind(AssertUnwindSafe(f)) {
+        Ok(r) => r,
+        Err(_) => Err(VisionError::Decode(
+            "the picture is damaged and could not be read".to_string(),
+        )),
+    }
+}
+
+fn decode_jpeg(bytes: &[u8], options: &LoadOptions) -> Result<Photo, VisionError> {
+    guarded(|| {
+        let mut dec = jpeg_decoder::Decoder::new(Cursor::new(bytes));
+        dec.read_info()
+            .map_err(|e| VisionError::Decode(format!("damaged JPEG: {e}")))?;
+        let info = dec
+            .info()
+            .ok_or_else(|| VisionError::Decode("damaged JPEG header".to_string()))?;
+        let (fw, fh) = (info.width as u32, info.height as u32);
+        check_pixels(fw, fh, options)?;
+        // Smallest DCT scale whose long side still reaches the working size.
+        let target = options.working_long_side.max(1);
+        let long = fw.max(fh);
+        let mut denom = 1u32;
+        for d in [8u32, 4, 2] {
+            if long.div_ceil(d) >= target {
+                denom = d;
+                break;
+            }
+        }
+        if denom > 1 {
+            let rw = fw.div_ceil(denom).min(u16::MAX as u32) as u16;
+            let rh = fh.div_ceil(denom).min(u16::MAX as u32) as u16;
+            dec.scale(rw, rh)
+                .map_err(|e| VisionError::Decode(format!("damaged JPEG: {e}")))?;
+        }
+        let info = dec
+            .info()
+            .ok_or_else(|| VisionError::Decode("damaged JPEG header".to_string()))?;
+        let pixels = dec
+            .decode()
+            .map_err(|e| VisionError::Decode(format!("damaged or truncated JPEG: {e}")))?;
+        let (w, h) = (info.width as u32, info.height as u32);
+        let n = w as usize * h as usize;
+        let rgb: Vec<u8> = match info.pixel_format {
+            jpeg_decoder::PixelFormat::RGB24 => pixels,
+            jpeg_decoder::PixelFormat::L8 => pixels.iter().flat_map(|&v| [v, v, v]).collect(),
+            jpeg_decoder::PixelFormat::L16 => pixels
+                .chunks_exact(2)
+                .flat_map(|c| {
+                    let v = c[0];
+                    [v, v, v]
+                })
+                .collect(),
+            jpeg_decoder::PixelFormat::CMYK32 => pixels
+                .chunks_exact(4)
+                .flat_map(|c| {
+                    let k = c[3] as u32;
+                    [
+                        (c[0] as u32 * k / 255) as u8,
+                        (c[1] as u32 * k / 255) as u8,
+                        (c[2] as u32 * k / 255) as u8,
+                    ]
+                })
+                .collect(),
+        };
+        if rgb.len() < n * 3 {
+            return Err(VisionError::Decode("damaged JPEG data".to_string()));
+        }
+        let mut rgb = rgb;
+        rgb.truncate(n * 3);
+        let img = RgbImage::from_raw(w, h, rgb)
+            .ok_or_else(|| VisionError::Decode("damaged JPEG data".to_string()))?;
+        let orientation = dec
+            .exif_data()
+            .and_then(Orientation::from_exif_chunk)
+            .unwrap_or(Orientation::NoTransforms);
+        Ok(finish(img, fw, fh, orientation, options))
+    })
+}
+
+fn decode_generic(
+    bytes: &[u8],
+    format: ImageFormat,
+    options: &LoadOptions,
+) -> Result<Photo, VisionError> {
+    // PNG: the IHDR chunk is always first; its dimensions are checked straight from the bytes,
+    // so even a file cut right after the header is refused as too large, not as damaged.
+    if format == ImageFormat::Png && bytes.len() >= 24 && &bytes[12..16] == b"IHDR" {
+        let w = u32::from_be_bytes([bytes[16], bytes[17], bytes[18], bytes[19]]);
+        let h = u32::from_be_bytes([bytes[20], bytes[21], bytes[22], bytes[23]]);
+        check_pixels(w, h, options)?;
+    }
+    guarded(|| {
+        let mut reader = ImageReader::with_format(Cursor::new(bytes), format);
+        let mut limits = image::Limits::default();
+        limits.max_alloc = Some(options.max_pixels.saturating_mul(8).max(1 << 20));
+        reader.limits(limits.clone());
+        let (w, h) = reader
+            .into_dimensions()
+            .map_err(|e| VisionError::Decode(format!("damaged picture header: {e}")))?;
+        check_pixels(w, h, options)?;
+        let mut reader = ImageReader::with_format(Cursor::new(bytes), format);
+        reader.limits(limits);
+        let mut decoder = reader
+            .into_decoder()
+            .map_err(|e| VisionError::Decode(format!("damaged picture: {e}")))?;
+        let orientation = decoder.orientation().unwrap_or(Orientation::NoTransforms);
+        let img = DynamicImage::from_decoder(decoder)
+            .map_err(|e| VisionError::Decode(format!("damaged or truncated picture: {e}")))?;
+        let rgb = img.to_rgb8();
+        Ok(finish(rgb, w, h, orientation, options))
+    })
+}
+
+/// An upright decoded image → working photo.
+pub fn from_rgb(img: RgbImage, options: &LoadOptions) -> Photo {
+    let (w, h) = img.dimensions();
+    finish(img, w, h, Orientation::NoTransforms, options)
+}
+
+/// Downscales to the working size, then applies the orientation.
+fn finish(
+    img: RgbImage,
+    full_w: u32,
+    full_h: u32,
+    orientation: Orientation,
+    options: &LoadOptions,
+) -> Photo {
+    let target = options.working_long_side.max(1);
+    let long = img.width().max(img.height());
+    let img = if long > target {
+        let f = target as f64 / long as f64;
+        let nw = ((img.width() as f64 * f).round() as u32).max(1);
+        let nh = ((img.height() as f64 * f).round() as u32).max(1);
+        downscale(&img, nw, nh)
+    } else {
+        img
+    };
+    let mut dynimg = DynamicImage::ImageRgb8(img);
+    dynimg.apply_orientation(orientation);
+    let rgb = dynimg.into_rgb8();
+    let swapped = matches!(
+        orientation,
+        Orientation::Rotate90
+            | Orientation::Rotate270
+            | Orientation::Rotate90FlipH
+            | Orientation::Rotate270FlipH
+    );
+    let (ow, oh) = if swapped {
+        (full_h, full_w)
+    } else {
+        (full_w, full_h)
+    };
+    let scale = (ow as f64 / rgb.width() as f64).max(1.0);
+    Photo {
+        rgb,
+        scale,
+        original_width: ow,
+        original_height: oh,
+    }
+}
+
+/// Area-average downscale (each output pixel = mean of the source pixels it covers, with
+/// fractional edge weights done per axis on integer bounds). Fast and alias-free enough.
+pub(crate) fn downscale(src: &RgbImage, nw: u32, nh: u32) -> RgbImage {
+    let (sw, sh) = (src.width() as usize, src.height() as usize);
+    let (nw_u, nh_u) = (nw as usize, nh as usize);
+    let sx: Vec<(usize, usize)> = (0..nw_u)
+        .map(|x| {
+            let a = x * sw / nw_u;
+            let b = ((x + 1) * sw / nw_u).max(a + 1).min(sw);
+            (a, b)
+        })
+        .collect();
+    let data = src.as_raw();
+    let mut out = vec![0u8; nw_u * nh_u * 3];
+    let mut acc = vec![0u32; nw_u * 3];
+    for y in 0..nh_u {
+        let y0 = y * sh / nh_u;
+        let y1 = ((y + 1) * sh / nh_u).max(y0 + 1).min(sh);
+        acc.iter_mut().for_each(|v| *v = 0);
+        for yy in y0..y1 {
+            let row = &data[yy * sw * 3..(yy + 1) * sw * 3];
+            for (x, &(a, b)) in sx.iter().enumerate() {
+                let (mut r, mut g, mut bl) = (0u32, 0u32, 0u32);
+                for p in row[a * 3..b * 3].chunks_exact(3) {
+                    r += p[0] as u32;
+                    g += p[1] as u32;
+                    bl += p[2] as u32;
+                }
+                acc[x * 3] += r;
+                acc[x * 3 + 1] += g;
+                acc[x * 3 + 2] += bl;
+            }
+        }
+        let rows = (y1 - y0) as u32;
+        let orow = &mut out[y * nw_u * 3..(y + 1) * nw_u * 3];
+        for (x, &(a, b)) in sx.iter().enumerate() {
+            let n = rows * (b - a) as u32;
+            for c in 0..3 {
+                orow[x * 3 + c] = ((acc[x * 3 + c] + n / 2) / n) as u8;
+            }
+        }
+    }
+    RgbImage::from_raw(nw, nh, out).expect("buffer size matches")
+}

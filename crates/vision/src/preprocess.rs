@@ -1,0 +1,294 @@
+//! Preprocessing: flat-field the light, map ink (colour-aware), binarise, tidy.
+//!
+//! 1. **Background (paper) estimate.** The image is cut into square blocks (`block` ≈ long side
+//!    / 200, 8 px at 1600 px) and the per-channel *maximum* of each block is kept: ink and thin
+//!    rulings are darker than paper, so a block maximum sees the paper as long as any paper shows
+//!    in the block. A max filter over `window` pixels (long side / 16 ≈ 100 px for photos, wider
+//!    than any felt-tip stroke or filled head) then removes blocks that are fully inked, and two
+//!    3×3 box blurs smooth the result. This is a downsampled greyscale closing, i.e. the classic
+//!    "estimate the paper by a large max filter" flat-field, at 1/64 of the cost.
+//! 2. **Ink strength** at each pixel is `max over R,G,B of (bg_c − I_c) / bg_c`: darkness
+//!    relative to the local paper in the channel where the ink is darkest. Grey pencil darkens
+//!    all three channels a little; red felt-tip darkens G and B a lot; yellow darkens B. Dividing
+//!    by the local background makes the measure independent of the light (shadowed paper has the
+//!    same ratio as lit paper) and of a pastel card's colour.
+//! 3. **Binarisation** by hysteresis on the strength: the paper's level and noise are measured
+//!    from the histogram (median and MAD: most pixels are paper), `low = max(24, m + 6σ)` and
+//!    `high = max(48, 2·low)`. Pixels above `high` seed strokes, which grow through pixels
+//!    above `low` (8-connected). Faint, grainy pencil survives because its darker grains seed the
+//!    stroke and its lighter grains join it; isolated JPEG noise and paper texture never reach
+//!    `high`. The absolute floors (24/255 ≈ 9 %, 48/255 ≈ 19 % darker than the paper) are the
+//!    global contrast floor that makes a blank page produce no ink at all.
+//! 4. **Morphology**: a 3×3 closing fills pinholes and grain gaps in strokes and smooths edges;
+//!    no opening (it would erase 1–2 px ballpoint lines) — specks are removed later by size,
+//!    relative to the other marks on the page.
+
+/// Parameters that differ between whole photos and single-glyph crops.
+#[derive(Debug, Clone, Copy)]
+pub struct Params {
+    /// Background window as a fraction of the long side.
+    pub window_frac: f64,
+}
+
+impl Params {
+    /// For photos of sheets and cards.
+    pub const PHOTO: Params = Params {
+        window_frac: 1.0 / 16.0,
+    };
+    /// For crops holding one glyph (nearly uniform light, strokes are large relative to size).
+    pub const CROP: Params = Params { window_frac: 0.45 };
+}
+
+/// The result of preprocessing.
+pub struct Preprocessed {
+    /// Binary ink map (1 = ink), row-major.
+    pub ink: Vec<u8>,
+    /// Block size in pixels of the low-resolution maps.
+    pub block: usize,
+    /// Width of the low-resolution maps, in blocks.
+    pub bw: usize,
+    /// Height of the low-resolution maps, in blocks.
+    pub bh: usize,
+    /// Block maximum of the luma, per block (paper/card/table brightness, ink ignored).
+    pub block_luma: Vec<u8>,
+}
+
+/// Runs steps 1–4 on an RGB image.
+pub fn preprocess(rgb: &image::RgbImage, params: Params) -> Preprocessed {
+    let (w, h) = (rgb.width() as usize, rgb.height() as usize);
+    let long = w.max(h).max(1);
+    let block = (long / 200).clamp(1, 16);
+    let bw = w.div_ceil(block);
+    let bh = h.div_ceil(block);
+    let data = rgb.as_raw();
+
+    // 1. Block maxima per channel.
+    let mut bmax = [vec![0u8; bw * bh], vec![0u8; bw * bh], vec![0u8; bw * bh]];
+    for y in 0..h {
+        let by = y / block;
+        let row = &data[y * w * 3..(y + 1) * w * 3];
+        for (x, p) in row.chunks_exact(3).enumerate() {
+            let bi = by * bw + x / block;
+            for c in 0..3 {
+                if p[c] > bmax[c][bi] {
+                    bmax[c][bi] = p[c];
+                }
+            }
+        }
+    }
+    let block_luma: Vec<u8> = (0..bw * bh)
+        .map(|i| ((bmax[0][i] as u32 + 2 * bmax[1][i] as u32 + bmax[2][i] as u32) / 4) as u8)
+        .collect();
+    let radius = ((long as f64 * params.window_frac) / (2.0 * block as f64)).ceil() as usize;
+    let bg: Vec<Vec<f32>> = bmax
+        .iter()
+        .map(|m| {
+            let f = max_filter(m, bw, bh, radius.max(1));
+            let f = box3(&box3(&f, bw, bh), bw, bh);
+            f.into_iter().map(|v| v.max(1) as f32).collect()
+        })
+        .collect();
+
+    // 2. Ink strength with bilinear interpolation of the background grid (block centres).
+    let xs: Vec<(usize, usize, f32)> = (0..w).map(|x| interp_index(x, block, bw)).collect();
+    let mut strength = vec![0u8; w * h];
+    let mut hist = [0u32; 256];
+    for y in 0..h {
+        let (y0, y1, fy) = interp_index(y, block, bh);
+        let row = &data[y * w * 3..(y + 1) * w * 3];
+        let out = &mut strength[y * w..(y + 1) * w];
+        for (x, p) in row.chunks_exact(3).enumerate() {
+            let (x0, x1, fx) = xs[x];
+            let mut s = 0f32;
+            for c in 0..3 {
+                let g = &bg[c];
+                let top = g[y0 * bw + x0] + (g[y0 * bw + x1] - g[y0 * bw + x0]) * fx;
+                let bot = g[y1 * bw + x0] + (g[y1 * bw + x1] - g[y1 * bw + x0]) * fx;
+                let b = top + (bot - top) * fy;
+                let d = (b - p[c] as f32) / b;
+                if d > s {
+                    s = d;
+                }
+            }
+            let v = (s * 255.0).clamp(0.0, 255.0) as u8;
+            out[x] = v;
+            hist[v as usize] += 1;
+        }
+    }
+
+    // 3. Hysteresis thresholds from the histogram.
+    let (low, high) = thresholds(&hist, (w * h) as u64);
+    let mut ink = hysteresis(&strength, w, h, low, high);
+
+    // 4. 3×3 closing.
+    ink = erode3(&dilate3(&ink, w, h), w, h);
+
+    Preprocessed {
+        ink,
+        block,
+        bw,
+        bh,
+        block_luma,
+    }
+}
+
+fn interp_index(x: usize, block: usize, n: usize) -> (usize, usize, f32) {
+    let pos = (x as f32 + 0.5) / block as f32 - 0.5;
+    if pos <= 0.0 {
+        return (0, 0, 0.0);
+    }
+    let i0 = (pos.floor() as usize).min(n - 1);
+    let i1 = (i0 + 1).min(n - 1);
+    (i0, i1, pos - i0 as f32)
+}
+
+/// Low and high hysteresis thresholds: see the module docs.
+pub fn thresholds(hist: &[u32; 256], total: u64) -> (u8, u8) {
+    let quantile = |q: f64| -> usize {
+        let target = (total as f64 * q) as u64;
+        let mut acc = 0u64;
+        for (i, &c) in hist.iter().enumerate() {
+            acc += c as u64;
+            if acc > target {
+                return i;
+            }
+        }
+        255
+    };
+    let m = quantile(0.5) as f64;
+    // MAD from the histogram of |v − m|.
+    let mut dev = [0u64; 256];
+    for (i, &c) in hist.iter().enumerate() {
+        dev[(i as f64 - m).abs() as usize] += c as u64;
+    }
+    let mut acc = 0u64;
+    let mut mad = 0.0;
+    for (i, &c) in dev.iter().enumerate() {
+        acc += c;
+        if acc * 2 > total {
+            mad = i as f64;
+            break;
+        }
+    }
+    let sigma = 1.4826 * mad.max(0.5);
+    let low = (m + 6.0 * sigma).clamp(24.0, 120.0);
+    let high = (2.0 * low).clamp(48.0, 200.0);
+    (low as u8, high as u8)
+}
+
+/// Hysteresis: pixels ≥ `high` seed, growing through 8-connected pixels ≥ `low`.
+pub fn hysteresis(s: &[u8], w: usize, h: usize, low: u8, high: u8) -> Vec<u8> {
+    let mut out = vec![0u8; w * h];
+    let mut stack: Vec<usize> = Vec::new();
+    for i in 0..w * h {
+        if s[i] < high || out[i] != 0 {
+            continue;
+        }
+        out[i] = 1;
+        stack.push(i);
+        while let Some(j) = stack.pop() {
+            let (x, y) = (j % w, j / w);
+            let x0 = x.saturating_sub(1);
+            let x1 = (x + 1).min(w - 1);
+            let y0 = y.saturating_sub(1);
+            let y1 = (y + 1).min(h - 1);
+            for yy in y0..=y1 {
+                for xx in x0..=x1 {
+                    let k = yy * w + xx;
+                    if out[k] == 0 && s[k] >= low {
+                        out[k] = 1;
+                        stack.push(k);
+                    }
+                }
+            }
+        }
+    }
+    out
+}
+
+/// Max filter of radius `r` (square window), separable, O(n·r) with small r.
+pub fn max_filter(src: &[u8], w: usize, h: usize, r: usize) -> Vec<u8> {
+    let mut tmp = vec![0u8; w * h];
+    for y in 0..h {
+        for x in 0..w {
+            let a = x.saturating_sub(r);
+            let b = (x + r).min(w - 1);
+            tmp[y * w + x] = *src[y * w + a..=y * w + b].iter().max().unwrap_or(&0);
+        }
+    }
+    let mut out = vec![0u8; w * h];
+    for y in 0..h {
+        let a = y.saturating_sub(r);
+        let b = (y + r).min(h - 1);
+        for x in 0..w {
+            let mut m = 0u8;
+            for yy in a..=b {
+                m = m.max(tmp[yy * w + x]);
+            }
+            out[y * w + x] = m;
+        }
+    }
+    out
+}
+
+/// 3×3 box mean (edges clamped).
+pub fn box3(src: &[u8], w: usize, h: usize) -> Vec<u8> {
+    let mut out = vec![0u8; w * h];
+    for y in 0..h {
+        for x in 0..w {
+            let mut s = 0u32;
+            let mut n = 0u32;
+            for yy in y.saturating_sub(1)..=(y + 1).min(h - 1) {
+                for xx in x.saturating_sub(1)..=(x + 1).min(w - 1) {
+                    s += src[yy * w + xx] as u32;
+                    n += 1;
+                }
+            }
+            out[y * w + x] = (s / n) as u8;
+        }
+    }
+    out
+}
+
+fn morph3(src: &[u8], w: usize, h: usize, dilate: bool) -> Vec<u8> {
+    let op = |a: u8, b: u8| if dilate { a.max(b) } else { a.min(b) };
+    let mut tmp = vec![0u8; w * h];
+    for y in 0..h {
+        let row = &src[y * w..(y + 1) * w];
+        let t = &mut tmp[y * w..(y + 1) * w];
+        for x in 0..w {
+            let mut v = row[x];
+            if x > 0 {
+                v = op(v, row[x - 1]);
+            }
+            if x + 1 < w {
+                v = op(v, row[x + 1]);
+            }
+            t[x] = v;
+        }
+    }
+    let mut out = vec![0u8; w * h];
+    for y in 0..h {
+        for x in 0..w {
+            let mut v = tmp[y * w + x];
+            if y > 0 {
+                v = op(v, tmp[(y - 1) * w + x]);
+            }
+            if y + 1 < h {
+                v = op(v, tmp[(y + 1) * w + x]);
+            }
+            out[y * w + x] = v;
+        }
+    }
+    out
+}
+
+/// 3×3 binary dilation.
+pub fn dilate3(src: &[u8], w: usize, h: usize) -> Vec<u8> {
+    morph3(src, w, h, true)
+}
+
+/// 3×3 binary erosion (outside the image counts as neither: edges use the clamped window).
+pub fn erode3(src: &[u8], w: usize, h: usize) -> Vec<u8> {
+    morph3(src, w, h, false)
+}

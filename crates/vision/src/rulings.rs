@@ -1,0 +1,212 @@
+//! Removal of exercise-book rulings (long thin near-horizontal and near-vertical lines).
+//!
+//! Rulings are straight (perspective keeps lines straight), thin, and much longer than any
+//! glyph: they cross the whole sheet. They are found with a restricted Hough transform on a 2×
+//! downsampled ink map (an OR of 2×2 blocks), for line directions within ±15° of horizontal in
+//! 0.5° steps; the vertical family is handled by transposing the buffer. A line is a ruling
+//! when its accumulator cell (two adjacent ρ bins, to tolerate a line straddling them) collects
+//! at least 40 % of the sheet's extent in that direction and is a local maximum over ±2 angle
+//! steps and ±3 ρ bins. A row of arrows cannot reach this: arrows are separated by gaps and
+//! their strokes are not aligned to within 2 px over the sheet.
+//!
+//! Removal is local and conservative: walking along each detected line at full resolution, an
+//! ink run *across* the line (vertical run for a horizontal ruling) that meets the line's ±2 px
+//! band is cleared only if it is short (≤ `max_thickness`, i.e. ruling-thin). A stroke crossing
+//! the ruling has a long cross-run and is left whole; a stroke crossing obliquely loses a
+//! small gap, which the glyph grouping rejoins.
+
+/// Removes rulings from `ink` in place. `span_x`/`span_y` are the sheet's extent in pixels;
+/// a ruling must collect votes from at least `frac` of that extent.
+pub fn remove_rulings(ink: &mut [u8], w: usize, h: usize, span_x: usize, span_y: usize, frac: f32) {
+    remove_horizontal(ink, w, h, span_x, frac);
+    let mut t = transpose(ink, w, h);
+    remove_horizontal(&mut t, h, w, span_y, frac);
+    let back = transpose(&t, h, w);
+    ink.copy_from_slice(&back);
+}
+
+fn transpose(src: &[u8], w: usize, h: usize) -> Vec<u8> {
+    let mut out = vec![0u8; w * h];
+    const T: usize = 32;
+    for by in (0..h).step_by(T) {
+        for bx in (0..w).step_by(T) {
+            for y in by..(by + T).min(h) {
+                for x in bx..(bx + T).min(w) {
+                    out[x * h + y] = src[y * w + x];
+                }
+            }
+        }
+    }
+    out
+}
+
+const ANGLE_STEPS: usize = 61; // −15° … +15° in 0.5° steps.
+
+fn remove_horizontal(ink: &mut [u8], w: usize, h: usize, span: usize, frac: f32) {
+    let (hw, hh) = (w / 2, h / 2);
+    if hw < 8 || hh < 8 {
+        return;
+    }
+    // Half-resolution points.
+    let mut pts: Vec<(f32, f32)> = Vec::new();
+    for y in 0..hh {
+        for x in 0..hw {
+            let i = 2 * y * w + 2 * x;
+            if ink[i] | ink[i + 1] | ink[i + w] | ink[i + w + 1] != 0 {
+                pts.push((x as f32, y as f32));
+            }
+        }
+    }
+    if pts.is_empty() {
+        return;
+    }
+    let min_votes = (frac * span as f32 / 2.0).max(20.0) as u32;
+    if pts.len() < min_votes as usize {
+        return;
+    }
+    let angles: Vec<(f32, f32)> = (0..ANGLE_STEPS)
+        .map(|k| {
+            let a = ((k as f32) * 0.5 - 15.0).to_radians();
+            (a.sin(), a.cos())
+        })
+        .collect();
+    // rho = y cos a − x sin a, shifted so it is non-negative.
+    let off = (hw as f32 * 0.27).ceil() + 2.0;
+    let nrho = (hh as f32 + 2.0 * off) as usize + 2;
+    let mut acc = vec![0u32; ANGLE_STEPS * nrho];
+    for &(x, y) in &pts {
+        for (k, &(s, c)) in angles.iter().enumerate() {
+            let r = (y * c - x * s + off) as usize;
+            acc[k * nrho + r] += 1;
+        }
+    }
+    let pair = |k: usize, r: usize| acc[k * nrho + r] + acc[k * nrho + r + 1];
+    let mut lines: Vec<(usize, usize)> = Vec::new();
+    for k in 0..ANGLE_STEPS {
+        for r in 0..nrho - 1 {
+            let v = pair(k, r);
+            if v < min_votes {
+                continue;
+            }
+            let mut is_max = true;
+            'n: for kk in k.saturating_sub(2)..=(k + 2).min(ANGLE_STEPS - 1) {
+                for rr in r.saturating_sub(3)..=(r + 3).min(nrho - 2) {
+                    if (kk, rr) == (k, r) {
+                        continue;
+                    }
+                    let u = pair(kk, rr);
+                    // Ties broken by position so one of equal neighbours wins.
+                    if u > v || (u == v && (kk, rr) < (k, r)) {
+                        is_max = false;
+                        break 'n;
+                    }
+                }
+            }
+            if is_max {
+                lines.push((k, r));
+            }
+        }
+    }
+    let max_thickness = 7usize;
+    for (k, r) in lines {
+        // Half-res line: y·c − x·s = r + 1 − off (centre of the two bins) ⇒ full res ×2.
+        let rho0 = 2.0 * (r as f32 + 1.0 - off) + 0.5;
+        // Refine angle (±1 step) and offset (±1.5 px) by the longest covered stretch: votes
+        // count pixels, so a short thick stroke can collect many; the line's *length* covered
+        // by ink must reach the threshold too.
+        let mut best_fit = (0usize, 0f32, 1f32, rho0);
+        for &(s, c) in &angles[k.saturating_sub(1)..=(k + 1).min(ANGLE_STEPS - 1)] {
+            for d in [-1.5f32, -0.75, 0.0, 0.75, 1.5] {
+                let len = covered_length(ink, w, h, s, c, rho0 + d);
+                if len > best_fit.0 {
+                    best_fit = (len, s, c, rho0 + d);
+                }
+            }
+        }
+        let (len, s, c, rho_full) = best_fit;
+        if (len as f32) < frac * span as f32 {
+            continue;
+        }
+        for x in 0..w {
+            let yc = (rho_full + x as f32 * s) / c;
+            if yc < -3.0 || yc > h as f32 + 3.0 {
+                continue;
+            }
+            let yc = yc.round() as i64;
+            let mut y = (yc - 2).max(0);
+            while y <= (yc + 2).min(h as i64 - 1) {
+                let yu = y as usize;
+                if ink[yu * w + x] == 0 {
+                    y += 1;
+                    continue;
+                }
+                // Extent of the vertical run through (x, y).
+                let mut top = yu;
+                while top > 0 && ink[(top - 1) * w + x] != 0 && yu - top <= max_thickness {
+                    top -= 1;
+                }
+                let mut bot = yu;
+                while bot + 1 < h && ink[(bot + 1) * w + x] != 0 && bot - top <= max_thickness {
+                    bot += 1;
+                }
+                if bot - top < max_thickness {
+                    for yy in top..=bot {
+                        ink[yy * w + x] = 0;
+                    }
+                }
+                y = bot as i64 + 1;
+            }
+        }
+    }
+}
+
+/// Longest stretch along the line `y·c − x·s = rho` where ink lies within ±1 px of it,
+/// bridging gaps up to 20 px (faint rulings binarise with holes; a column of aligned arrow
+/// shafts has gaps of a row spacing).
+fn covered_length(ink: &[u8], w: usize, h: usize, s: f32, c: f32, rho: f32) -> usize {
+    let (mut best, mut start, mut last) = (0usize, None::<usize>, 0usize);
+    for x in 0..w {
+        let yc = ((rho + x as f32 * s) / c).round() as i64;
+        let hit =
+            ((yc - 1).max(0)..=(yc + 1).min(h as i64 - 1)).any(|y| ink[y as usize * w + x] != 0);
+        if hit {
+            match start {
+                Some(s0) if x - last <= 20 => best = best.max(x - s0 + 1),
+                _ => {
+                    start = Some(x);
+                    best = best.max(1);
+                }
+            }
+            last = x;
+        }
+    }
+    best
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn removes_long_line_keeps_crossing_stroke() {
+        let (w, h) = (400, 300);
+        let mut ink = vec![0u8; w * h];
+        // Slightly sloped ruling, 2 px thick.
+        for x in 0..w {
+            let y = 100 + x / 40;
+            ink[y * w + x] = 1;
+            ink[(y + 1) * w + x] = 1;
+        }
+        // Vertical stroke crossing it, 4 px wide, 80 px long.
+        for y in 60..140 {
+            for x in 200..204 {
+                ink[y * w + x] = 1;
+            }
+        }
+        remove_rulings(&mut ink, w, h, w, h, 0.4);
+        let line_left: u32 = (0..150).map(|x| ink[(100 + x / 40) * w + x] as u32).sum();
+        assert_eq!(line_left, 0);
+        let stroke: u32 = (60..140).map(|y| ink[y * w + 201] as u32).sum();
+        assert_eq!(stroke, 80, "the crossing stroke must stay whole");
+    }
+}

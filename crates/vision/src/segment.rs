@@ -1,0 +1,202 @@
+//! Segmentation: ink components → glyphs (stroke grouping) and distractor rejection.
+//!
+//! * **Specks**: components under `10·u²` pixels (`u` = long side / 1600) are noise and dropped
+//!   silently (they would flood the overlay).
+//! * **Lines**: a component longer than 25 % of the sheet's extent and thinner than `5·u` px on
+//!   average (area / length) is a ruling fragment, margin line or paper edge: rejected.
+//! * **Grouping**: an arrow is often several strokes (a head that does not touch its shaft, a
+//!   loop with a separate head). Groups are merged, repeatedly until stable, when the Euclidean
+//!   gap between their boxes is at most `0.15 × max(size)` (+1 px), where size is the longer box
+//!   side, capped at `0.2 ×` the typical glyph size once that is known. Children leave gaps of
+//!   at least about 25 % of a glyph between arrows, so neighbours in a row stay apart, while a
+//!   detached head (a few pixels away) or a head inside a loop (boxes overlap) joins its glyph.
+//! * **Distractors** are judged against the typical glyph size `S`, the median of group sizes
+//!   weighted by box area (so many specks, dots or title letters cannot define `S`):
+//!   groups smaller than `0.35·S` (tiny marks, dots far from anything), larger than `3.5·S`
+//!   (blobs, hands, shadows), more elongated than 6:1 (lines), or a printed title — a wide, low
+//!   group (width ≥ 2.5 × height, height < 0.7·S) made of at least 3 separate marks — are
+//!   rejected.
+
+use crate::components::{Component, Labels};
+use hpl_core::BBox;
+use image::GrayImage;
+
+/// A group of components forming one glyph.
+#[derive(Debug, Clone)]
+pub struct Group {
+    /// Union of the member boxes.
+    pub bbox: BBox,
+    /// Total ink pixels.
+    pub area: u64,
+    /// Labels (1-based) of the members.
+    pub members: Vec<u32>,
+}
+
+fn size(b: &BBox) -> f64 {
+    b.width().max(b.height()) as f64
+}
+
+fn gap(a: &BBox, b: &BBox) -> f64 {
+    let (gx, gy) = a.gap(b);
+    ((gx as f64).powi(2) + (gy as f64).powi(2)).sqrt()
+}
+
+/// Result of sheet segmentation.
+pub struct Segmented {
+    /// Accepted glyph groups (unordered).
+    pub glyphs: Vec<Group>,
+    /// Rejected boxes.
+    pub rejected: Vec<BBox>,
+}
+
+/// Groups `groups` in place by proximity (see module docs). `k` is the gap factor.
+pub fn merge_groups(mut groups: Vec<Group>, k: f64, cap: Option<f64>) -> Vec<Group> {
+    loop {
+        let mut merged = false;
+        groups.sort_by_key(|g| g.bbox.x0);
+        let mut i = 0;
+        while i < groups.len() {
+            let mut j = i + 1;
+            while j < groups.len() {
+                let (a, b) = (&groups[i].bbox, &groups[j].bbox);
+                let mut thr = k * size(a).max(size(b)) + 1.0;
+                if let Some(c) = cap {
+                    thr = thr.min(c);
+                }
+                if b.x0 as f64 > a.x1 as f64 + thr {
+                    // Sorted by x0: later groups start even further right — but the union may
+                    // have grown, so keep scanning only within reach.
+                    j += 1;
+                    continue;
+                }
+                if gap(a, b) <= thr {
+                    let g = groups.remove(j);
+                    let gi = &mut groups[i];
+                    gi.bbox = gi.bbox.union(&g.bbox);
+                    gi.area += g.area;
+                    gi.members.extend(g.members);
+                    merged = true;
+                    j = i + 1;
+                } else {
+                    j += 1;
+                }
+            }
+            i += 1;
+        }
+        if !merged {
+            return groups;
+        }
+    }
+}
+
+/// Median of group sizes weighted by box area (big marks count more than specks or letters).
+pub fn typical_size(groups: &[Group]) -> f64 {
+    if groups.is_empty() {
+        return 0.0;
+    }
+    let mut v: Vec<(f64, u64)> = groups
+        .iter()
+        .map(|g| (size(&g.bbox), g.bbox.area()))
+        .collect();
+    v.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let total: u64 = v.iter().map(|x| x.1).sum();
+    let mut acc = 0;
+    for (s, a) in &v {
+        acc += a;
+        if acc * 2 >= total {
+            return *s;
+        }
+    }
+    v[v.len() - 1].0
+}
+
+/// Segments a sheet: components → groups → accepted glyphs and rejected distractors.
+pub fn segment_sheet(labels: &Labels, unit: f64, extent: (u32, u32), gap_factor: f64) -> Segmented {
+    let speck = (10.0 * unit * unit).max(3.0);
+    let mut rejected = Vec::new();
+    let mut groups = Vec::new();
+    let span = extent.0.max(extent.1) as f64;
+    for (k, c) in labels.components.iter().enumerate() {
+        if (c.area as f64) < speck {
+            continue;
+        }
+        if is_line(c, unit, span) {
+            rejected.push(c.bbox);
+            continue;
+        }
+        groups.push(Group {
+            bbox: c.bbox,
+            area: c.area as u64,
+            members: vec![k as u32 + 1],
+        });
+    }
+    let groups = merge_groups(groups, gap_factor, None);
+    let s = typical_size(&groups);
+    // Second pass with the cap (does nothing unless the first pass over-reached, which it
+    // cannot undo; the cap matters for groups formed from now on).
+    let groups = merge_groups(groups, gap_factor, Some(0.2 * s + 1.0));
+    let s = typical_size(&groups);
+    let mut glyphs = Vec::new();
+    for g in groups {
+        let sz = size(&g.bbox);
+        let (w, h) = (g.bbox.width() as f64, g.bbox.height() as f64);
+        let elongated = w.max(h) / w.min(h).max(1.0) > 6.0;
+        let title = w >= 2.5 * h && h < 0.7 * s && g.members.len() >= 3;
+        if sz < 0.35 * s || sz > 3.5 * s || elongated || title {
+            rejected.push(g.bbox);
+        } else {
+            glyphs.push(g);
+        }
+    }
+    Segmented { glyphs, rejected }
+}
+
+fn is_line(c: &Component, unit: f64, span: f64) -> bool {
+    let len = size(&c.bbox);
+    len > 0.25 * span && (c.area as f64 / len) < 5.0 * unit
+}
+
+/// The tight mask of a group (255 = ink of its members).
+pub fn group_mask(labels: &Labels, g: &Group) -> GrayImage {
+    let b = g.bbox;
+    let mut set: Vec<u32> = g.members.clone();
+    set.sort_unstable();
+    let mut img = GrayImage::new(b.width(), b.height());
+    let w = labels.width;
+    for y in b.y0..b.y1 {
+        let row = &labels.labels[y as usize * w..(y as usize + 1) * w];
+        for x in b.x0..b.x1 {
+            let l = row[x as usize];
+            if l != 0 && set.binary_search(&l).is_ok() {
+                img.put_pixel(x - b.x0, y - b.y0, image::Luma([255]));
+            }
+        }
+    }
+    img
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn g(x0: u32, y0: u32, x1: u32, y1: u32, area: u64) -> Group {
+        Group {
+            bbox: BBox::new(x0, y0, x1, y1),
+            area,
+            members: vec![x0 + 1],
+        }
+    }
+
+    #[test]
+    fn merges_detached_head_not_neighbours() {
+        // Shaft, a detached head 5 px above it, and a neighbour arrow 30 px to the right.
+        let groups = vec![
+            g(45, 40, 55, 140, 1000),
+            g(30, 10, 70, 35, 300),
+            g(100, 10, 140, 140, 1300),
+        ];
+        let m = merge_groups(groups, 0.15, None);
+        assert_eq!(m.len(), 2);
+        assert_eq!(m[0].bbox, BBox::new(30, 10, 70, 140));
+    }
+}
