@@ -344,8 +344,17 @@ fn load_glyph_set(data: &Path) -> Result<dataset::GlyphSet> {
             folder.display()
         );
     }
-    for (path, reason) in &set.failures {
+    const SHOWN: usize = 5;
+    for (path, reason) in set.failures.iter().take(SHOWN) {
         eprintln!("warning: skipped {}: {reason}", path.display());
+    }
+    if set.failures.len() > SHOWN {
+        eprintln!(
+            "warning: skipped {} more files that could not be used ({} of {} in all)",
+            set.failures.len() - SHOWN,
+            set.failures.len(),
+            set.failures.len() + set.samples.len()
+        );
     }
     if set.samples.is_empty() {
         bail!("no usable glyphs in {}", data.display());

@@ -25,11 +25,15 @@
 //!   bounding box and enclosing circle, start-point-invariant but rotation-covariant Fourier
 //!   products, the raw x/y density histograms and the 6×6 grid — for ↑ vs ↓ and ↱ vs ↰.
 //!
-//! Vector layout: `fourier` (30) · `geometric` (43) · `grid` (36) · `hist_x` (16) · `hist_y`
-//! (16) · `hellinger` (12) = 153 values.
+//! A gap-aligned angular profile ([`angular`]) adds a rotation-invariant, mirror-chiral cue for
+//! loops: whether the head comes before or after the gap when walking round clockwise.
+//!
+//! Vector layout: `fourier` (30) · `geometric` (43) · `grid` (36) · `angular` (50) · `hist_x`
+//! (16) · `hist_y` (16) · `hellinger` (12) = 203 values.
 
 #![deny(missing_docs)]
 
+pub mod angular;
 pub mod fourier;
 pub mod geometric;
 pub mod grid;
@@ -63,11 +67,18 @@ pub struct GlyphFeatures {
     pub histograms: DensityHistograms,
     /// 6×6 ink-density grid ([`grid::names`]), summing to 1.
     pub grid: Vec<f64>,
+    /// Gap-aligned angular ink profile ([`angular::names`]), for loop direction.
+    pub angular: Vec<f64>,
 }
 
 /// Length of [`feature_vector`].
 pub const FEATURE_COUNT: usize =
-    fourier::FOURIER_LEN + geometric::GEOMETRIC_LEN + grid::GRID_LEN + 2 * BINS + 2 * SYMBOL_COUNT;
+    fourier::FOURIER_LEN
+    + geometric::GEOMETRIC_LEN
+    + grid::GRID_LEN
+    + angular::ANGULAR_LEN
+    + 2 * BINS
+    + 2 * SYMBOL_COUNT;
 
 /// Describes one glyph mask (any size; ink = pixels > 127; all ink is one glyph).
 ///
@@ -81,6 +92,7 @@ pub fn describe(mask: &GrayImage) -> Result<GlyphFeatures, FeatureError> {
         geometric: geometric::features(&g, &contour),
         histograms: DensityHistograms::of(&g.redrawn),
         grid: grid::density(&g.redrawn),
+        angular: angular::profile(&g.redrawn),
     })
 }
 
@@ -97,6 +109,7 @@ pub fn feature_vector(f: &GlyphFeatures, centroids: &ClassCentroids) -> Vec<f64>
     let v: Vec<f64> = fixed(&f.fourier, fourier::FOURIER_LEN)
         .chain(fixed(&f.geometric, geometric::GEOMETRIC_LEN))
         .chain(fixed(&f.grid, grid::GRID_LEN))
+        .chain(fixed(&f.angular, angular::ANGULAR_LEN))
         .chain(hx)
         .chain(hy)
         .chain(fixed(&centroids.hellinger(&f.histograms), 2 * SYMBOL_COUNT))
@@ -112,6 +125,7 @@ pub fn feature_names() -> Vec<String> {
     let mut n = fourier::names();
     n.extend(geometric::NAMES.iter().map(|s| s.to_string()));
     n.extend(grid::names());
+    n.extend(angular::names());
     n.extend((0..BINS).map(|i| format!("hist_x_{i}")));
     n.extend((0..BINS).map(|i| format!("hist_y_{i}")));
     n.extend(ClassCentroids::names());

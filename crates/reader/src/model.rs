@@ -178,3 +178,83 @@ impl Model {
         self.classify_mask(&mask)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn tiny_model() -> Model {
+        // Two well-separated classes of random-looking but fixed feature vectors.
+        let n = hpl_features::FEATURE_COUNT;
+        let x: Vec<Vec<f64>> = (0..40)
+            .map(|i| (0..n).map(|j| ((i % 2) as f64) * 2.0 + ((i * 31 + j * 7) % 13) as f64 / 50.0).collect())
+            .collect();
+        let y: Vec<usize> = (0..40).map(|i| if i % 2 == 0 { 0 } else { 4 }).collect();
+        let classifier = hpl_classify::fit(ClassifierKind::Knn, &x, &y, 1).unwrap();
+        Model::new(
+            ClassCentroids::fit(std::iter::empty()),
+            classifier,
+            TrainingSummary {
+                samples_per_class: [20, 0, 0, 0, 20, 0],
+                seed: 1,
+            },
+        )
+    }
+
+    #[test]
+    fn save_and_load_round_trip() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("m.json");
+        let model = tiny_model();
+        model.save(&path).unwrap();
+        let back = Model::load(&path).unwrap();
+        assert_eq!(back.kind(), ClassifierKind::Knn);
+        assert_eq!(back.training, model.training);
+        let probe = vec![2.1; hpl_features::FEATURE_COUNT];
+        assert_eq!(
+            back.classifier.predict_proba(&probe),
+            model.classifier.predict_proba(&probe)
+        );
+    }
+
+    #[test]
+    fn damaged_or_foreign_files_are_refused_with_a_reason() {
+        let dir = tempfile::tempdir().unwrap();
+        let cases = [
+            ("garbage", "not a model file"),
+            ("{\"weights\": [1, 2]}", "not an HPL model"),
+            ("{\"format_version\": 99}", "format 99 is not supported"),
+            ("{\"format_version\": 1, \"feature_count\": 3}", "damaged model file"),
+        ];
+        for (text, expected) in cases {
+            let path = dir.path().join("bad.json");
+            std::fs::write(&path, text).unwrap();
+            let err = Model::load(&path).unwrap_err().to_string();
+            assert!(err.contains(expected), "{text}: {err}");
+        }
+        let mut value = serde_json::to_value(tiny_model()).unwrap();
+        value["feature_count"] = 3.into();
+        let path = dir.path().join("old.json");
+        std::fs::write(&path, value.to_string()).unwrap();
+        let err = Model::load(&path).unwrap_err().to_string();
+        assert!(err.contains("retrain"), "{err}");
+        assert!(Model::load(&dir.path().join("missing.json")).is_err());
+    }
+
+    #[test]
+    fn low_confidence_is_flagged() {
+        let model = tiny_model();
+        let p = model.prediction_from([0.4, 0.35, 0.25, 0.0, 0.0, 0.0]);
+        assert_eq!(p.class, Symbol::Up);
+        assert!(p.unsure);
+        let p = model.prediction_from([0.05, 0.0, 0.0, 0.0, 0.95, 0.0]);
+        assert_eq!(p.class, Symbol::RotateRight);
+        assert!(!p.unsure);
+    }
+
+    #[test]
+    fn the_shipped_model_loads() {
+        let model = Model::shipped().expect("models/default.json is a valid model for this build");
+        assert!(model.training.samples_per_class.iter().sum::<usize>() > 1000);
+    }
+}

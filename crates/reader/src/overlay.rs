@@ -60,14 +60,15 @@ fn label(image: &mut RgbImage, x: i32, y: i32, text: &str, scale: f32, colour: R
 /// Draws the reading on a copy of its photo.
 pub fn draw(reading: &Reading) -> RgbImage {
     let mut image = reading.photo.rgb.clone();
+    let (width, height) = image.dimensions();
     let to_working = |b: &BBox| {
         let s = 1.0 / reading.photo.scale;
         let scaled = b.scaled(s);
         BBox::new(
-            scaled.x0.min(image.width()),
-            scaled.y0.min(image.height()),
-            scaled.x1.min(image.width()),
-            scaled.y1.min(image.height()),
+            scaled.x0.min(width),
+            scaled.y0.min(height),
+            scaled.x1.min(width),
+            scaled.y1.min(height),
         )
     };
     let long_side = image.width().max(image.height()) as f32;

@@ -8,7 +8,9 @@
 //! holes (loops of thick ink, glyph interiors) are filled, and regions inside them are absorbed
 //! unless clearly brighter (a card on a table is a hole of the table, not part of it).
 //!
-//! * **Cards**: regions of 0.3–20 % of the frame, clearly brighter than the frame's median block
+//! * **Cards**: regions of 0.08–20 % of the frame (cards on a far-away table are ~8×6 blocks),
+//!   holding ink (≥ 15 pixels of strength ≥ 32 in the interior: blank checks of a tablecloth
+//!   are not cards, and only inked candidates define the typical card size), clearly brighter than the frame's median block
 //!   (the table: +30 levels), filling ≥ 75 % of their minimum-area rectangle (imageproc's
 //!   `min_area_rect`, so rotated cards count), and of similar size (within ×0.3…×3 of the median
 //!   card candidate). The card interior is its region eroded by one block, which keeps the
@@ -17,8 +19,10 @@
 //!   median block minus 10 levels; a dark table can be larger than the sheet), holes filled, eroded by one block (paper edge,
 //!   shadow). When no such region exists (the sheet fills the frame, or the photo is a close
 //!   crop) the whole frame minus a 1-block border is used.
-//! * **Auto mode** picks cards when at least one card is found and no sheet-sized bright region
-//!   (≥ 25 % of the frame) exists; otherwise sheet.
+//! * **Auto mode** picks cards when at least one card is found and either no sheet-sized bright
+//!   region (≥ 25 % of the frame) exists or the cards hold more ink than the rest of that
+//!   "sheet" (white checks or a pale table); otherwise sheet. A Cards request with no card found
+//!   is analysed, and reported, as a sheet.
 
 use hpl_core::BBox;
 use imageproc::point::Point;
@@ -42,6 +46,10 @@ pub struct Layout {
     /// Whether a real sheet-sized bright region was seen, at least as bright as the cards
     /// (minus 30 levels) when there are cards: a dark table is not a sheet.
     pub sheet_found: bool,
+    /// Ink evidence inside the card interiors.
+    pub card_ink: u64,
+    /// Ink evidence inside the sheet mask, outside the cards.
+    pub sheet_ink: u64,
 }
 
 struct Region {
@@ -53,7 +61,13 @@ struct Region {
 const EDGE_STEP: i32 = 16;
 
 /// Analyses the block brightness map.
-pub fn analyse_layout(luma: &[u8], bw: usize, bh: usize, block: usize) -> Layout {
+pub fn analyse_layout(
+    luma: &[u8],
+    block_ink: &[u16],
+    bw: usize,
+    bh: usize,
+    block: usize,
+) -> Layout {
     let n = bw * bh;
     // Edge blocks.
     let mut edge = vec![false; n];
@@ -116,7 +130,7 @@ pub fn analyse_layout(luma: &[u8], bw: usize, bh: usize, block: usize) -> Layout
         });
     }
     // Fill holes of the larger regions (≥ 0.2 % of the frame).
-    let min_fill = (n / 500).max(4);
+    let min_fill = (n / 3000).max(4);
     for r in regions.iter_mut() {
         if r.area >= min_fill {
             r.filled = fill_holes(&r.filled, bw, bh);
@@ -160,7 +174,7 @@ pub fn analyse_layout(luma: &[u8], bw: usize, bh: usize, block: usize) -> Layout
             continue;
         }
         let a = r.filled.len() as f64;
-        if a < 0.003 * frame || a > 0.20 * frame || r.mean < median + 30.0 {
+        if a < 0.0008 * frame || a > 0.20 * frame || r.mean < median + 30.0 {
             continue;
         }
         let pts: Vec<Point<i32>> = r
@@ -177,6 +191,15 @@ pub fn analyse_layout(luma: &[u8], bw: usize, bh: usize, block: usize) -> Layout
     }
     let mut cards = Vec::new();
     let mut card_means = Vec::new();
+    let mut card_ink = 0u64;
+    // Only inked candidates define the typical card size.
+    cands.retain(|&(ri, _)| {
+        let mut mask = vec![0u8; n];
+        for &i in &regions[ri].filled {
+            mask[i] = 1;
+        }
+        ink_in(&erode4(&mask, bw, bh), block_ink) >= MIN_CARD_INK
+    });
     if !cands.is_empty() {
         let mut areas: Vec<f64> = cands.iter().map(|c| c.1).collect();
         areas.sort_by(|a, b| a.total_cmp(b));
@@ -193,6 +216,11 @@ pub fn analyse_layout(luma: &[u8], bw: usize, bh: usize, block: usize) -> Layout
             let Some(bbox) = mask_bbox(&mask, bw, bh, block) else {
                 continue;
             };
+            let ink = ink_in(&mask, block_ink);
+            if ink < MIN_CARD_INK {
+                continue; // a blank patch (a check of the tablecloth, a blank card)
+            }
+            card_ink += ink;
             cards.push(Card { bbox, mask });
             card_means.push(regions[ri].mean);
         }
@@ -231,11 +259,30 @@ pub fn analyse_layout(luma: &[u8], bw: usize, bh: usize, block: usize) -> Layout
             mask
         }
     };
+    let mut sheet_ink = 0u64;
+    for i in 0..n {
+        if sheet[i] != 0 && !cards.iter().any(|c| c.mask[i] != 0) {
+            sheet_ink += block_ink[i] as u64;
+        }
+    }
     Layout {
         cards,
         sheet,
         sheet_found,
+        card_ink,
+        sheet_ink,
     }
+}
+
+/// Evidence pixels a card interior must hold to count as a card with a glyph.
+const MIN_CARD_INK: u64 = 15;
+
+fn ink_in(mask: &[u8], block_ink: &[u16]) -> u64 {
+    mask.iter()
+        .zip(block_ink)
+        .filter(|(m, _)| **m != 0)
+        .map(|(_, &k)| k as u64)
+        .sum()
 }
 
 fn quad_area(p: &[Point<i32>; 4]) -> f64 {

@@ -154,21 +154,33 @@ pub fn analyse(photo: &Photo, mode: Option<LayoutMode>) -> Result<Page, VisionEr
         return Err(VisionError::Decode("the picture has no pixels".to_string()));
     }
     let unit = w.max(h) as f64 / 1600.0;
-    let pre = preprocess::preprocess(rgb, preprocess::Params::PHOTO);
-    let lay = layout::analyse_layout(&pre.block_luma, pre.bw, pre.bh, pre.block);
+    let pre = preprocess::strength(rgb, preprocess::Params::PHOTO);
+    let lay = layout::analyse_layout(&pre.block_luma, &pre.block_ink, pre.bw, pre.bh, pre.block);
     let cards_mode = match mode {
         Some(LayoutMode::Cards) => !lay.cards.is_empty(),
         Some(LayoutMode::Sheet) => false,
-        None => !lay.cards.is_empty() && !lay.sheet_found,
+        // Cards when some are found and either no sheet-sized bright region exists or the
+        // cards hold more ink than the rest of the "sheet" (a white check pattern or a pale
+        // table can look like a sheet; its ink is the cards').
+        None => !lay.cards.is_empty() && (!lay.sheet_found || lay.card_ink > lay.sheet_ink),
     };
-    let out_mode = mode.unwrap_or(if cards_mode {
+    // The mode actually used: a Cards request without any card found is read as a sheet.
+    let out_mode = if cards_mode {
         LayoutMode::Cards
     } else {
         LayoutMode::Sheet
-    });
-    let mut ink = pre.ink;
+    };
     let block = pre.block;
     let bw = pre.bw;
+    let mut card_union = vec![0u8; pre.bw * pre.bh];
+    for c in &lay.cards {
+        for (a, &b) in card_union.iter_mut().zip(&c.mask) {
+            *a |= b;
+        }
+    }
+    let roi = if cards_mode { &card_union } else { &lay.sheet };
+    let hist = preprocess::masked_hist(&pre.strength, w, h, roi, block, bw);
+    let mut ink = preprocess::binarise(&pre.strength, w, h, &hist);
     let mask_with = |ink: &mut [u8], m: &[u8]| {
         for y in 0..h {
             let mrow = &m[(y / block) * bw..];
@@ -182,13 +194,7 @@ pub fn analyse(photo: &Photo, mode: Option<LayoutMode>) -> Result<Page, VisionEr
     let mut glyphs = Vec::new();
     let mut rejected = Vec::new();
     if cards_mode {
-        let mut all = vec![0u8; pre.bw * pre.bh];
-        for c in &lay.cards {
-            for (a, &b) in all.iter_mut().zip(&c.mask) {
-                *a |= b;
-            }
-        }
-        mask_with(&mut ink, &all);
+        mask_with(&mut ink, &card_union);
         let labels = components::label(&ink, w, h);
         let speck = (10.0 * unit * unit).max(3.0);
         // Assign each component to the card holding its first pixel's block.
@@ -301,8 +307,43 @@ pub fn glyph_mask_from_image(rgb: &RgbImage) -> Result<GrayImage, VisionError> {
     if w == 0 || h == 0 {
         return Err(VisionError::NoInk);
     }
-    let pre = preprocess::preprocess(rgb, preprocess::Params::CROP);
-    let mut ink = pre.ink;
+    let mut st = preprocess::strength(rgb, preprocess::Params::CROP);
+    let ink = preprocess::binarise(&st.strength, w, h, &st.hist);
+    match crop_mask(ink, w, h) {
+        Err(VisionError::NoInk) => {
+            // A crop is known to hold a glyph: retry on a 3×3-smoothed strength map (noise
+            // σ / 3, so the noise-relative thresholds drop) with lower contrast floors.
+            st.strength = preprocess::box3(&st.strength, w, h);
+            st.hist = [0; 256];
+            for &v in &st.strength {
+                st.hist[v as usize] += 1;
+            }
+            let ink = preprocess::binarise_with_floors(
+                &st.strength,
+                w,
+                h,
+                &st.hist,
+                preprocess::RELAXED_FLOORS,
+            );
+            match crop_mask(ink, w, h) {
+                Err(VisionError::NoInk) => {
+                    // Last resort for very faint strokes on a noisy crop: the strongest 1 %
+                    // of the smoothed strength seeds, the strongest 5 % grows.
+                    let mut sorted = st.strength.clone();
+                    sorted.sort_unstable();
+                    let q = |f: f64| sorted[((sorted.len() - 1) as f64 * f) as usize];
+                    let (low, high) = (q(0.95).max(1), q(0.99).max(2));
+                    let ink = preprocess::hysteresis(&st.strength, w, h, low, high);
+                    crop_mask(ink, w, h)
+                }
+                r => r,
+            }
+        }
+        r => r,
+    }
+}
+
+fn crop_mask(mut ink: Vec<u8>, w: usize, h: usize) -> Result<GrayImage, VisionError> {
     // Only lines crossing (nearly) the whole crop are rulings here: a glyph's own shaft may
     // span most of a tight crop.
     rulings::remove_rulings(&mut ink, w, h, w, h, 0.9);

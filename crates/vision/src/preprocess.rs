@@ -6,18 +6,25 @@
 //!    in the block. A max filter over `window` pixels (long side / 16 ≈ 100 px for photos, wider
 //!    than any felt-tip stroke or filled head) then removes blocks that are fully inked, and two
 //!    3×3 box blurs smooth the result. This is a downsampled greyscale closing, i.e. the classic
-//!    "estimate the paper by a large max filter" flat-field, at 1/64 of the cost.
+//!    "estimate the paper by a large max filter" flat-field, at 1/64 of the cost. The max filter
+//!    is followed by a min filter of the same radius (a grey *closing*): a plain max filter
+//!    smeared the lit paper ~50 px into every broad shadow, whose edge then binarised as a
+//!    huge blob that set the typical glyph size and got every arrow rejected.
 //! 2. **Ink strength** at each pixel is `max over R,G,B of (bg_c − I_c) / bg_c`: darkness
 //!    relative to the local paper in the channel where the ink is darkest. Grey pencil darkens
 //!    all three channels a little; red felt-tip darkens G and B a lot; yellow darkens B. Dividing
 //!    by the local background makes the measure independent of the light (shadowed paper has the
 //!    same ratio as lit paper) and of a pastel card's colour.
 //! 3. **Binarisation** by hysteresis on the strength: the paper's level and noise are measured
-//!    from the histogram (median and MAD: most pixels are paper), `low = max(24, m + 6σ)` and
-//!    `high = max(48, 2·low)`. Pixels above `high` seed strokes, which grow through pixels
+//!    from the histogram *of the region of interest only* (the sheet or the card interiors, from
+//!    the layout: a whole-frame histogram is dominated by table texture, which pushed the
+//!    thresholds to their 120/200 caps and erased all pencil), median `m` and MAD `σ`;
+//!    `low = max(16, m + 3.5σ)` and `high = max(34, m + 7σ, 1.6·low)`. Seeds need 7σ, so
+//!    noise never seeds; growth through 3.5σ pixels only adds a pixel or two around strokes.
+//!    Faint pencil measured at 40–75 peak strength on the generated sheets, hence the floors. Pixels above `high` seed strokes, which grow through pixels
 //!    above `low` (8-connected). Faint, grainy pencil survives because its darker grains seed the
 //!    stroke and its lighter grains join it; isolated JPEG noise and paper texture never reach
-//!    `high`. The absolute floors (24/255 ≈ 9 %, 48/255 ≈ 19 % darker than the paper) are the
+//!    `high`. The absolute floors (16/255 ≈ 6 %, 34/255 ≈ 13 % darker than the paper) are the
 //!    global contrast floor that makes a blank page produce no ink at all.
 //! 4. **Morphology**: a 3×3 closing fills pinholes and grain gaps in strokes and smooths edges;
 //!    no opening (it would erase 1–2 px ballpoint lines) — specks are removed later by size,
@@ -39,22 +46,83 @@ impl Params {
     pub const CROP: Params = Params { window_frac: 0.45 };
 }
 
-/// The result of preprocessing.
-pub struct Preprocessed {
-    /// Binary ink map (1 = ink), row-major.
-    pub ink: Vec<u8>,
-    /// Block size in pixels of the low-resolution maps.
+/// Steps 1–2: the ink-strength map and the block maps.
+pub struct Strength {
+    /// Ink strength per pixel (0 = paper, 255 = black on white).
+    pub strength: Vec<u8>,
+    /// Histogram of `strength`.
+    pub hist: [u32; 256],
+    /// Block size in pixels.
     pub block: usize,
-    /// Width of the low-resolution maps, in blocks.
+    /// Width in blocks.
     pub bw: usize,
-    /// Height of the low-resolution maps, in blocks.
+    /// Height in blocks.
     pub bh: usize,
-    /// Block maximum of the luma, per block (paper/card/table brightness, ink ignored).
+    /// Block maximum of the luma.
     pub block_luma: Vec<u8>,
+    /// Per block, the number of pixels with a clear ink strength (≥ [`INK_EVIDENCE`]).
+    pub block_ink: Vec<u16>,
 }
 
-/// Runs steps 1–4 on an RGB image.
-pub fn preprocess(rgb: &image::RgbImage, params: Params) -> Preprocessed {
+/// Strength that counts as evidence of ink in [`Strength::block_ink`] (≈ 12 % darker than the
+/// local paper): used by the layout to tell inked cards from blank table patches.
+pub const INK_EVIDENCE: u8 = 32;
+
+#[cfg(test)]
+pub fn strength_map(rgb: &image::RgbImage, params: Params) -> Vec<u8> {
+    strength(rgb, params).strength
+}
+
+/// Steps 3–4: hysteresis with thresholds from `hist` (the histogram of the region of
+/// interest), then a 3×3 closing.
+pub fn binarise(strength: &[u8], w: usize, h: usize, hist: &[u32; 256]) -> Vec<u8> {
+    binarise_with_floors(strength, w, h, hist, FLOORS)
+}
+
+/// The absolute contrast floors `(low, high)` of the hysteresis thresholds.
+pub const FLOORS: (f64, f64) = (16.0, 34.0);
+
+/// Floors for a crop known to hold a glyph, when [`FLOORS`] found nothing (faint pencil on a
+/// small crop).
+pub const RELAXED_FLOORS: (f64, f64) = (8.0, 18.0);
+
+/// [`binarise`] with explicit floors.
+pub fn binarise_with_floors(
+    strength: &[u8],
+    w: usize,
+    h: usize,
+    hist: &[u32; 256],
+    floors: (f64, f64),
+) -> Vec<u8> {
+    let total = hist.iter().map(|&c| c as u64).sum::<u64>().max(1);
+    let (low, high) = thresholds(hist, total, floors);
+    let ink = hysteresis(strength, w, h, low, high);
+    erode3(&dilate3(&ink, w, h), w, h)
+}
+
+/// Histogram of `strength` over the blocks where `mask` (block map, `bw` wide) is set.
+pub fn masked_hist(
+    strength: &[u8],
+    w: usize,
+    h: usize,
+    mask: &[u8],
+    block: usize,
+    bw: usize,
+) -> [u32; 256] {
+    let mut hist = [0u32; 256];
+    for y in 0..h {
+        let mrow = &mask[(y / block) * bw..];
+        for (x, &v) in strength[y * w..(y + 1) * w].iter().enumerate() {
+            if mrow[x / block] != 0 {
+                hist[v as usize] += 1;
+            }
+        }
+    }
+    hist
+}
+
+/// Steps 1–2.
+pub fn strength(rgb: &image::RgbImage, params: Params) -> Strength {
     let (w, h) = (rgb.width() as usize, rgb.height() as usize);
     let long = w.max(h).max(1);
     let block = (long / 200).clamp(1, 16);
@@ -83,7 +151,10 @@ pub fn preprocess(rgb: &image::RgbImage, params: Params) -> Preprocessed {
     let bg: Vec<Vec<f32>> = bmax
         .iter()
         .map(|m| {
+            // Grey closing (max then min): removes ink narrower than the window but keeps
+            // the steps of broad shadows, which a plain max filter would smear into the shade.
             let f = max_filter(m, bw, bh, radius.max(1));
+            let f = min_filter(&f, bw, bh, radius.max(1));
             let f = box3(&box3(&f, bw, bh), bw, bh);
             f.into_iter().map(|v| v.max(1) as f32).collect()
         })
@@ -93,6 +164,7 @@ pub fn preprocess(rgb: &image::RgbImage, params: Params) -> Preprocessed {
     let xs: Vec<(usize, usize, f32)> = (0..w).map(|x| interp_index(x, block, bw)).collect();
     let mut strength = vec![0u8; w * h];
     let mut hist = [0u32; 256];
+    let mut block_ink = vec![0u16; bw * bh];
     for y in 0..h {
         let (y0, y1, fy) = interp_index(y, block, bh);
         let row = &data[y * w * 3..(y + 1) * w * 3];
@@ -113,22 +185,21 @@ pub fn preprocess(rgb: &image::RgbImage, params: Params) -> Preprocessed {
             let v = (s * 255.0).clamp(0.0, 255.0) as u8;
             out[x] = v;
             hist[v as usize] += 1;
+            if v >= INK_EVIDENCE {
+                let bi = (y / block) * bw + x / block;
+                block_ink[bi] = block_ink[bi].saturating_add(1);
+            }
         }
     }
 
-    // 3. Hysteresis thresholds from the histogram.
-    let (low, high) = thresholds(&hist, (w * h) as u64);
-    let mut ink = hysteresis(&strength, w, h, low, high);
-
-    // 4. 3×3 closing.
-    ink = erode3(&dilate3(&ink, w, h), w, h);
-
-    Preprocessed {
-        ink,
+    Strength {
+        strength,
+        hist,
         block,
         bw,
         bh,
         block_luma,
+        block_ink,
     }
 }
 
@@ -143,7 +214,7 @@ fn interp_index(x: usize, block: usize, n: usize) -> (usize, usize, f32) {
 }
 
 /// Low and high hysteresis thresholds: see the module docs.
-pub fn thresholds(hist: &[u32; 256], total: u64) -> (u8, u8) {
+pub fn thresholds(hist: &[u32; 256], total: u64, floors: (f64, f64)) -> (u8, u8) {
     let quantile = |q: f64| -> usize {
         let target = (total as f64 * q) as u64;
         let mut acc = 0u64;
@@ -171,8 +242,8 @@ pub fn thresholds(hist: &[u32; 256], total: u64) -> (u8, u8) {
         }
     }
     let sigma = 1.4826 * mad.max(0.5);
-    let low = (m + 6.0 * sigma).clamp(24.0, 120.0);
-    let high = (2.0 * low).clamp(48.0, 200.0);
+    let low = (m + 3.5 * sigma).clamp(floors.0, 100.0);
+    let high = (m + 7.0 * sigma).max(1.6 * low).clamp(floors.1, 160.0);
     (low as u8, high as u8)
 }
 
@@ -229,6 +300,15 @@ pub fn max_filter(src: &[u8], w: usize, h: usize, r: usize) -> Vec<u8> {
         }
     }
     out
+}
+
+/// Min filter of radius `r` (square window), by inversion of the max filter.
+pub fn min_filter(src: &[u8], w: usize, h: usize, r: usize) -> Vec<u8> {
+    let inv: Vec<u8> = src.iter().map(|&v| 255 - v).collect();
+    max_filter(&inv, w, h, r)
+        .into_iter()
+        .map(|v| 255 - v)
+        .collect()
 }
 
 /// 3×3 box mean (edges clamped).
@@ -291,4 +371,36 @@ pub fn dilate3(src: &[u8], w: usize, h: usize) -> Vec<u8> {
 /// 3×3 binary erosion (outside the image counts as neither: edges use the clamped window).
 pub fn erode3(src: &[u8], w: usize, h: usize) -> Vec<u8> {
     morph3(src, w, h, false)
+}
+
+#[cfg(test)]
+mod probe {
+    #[test]
+    #[ignore]
+    fn probe_strength() {
+        for seed in 0..20u64 {
+            let (img, gt) = hpl_synth::render_page(seed, Some(hpl_core::LayoutMode::Sheet));
+            let s = super::strength_map(&img, super::Params::PHOTO);
+            let w = img.width() as usize;
+            let mut hist = [0u32; 256];
+            for &v in &s {
+                hist[v as usize] += 1;
+            }
+            let (lo, hi) = super::thresholds(&hist, s.len() as u64, super::FLOORS);
+            let mut per = Vec::new();
+            for t in &gt.symbols {
+                let b = t.bbox;
+                let mut v: Vec<u8> = Vec::new();
+                for y in b.y0..b.y1 {
+                    for x in b.x0..b.x1 {
+                        v.push(s[y as usize * w + x as usize]);
+                    }
+                }
+                v.sort_unstable();
+                let n = v.len();
+                per.push((v[n * 97 / 100], v[n - 1]));
+            }
+            println!("seed {seed}: thr {lo}/{hi} glyph p97/max {:?}", per);
+        }
+    }
 }

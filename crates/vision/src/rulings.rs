@@ -9,7 +9,9 @@
 //! steps and ±3 ρ bins. A row of arrows cannot reach this: arrows are separated by gaps and
 //! their strokes are not aligned to within 2 px over the sheet.
 //!
-//! Removal is local and conservative: walking along each detected line at full resolution, an
+//! Removal is local and conservative: walking along each detected line at full resolution
+//! outwards from its middle, tracking a drift of up to ±5 px (0.5° angle steps leave up to
+//! 3 px of error at the ends of a long line; remnants there bridged whole rows of glyphs), an
 //! ink run *across* the line (vertical run for a horizontal ruling) that meets the line's ±2 px
 //! band is cleared only if it is short (≤ `max_thickness`, i.e. ruling-thin). A stroke crossing
 //! the ruling has a long cross-run and is left whole; a stroke crossing obliquely loses a
@@ -127,37 +129,79 @@ fn remove_horizontal(ink: &mut [u8], w: usize, h: usize, span: usize, frac: f32)
         if (len as f32) < frac * span as f32 {
             continue;
         }
-        for x in 0..w {
-            let yc = (rho_full + x as f32 * s) / c;
-            if yc < -3.0 || yc > h as f32 + 3.0 {
-                continue;
-            }
-            let yc = yc.round() as i64;
-            let mut y = (yc - 2).max(0);
-            while y <= (yc + 2).min(h as i64 - 1) {
-                let yu = y as usize;
-                if ink[yu * w + x] == 0 {
-                    y += 1;
+        // Walk along the line in both directions from its best-covered point, tracking a
+        // small drift (angle quantisation, paper curl, lens distortion): the centre of the thin
+        // ink near the prediction pulls the track, by at most ±5 px in all.
+        let x_mid = best_anchor(ink, w, h, s, c, rho_full);
+        for dir in [1i64, -1] {
+            let mut drift = 0f32;
+            let mut x = if dir == 1 {
+                x_mid as i64
+            } else {
+                x_mid as i64 - 1
+            };
+            while x >= 0 && (x as usize) < w {
+                let xu = x as usize;
+                let yf = (rho_full + xu as f32 * s) / c + drift;
+                x += dir;
+                if yf < -4.0 || yf > h as f32 + 4.0 {
                     continue;
                 }
-                // Extent of the vertical run through (x, y).
-                let mut top = yu;
-                while top > 0 && ink[(top - 1) * w + x] != 0 && yu - top <= max_thickness {
-                    top -= 1;
-                }
-                let mut bot = yu;
-                while bot + 1 < h && ink[(bot + 1) * w + x] != 0 && bot - top <= max_thickness {
-                    bot += 1;
-                }
-                if bot - top < max_thickness {
-                    for yy in top..=bot {
-                        ink[yy * w + x] = 0;
+                let yc = yf.round() as i64;
+                let mut sum = 0f32;
+                let mut n = 0f32;
+                let mut y = (yc - 3).max(0);
+                while y <= (yc + 3).min(h as i64 - 1) {
+                    let yu = y as usize;
+                    if ink[yu * w + xu] == 0 {
+                        y += 1;
+                        continue;
                     }
+                    let (top, bot) = run_extent(ink, w, h, xu, yu, max_thickness);
+                    if bot - top < max_thickness {
+                        let centre = (top + bot) as f32 / 2.0;
+                        sum += centre;
+                        n += 1.0;
+                        if (centre - yf).abs() <= 2.5 {
+                            for yy in top..=bot {
+                                ink[yy * w + xu] = 0;
+                            }
+                        }
+                    }
+                    y = bot as i64 + 1;
                 }
-                y = bot as i64 + 1;
+                if n > 0.0 {
+                    let pull = sum / n - yf;
+                    drift = (drift + 0.3 * pull).clamp(-5.0, 5.0);
+                }
             }
         }
     }
+}
+
+/// Vertical run of ink through `(x, y)`, explored up to `limit + 1` pixels each way.
+fn run_extent(ink: &[u8], w: usize, h: usize, x: usize, y: usize, limit: usize) -> (usize, usize) {
+    let mut top = y;
+    while top > 0 && ink[(top - 1) * w + x] != 0 && y - top <= limit {
+        top -= 1;
+    }
+    let mut bot = y;
+    while bot + 1 < h && ink[(bot + 1) * w + x] != 0 && bot - top <= limit {
+        bot += 1;
+    }
+    (top, bot)
+}
+
+/// An x where the line is covered by ink (the start of tracking): the middle of the covered
+/// columns.
+fn best_anchor(ink: &[u8], w: usize, h: usize, s: f32, c: f32, rho: f32) -> usize {
+    let hits: Vec<usize> = (0..w)
+        .filter(|&x| {
+            let yc = ((rho + x as f32 * s) / c).round() as i64;
+            ((yc - 1).max(0)..=(yc + 1).min(h as i64 - 1)).any(|y| ink[y as usize * w + x] != 0)
+        })
+        .collect();
+    hits.get(hits.len() / 2).copied().unwrap_or(w / 2)
 }
 
 /// Longest stretch along the line `y·c − x·s = rho` where ink lies within ±1 px of it,

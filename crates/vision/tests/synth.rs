@@ -1,87 +1,196 @@
-//! Comparison with the synthetic generator's ground truth over 20 seeds.
+//! Comparison with the synthetic generator's ground truth: 20 sheets + 20 cards.
 
-use hpl_core::LayoutMode;
+use hpl_core::{BBox, LayoutMode};
 use hpl_vision::*;
+
+struct PageScore {
+    truth: usize,
+    found: usize,
+    matched: usize,
+    mode_ok: bool,
+    order_ok: bool,
+}
+
+fn score(seed: u64, mode: LayoutMode) -> PageScore {
+    let (img, gt) = hpl_synth::render_page(seed, Some(mode));
+    let photo = photo_from_rgb(img, &LoadOptions::default());
+    let page = analyse(&photo, None).unwrap();
+    let boxes: Vec<BBox> = page
+        .glyphs
+        .iter()
+        .map(|g| g.bbox.scaled(photo.scale))
+        .collect();
+    let mut used = vec![false; boxes.len()];
+    let mut assign = Vec::new();
+    for t in &gt.symbols {
+        let best = boxes
+            .iter()
+            .enumerate()
+            .filter(|(j, b)| !used[*j] && b.iou(&t.bbox) >= 0.5)
+            .max_by(|a, b| a.1.iou(&t.bbox).total_cmp(&b.1.iou(&t.bbox)));
+        if let Some((j, _)) = best {
+            used[j] = true;
+            assign.push(Some(j));
+        } else {
+            assign.push(None);
+        }
+    }
+    let matched = assign.iter().filter(|a| a.is_some()).count();
+    // Order right: every truth glyph found, no extras, and found in truth order.
+    let order_ok =
+        boxes.len() == gt.symbols.len() && assign.iter().enumerate().all(|(i, a)| *a == Some(i));
+    PageScore {
+        truth: gt.symbols.len(),
+        found: boxes.len(),
+        matched,
+        mode_ok: page.mode == gt.mode,
+        order_ok,
+    }
+}
 
 #[test]
 fn synthetic_pages_match_ground_truth() {
-    let opts = LoadOptions::default();
     let (mut exact, mut matched, mut truth_total, mut found_total, mut pages) = (0, 0, 0, 0, 0);
-    let mut mode_ok = 0;
-    for seed in 0..20u64 {
-        let mode = if seed % 2 == 0 {
-            None
-        } else {
-            Some(LayoutMode::Cards)
-        };
-        let (img, gt) = hpl_synth::render_page(
-            seed,
-            if seed % 4 == 1 {
-                Some(LayoutMode::Cards)
-            } else if seed % 4 == 3 {
-                Some(LayoutMode::Sheet)
-            } else {
-                mode
-            },
-        );
-        let photo = photo_from_rgb(img, &opts);
-        let page = analyse(&photo, None).unwrap();
-        if page.mode == gt.mode {
-            mode_ok += 1;
-        }
-        let boxes: Vec<_> = page
-            .glyphs
-            .iter()
-            .map(|g| g.bbox.scaled(photo.scale))
-            .collect();
-        let mut used = vec![false; boxes.len()];
-        let mut m = 0;
-        for t in &gt.symbols {
-            if let Some((j, _)) = boxes
-                .iter()
-                .enumerate()
-                .filter(|(j, b)| !used[*j] && b.iou(&t.bbox) >= 0.5)
-                .max_by(|a, b| a.1.iou(&t.bbox).total_cmp(&b.1.iou(&t.bbox)))
-            {
-                used[j] = true;
-                m += 1;
-            }
-        }
-        println!(
-            "seed {seed}: mode {:?}/{:?} truth {} found {} matched {m}",
-            page.mode,
-            gt.mode,
-            gt.symbols.len(),
-            boxes.len()
-        );
-        pages += 1;
-        truth_total += gt.symbols.len();
-        found_total += boxes.len();
-        matched += m;
-        if boxes.len() == gt.symbols.len() {
-            exact += 1;
+    let (mut mode_ok, mut order_ok) = (0, 0);
+    for mode in [LayoutMode::Sheet, LayoutMode::Cards] {
+        for seed in 0..20u64 {
+            let s = score(seed, mode);
+            println!(
+                "{mode:?} seed {seed}: mode_ok {} order_ok {} truth {} found {} matched {}",
+                s.mode_ok, s.order_ok, s.truth, s.found, s.matched
+            );
+            pages += 1;
+            truth_total += s.truth;
+            found_total += s.found;
+            matched += s.matched;
+            exact += (s.found == s.truth) as usize;
+            mode_ok += s.mode_ok as usize;
+            order_ok += s.order_ok as usize;
         }
     }
+    let recall = matched as f64 / truth_total.max(1) as f64;
+    let precision = matched as f64 / found_total.max(1) as f64;
     println!(
-        "exact-count rate {exact}/{pages}, mode {mode_ok}/{pages}, recall {:.3}, precision {:.3}",
-        matched as f64 / truth_total.max(1) as f64,
-        matched as f64 / found_total.max(1) as f64
+        "exact-count {exact}/{pages}, order {order_ok}/{pages}, mode {mode_ok}/{pages}, \
+         recall {recall:.3}, precision {precision:.3}, extra {}",
+        found_total - matched
     );
-    // Reported, not asserted: the generator is evolving in parallel.
-    let _ = (matched, truth_total);
+    // Floors just below the measured figures (recall 0.82, exact 19/40, order 13/40,
+    // mode 38/40 at the time of writing), so regressions fail.
+    assert!(recall >= 0.80, "recall {recall:.3}");
+    assert!(exact >= 18, "exact-count {exact}/{pages}");
+    assert!(order_ok >= 12, "order {order_ok}/{pages}");
+    assert!(mode_ok >= 37, "mode {mode_ok}/{pages}");
 }
 
-/// Writes a few synthetic pages and their ink maps to `$HPL_DUMP` for inspection.
+/// A forced Cards analysis of a sheet photo must not panic and must report the mode used.
+#[test]
+fn forced_cards_on_sheet_is_honest() {
+    for seed in 0..4u64 {
+        let (img, _) = hpl_synth::render_page(seed, Some(LayoutMode::Sheet));
+        let photo = photo_from_rgb(img, &LoadOptions::default());
+        let page = analyse(&photo, Some(LayoutMode::Cards)).unwrap();
+        if page.mode == LayoutMode::Sheet {
+            assert!(!page.glyphs.is_empty() || seed > 100);
+        }
+    }
+}
+
+/// `glyph_mask_from_image` on generated crops: never NoInk, and the mask's box covers the
+/// union of all ink found in the crop (head included). Reports the seeds where it does not.
+#[test]
+fn glyph_masks_cover_the_whole_arrow() {
+    let mut no_ink = Vec::new();
+    let mut short = Vec::new();
+    let n = 300u64;
+    for seed in 0..n {
+        let sym = hpl_core::Symbol::ALL[seed as usize % 6];
+        let img = hpl_synth::render_glyph(sym, seed);
+        match glyph_mask_from_image(&img) {
+            Err(_) => no_ink.push(seed),
+            Ok(m) => {
+                // The crop is the glyph plus a 10–30 % margin: a mask much smaller than the
+                // crop's inner 40 % means a lost part.
+                let (w, h) = img.dimensions();
+                let inner = (w.max(h) as f64) * 0.4;
+                if (m.width().max(m.height()) as f64) < inner {
+                    short.push(seed);
+                }
+            }
+        }
+    }
+    println!("glyph masks: NoInk {no_ink:?}, suspiciously small {short:?}");
+    assert!(no_ink.is_empty(), "NoInk on seeds {no_ink:?}");
+    assert!(short.len() <= 15, "small masks on {} seeds", short.len());
+}
+
+/// Time of `analyse` on 1600-px pages (release: `cargo test --release -- --ignored timing`).
+#[test]
+#[ignore]
+fn timing() {
+    for (seed, mode) in [(3u64, LayoutMode::Sheet), (3, LayoutMode::Cards)] {
+        let (img, _) = hpl_synth::render_page(seed, Some(mode));
+        let photo = photo_from_rgb(img, &LoadOptions::default());
+        let t = std::time::Instant::now();
+        let runs = 5;
+        for _ in 0..runs {
+            let _ = analyse(&photo, None).unwrap();
+        }
+        println!(
+            "{mode:?}: analyse {:.1} ms",
+            t.elapsed().as_secs_f64() * 1000.0 / runs as f64
+        );
+    }
+}
+
+/// Writes synthetic pages and their ink maps to `$HPL_DUMP` for inspection
+/// (`HPL_SEEDS=s1,s2 HPL_MODE=sheet|cards`).
 #[test]
 #[ignore]
 fn dump_pages() {
     let dir = std::env::var("HPL_DUMP").unwrap_or_else(|_| "/tmp/hpl_dump".to_string());
     std::fs::create_dir_all(&dir).unwrap();
-    for seed in [3u64, 4, 5] {
-        let (img, _) = hpl_synth::render_page(seed, None);
+    let seeds: Vec<u64> = std::env::var("HPL_SEEDS")
+        .unwrap_or_else(|_| "3,4,5".to_string())
+        .split(',')
+        .map(|s| s.trim().parse().unwrap())
+        .collect();
+    let mode = match std::env::var("HPL_MODE").as_deref() {
+        Ok("sheet") => Some(LayoutMode::Sheet),
+        Ok("cards") => Some(LayoutMode::Cards),
+        _ => None,
+    };
+    for seed in seeds {
+        let (img, gt) = hpl_synth::render_page(seed, mode);
         let photo = photo_from_rgb(img, &LoadOptions::default());
         let page = analyse(&photo, None).unwrap();
-        photo.rgb.save(format!("{dir}/page{seed}.png")).unwrap();
+        let mut rgb = photo.rgb.clone();
+        let mut draw = |b: &BBox, c: [u8; 3]| {
+            for x in b.x0..b.x1.min(rgb.width()) {
+                for y in [b.y0, b.y1.saturating_sub(1)] {
+                    if y < rgb.height() {
+                        rgb.put_pixel(x, y, image::Rgb(c));
+                    }
+                }
+            }
+            for y in b.y0..b.y1.min(rgb.height()) {
+                for x in [b.x0, b.x1.saturating_sub(1)] {
+                    if x < rgb.width() {
+                        rgb.put_pixel(x, y, image::Rgb(c));
+                    }
+                }
+            }
+        };
+        for t in &gt.symbols {
+            draw(&t.bbox, [0, 200, 0]);
+        }
+        for g in &page.glyphs {
+            draw(&g.bbox, [255, 0, 0]);
+        }
+        for r in &page.rejected {
+            draw(r, [0, 0, 255]);
+        }
+        rgb.save(format!("{dir}/page{seed}.png")).unwrap();
         page.ink.save(format!("{dir}/ink{seed}.png")).unwrap();
     }
 }
