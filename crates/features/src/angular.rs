@@ -8,22 +8,22 @@
 //! two classes, and it survives any rotation while flipping under a mirror.
 //!
 //! So the ink of the redrawn glyph is binned by its angle around the ink centroid
-//! ([`ANGLE_BINS`] = 24 bins of 15°, increasing clockwise on the page since image y points down);
-//! the profile is circularly shifted so that the emptiest stretch (the gap, found with a 3-bin
-//! circular moving sum) is bin 0. Per bin the group keeps the ink share and the spread of the
+//! ([`ANGLE_BINS`] = 36 bins of 10°, increasing clockwise on the page since image y points down);
+//! the profile is circularly shifted so that the middle of the gap (the longest run of nearly
+//! empty bins, ink weighted by 1/r so an oval's narrow ends do not look empty) is bin 0. Per bin the group keeps the ink share and the spread of the
 //! radius (a head's barbs stick out of the loop, so the spread peaks at the head). Two summary
 //! values follow: the ink share of the 90° just after the gap minus that just before it, and the
 //! same difference of radial spread; their signs are the "head after / before the gap" cue. On
 //! drawn test loops (any start angle, 280–340° sweeps) the *spread* asymmetry had the right sign
 //! in all 66 cases while the ink asymmetry was right in only 27 — the head's barbs cross the gap
 //! when it is narrow — so the test holds the spread asymmetry to it; both stay in the vector.
-//! 24 bins resolve a head (typically 20–40° of arc) while staying coarse against wobble.
+//! 36 bins resolve a head (typically 20–40° of arc) while staying coarse against wobble.
 //! For straight arrows the profile is still defined and simply carries other information.
 
 use crate::normalise::Bitmap;
 
 /// Number of angle bins (15° each).
-pub const ANGLE_BINS: usize = 24;
+pub const ANGLE_BINS: usize = 36;
 /// Number of values in the group: ink share and radial spread per bin, and two asymmetries.
 pub const ANGULAR_LEN: usize = 2 * ANGLE_BINS + 2;
 
@@ -52,6 +52,8 @@ fn profile_of_points(pixels: &[(usize, usize)]) -> Vec<f64> {
     let mut mass = [0.0f64; ANGLE_BINS];
     let mut r_sum = [0.0f64; ANGLE_BINS];
     let mut r2_sum = [0.0f64; ANGLE_BINS];
+    let mut count = [0.0f64; ANGLE_BINS];
+    let mut weight_sum = 0.0;
     let mut mean_r = 0.0;
     for &(x, y) in pixels {
         let (dx, dy) = (x as f64 - cx, y as f64 - cy);
@@ -60,42 +62,71 @@ fn profile_of_points(pixels: &[(usize, usize)]) -> Vec<f64> {
         // atan2 with image y down: the angle grows clockwise as seen on the page.
         let angle = dy.atan2(dx).rem_euclid(std::f64::consts::TAU);
         let bin = ((angle / std::f64::consts::TAU * ANGLE_BINS as f64) as usize).min(ANGLE_BINS - 1);
-        mass[bin] += 1.0;
+        // Weight by 1/r: ink per unit angle of a loop grows with its radius, so without this the
+        // ends of an oval's minor axis would look as empty as the gap.
+        let w = 1.0 / r.max(1.0);
+        mass[bin] += w;
+        weight_sum += w;
+        count[bin] += 1.0;
         r_sum[bin] += r;
         r2_sum[bin] += r * r;
     }
     mean_r = (mean_r / n).max(1e-9);
     let spread: Vec<f64> = (0..ANGLE_BINS)
         .map(|b| {
-            if mass[b] < 1.0 {
+            if count[b] < 1.0 {
                 0.0
             } else {
-                let m = r_sum[b] / mass[b];
-                ((r2_sum[b] / mass[b] - m * m).max(0.0)).sqrt() / mean_r
+                let m = r_sum[b] / count[b];
+                ((r2_sum[b] / count[b] - m * m).max(0.0)).sqrt() / mean_r
             }
         })
         .collect();
-    // The gap: the emptiest 3-bin stretch (first one on ties, so the result is deterministic).
-    let window = |b: usize| {
-        (0..3)
-            .map(|k| mass[(b + ANGLE_BINS - 1 + k) % ANGLE_BINS])
-            .sum::<f64>()
-    };
-    let gap = (0..ANGLE_BINS).fold(0, |best, b| if window(b) < window(best) { b } else { best });
+    // The gap: the longest circular run of (nearly) empty bins; without one, the emptiest 3-bin
+    // stretch. Measuring the head side and the tail side from the run's two *edges* keeps a wide
+    // gap (a loop of only 270°) from swallowing the windows that compare them.
+    let mean_mass = mass.iter().sum::<f64>() / ANGLE_BINS as f64;
+    let empty: Vec<bool> = mass.iter().map(|&m| m < 0.25 * mean_mass).collect();
+    let (mut run_start, mut run_len) = (0usize, 0usize);
+    if empty.iter().any(|&e| e) && !empty.iter().all(|&e| e) {
+        for start in 0..ANGLE_BINS {
+            // Runs start right after a non-empty bin.
+            if !empty[start] || empty[(start + ANGLE_BINS - 1) % ANGLE_BINS] {
+                continue;
+            }
+            let len = (0..ANGLE_BINS)
+                .take_while(|k| empty[(start + k) % ANGLE_BINS])
+                .count();
+            if len > run_len {
+                (run_start, run_len) = (start, len);
+            }
+        }
+    }
+    if run_len == 0 {
+        let window = |b: usize| {
+            (0..3)
+                .map(|k| mass[(b + ANGLE_BINS - 1 + k) % ANGLE_BINS])
+                .sum::<f64>()
+        };
+        let gap = (0..ANGLE_BINS).fold(0, |best, b| if window(b) < window(best) { b } else { best });
+        (run_start, run_len) = (gap, 1);
+    }
+    let centre = run_start + run_len / 2;
     for i in 0..ANGLE_BINS {
-        let b = (gap + i) % ANGLE_BINS;
-        out[i] = mass[b] / n;
+        let b = (centre + i) % ANGLE_BINS;
+        out[i] = mass[b] / weight_sum.max(1e-9);
         out[ANGLE_BINS + i] = spread[b];
     }
     let quarter = ANGLE_BINS / 4;
-    let after: f64 = (1..=quarter).map(|i| out[i]).sum();
-    let before: f64 = (ANGLE_BINS - quarter..ANGLE_BINS).map(|i| out[i]).sum();
-    out[2 * ANGLE_BINS] = after - before;
-    let after: f64 = (1..=quarter).map(|i| out[ANGLE_BINS + i]).sum();
-    let before: f64 = (ANGLE_BINS - quarter..ANGLE_BINS)
-        .map(|i| out[ANGLE_BINS + i])
-        .sum();
-    out[2 * ANGLE_BINS + 1] = (after - before) / quarter as f64;
+    let after_gap = |k: usize| (run_start + run_len + k) % ANGLE_BINS;
+    let before_gap = |k: usize| (run_start + ANGLE_BINS - 1 - k) % ANGLE_BINS;
+    let side = |values: &dyn Fn(usize) -> f64, pick: &dyn Fn(usize) -> usize| {
+        (0..quarter).map(|k| values(pick(k))).sum::<f64>()
+    };
+    let ink = |b: usize| mass[b] / weight_sum.max(1e-9);
+    let spr = |b: usize| spread[b];
+    out[2 * ANGLE_BINS] = side(&ink, &after_gap) - side(&ink, &before_gap);
+    out[2 * ANGLE_BINS + 1] = (side(&spr, &after_gap) - side(&spr, &before_gap)) / quarter as f64;
     out
 }
 

@@ -92,7 +92,7 @@ pub fn describe(mask: &GrayImage) -> Result<GlyphFeatures, FeatureError> {
         geometric: geometric::features(&g, &contour),
         histograms: DensityHistograms::of(&g.redrawn),
         grid: grid::density(&g.redrawn),
-        angular: angular::profile(&g.redrawn),
+        angular: angular::profile(&g.raw),
     })
 }
 

@@ -93,7 +93,7 @@ pub fn describe_glyph_file(path: &Path) -> Result<GlyphFeatures, ReadError> {
     let bytes = std::fs::read(path).map_err(|e| ReadError::io(path, e))?;
     let options = hpl_vision::LoadOptions::default();
     let photo = hpl_vision::load_photo(&bytes, &options)?;
-    let mask = hpl_vision::glyph_mask_from_image(&photo.rgb)?;
+    let mask = hpl_vision::glyph_mask_in_crop(&photo.rgb, None)?;
     Ok(hpl_features::describe(&mask)?)
 }
 

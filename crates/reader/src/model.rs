@@ -174,7 +174,7 @@ impl Model {
 
     /// Classifies an image holding one symbol (a crop or a photo of one card).
     pub fn classify_image(&self, rgb: &image::RgbImage) -> Result<Prediction, ReadError> {
-        let mask = hpl_vision::glyph_mask_from_image(rgb)?;
+        let mask = hpl_vision::glyph_mask_in_crop(rgb, None)?;
         self.classify_mask(&mask)
     }
 }

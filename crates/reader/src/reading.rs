@@ -56,6 +56,24 @@ impl Reading {
     }
 }
 
+/// Share of a glyph's size added around its box when it is cropped for masking.
+const CROP_MARGIN: f64 = 0.2;
+
+/// The glyph's mask made the way training masks are: from a colour crop of the photo around it
+/// (see `hpl_vision::glyph_mask_in_crop`), so that the model sees the same kind of mask it was
+/// trained on. `None` when that finds no ink (the segmentation's own mask is used then).
+fn glyph_mask(rgb: &image::RgbImage, glyph: &hpl_vision::Glyph) -> Option<image::GrayImage> {
+    let b = glyph.bbox;
+    let margin = (b.width().max(b.height()) as f64 * CROP_MARGIN).ceil() as u32;
+    let x0 = b.x0.saturating_sub(margin);
+    let y0 = b.y0.saturating_sub(margin);
+    let x1 = (b.x1 + margin).min(rgb.width());
+    let y1 = (b.y1 + margin).min(rgb.height());
+    let crop = image::imageops::crop_imm(rgb, x0, y0, x1 - x0, y1 - y0).to_image();
+    let inner = BBox::new(b.x0 - x0, b.y0 - y0, b.x1 - x0, b.y1 - y0);
+    hpl_vision::glyph_mask_in_crop(&crop, Some(inner)).ok()
+}
+
 /// Reads photos with one model.
 #[derive(Debug, Clone)]
 pub struct Reader {
@@ -103,7 +121,10 @@ impl Reader {
         let predictions: Vec<_> = page
             .glyphs
             .par_iter()
-            .map(|glyph| self.model.classify_mask(&glyph.mask))
+            .map(|glyph| {
+                let mask = glyph_mask(&photo.rgb, glyph);
+                self.model.classify_mask(mask.as_ref().unwrap_or(&glyph.mask))
+            })
             .collect::<Result<_, _>>()?;
         let to_photo = |b: &BBox| {
             let scaled = b.scaled(photo.scale);

@@ -34,6 +34,12 @@ pub struct Card {
     pub bbox: BBox,
     /// Interior mask in blocks (`bw × bh`, 1 = interior).
     pub mask: Vec<u8>,
+    /// The card's uniform region in blocks, holes filled, not eroded (`bw × bh`).
+    pub region: Vec<u8>,
+    /// Mean block-maximum luma of the card's region.
+    pub level: f64,
+    /// The frame's median block luma (the table).
+    pub table: f64,
 }
 
 /// What the layout analysis found.
@@ -212,6 +218,7 @@ pub fn analyse_layout(
             for &i in &regions[ri].filled {
                 mask[i] = 1;
             }
+            let region = mask.clone();
             let mask = erode4(&mask, bw, bh);
             let Some(bbox) = mask_bbox(&mask, bw, bh, block) else {
                 continue;
@@ -221,7 +228,13 @@ pub fn analyse_layout(
                 continue; // a blank patch (a check of the tablecloth, a blank card)
             }
             card_ink += ink;
-            cards.push(Card { bbox, mask });
+            cards.push(Card {
+                bbox,
+                mask,
+                region,
+                level: regions[ri].mean,
+                table: median,
+            });
             card_means.push(regions[ri].mean);
         }
     }

@@ -7,8 +7,12 @@
 //! 2. `preprocess` — flat-field (block-max background), colour-aware ink strength, hysteresis
 //!    binarisation with a global contrast floor, 3×3 closing.
 //! 3. `layout` — sheet vs cards from a low-resolution brightness map; sheet or card interiors.
-//! 4. `rulings` — removal of exercise-book rulings (restricted Hough, thin cross-runs only).
-//! 5. `components` + `segment` — connected components, stroke grouping, distractor rejection.
+//!    Cards are then redone one by one at pixel resolution (`cards`: card pixels, per-card
+//!    thresholds, grid removal, the card's glyph).
+//! 4. `rulings` — removal of exercise-book rulings (restricted Hough, cross-runs no thicker
+//!    than the line's own median thickness + 2 px, so strokes lying along a ruling survive).
+//! 5. `components` + `segment` — connected components, stroke grouping, distractor rejection
+//!    (printed title lines and solid smudges included).
 //! 6. `order` — reading order by row chaining.
 //!
 //! Everything runs on the *working image* (long side ≤ 1600 px by default); all boxes are in its
@@ -16,7 +20,9 @@
 
 #![deny(missing_docs)]
 
+mod cards;
 mod components;
+mod crop_mask;
 mod decode;
 mod layout;
 mod order;
@@ -27,6 +33,7 @@ mod segment;
 use hpl_core::{BBox, LayoutMode};
 use image::{GrayImage, RgbImage};
 
+pub use crop_mask::{glyph_mask_in_crop, ink_strength};
 pub use order::reading_order;
 
 /// Limits and sizes for [`load_photo`].
@@ -172,15 +179,13 @@ pub fn analyse(photo: &Photo, mode: Option<LayoutMode>) -> Result<Page, VisionEr
     };
     let block = pre.block;
     let bw = pre.bw;
-    let mut card_union = vec![0u8; pre.bw * pre.bh];
-    for c in &lay.cards {
-        for (a, &b) in card_union.iter_mut().zip(&c.mask) {
-            *a |= b;
-        }
-    }
-    let roi = if cards_mode { &card_union } else { &lay.sheet };
-    let hist = preprocess::masked_hist(&pre.strength, w, h, roi, block, bw);
-    let mut ink = preprocess::binarise(&pre.strength, w, h, &hist);
+    // Cards are binarised one by one (the `cards` module); the sheet as a whole.
+    let mut ink = if cards_mode {
+        vec![0u8; w * h]
+    } else {
+        let hist = preprocess::masked_hist(&pre.strength, w, h, &lay.sheet, block, bw);
+        preprocess::binarise(&pre.strength, w, h, &hist)
+    };
     let mask_with = |ink: &mut [u8], m: &[u8]| {
         for y in 0..h {
             let mrow = &m[(y / block) * bw..];
@@ -194,66 +199,38 @@ pub fn analyse(photo: &Photo, mode: Option<LayoutMode>) -> Result<Page, VisionEr
     let mut glyphs = Vec::new();
     let mut rejected = Vec::new();
     if cards_mode {
-        mask_with(&mut ink, &card_union);
-        let labels = components::label(&ink, w, h);
-        let speck = (10.0 * unit * unit).max(3.0);
-        // Assign each component to the card holding its first pixel's block.
-        let mut card_groups: Vec<segment::Group> = Vec::new();
-        let mut boxes = Vec::new();
+        // Each card is binarised on its own, at pixel resolution (see the `cards` module).
+        let mut found = Vec::new();
         for card in &lay.cards {
-            let cb = card.bbox;
-            let mut g = segment::Group {
-                bbox: cb,
-                area: 0,
-                members: Vec::new(),
+            let Some(cg) = cards::card_glyph(rgb, &pre.strength, card, block, pre.bw, pre.bh, unit)
+            else {
+                continue;
             };
-            let mut bbox: Option<BBox> = None;
-            for (k, c) in labels.components.iter().enumerate() {
-                let (cx, cy) = c.bbox.center();
-                let (bx, by) = (
-                    (cx as usize / block).min(pre.bw - 1),
-                    (cy as usize / block).min(pre.bh - 1),
-                );
-                if card.mask[by * pre.bw + bx] == 0
-                    && cb.intersection_area(&c.bbox) * 2 < c.bbox.area()
-                {
-                    continue;
+            let c = cg.crop;
+            let cw = c.width() as usize;
+            for y in 0..c.height() as usize {
+                for x in 0..cw {
+                    if cg.ink[y * cw + x] != 0 {
+                        ink[(c.y0 as usize + y) * w + c.x0 as usize + x] = 1;
+                    }
                 }
-                if cb.intersection_area(&c.bbox) * 2 < c.bbox.area() {
-                    continue;
-                }
-                if (c.area as f64) < speck {
-                    continue;
-                }
-                // A long thin component along the card interior's border is edge junk.
-                let len = c.bbox.width().max(c.bbox.height()) as f64;
-                let card_len = cb.width().min(cb.height()) as f64;
-                if len > 0.6 * card_len && (c.area as f64 / len) < 4.0 * unit {
-                    rejected.push(c.bbox);
-                    continue;
-                }
-                g.members.push(k as u32 + 1);
-                g.area += c.area as u64;
-                bbox = Some(bbox.map_or(c.bbox, |b| b.union(&c.bbox)));
             }
-            if let Some(b) = bbox {
-                g.bbox = b;
-                card_groups.push(g);
-                boxes.push(cb);
-            }
+            rejected.extend(cg.rejected.iter().copied());
+            found.push((card.bbox, cg));
         }
+        let boxes: Vec<BBox> = found.iter().map(|f| f.0).collect();
         for (idx, row) in reading_order(&boxes) {
-            let g = &card_groups[idx];
+            let cg = &found[idx].1;
             glyphs.push(Glyph {
-                bbox: g.bbox,
-                mask: segment::group_mask(&labels, g),
+                bbox: cg.bbox,
+                mask: cg.mask.clone(),
                 row,
             });
         }
     } else {
         mask_with(&mut ink, &lay.sheet);
         let ext = mask_extent(&lay.sheet, pre.bw, pre.bh, block);
-        rulings::remove_rulings(&mut ink, w, h, ext.0 as usize, ext.1 as usize, 0.4);
+        rulings::remove_rulings(&mut ink, w, h, ext.0 as usize, ext.1 as usize, 0.25);
         let labels = components::label(&ink, w, h);
         let seg = segment::segment_sheet(&labels, unit, ext, 0.15);
         rejected.extend(seg.rejected);

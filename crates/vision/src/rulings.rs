@@ -5,7 +5,7 @@
 //! downsampled ink map (an OR of 2×2 blocks), for line directions within ±15° of horizontal in
 //! 0.5° steps; the vertical family is handled by transposing the buffer. A line is a ruling
 //! when its accumulator cell (two adjacent ρ bins, to tolerate a line straddling them) collects
-//! at least 40 % of the sheet's extent in that direction and is a local maximum over ±2 angle
+//! at least `frac` of the extent in that direction (25 % on sheets, 90 % on crops, 60 % on cards) and is a local maximum over ±2 angle
 //! steps and ±3 ρ bins. A row of arrows cannot reach this: arrows are separated by gaps and
 //! their strokes are not aligned to within 2 px over the sheet.
 //!
@@ -13,16 +13,36 @@
 //! outwards from its middle, tracking a drift of up to ±5 px (0.5° angle steps leave up to
 //! 3 px of error at the ends of a long line; remnants there bridged whole rows of glyphs), an
 //! ink run *across* the line (vertical run for a horizontal ruling) that meets the line's ±2 px
-//! band is cleared only if it is short (≤ `max_thickness`, i.e. ruling-thin). A stroke crossing
+//! band is cleared only if it is short: below `max_thickness` (7 px) *and* at most 2 px
+//! thicker than the line's own median cross-run, measured by a first walk along it (a stroke
+//! lying along a ruling, like the arm of ↰ drawn on a line, is thicker than the ruling and
+//! survives). The sheet threshold is 25 % of its extent (rulings are often binarised only
+//! over part of the page, where the light is even). A stroke crossing
 //! the ruling has a long cross-run and is left whole; a stroke crossing obliquely loses a
 //! small gap, which the glyph grouping rejoins.
 
 /// Removes rulings from `ink` in place. `span_x`/`span_y` are the sheet's extent in pixels;
 /// a ruling must collect votes from at least `frac` of that extent.
 pub fn remove_rulings(ink: &mut [u8], w: usize, h: usize, span_x: usize, span_y: usize, frac: f32) {
-    remove_horizontal(ink, w, h, span_x, frac);
+    remove_rulings_with(ink, w, h, (span_x, span_y), frac, 7, 1);
+}
+
+/// [`remove_rulings`] with an explicit ruling thickness limit (cross-runs up to
+/// `max_thickness` px are cleared) and a family size: a direction's lines are removed only
+/// when at least `min_lines` of them are found (a squared card has many; an arrow's long
+/// straight shaft is one line).
+pub fn remove_rulings_with(
+    ink: &mut [u8],
+    w: usize,
+    h: usize,
+    span: (usize, usize),
+    frac: f32,
+    max_thickness: usize,
+    min_lines: usize,
+) {
+    remove_horizontal(ink, w, h, span.0, frac, max_thickness, min_lines);
     let mut t = transpose(ink, w, h);
-    remove_horizontal(&mut t, h, w, span_y, frac);
+    remove_horizontal(&mut t, h, w, span.1, frac, max_thickness, min_lines);
     let back = transpose(&t, h, w);
     ink.copy_from_slice(&back);
 }
@@ -44,7 +64,15 @@ fn transpose(src: &[u8], w: usize, h: usize) -> Vec<u8> {
 
 const ANGLE_STEPS: usize = 61; // −15° … +15° in 0.5° steps.
 
-fn remove_horizontal(ink: &mut [u8], w: usize, h: usize, span: usize, frac: f32) {
+fn remove_horizontal(
+    ink: &mut [u8],
+    w: usize,
+    h: usize,
+    span: usize,
+    frac: f32,
+    max_thickness: usize,
+    min_lines: usize,
+) {
     let (hw, hh) = (w / 2, h / 2);
     if hw < 8 || hh < 8 {
         return;
@@ -109,7 +137,39 @@ fn remove_horizontal(ink: &mut [u8], w: usize, h: usize, span: usize, frac: f32)
             }
         }
     }
-    let max_thickness = 7usize;
+    if min_lines > 1 {
+        // Family check first, on the untouched ink: distinct passing lines, by their height at
+        // the middle column (maxima of one stroke at neighbouring angles or offsets are one
+        // line; rulings of a family lie ≥ 4 half-res px apart).
+        let mut ys: Vec<f32> = Vec::new();
+        for &(k, r) in &lines {
+            let rho0 = 2.0 * (r as f32 + 1.0 - off) + 0.5;
+            let mut best = (0usize, 0f32);
+            for &(s, c) in &angles[k.saturating_sub(1)..=(k + 1).min(ANGLE_STEPS - 1)] {
+                for d in [-1.5f32, -0.75, 0.0, 0.75, 1.5] {
+                    let len = covered_length(ink, w, h, s, c, rho0 + d);
+                    if len > best.0 {
+                        best = (len, (rho0 + d + (w as f32 / 2.0) * s) / c);
+                    }
+                }
+            }
+            if best.0 as f32 >= frac * span as f32 {
+                ys.push(best.1);
+            }
+        }
+        ys.sort_by(|a, b| a.total_cmp(b));
+        let mut n = 0usize;
+        let mut last = f32::NEG_INFINITY;
+        for y in ys {
+            if y - last >= 8.0 {
+                n += 1;
+                last = y;
+            }
+        }
+        if n < min_lines {
+            return;
+        }
+    }
     for (k, r) in lines {
         // Half-res line: y·c − x·s = r + 1 − off (centre of the two bins) ⇒ full res ×2.
         let rho0 = 2.0 * (r as f32 + 1.0 - off) + 0.5;
@@ -133,46 +193,64 @@ fn remove_horizontal(ink: &mut [u8], w: usize, h: usize, span: usize, frac: f32)
         // small drift (angle quantisation, paper curl, lens distortion): the centre of the thin
         // ink near the prediction pulls the track, by at most ±5 px in all.
         let x_mid = best_anchor(ink, w, h, s, c, rho_full);
-        for dir in [1i64, -1] {
-            let mut drift = 0f32;
-            let mut x = if dir == 1 {
-                x_mid as i64
-            } else {
-                x_mid as i64 - 1
-            };
-            while x >= 0 && (x as usize) < w {
-                let xu = x as usize;
-                let yf = (rho_full + xu as f32 * s) / c + drift;
-                x += dir;
-                if yf < -4.0 || yf > h as f32 + 4.0 {
-                    continue;
+        // Two walks: the first measures the line's own thickness (median cross-run), the
+        // second clears only runs at most 2 px thicker — a glyph stroke lying along a ruling
+        // (the arm of ↰ on a line) is thicker than the ruling and survives.
+        let mut runs: Vec<usize> = Vec::new();
+        let mut limit = max_thickness;
+        for pass in 0..2 {
+            if pass == 1 {
+                if runs.is_empty() {
+                    break;
                 }
-                let yc = yf.round() as i64;
-                let mut sum = 0f32;
-                let mut n = 0f32;
-                let mut y = (yc - 3).max(0);
-                while y <= (yc + 3).min(h as i64 - 1) {
-                    let yu = y as usize;
-                    if ink[yu * w + xu] == 0 {
-                        y += 1;
+                runs.sort_unstable();
+                limit = (runs[runs.len() / 2] + 3).min(max_thickness);
+            }
+            for dir in [1i64, -1] {
+                let mut drift = 0f32;
+                let mut x = if dir == 1 {
+                    x_mid as i64
+                } else {
+                    x_mid as i64 - 1
+                };
+                while x >= 0 && (x as usize) < w {
+                    let xu = x as usize;
+                    let yf = (rho_full + xu as f32 * s) / c + drift;
+                    x += dir;
+                    if yf < -4.0 || yf > h as f32 + 4.0 {
                         continue;
                     }
-                    let (top, bot) = run_extent(ink, w, h, xu, yu, max_thickness);
-                    if bot - top < max_thickness {
-                        let centre = (top + bot) as f32 / 2.0;
-                        sum += centre;
-                        n += 1.0;
-                        if (centre - yf).abs() <= 2.5 {
-                            for yy in top..=bot {
-                                ink[yy * w + xu] = 0;
+                    let yc = yf.round() as i64;
+                    let mut sum = 0f32;
+                    let mut n = 0f32;
+                    let mut y = (yc - 3).max(0);
+                    while y <= (yc + 3).min(h as i64 - 1) {
+                        let yu = y as usize;
+                        if ink[yu * w + xu] == 0 {
+                            y += 1;
+                            continue;
+                        }
+                        let (top, bot) = run_extent(ink, w, h, xu, yu, max_thickness);
+                        if bot - top < max_thickness {
+                            let centre = (top + bot) as f32 / 2.0;
+                            sum += centre;
+                            n += 1.0;
+                            if (centre - yf).abs() <= 2.5 {
+                                if pass == 0 {
+                                    runs.push(bot - top);
+                                } else if bot - top < limit {
+                                    for yy in top..=bot {
+                                        ink[yy * w + xu] = 0;
+                                    }
+                                }
                             }
                         }
+                        y = bot as i64 + 1;
                     }
-                    y = bot as i64 + 1;
-                }
-                if n > 0.0 {
-                    let pull = sum / n - yf;
-                    drift = (drift + 0.3 * pull).clamp(-5.0, 5.0);
+                    if n > 0.0 {
+                        let pull = sum / n - yf;
+                        drift = (drift + 0.3 * pull).clamp(-5.0, 5.0);
+                    }
                 }
             }
         }

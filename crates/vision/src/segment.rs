@@ -14,8 +14,9 @@
 //!   weighted by box area (so many specks, dots or title letters cannot define `S`):
 //!   groups smaller than `0.35·S` (tiny marks, dots far from anything), larger than `3.5·S`
 //!   (blobs, hands, shadows), more elongated than 6:1 (lines), or a printed title — a wide, low
-//!   group (width ≥ 2.5 × height, height < 0.7·S) made of at least 3 separate marks — are
-//!   rejected.
+//!   group (width ≥ 2.5 × height, height < 0.7·S) made of at least 3 separate marks, or a
+//!   line of ≥ 3 small marks with aligned tops and bottoms (title letters grouped one by one)
+//!   — and solid masses filling > 60 % of their box (smudges, blots) are rejected.
 
 use crate::components::{Component, Labels};
 use hpl_core::BBox;
@@ -136,19 +137,69 @@ pub fn segment_sheet(labels: &Labels, unit: f64, extent: (u32, u32), gap_factor:
     // cannot undo; the cap matters for groups formed from now on).
     let groups = merge_groups(groups, gap_factor, Some(0.2 * s + 1.0));
     let s = typical_size(&groups);
+    let text = text_line_members(&groups, s);
     let mut glyphs = Vec::new();
-    for g in groups {
+    for (gi, g) in groups.into_iter().enumerate() {
         let sz = size(&g.bbox);
         let (w, h) = (g.bbox.width() as f64, g.bbox.height() as f64);
         let elongated = w.max(h) / w.min(h).max(1.0) > 6.0;
-        let title = w >= 2.5 * h && h < 0.7 * s && g.members.len() >= 3;
-        if sz < 0.35 * s || sz > 3.5 * s || elongated || title {
+        let title = (w >= 2.5 * h && h < 0.7 * s && g.members.len() >= 3) || text[gi];
+        // A smudge or blot: a solid mass (strokes of an arrow fill far less of their box).
+        let solid = g.area as f64 > 0.6 * g.bbox.area() as f64 && sz > 0.2 * s;
+        if sz < 0.35 * s || sz > 3.5 * s || elongated || title || solid {
             rejected.push(g.bbox);
         } else {
             glyphs.push(g);
         }
     }
     Segmented { glyphs, rejected }
+}
+
+/// Printed text: at least 3 small marks (height < 0.6·S, size < S) whose tops *and* bottoms
+/// align to within 20 % of their height, each within 2.5 heights of the next — letters of a
+/// title line. Hand-drawn arrows in a row neither share exact tops and bottoms nor are all
+/// that small.
+fn text_line_members(groups: &[Group], s: f64) -> Vec<bool> {
+    let n = groups.len();
+    let small: Vec<bool> = groups
+        .iter()
+        .map(|g| (g.bbox.height() as f64) < 0.6 * s && size(&g.bbox) < s)
+        .collect();
+    let mut parent: Vec<usize> = (0..n).collect();
+    fn root(p: &mut [usize], mut x: usize) -> usize {
+        while p[x] != x {
+            p[x] = p[p[x]];
+            x = p[x];
+        }
+        x
+    }
+    for i in 0..n {
+        if !small[i] {
+            continue;
+        }
+        for j in i + 1..n {
+            if !small[j] {
+                continue;
+            }
+            let (a, b) = (&groups[i].bbox, &groups[j].bbox);
+            let hm = a.height().max(b.height()) as f64;
+            let tol = (0.2 * hm).max(2.0);
+            let aligned = (a.y0 as f64 - b.y0 as f64).abs() <= tol
+                && (a.y1 as f64 - b.y1 as f64).abs() <= tol;
+            if aligned && (a.gap(b).0 as f64) <= 2.5 * hm {
+                let (ra, rb) = (root(&mut parent, i), root(&mut parent, j));
+                parent[ra] = rb;
+            }
+        }
+    }
+    let mut count = vec![0usize; n];
+    for i in 0..n {
+        let r = root(&mut parent, i);
+        count[r] += 1;
+    }
+    (0..n)
+        .map(|i| small[i] && count[root(&mut parent, i)] >= 3)
+        .collect()
 }
 
 fn is_line(c: &Component, unit: f64, span: f64) -> bool {

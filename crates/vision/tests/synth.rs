@@ -75,11 +75,11 @@ fn synthetic_pages_match_ground_truth() {
          recall {recall:.3}, precision {precision:.3}, extra {}",
         found_total - matched
     );
-    // Floors just below the measured figures (recall 0.82, exact 19/40, order 13/40,
+    // Floors just below the measured figures (recall 0.915, exact 30/40, order 23/40,
     // mode 38/40 at the time of writing), so regressions fail.
-    assert!(recall >= 0.80, "recall {recall:.3}");
-    assert!(exact >= 18, "exact-count {exact}/{pages}");
-    assert!(order_ok >= 12, "order {order_ok}/{pages}");
+    assert!(recall >= 0.90, "recall {recall:.3}");
+    assert!(exact >= 29, "exact-count {exact}/{pages}");
+    assert!(order_ok >= 22, "order {order_ok}/{pages}");
     assert!(mode_ok >= 37, "mode {mode_ok}/{pages}");
 }
 
@@ -121,7 +121,7 @@ fn glyph_masks_cover_the_whole_arrow() {
     }
     println!("glyph masks: NoInk {no_ink:?}, suspiciously small {short:?}");
     assert!(no_ink.is_empty(), "NoInk on seeds {no_ink:?}");
-    assert!(short.len() <= 15, "small masks on {} seeds", short.len());
+    assert!(short.len() <= 11, "small masks on {} seeds", short.len());
 }
 
 /// Time of `analyse` on 1600-px pages (release: `cargo test --release -- --ignored timing`).
@@ -192,5 +192,44 @@ fn dump_pages() {
         }
         rgb.save(format!("{dir}/page{seed}.png")).unwrap();
         page.ink.save(format!("{dir}/ink{seed}.png")).unwrap();
+        // Optional zoomed crop (`HPL_CROP=x,y,w,h`, working-image pixels) of page and ink.
+        if let Ok(c) = std::env::var("HPL_CROP") {
+            let v: Vec<u32> = c.split(',').map(|s| s.trim().parse().unwrap()).collect();
+            let (x, y) = (v[0].min(rgb.width() - 1), v[1].min(rgb.height() - 1));
+            let (cw, ch) = (v[2].min(rgb.width() - x), v[3].min(rgb.height() - y));
+            let a = image::imageops::crop_imm(&rgb, x, y, cw, ch).to_image();
+            let ink_rgb = image::DynamicImage::ImageLuma8(page.ink.clone()).to_rgb8();
+            let b = image::imageops::crop_imm(&ink_rgb, x, y, cw, ch).to_image();
+            let mut both = image::RgbImage::new(cw, ch * 2);
+            image::imageops::replace(&mut both, &a, 0, 0);
+            image::imageops::replace(&mut both, &b, 0, ch as i64);
+            both.save(format!("{dir}/crop{seed}.png")).unwrap();
+        }
+    }
+}
+
+/// Writes `render_glyph` crops next to their masks to `$HPL_DUMP/glyph{seed}.png`
+/// (`HPL_SEEDS=s1,s2`).
+#[test]
+#[ignore]
+fn dump_glyphs() {
+    let dir = std::env::var("HPL_DUMP").unwrap_or_else(|_| "/tmp/hpl_dump".to_string());
+    std::fs::create_dir_all(&dir).unwrap();
+    let seeds: Vec<u64> = std::env::var("HPL_SEEDS")
+        .unwrap_or_else(|_| "46,70,76".to_string())
+        .split(',')
+        .map(|s| s.trim().parse().unwrap())
+        .collect();
+    for seed in seeds {
+        let sym = hpl_core::Symbol::ALL[seed as usize % 6];
+        let img = hpl_synth::render_glyph(sym, seed);
+        let (w, h) = img.dimensions();
+        let mut both = image::RgbImage::new(w * 2, h);
+        image::imageops::replace(&mut both, &img, 0, 0);
+        if let Ok(m) = glyph_mask_from_image(&img) {
+            let m = image::DynamicImage::ImageLuma8(m).to_rgb8();
+            image::imageops::replace(&mut both, &m, w as i64, 0);
+        }
+        both.save(format!("{dir}/glyph{seed}.png")).unwrap();
     }
 }

@@ -1,0 +1,289 @@
+//! Per-card glyph extraction at pixel resolution.
+//!
+//! The layout finds cards as block regions; a block-level interior (the region eroded by one
+//! block, itself already short of the edge blocks) loses two blocks per side, which on a small
+//! card clipped the glyph. Here each card is redone at pixel level:
+//!
+//! 1. **Card pixels**: within the card's region dilated by one block, pixels brighter than the
+//!    midpoint between the table level and the card level; the component of those overlapping
+//!    the region most, holes filled (the ink on the card is a hole of its bright paper), eroded
+//!    by `max(2, 2.5·u)` px so the card's anti-aliased edge and the table never count as ink.
+//! 2. **Per-card binarisation**: the hysteresis thresholds come from the histogram of the card's
+//!    own pixels (a gridded card next to a plain one no longer raises the plain card's
+//!    thresholds, and a faint pencil card keeps its strokes).
+//! 3. **Rulings** of a squared or lined card are removed: thin (≤ `max(3, 2.5·u)` px) lines
+//!    across ≥ 60 % of the card, and only where at least 3 parallel ones are found (a single
+//!    long straight line is the arrow's shaft).
+//! 4. Components: specks dropped; the rest grouped by gaps (as on crops), and the group with
+//!    the most ink is the card's glyph. No "long thin" rule: the pixel mask keeps the card's
+//!    edge out, and a pencil shaft is long and thin.
+
+use crate::layout::Card;
+use crate::{components, preprocess, rulings, segment};
+use hpl_core::BBox;
+use image::{GrayImage, RgbImage};
+
+/// The glyph of one card.
+pub struct CardGlyph {
+    /// Working-image box of the glyph's ink.
+    pub bbox: BBox,
+    /// Tight mask (255 = ink).
+    pub mask: GrayImage,
+    /// Rejected marks (working-image boxes).
+    pub rejected: Vec<BBox>,
+    /// The card's binarised ink (crop at `crop`).
+    pub ink: Vec<u8>,
+    /// The crop (working-image box) that `ink` covers.
+    pub crop: BBox,
+}
+
+/// Extracts the glyph of `card`; `None` when the card holds no ink.
+pub fn card_glyph(
+    rgb: &RgbImage,
+    strength: &[u8],
+    card: &Card,
+    block: usize,
+    bw: usize,
+    bh: usize,
+    unit: f64,
+) -> Option<CardGlyph> {
+    let (w, h) = (rgb.width() as usize, rgb.height() as usize);
+    // Region dilated by one block (8-neighbourhood).
+    let mut dil = vec![0u8; bw * bh];
+    for y in 0..bh {
+        for x in 0..bw {
+            if card.region[y * bw + x] == 0 {
+                continue;
+            }
+            for yy in y.saturating_sub(1)..=(y + 1).min(bh - 1) {
+                for xx in x.saturating_sub(1)..=(x + 1).min(bw - 1) {
+                    dil[yy * bw + xx] = 1;
+                }
+            }
+        }
+    }
+    let (mut bx0, mut by0, mut bx1, mut by1) = (usize::MAX, usize::MAX, 0, 0);
+    for y in 0..bh {
+        for x in 0..bw {
+            if dil[y * bw + x] != 0 {
+                bx0 = bx0.min(x);
+                by0 = by0.min(y);
+                bx1 = bx1.max(x + 1);
+                by1 = by1.max(y + 1);
+            }
+        }
+    }
+    if bx0 == usize::MAX {
+        return None;
+    }
+    let (x0, y0) = (bx0 * block, by0 * block);
+    let (x1, y1) = ((bx1 * block).min(w), (by1 * block).min(h));
+    let (cw, ch) = (x1 - x0, y1 - y0);
+    if cw < 4 || ch < 4 {
+        return None;
+    }
+    // 1. Card pixels.
+    let t = card.table + 0.5 * (card.level - card.table);
+    let data = rgb.as_raw();
+    let mut bright = vec![0u8; cw * ch];
+    let mut core = vec![false; cw * ch];
+    for y in 0..ch {
+        let gy = y0 + y;
+        for x in 0..cw {
+            let gx = x0 + x;
+            let bi = (gy / block) * bw + gx / block;
+            if dil[bi] == 0 {
+                continue;
+            }
+            let p = &data[(gy * w + gx) * 3..(gy * w + gx) * 3 + 3];
+            let l = (p[0] as f64 + 2.0 * p[1] as f64 + p[2] as f64) / 4.0;
+            if l >= t {
+                bright[y * cw + x] = 1;
+            }
+            core[y * cw + x] = card.region[bi] != 0;
+        }
+    }
+    // The bright 4-component overlapping the region most.
+    let mut comp = vec![0u32; cw * ch];
+    let mut best = (0u32, 0usize);
+    let mut next = 1u32;
+    let mut stack = Vec::new();
+    for start in 0..cw * ch {
+        if bright[start] == 0 || comp[start] != 0 {
+            continue;
+        }
+        let id = next;
+        next += 1;
+        comp[start] = id;
+        stack.push(start);
+        let mut overlap = 0usize;
+        while let Some(i) = stack.pop() {
+            overlap += core[i] as usize;
+            let (x, y) = (i % cw, i / cw);
+            let mut push = |j: usize| {
+                if bright[j] != 0 && comp[j] == 0 {
+                    comp[j] = id;
+                    stack.push(j);
+                }
+            };
+            if x > 0 {
+                push(i - 1);
+            }
+            if x + 1 < cw {
+                push(i + 1);
+            }
+            if y > 0 {
+                push(i - cw);
+            }
+            if y + 1 < ch {
+                push(i + cw);
+            }
+        }
+        if overlap > best.1 {
+            best = (id, overlap);
+        }
+    }
+    if best.0 == 0 {
+        return None;
+    }
+    // Fill holes: what the crop border cannot reach through non-card pixels.
+    let mut outside = vec![false; cw * ch];
+    for x in 0..cw {
+        stack.push(x);
+        stack.push((ch - 1) * cw + x);
+    }
+    for y in 0..ch {
+        stack.push(y * cw);
+        stack.push(y * cw + cw - 1);
+    }
+    while let Some(i) = stack.pop() {
+        if outside[i] || comp[i] == best.0 {
+            continue;
+        }
+        outside[i] = true;
+        let (x, y) = (i % cw, i / cw);
+        if x > 0 {
+            stack.push(i - 1);
+        }
+        if x + 1 < cw {
+            stack.push(i + 1);
+        }
+        if y > 0 {
+            stack.push(i - cw);
+        }
+        if y + 1 < ch {
+            stack.push(i + cw);
+        }
+    }
+    let mut mask: Vec<u8> = outside.iter().map(|&o| (!o) as u8).collect();
+    let r = (2.5 * unit).round().max(2.0) as usize;
+    for _ in 0..r {
+        mask = preprocess::erode3(&mask, cw, ch);
+    }
+    // Erosion at the crop border: the clamped window keeps border pixels; clear them.
+    for y in 0..ch {
+        for x in 0..cw {
+            if x < r || y < r || x + r >= cw || y + r >= ch {
+                mask[y * cw + x] = 0;
+            }
+        }
+    }
+    // 2. Per-card binarisation.
+    let mut st = vec![0u8; cw * ch];
+    let mut hist = [0u32; 256];
+    for y in 0..ch {
+        for x in 0..cw {
+            let v = strength[(y0 + y) * w + x0 + x];
+            st[y * cw + x] = v;
+            if mask[y * cw + x] != 0 {
+                hist[v as usize] += 1;
+            }
+        }
+    }
+    if hist.iter().all(|&c| c == 0) {
+        return None;
+    }
+    let mut ink = preprocess::binarise_with_floors(&st, cw, ch, &hist, preprocess::RELAXED_FLOORS);
+    for (v, &m) in ink.iter_mut().zip(&mask) {
+        if m == 0 {
+            *v = 0;
+        }
+    }
+    // 3. Rulings of a squared or lined card.
+    let (mut mx0, mut my0, mut mx1, mut my1) = (cw, ch, 0, 0);
+    for y in 0..ch {
+        for x in 0..cw {
+            if mask[y * cw + x] != 0 {
+                mx0 = mx0.min(x);
+                my0 = my0.min(y);
+                mx1 = mx1.max(x + 1);
+                my1 = my1.max(y + 1);
+            }
+        }
+    }
+    if mx1 <= mx0 {
+        return None;
+    }
+    let thin = (5.0 * unit).round().max(5.0) as usize;
+    rulings::remove_rulings_with(&mut ink, cw, ch, (mx1 - mx0, my1 - my0), 0.6, thin, 3);
+    // 4. Components.
+    let labels = components::label(&ink, cw, ch);
+    let speck = (10.0 * unit * unit).max(3.0);
+    let mut rejected = Vec::new();
+    let shift = |b: &BBox| {
+        BBox::new(
+            b.x0 + x0 as u32,
+            b.y0 + y0 as u32,
+            b.x1 + x0 as u32,
+            b.y1 + y0 as u32,
+        )
+    };
+    let mut groups = Vec::new();
+    for (k, c) in labels.components.iter().enumerate() {
+        if (c.area as f64) < speck {
+            continue;
+        }
+        groups.push(segment::Group {
+            bbox: c.bbox,
+            area: c.area as u64,
+            members: vec![k as u32 + 1],
+        });
+    }
+    // Strokes of the glyph join; scattered grid fragments and smudges stay apart, and the
+    // card's glyph is the group with the most ink.
+    let groups = segment::merge_groups(groups, 0.3, None);
+    let best_i = (0..groups.len()).max_by_key(|&i| groups[i].area)?;
+    let mut keep = vec![false; labels.components.len() + 1];
+    for (i, g) in groups.iter().enumerate() {
+        if i == best_i {
+            for &m in &g.members {
+                keep[m as usize] = true;
+            }
+        } else {
+            rejected.push(shift(&g.bbox));
+        }
+    }
+    let bbox = Some(groups[best_i].bbox);
+    let b = bbox?;
+    let mut out = GrayImage::new(b.width(), b.height());
+    for y in b.y0..b.y1 {
+        for x in b.x0..b.x1 {
+            let l = labels.labels[y as usize * cw + x as usize];
+            if l != 0 && keep[l as usize] {
+                out.put_pixel(x - b.x0, y - b.y0, image::Luma([255]));
+            }
+        }
+    }
+    let kept: Vec<u8> = labels
+        .labels
+        .iter()
+        .map(|&l| (l != 0 && keep[l as usize]) as u8)
+        .collect();
+    Some(CardGlyph {
+        bbox: shift(&b),
+        mask: out,
+        rejected,
+        ink: kept,
+        crop: BBox::new(x0 as u32, y0 as u32, x1 as u32, y1 as u32),
+    })
+}
