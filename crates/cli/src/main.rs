@@ -105,7 +105,7 @@ enum Command {
         #[arg(long)]
         out: PathBuf,
         /// Classifier: tree, svm, mlp, knn, forest, adaboost, bayes
-        #[arg(long, default_value = "mlp")]
+        #[arg(long, default_value = "forest")]
         classifier: ClassifierKind,
         /// Seed of the fit
         #[arg(long, default_value_t = 1)]
@@ -147,7 +147,13 @@ fn main() -> ExitCode {
             overlay,
             model,
             mode,
-        } => read(&photos, json, overlay.as_deref(), model.as_deref(), mode.layout()),
+        } => read(
+            &photos,
+            json,
+            overlay.as_deref(),
+            model.as_deref(),
+            mode.layout(),
+        ),
         Command::Classify {
             images,
             json,
@@ -198,8 +204,14 @@ fn overlay_path(base: &Path, photo: &Path, several: bool) -> PathBuf {
     if !several {
         return base.to_path_buf();
     }
-    let stem = base.file_stem().and_then(|s| s.to_str()).unwrap_or("overlay");
-    let photo_stem = photo.file_stem().and_then(|s| s.to_str()).unwrap_or("photo");
+    let stem = base
+        .file_stem()
+        .and_then(|s| s.to_str())
+        .unwrap_or("overlay");
+    let photo_stem = photo
+        .file_stem()
+        .and_then(|s| s.to_str())
+        .unwrap_or("photo");
     base.with_file_name(format!("{stem}-{photo_stem}.png"))
 }
 
@@ -339,10 +351,7 @@ fn load_glyph_set(data: &Path) -> Result<dataset::GlyphSet> {
     })?;
     bar.finish_and_clear();
     for folder in &set.unknown_folders {
-        eprintln!(
-            "warning: skipped {}: not a symbol id",
-            folder.display()
-        );
+        eprintln!("warning: skipped {}: not a symbol id", folder.display());
     }
     const SHOWN: usize = 5;
     for (path, reason) in set.failures.iter().take(SHOWN) {
@@ -377,14 +386,20 @@ fn train(data: &Path, out: &Path, kind: ClassifierKind, seed: u64) -> Result<Exi
     Ok(ExitCode::SUCCESS)
 }
 
-fn eval(data: &Path, model_path: Option<&Path>, json: bool, plot_out: Option<&Path>) -> Result<ExitCode> {
+fn eval(
+    data: &Path,
+    model_path: Option<&Path>,
+    json: bool,
+    plot_out: Option<&Path>,
+) -> Result<ExitCode> {
     let model = Model::load_or_shipped(model_path)?;
     let kind = model.kind();
     let (matrix, title) = if dataset::is_page_folder(data) {
         let pages = dataset::load_pages(data)?;
         let reader = Reader::new(model);
         let bar = progress_bar(pages.len(), "reading");
-        let result = evaluation::evaluate_pages(&reader, &pages, &|done| bar.set_position(done as u64));
+        let result =
+            evaluation::evaluate_pages(&reader, &pages, &|done| bar.set_position(done as u64));
         bar.finish_and_clear();
         if json {
             println!(
@@ -476,7 +491,10 @@ fn compare(data: &Path, seed: u64, json: bool) -> Result<ExitCode> {
         return Ok(ExitCode::SUCCESS);
     }
     let symbols = hpl_core::Symbol::ALL;
-    print!("{:<10} {:>8} {:>8} {:>7}", "classifier", "accuracy", "macro-F1", "fit s");
+    print!(
+        "{:<10} {:>8} {:>8} {:>7}",
+        "classifier", "accuracy", "macro-F1", "fit s"
+    );
     for s in symbols {
         print!(" {:>6}", format!("F1 {}", s.arrow()));
     }

@@ -133,7 +133,9 @@ fn overlay_and_text_output() {
     let (path, program) = out.trim().split_once(": ").expect("PATH: program");
     assert_eq!(path, path_str(&photos[0]));
     assert!(!program.is_empty());
-    let picture = image::open(&overlay).expect("overlay is an image").to_rgb8();
+    let picture = image::open(&overlay)
+        .expect("overlay is an image")
+        .to_rgb8();
     let original = image::open(&photos[0]).unwrap();
     let ratio = original.width() as f64 / picture.width() as f64;
     assert!(
@@ -183,7 +185,11 @@ fn bad_inputs_get_clear_errors_and_the_good_photo_is_still_read() {
     let jpeg = std::fs::read(&good).unwrap();
     let files: Vec<(&str, Vec<u8>, &str)> = vec![
         ("zero.jpg", vec![], "empty"),
-        ("noise.jpg", (0..5000u32).map(|i| (i * 7919 % 251) as u8).collect(), "image"),
+        (
+            "noise.jpg",
+            (0..5000u32).map(|i| (i * 7919 % 251) as u8).collect(),
+            "image",
+        ),
         ("notes.txt", b"up up rotate_left\n".to_vec(), "image"),
         ("huge.png", enormous_png(), "100000"),
         ("truncated.jpg", jpeg[..jpeg.len() / 3].to_vec(), ""),
@@ -205,13 +211,23 @@ fn bad_inputs_get_clear_errors_and_the_good_photo_is_still_read() {
     let mut args = vec!["read", "--json"];
     args.extend(paths.iter().map(|p| path_str(p)));
     let o = hpl(&args);
-    assert!(!o.status.success(), "bad files make the exit status non-zero");
+    assert!(
+        !o.status.success(),
+        "bad files make the exit status non-zero"
+    );
     let err = stderr(&o);
     assert!(!err.contains("panicked"), "no panic: {err}");
     let lines = json_lines(&o);
-    assert_eq!(lines.len(), paths.len(), "every file answered: {}", stdout(&o));
+    assert_eq!(
+        lines.len(),
+        paths.len(),
+        "every file answered: {}",
+        stdout(&o)
+    );
     for ((name, _, phrase), line) in files.iter().zip(&lines) {
-        let message = line["error"].as_str().unwrap_or_else(|| panic!("{name}: {line}"));
+        let message = line["error"]
+            .as_str()
+            .unwrap_or_else(|| panic!("{name}: {line}"));
         assert!(
             message.to_lowercase().contains(phrase),
             "{name}: message `{message}` should mention `{phrase}`"
@@ -220,7 +236,10 @@ fn bad_inputs_get_clear_errors_and_the_good_photo_is_still_read() {
     let blank_line = &lines[files.len()];
     assert_eq!(blank_line["error"], "no arrows found in the photo");
     let good_line = &lines[files.len() + 1];
-    assert!(good_line["program"].is_array(), "good photo read: {good_line}");
+    assert!(
+        good_line["program"].is_array(),
+        "good photo read: {good_line}"
+    );
     assert!(lines[files.len() + 2]["error"].is_string());
 }
 
@@ -228,7 +247,14 @@ fn bad_inputs_get_clear_errors_and_the_good_photo_is_still_read() {
 fn classify_prints_one_tab_separated_line_per_image() {
     let dir = tempfile::tempdir().unwrap();
     let o = hpl(&[
-        "synth", "glyphs", "--out", path_str(dir.path()), "--count", "12", "--seed", "3",
+        "synth",
+        "glyphs",
+        "--out",
+        path_str(dir.path()),
+        "--count",
+        "12",
+        "--seed",
+        "3",
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let mut images = Vec::new();
@@ -263,7 +289,14 @@ fn train_eval_and_compare_on_a_small_set_with_missing_classes() {
     let dir = tempfile::tempdir().unwrap();
     let data = dir.path().join("glyphs");
     let o = hpl(&[
-        "synth", "glyphs", "--out", path_str(&data), "--count", "240", "--seed", "11",
+        "synth",
+        "glyphs",
+        "--out",
+        path_str(&data),
+        "--count",
+        "240",
+        "--seed",
+        "11",
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
     // Only four classes: the arcs are left out on purpose.
@@ -280,7 +313,10 @@ fn train_eval_and_compare_on_a_small_set_with_missing_classes() {
         "forest",
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
-    assert!(stderr(&o).contains("not_a_symbol"), "unknown folder reported");
+    assert!(
+        stderr(&o).contains("not_a_symbol"),
+        "unknown folder reported"
+    );
 
     let plot = dir.path().join("matrix.png");
     let o = hpl(&[
@@ -299,13 +335,19 @@ fn train_eval_and_compare_on_a_small_set_with_missing_classes() {
     let counts = v["confusion"]["counts"].as_array().unwrap();
     for (row, id) in counts.iter().zip(hpl_core::Symbol::ALL) {
         let predicted_arcs = row[2].as_u64().unwrap() + row[3].as_u64().unwrap();
-        assert_eq!(predicted_arcs, 0, "{id}: absent classes are never predicted");
+        assert_eq!(
+            predicted_arcs, 0,
+            "{id}: absent classes are never predicted"
+        );
     }
     assert!(image::open(&plot).is_ok(), "plot written");
 
     let o = hpl(&["eval", path_str(&data), "--model", path_str(&model)]);
     let table = stdout(&o);
-    assert!(table.contains("rotate_left") && table.to_lowercase().contains("f1"), "{table}");
+    assert!(
+        table.contains("rotate_left") && table.to_lowercase().contains("f1"),
+        "{table}"
+    );
 
     let o = hpl(&["compare", path_str(&data), "--json"]);
     assert!(o.status.success(), "{}", stderr(&o));
@@ -316,7 +358,10 @@ fn train_eval_and_compare_on_a_small_set_with_missing_classes() {
         .iter()
         .map(|r| r["classifier"].as_str().unwrap())
         .collect();
-    assert_eq!(names, ["tree", "svm", "mlp", "knn", "forest", "adaboost", "bayes"]);
+    assert_eq!(
+        names,
+        ["tree", "svm", "mlp", "knn", "forest", "adaboost", "bayes"]
+    );
 }
 
 #[test]
@@ -332,9 +377,20 @@ fn a_page_of_one_hundred_arrows() {
         let mask = hpl_vision::glyph_mask_from_image(&crop).expect("glyph has ink");
         let side = mask.width().max(mask.height()) as f64;
         let s = (cell as f64 * 0.7) / side;
-        let (w, h) = ((mask.width() as f64 * s).max(1.0), (mask.height() as f64 * s).max(1.0));
-        let mask = image::imageops::resize(&mask, w as u32, h as u32, image::imageops::FilterType::Triangle);
-        let (x0, y0) = ((i % 10) * cell + (cell - mask.width()) / 2, (i / 10) * cell + (cell - mask.height()) / 2);
+        let (w, h) = (
+            (mask.width() as f64 * s).max(1.0),
+            (mask.height() as f64 * s).max(1.0),
+        );
+        let mask = image::imageops::resize(
+            &mask,
+            w as u32,
+            h as u32,
+            image::imageops::FilterType::Triangle,
+        );
+        let (x0, y0) = (
+            (i % 10) * cell + (cell - mask.width()) / 2,
+            (i / 10) * cell + (cell - mask.height()) / 2,
+        );
         for (x, y, p) in mask.enumerate_pixels() {
             if p.0[0] > 127 {
                 page.put_pixel(x0 + x, y0 + y, Rgb([30, 40, 110]));

@@ -20,5 +20,5 @@ mod truth;
 pub use bbox::BBox;
 pub use profile::RobotProfile;
 pub use program::{Program, ProgramParseError};
-pub use symbol::{Symbol, SYMBOL_COUNT, UnknownSymbol};
+pub use symbol::{SYMBOL_COUNT, Symbol, UnknownSymbol};
 pub use truth::{GroundTruth, LayoutMode, TruthSymbol};

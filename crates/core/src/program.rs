@@ -49,12 +49,12 @@ impl Program {
                     symbols.push(c.to_string().parse().expect("checked arrow"));
                 }
             } else {
-                let symbol = word
-                    .parse::<Symbol>()
-                    .map_err(|source| ProgramParseError::Unknown {
-                        position: i + 1,
-                        source,
-                    })?;
+                let symbol =
+                    word.parse::<Symbol>()
+                        .map_err(|source| ProgramParseError::Unknown {
+                            position: i + 1,
+                            source,
+                        })?;
                 symbols.push(symbol);
             }
         }
@@ -120,7 +120,10 @@ mod tests {
                 Symbol::RotateRight
             ]
         );
-        assert_eq!(p.to_string(), "up up rotate_left forward_right rotate_right rotate_right");
+        assert_eq!(
+            p.to_string(),
+            "up up rotate_left forward_right rotate_right rotate_right"
+        );
         assert_eq!(p.to_arrows(), "↑ ↑ ↺ ↱ ↻ ↻");
     }
 

@@ -30,7 +30,9 @@ pub enum Symbol {
 
 /// A word that is neither a symbol id nor one of the arrow characters.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
-#[error("unknown symbol `{0}`: expected one of up, down, forward_right, forward_left, rotate_right, rotate_left (or ↑ ↓ ↱ ↰ ↻ ↺)")]
+#[error(
+    "unknown symbol `{0}`: expected one of up, down, forward_right, forward_left, rotate_right, rotate_left (or ↑ ↓ ↱ ↰ ↻ ↺)"
+)]
 pub struct UnknownSymbol(pub String);
 
 impl Symbol {

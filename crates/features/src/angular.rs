@@ -61,7 +61,8 @@ fn profile_of_points(pixels: &[(usize, usize)]) -> Vec<f64> {
         mean_r += r;
         // atan2 with image y down: the angle grows clockwise as seen on the page.
         let angle = dy.atan2(dx).rem_euclid(std::f64::consts::TAU);
-        let bin = ((angle / std::f64::consts::TAU * ANGLE_BINS as f64) as usize).min(ANGLE_BINS - 1);
+        let bin =
+            ((angle / std::f64::consts::TAU * ANGLE_BINS as f64) as usize).min(ANGLE_BINS - 1);
         // Weight by 1/r: ink per unit angle of a loop grows with its radius, so without this the
         // ends of an oval's minor axis would look as empty as the gap.
         let w = 1.0 / r.max(1.0);
@@ -108,7 +109,8 @@ fn profile_of_points(pixels: &[(usize, usize)]) -> Vec<f64> {
                 .map(|k| mass[(b + ANGLE_BINS - 1 + k) % ANGLE_BINS])
                 .sum::<f64>()
         };
-        let gap = (0..ANGLE_BINS).fold(0, |best, b| if window(b) < window(best) { b } else { best });
+        let gap =
+            (0..ANGLE_BINS).fold(0, |best, b| if window(b) < window(best) { b } else { best });
         (run_start, run_len) = (gap, 1);
     }
     let centre = run_start + run_len / 2;
@@ -155,7 +157,10 @@ mod tests {
             let (bx, by) = (-tx * 0.8 - side * ty * 0.6, -ty * 0.8 + side * tx * 0.6);
             for k in 0..8 {
                 let t = k as f64;
-                pts.push(((ex + bx * t).round() as usize, (ey + by * t).round() as usize));
+                pts.push((
+                    (ex + bx * t).round() as usize,
+                    (ey + by * t).round() as usize,
+                ));
             }
         }
         pts
@@ -192,6 +197,9 @@ mod tests {
             .take(ANGLE_BINS)
             .map(|(x, y)| (x - y).abs())
             .sum();
-        assert!(d < 0.25, "ink profiles of a loop and its half-turn differ by {d}");
+        assert!(
+            d < 0.25,
+            "ink profiles of a loop and its half-turn differ by {d}"
+        );
     }
 }

@@ -72,8 +72,7 @@ pub struct GlyphFeatures {
 }
 
 /// Length of [`feature_vector`].
-pub const FEATURE_COUNT: usize =
-    fourier::FOURIER_LEN
+pub const FEATURE_COUNT: usize = fourier::FOURIER_LEN
     + geometric::GEOMETRIC_LEN
     + grid::GRID_LEN
     + angular::ANGULAR_LEN

@@ -22,8 +22,7 @@ struct Fixture {
 fn fixture() -> &'static Fixture {
     static FIXTURE: OnceLock<Fixture> = OnceLock::new();
     FIXTURE.get_or_init(|| {
-        let (image, _truth) =
-            hpl_synth::render_page_sized(7, Some(LayoutMode::Sheet), 4032, 3024);
+        let (image, _truth) = hpl_synth::render_page_sized(7, Some(LayoutMode::Sheet), 4032, 3024);
         let mut jpeg = Vec::new();
         JpegEncoder::new_with_quality(&mut jpeg, 90)
             .encode_image(&image)
@@ -42,42 +41,51 @@ fn decode_full_size() -> image::DynamicImage {
 /// Stage 1: decoding at reduced scale, EXIF orientation, downscaling to the working size.
 #[divan::bench(sample_count = 10)]
 fn load_photo() -> hpl_vision::Photo {
-    hpl_vision::load_photo(divan::black_box(&fixture().jpeg), &fixture().reader.load_options)
-        .expect("load")
+    hpl_vision::load_photo(
+        divan::black_box(&fixture().jpeg),
+        &fixture().reader.load_options,
+    )
+    .expect("load")
 }
 
 /// Stage 2: preprocessing, segmentation and reading order on the working image.
 #[divan::bench(sample_count = 10)]
 fn analyse(bencher: divan::Bencher) {
-    let photo = hpl_vision::load_photo(&fixture().jpeg, &fixture().reader.load_options)
-        .expect("load");
+    let photo =
+        hpl_vision::load_photo(&fixture().jpeg, &fixture().reader.load_options).expect("load");
     bencher.bench(|| hpl_vision::analyse(divan::black_box(&photo), None).expect("analyse"));
 }
 
-/// Stage 3: features and classification of every glyph on the page.
+/// Stage 3: masking (from a crop of the photo), features and classification of every glyph.
 #[divan::bench(sample_count = 10)]
 fn classify_glyphs(bencher: divan::Bencher) {
-    let photo = hpl_vision::load_photo(&fixture().jpeg, &fixture().reader.load_options)
-        .expect("load");
+    let reader = &fixture().reader;
+    let photo = hpl_vision::load_photo(&fixture().jpeg, &reader.load_options).expect("load");
     let page = hpl_vision::analyse(&photo, None).expect("analyse");
-    let model = &fixture().reader.model;
     bencher.bench(|| {
         page.glyphs
             .iter()
-            .map(|g| model.classify_mask(divan::black_box(&g.mask)).expect("classify"))
-            .count()
+            .map(|g| {
+                reader
+                    .classify_glyph(&photo.rgb, divan::black_box(g))
+                    .expect("classify")
+            })
+            .collect::<Vec<_>>()
     });
 }
 
-/// One glyph: features and classification.
+/// One glyph: masking, features and classification.
 #[divan::bench(sample_count = 50)]
 fn classify_one_glyph(bencher: divan::Bencher) {
-    let photo = hpl_vision::load_photo(&fixture().jpeg, &fixture().reader.load_options)
-        .expect("load");
+    let reader = &fixture().reader;
+    let photo = hpl_vision::load_photo(&fixture().jpeg, &reader.load_options).expect("load");
     let page = hpl_vision::analyse(&photo, None).expect("analyse");
-    let mask = &page.glyphs[0].mask;
-    let model = &fixture().reader.model;
-    bencher.bench(|| model.classify_mask(divan::black_box(mask)).expect("classify"));
+    let glyph = &page.glyphs[0];
+    bencher.bench(|| {
+        reader
+            .classify_glyph(&photo.rgb, divan::black_box(glyph))
+            .expect("classify")
+    });
 }
 
 /// The whole of `hpl read` on the phone JPEG, bytes to program.

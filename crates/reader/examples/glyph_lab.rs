@@ -12,7 +12,11 @@ fn samples(count: usize, seed_base: u64) -> Vec<GlyphSample> {
             let crop = hpl_synth::render_glyph(symbol, seed_base + i as u64);
             let mask = hpl_vision::glyph_mask_in_crop(&crop, None).ok()?;
             let features = hpl_features::describe(&mask).ok()?;
-            Some(GlyphSample { path: format!("{i}").into(), symbol, features })
+            Some(GlyphSample {
+                path: format!("{i}").into(),
+                symbol,
+                features,
+            })
         })
         .collect()
 }
@@ -28,14 +32,26 @@ fn main() {
     let t = std::time::Instant::now();
     let train = samples(n_train, 1_000_000);
     let test = samples(n_test, 9_000_000);
-    eprintln!("features: {} train, {} test in {:.1}s", train.len(), test.len(), t.elapsed().as_secs_f64());
+    eprintln!(
+        "features: {} train, {} test in {:.1}s",
+        train.len(),
+        test.len(),
+        t.elapsed().as_secs_f64()
+    );
     let train_refs: Vec<&GlyphSample> = train.iter().collect();
     let test_refs: Vec<&GlyphSample> = test.iter().collect();
     for kind in kinds {
         let t = std::time::Instant::now();
         let model = hpl_reader::training::train(&train_refs, kind, 1).unwrap();
         let eval = hpl_reader::evaluation::evaluate_glyphs(&model, &test_refs);
-        println!("== {kind} (fit {:.1}s)\n{}", t.elapsed().as_secs_f64(), eval.matrix.to_table());
-        println!("unsure {} (of which wrong {}), wrong {}", eval.unsure, eval.unsure_wrong, eval.wrong);
+        println!(
+            "== {kind} (fit {:.1}s)\n{}",
+            t.elapsed().as_secs_f64(),
+            eval.matrix.to_table()
+        );
+        println!(
+            "unsure {} (of which wrong {}), wrong {}",
+            eval.unsure, eval.unsure_wrong, eval.wrong
+        );
     }
 }

@@ -58,10 +58,17 @@ fn read_dir_sorted(dir: &Path) -> Result<Vec<PathBuf>, ReadError> {
     Ok(entries)
 }
 
+/// The labelled image files of a glyph folder, and its sub-folders that are not symbol ids.
+#[derive(Debug, Default)]
+pub struct GlyphFiles {
+    /// Image files with the label of their folder, sorted by path.
+    pub files: Vec<(PathBuf, Symbol)>,
+    /// Sub-folders whose names are not symbol ids.
+    pub unknown_folders: Vec<PathBuf>,
+}
+
 /// Lists the labelled image files of a glyph folder.
-pub fn list_glyph_files(
-    dir: &Path,
-) -> Result<(Vec<(PathBuf, Symbol)>, Vec<PathBuf>), ReadError> {
+pub fn list_glyph_files(dir: &Path) -> Result<GlyphFiles, ReadError> {
     if !dir.is_dir() {
         return Err(ReadError::Dataset {
             path: dir.to_path_buf(),
@@ -85,7 +92,10 @@ pub fn list_glyph_files(
             }
         }
     }
-    Ok((files, unknown))
+    Ok(GlyphFiles {
+        files,
+        unknown_folders: unknown,
+    })
 }
 
 /// Decodes, binarises and describes one glyph image.
@@ -102,7 +112,10 @@ pub fn load_glyphs(
     dir: &Path,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<GlyphSet, ReadError> {
-    let (files, unknown_folders) = list_glyph_files(dir)?;
+    let GlyphFiles {
+        files,
+        unknown_folders,
+    } = list_glyph_files(dir)?;
     if files.is_empty() {
         return Err(ReadError::Dataset {
             path: dir.to_path_buf(),
@@ -166,11 +179,10 @@ pub fn load_pages(dir: &Path) -> Result<Vec<PageSample>, ReadError> {
             continue;
         }
         let text = std::fs::read_to_string(&path).map_err(|e| ReadError::io(&path, e))?;
-        let truth: GroundTruth =
-            serde_json::from_str(&text).map_err(|e| ReadError::Dataset {
-                path: path.clone(),
-                reason: format!("not a ground-truth file: {e}"),
-            })?;
+        let truth: GroundTruth = serde_json::from_str(&text).map_err(|e| ReadError::Dataset {
+            path: path.clone(),
+            reason: format!("not a ground-truth file: {e}"),
+        })?;
         let image = dir.join(&truth.image);
         pages.push(PageSample { image, truth });
     }

@@ -151,13 +151,17 @@ impl Model {
 
     /// Turns class probabilities into a prediction with this model's unsure threshold.
     pub fn prediction_from(&self, probabilities: [f64; SYMBOL_COUNT]) -> Prediction {
-        let (index, confidence) = probabilities
-            .iter()
-            .copied()
-            .enumerate()
-            .fold((0, f64::MIN), |best, (i, p)| {
-                if p > best.1 { (i, p) } else { best }
-            });
+        let (index, confidence) =
+            probabilities
+                .iter()
+                .copied()
+                .enumerate()
+                .fold(
+                    (0, f64::MIN),
+                    |best, (i, p)| {
+                        if p > best.1 { (i, p) } else { best }
+                    },
+                );
         Prediction {
             class: Symbol::from_index(index).expect("index within SYMBOL_COUNT"),
             confidence,
@@ -187,7 +191,11 @@ mod tests {
         // Two well-separated classes of random-looking but fixed feature vectors.
         let n = hpl_features::FEATURE_COUNT;
         let x: Vec<Vec<f64>> = (0..40)
-            .map(|i| (0..n).map(|j| ((i % 2) as f64) * 2.0 + ((i * 31 + j * 7) % 13) as f64 / 50.0).collect())
+            .map(|i| {
+                (0..n)
+                    .map(|j| ((i % 2) as f64) * 2.0 + ((i * 31 + j * 7) % 13) as f64 / 50.0)
+                    .collect()
+            })
             .collect();
         let y: Vec<usize> = (0..40).map(|i| if i % 2 == 0 { 0 } else { 4 }).collect();
         let classifier = hpl_classify::fit(ClassifierKind::Knn, &x, &y, 1).unwrap();
@@ -224,7 +232,10 @@ mod tests {
             ("garbage", "not a model file"),
             ("{\"weights\": [1, 2]}", "not an HPL model"),
             ("{\"format_version\": 99}", "format 99 is not supported"),
-            ("{\"format_version\": 1, \"feature_count\": 3}", "damaged model file"),
+            (
+                "{\"format_version\": 1, \"feature_count\": 3}",
+                "damaged model file",
+            ),
         ];
         for (text, expected) in cases {
             let path = dir.path().join("bad.json");

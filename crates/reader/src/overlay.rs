@@ -90,7 +90,11 @@ pub fn draw(reading: &Reading) -> RgbImage {
             s.confidence * 100.0
         );
         let y = b.y0 as i32 - (scale * 1.4) as i32 - thickness as i32;
-        let y = if y < 0 { b.y1 as i32 + thickness as i32 } else { y };
+        let y = if y < 0 {
+            b.y1 as i32 + thickness as i32
+        } else {
+            y
+        };
         label(&mut image, b.x0 as i32, y, &text, scale, colour);
     }
     let banner = format!(

@@ -59,7 +59,14 @@ pub fn confusion_matrix(matrix: &ConfusionMatrix, title: &str) -> RgbImage {
     draw_text_mut(&mut image, black, 12, 96, 18.0, font(), "true ↓");
     for (j, s) in Symbol::ALL.iter().enumerate() {
         let cx = (LEFT + j as u32 * CELL + CELL / 2) as i32;
-        centred(&mut image, cx, (TOP - 22) as i32, &s.arrow().to_string(), 30.0, black);
+        centred(
+            &mut image,
+            cx,
+            (TOP - 22) as i32,
+            &s.arrow().to_string(),
+            30.0,
+            black,
+        );
         let cy = (TOP + j as u32 * CELL + CELL / 2) as i32;
         draw_text_mut(
             &mut image,
@@ -91,7 +98,11 @@ pub fn confusion_matrix(matrix: &ConfusionMatrix, title: &str) -> RgbImage {
                 Rect::at(x + 1, y + 1).of_size(CELL - 2, CELL - 2),
                 colour,
             );
-            let text_colour = if share > 0.55 { Rgb([255, 255, 255]) } else { black };
+            let text_colour = if share > 0.55 {
+                Rgb([255, 255, 255])
+            } else {
+                black
+            };
             centred(
                 &mut image,
                 x + CELL as i32 / 2,

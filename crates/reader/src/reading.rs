@@ -114,6 +114,17 @@ impl Reader {
         self.read_page(photo, page)
     }
 
+    /// Masks one glyph found on the photo the way training glyphs are masked, and classifies it.
+    pub fn classify_glyph(
+        &self,
+        rgb: &image::RgbImage,
+        glyph: &hpl_vision::Glyph,
+    ) -> Result<crate::Prediction, ReadError> {
+        let mask = glyph_mask(rgb, glyph);
+        self.model
+            .classify_mask(mask.as_ref().unwrap_or(&glyph.mask))
+    }
+
     fn read_page(&self, photo: Photo, page: Page) -> Result<Reading, ReadError> {
         if page.glyphs.is_empty() {
             return Err(ReadError::NoArrows);
@@ -123,7 +134,8 @@ impl Reader {
             .par_iter()
             .map(|glyph| {
                 let mask = glyph_mask(&photo.rgb, glyph);
-                self.model.classify_mask(mask.as_ref().unwrap_or(&glyph.mask))
+                self.model
+                    .classify_mask(mask.as_ref().unwrap_or(&glyph.mask))
             })
             .collect::<Result<_, _>>()?;
         let to_photo = |b: &BBox| {

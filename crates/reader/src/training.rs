@@ -17,8 +17,7 @@ pub fn train(
     kind: ClassifierKind,
     seed: u64,
 ) -> Result<Model, ReadError> {
-    let centroids =
-        ClassCentroids::fit(samples.iter().map(|s| (&s.features.histograms, s.symbol)));
+    let centroids = ClassCentroids::fit(samples.iter().map(|s| (&s.features.histograms, s.symbol)));
     let x: Vec<Vec<f64>> = samples
         .iter()
         .map(|s| hpl_features::feature_vector(&s.features, &centroids))

@@ -111,17 +111,38 @@ pub fn typical_size(groups: &[Group]) -> f64 {
     v[v.len() - 1].0
 }
 
+/// Share of the sheet's longer extent above which a group is never a glyph (children's
+/// arrows on a sheet stay well below a third of it).
+pub const GIANT_FRAC: f64 = 0.35;
+
+/// [`typical_size`] over the groups that can be glyphs (size ≤ [`GIANT_FRAC`] of `span`): one
+/// grid-sized or shadow-sized group must not set the typical size (it weighs by box area and
+/// would get every real arrow rejected as too small). Falls back to all groups.
+pub fn typical_size_bounded(groups: &[Group], span: f64) -> f64 {
+    let kept: Vec<Group> = groups
+        .iter()
+        .filter(|g| size(&g.bbox) <= GIANT_FRAC * span)
+        .cloned()
+        .collect();
+    if kept.is_empty() {
+        typical_size(groups)
+    } else {
+        typical_size(&kept)
+    }
+}
+
 /// Segments a sheet: components → groups → accepted glyphs and rejected distractors.
 pub fn segment_sheet(labels: &Labels, unit: f64, extent: (u32, u32), gap_factor: f64) -> Segmented {
     let speck = (10.0 * unit * unit).max(3.0);
     let mut rejected = Vec::new();
     let mut groups = Vec::new();
     let span = extent.0.max(extent.1) as f64;
+    let grid = grid_fragments(labels, unit);
     for (k, c) in labels.components.iter().enumerate() {
         if (c.area as f64) < speck {
             continue;
         }
-        if is_line(c, unit, span) {
+        if is_line(c, unit, span) || grid[k] {
             rejected.push(c.bbox);
             continue;
         }
@@ -132,11 +153,11 @@ pub fn segment_sheet(labels: &Labels, unit: f64, extent: (u32, u32), gap_factor:
         });
     }
     let groups = merge_groups(groups, gap_factor, None);
-    let s = typical_size(&groups);
+    let s = typical_size_bounded(&groups, span);
     // Second pass with the cap (does nothing unless the first pass over-reached, which it
     // cannot undo; the cap matters for groups formed from now on).
     let groups = merge_groups(groups, gap_factor, Some(0.2 * s + 1.0));
-    let s = typical_size(&groups);
+    let s = typical_size_bounded(&groups, span);
     let text = text_line_members(&groups, s);
     let mut glyphs = Vec::new();
     for (gi, g) in groups.into_iter().enumerate() {
@@ -146,7 +167,10 @@ pub fn segment_sheet(labels: &Labels, unit: f64, extent: (u32, u32), gap_factor:
         let title = (w >= 2.5 * h && h < 0.7 * s && g.members.len() >= 3) || text[gi];
         // A smudge or blot: a solid mass (strokes of an arrow fill far less of their box).
         let solid = g.area as f64 > 0.6 * g.bbox.area() as f64 && sz > 0.2 * s;
-        if sz < 0.35 * s || sz > 3.5 * s || elongated || title || solid {
+        // A group spanning a large share of the sheet is never a glyph (grid or ruling
+        // remnants chained together, a shadow's edge, a hand).
+        let giant = sz > GIANT_FRAC * span;
+        if sz < 0.35 * s || sz > 3.5 * s || elongated || title || solid || giant {
             rejected.push(g.bbox);
         } else {
             glyphs.push(g);
@@ -154,6 +178,99 @@ pub fn segment_sheet(labels: &Labels, unit: f64, extent: (u32, u32), gap_factor:
     }
     Segmented { glyphs, rejected }
 }
+
+/// Remnants of a grid or rulings that the Hough removal missed (lines binarised in pieces under
+/// uneven light, a slightly bent sheet): components made almost only of thin axis-aligned line
+/// pixels — pixels whose run along one axis is long (≥ `10·u`) and across it thin (≤ `3·u + 1`).
+/// Straight dashes (one thin box side) and crosses / grid corners (both directions) qualify.
+/// Only when a page has many of them (≥ [`GRID_MIN_FRAGMENTS`]): a single straight shaft drawn
+/// with a ruler must survive on a plain sheet.
+fn grid_fragments(labels: &Labels, unit: f64) -> Vec<bool> {
+    let n = labels.components.len();
+    let w = labels.width;
+    if w == 0 || n == 0 {
+        return vec![false; n];
+    }
+    let h = labels.labels.len() / w;
+    let lab = &labels.labels;
+    let long = (10.0 * unit).max(6.0) as u16;
+    let thin = (3.0 * unit + 1.0).max(2.0) as u16;
+    let mut hrun = vec![0u16; w * h];
+    for y in 0..h {
+        let mut x = 0;
+        while x < w {
+            if lab[y * w + x] == 0 {
+                x += 1;
+                continue;
+            }
+            let x0 = x;
+            while x < w && lab[y * w + x] != 0 {
+                x += 1;
+            }
+            let r = (x - x0).min(u16::MAX as usize) as u16;
+            hrun[y * w + x0..y * w + x].fill(r);
+        }
+    }
+    let mut vrun = vec![0u16; w * h];
+    for x in 0..w {
+        let mut y = 0;
+        while y < h {
+            if lab[y * w + x] == 0 {
+                y += 1;
+                continue;
+            }
+            let y0 = y;
+            while y < h && lab[y * w + x] != 0 {
+                y += 1;
+            }
+            let r = (y - y0).min(u16::MAX as usize) as u16;
+            for yy in y0..y {
+                vrun[yy * w + x] = r;
+            }
+        }
+    }
+    // Per component: line pixels along x, along y.
+    let mut hl = vec![0u32; n];
+    let mut vl = vec![0u32; n];
+    for i in 0..w * h {
+        let l = lab[i];
+        if l == 0 {
+            continue;
+        }
+        let k = l as usize - 1;
+        if hrun[i] >= long && vrun[i] <= thin {
+            hl[k] += 1;
+        } else if vrun[i] >= long && hrun[i] <= thin {
+            vl[k] += 1;
+        }
+    }
+    let thin_side = 4.0 * unit + 2.0;
+    let cand: Vec<bool> = labels
+        .components
+        .iter()
+        .enumerate()
+        .map(|(k, c)| {
+            let a = c.area.max(1) as f64;
+            let frac = (hl[k] + vl[k]) as f64 / a;
+            let b = c.bbox;
+            let straight = (b.width().min(b.height()) as f64) <= thin_side;
+            let cross = hl[k] as f64 >= 0.2 * a && vl[k] as f64 >= 0.2 * a;
+            frac >= 0.85 && (straight || cross)
+        })
+        .collect();
+    eprintln!(
+        "DBG grid cands {} of {}",
+        cand.iter().filter(|&&c| c).count(),
+        n
+    );
+    if cand.iter().filter(|&&c| c).count() < GRID_MIN_FRAGMENTS {
+        return vec![false; n];
+    }
+    cand
+}
+
+/// See [`grid_fragments`].
+const GRID_MIN_FRAGMENTS: usize = 25;
 
 /// Printed text: at least 3 small marks (height < 0.6·S, size < S) whose tops *and* bottoms
 /// align to within 20 % of their height, each within 2.5 heights of the next — letters of a
