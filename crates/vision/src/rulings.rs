@@ -62,6 +62,10 @@ fn transpose(src: &[u8], w: usize, h: usize) -> Vec<u8> {
     out
 }
 
+/// Largest gap bridged when measuring a line's covered length (48 was tried for dashed grid
+/// lines on JPEG pages: it cut rows of arrows on false lines, recall fell from 0.74 to 0.70).
+const MAX_GAP: usize = 20;
+
 const ANGLE_STEPS: usize = 61; // −15° … +15° in 0.5° steps.
 
 fn remove_horizontal(
@@ -293,7 +297,7 @@ fn covered_length(ink: &[u8], w: usize, h: usize, s: f32, c: f32, rho: f32) -> u
             ((yc - 1).max(0)..=(yc + 1).min(h as i64 - 1)).any(|y| ink[y as usize * w + x] != 0);
         if hit {
             match start {
-                Some(s0) if x - last <= 20 => best = best.max(x - s0 + 1),
+                Some(s0) if x - last <= MAX_GAP => best = best.max(x - s0 + 1),
                 _ => {
                     start = Some(x);
                     best = best.max(1);

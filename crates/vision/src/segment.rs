@@ -163,7 +163,7 @@ pub fn segment_sheet(labels: &Labels, unit: f64, extent: (u32, u32), gap_factor:
     for (gi, g) in groups.into_iter().enumerate() {
         let sz = size(&g.bbox);
         let (w, h) = (g.bbox.width() as f64, g.bbox.height() as f64);
-        let elongated = w.max(h) / w.min(h).max(1.0) > 6.0;
+        let elongated = w.max(h) / w.min(h).max(1.0) > ELONGATED_RATIO;
         let title = (w >= 2.5 * h && h < 0.7 * s && g.members.len() >= 3) || text[gi];
         // A smudge or blot: a solid mass (strokes of an arrow fill far less of their box).
         let solid = g.area as f64 > 0.6 * g.bbox.area() as f64 && sz > 0.2 * s;
@@ -183,7 +183,8 @@ pub fn segment_sheet(labels: &Labels, unit: f64, extent: (u32, u32), gap_factor:
 /// uneven light, a slightly bent sheet): components made almost only of thin axis-aligned line
 /// pixels — pixels whose run along one axis is long (≥ `10·u`) and across it thin (≤ `3·u + 1`).
 /// Straight dashes (one thin box side) and crosses / grid corners (both directions) qualify.
-/// Only when a page has many of them (≥ [`GRID_MIN_FRAGMENTS`]): a single straight shaft drawn
+/// Only when a page has many of them (≥ [`GRID_MIN_FRAGMENTS`], and a third of its sizeable
+/// components, see [`GRID_MIN_SHARE_INV`]): a single straight shaft drawn
 /// with a ruler must survive on a plain sheet.
 fn grid_fragments(labels: &Labels, unit: f64) -> Vec<bool> {
     let n = labels.components.len();
@@ -258,19 +259,31 @@ fn grid_fragments(labels: &Labels, unit: f64) -> Vec<bool> {
             frac >= 0.85 && (straight || cross)
         })
         .collect();
-    eprintln!(
-        "DBG grid cands {} of {}",
-        cand.iter().filter(|&&c| c).count(),
-        n
-    );
-    if cand.iter().filter(|&&c| c).count() < GRID_MIN_FRAGMENTS {
+    // Components big enough to be a fragment at all: the denominator of the share.
+    let sizeable = labels
+        .components
+        .iter()
+        .filter(|c| c.bbox.width().max(c.bbox.height()) >= long as u32)
+        .count();
+    let count = cand.iter().filter(|&&c| c).count();
+    if count < GRID_MIN_FRAGMENTS || count * GRID_MIN_SHARE_INV < sizeable {
         return vec![false; n];
     }
     cand
 }
 
+/// Grid remnants are also at least a third of the page's sizeable components: a page of a
+/// hundred arrows holds a dozen plain straight shafts (heads too small to leave the line test)
+/// and is no grid.
+const GRID_MIN_SHARE_INV: usize = 3;
+
+/// A group longer than this many times its width is a stray line, not an arrow. Children's ↑
+/// and ↓ with narrow heads reach 7:1 (the stroke model draws such heads too); a ruler-straight
+/// stray stroke is thinner still.
+const ELONGATED_RATIO: f64 = 9.0;
+
 /// See [`grid_fragments`].
-const GRID_MIN_FRAGMENTS: usize = 25;
+const GRID_MIN_FRAGMENTS: usize = 12;
 
 /// Printed text: at least 3 small marks (height < 0.6·S, size < S) whose tops *and* bottoms
 /// align to within 20 % of their height, each within 2.5 heights of the next — letters of a
