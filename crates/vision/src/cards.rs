@@ -247,7 +247,6 @@ pub fn card_glyph(
             bbox: c.bbox,
             area: c.area as u64,
             members: vec![k as u32 + 1],
-            largest_piece: c.bbox.width().max(c.bbox.height()),
         });
     }
     // Strokes of the glyph join; scattered grid fragments and smudges stay apart, and the

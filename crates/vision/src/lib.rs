@@ -4,8 +4,7 @@
 //!
 //! 1. [`decode`](load_photo) — format sniffing, header-size check before decoding, DCT-domain
 //!    downscaling of JPEGs, EXIF orientation. See the `decode` module.
-//! 2. `preprocess` — flat-field (block-max closing for the layout and cards, median of block
-//!    medians for a sheet), colour-aware ink strength, hysteresis
+//! 2. `preprocess` — flat-field (block-max background), colour-aware ink strength, hysteresis
 //!    binarisation with a global contrast floor, 3×3 closing.
 //! 3. `layout` — sheet vs cards from a low-resolution brightness map; sheet or card interiors.
 //!    Cards are then redone one by one at pixel resolution (`cards`: card pixels, per-card
@@ -184,10 +183,8 @@ pub fn analyse(photo: &Photo, mode: Option<LayoutMode>) -> Result<Page, VisionEr
     let mut ink = if cards_mode {
         vec![0u8; w * h]
     } else {
-        // A sheet is binarised on the median-based paper estimate (see `preprocess`).
-        let sheet = preprocess::strength(rgb, preprocess::Params::SHEET);
-        let hist = preprocess::masked_hist(&sheet.strength, w, h, &lay.sheet, block, bw);
-        preprocess::binarise(&sheet.strength, w, h, &hist)
+        let hist = preprocess::masked_hist(&pre.strength, w, h, &lay.sheet, block, bw);
+        preprocess::binarise(&pre.strength, w, h, &hist)
     };
     let mask_with = |ink: &mut [u8], m: &[u8]| {
         for y in 0..h {
@@ -347,7 +344,6 @@ fn crop_mask(mut ink: Vec<u8>, w: usize, h: usize) -> Result<GrayImage, VisionEr
             bbox: b,
             area: c.area as u64,
             members: vec![k as u32 + 1],
-            largest_piece: b.width().max(b.height()),
         });
     }
     let groups = segment::merge_groups(groups, 0.3, None);

@@ -7,8 +7,7 @@
 //! * **Grouping**: an arrow is often several strokes (a head that does not touch its shaft, a
 //!   loop with a separate head). Groups are merged, repeatedly until stable, when the Euclidean
 //!   gap between their boxes is at most `0.15 × max(size)` (+1 px), where size is the longer box
-//!   side of the largest component in either group (not of the union, which grows with every
-//!   merge and let one row chain up the whole page), capped at `0.2 ×` the typical glyph size once that is known. Children leave gaps of
+//!   side, capped at `0.2 ×` the typical glyph size once that is known. Children leave gaps of
 //!   at least about 25 % of a glyph between arrows, so neighbours in a row stay apart, while a
 //!   detached head (a few pixels away) or a head inside a loop (boxes overlap) joins its glyph.
 //! * **Distractors** are judged against the typical glyph size `S`, the median of group sizes
@@ -32,10 +31,6 @@ pub struct Group {
     pub area: u64,
     /// Labels (1-based) of the members.
     pub members: Vec<u32>,
-    /// Longer box side of the largest member: the scale of the merge threshold. (The union's
-    /// size would grow with every merge, and a row of arrows then swallowed its neighbours
-    /// and the next rows one by one until the whole page was one group.)
-    pub largest_piece: u32,
 }
 
 fn size(b: &BBox) -> f64 {
@@ -65,8 +60,7 @@ pub fn merge_groups(mut groups: Vec<Group>, k: f64, cap: Option<f64>) -> Vec<Gro
             let mut j = i + 1;
             while j < groups.len() {
                 let (a, b) = (&groups[i].bbox, &groups[j].bbox);
-                let piece = groups[i].largest_piece.max(groups[j].largest_piece) as f64;
-                let mut thr = k * piece + 1.0;
+                let mut thr = k * size(a).max(size(b)) + 1.0;
                 if let Some(c) = cap {
                     thr = thr.min(c);
                 }
@@ -82,7 +76,6 @@ pub fn merge_groups(mut groups: Vec<Group>, k: f64, cap: Option<f64>) -> Vec<Gro
                     gi.bbox = gi.bbox.union(&g.bbox);
                     gi.area += g.area;
                     gi.members.extend(g.members);
-                    gi.largest_piece = gi.largest_piece.max(g.largest_piece);
                     merged = true;
                     j = i + 1;
                 } else {
@@ -157,7 +150,6 @@ pub fn segment_sheet(labels: &Labels, unit: f64, extent: (u32, u32), gap_factor:
             bbox: c.bbox,
             area: c.area as u64,
             members: vec![k as u32 + 1],
-            largest_piece: c.bbox.width().max(c.bbox.height()),
         });
     }
     let groups = merge_groups(groups, gap_factor, None);
@@ -293,10 +285,7 @@ const ELONGATED_RATIO: f64 = 9.0;
 /// See [`grid_fragments`].
 const GRID_MIN_FRAGMENTS: usize = 12;
 
-/// Height of a title letter, at most, as a share of the typical glyph size `S`.
-const TEXT_MAX_HEIGHT: f64 = 0.6;
-
-/// Printed text: at least 3 small marks (height < [`TEXT_MAX_HEIGHT`]·S, size < S) whose tops *and* bottoms
+/// Printed text: at least 3 small marks (height < 0.6·S, size < S) whose tops *and* bottoms
 /// align to within 20 % of their height, each within 2.5 heights of the next — letters of a
 /// title line. Hand-drawn arrows in a row neither share exact tops and bottoms nor are all
 /// that small.
@@ -304,7 +293,7 @@ fn text_line_members(groups: &[Group], s: f64) -> Vec<bool> {
     let n = groups.len();
     let small: Vec<bool> = groups
         .iter()
-        .map(|g| (g.bbox.height() as f64) < TEXT_MAX_HEIGHT * s && size(&g.bbox) < s)
+        .map(|g| (g.bbox.height() as f64) < 0.6 * s && size(&g.bbox) < s)
         .collect();
     let mut parent: Vec<usize> = (0..n).collect();
     fn root(p: &mut [usize], mut x: usize) -> usize {
@@ -376,7 +365,6 @@ mod tests {
             bbox: BBox::new(x0, y0, x1, y1),
             area,
             members: vec![x0 + 1],
-            largest_piece: (x1 - x0).max(y1 - y0),
         }
     }
 

@@ -75,14 +75,11 @@ fn synthetic_pages_match_ground_truth() {
          recall {recall:.3}, precision {precision:.3}, extra {}",
         found_total - matched
     );
-    // Floors just below the measured figures (recall 0.870, exact 27/40, order 22/40,
-    // mode 38/40 at the time of writing), so regressions fail. The median paper estimate for
-    // sheets (see `preprocess`) cost these lossless pages 0.915 → 0.870 recall (sheet seeds 5,
-    // 11 and 15) while it raised sheet recall on the 200 JPEG photos of `hpl synth sheets`
-    // from 0.66 to 0.75; the JPEG photos are the realistic case, and the loss here is open.
-    assert!(recall >= 0.86, "recall {recall:.3}");
-    assert!(exact >= 26, "exact-count {exact}/{pages}");
-    assert!(order_ok >= 21, "order {order_ok}/{pages}");
+    // Floors just below the measured figures (recall 0.915, exact 30/40, order 23/40,
+    // mode 38/40 at the time of writing), so regressions fail.
+    assert!(recall >= 0.90, "recall {recall:.3}");
+    assert!(exact >= 29, "exact-count {exact}/{pages}");
+    assert!(order_ok >= 22, "order {order_ok}/{pages}");
     assert!(mode_ok >= 37, "mode {mode_ok}/{pages}");
 }
 
