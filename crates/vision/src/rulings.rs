@@ -62,8 +62,8 @@ fn transpose(src: &[u8], w: usize, h: usize) -> Vec<u8> {
     out
 }
 
-/// Largest gap bridged when measuring a line's covered length (48 was tried for dashed grid
-/// lines on JPEG pages: it cut rows of arrows on false lines, recall fell from 0.74 to 0.70).
+/// Largest gap bridged when measuring a line's covered length. Wider gaps would join dashed
+/// grid lines, but also join a row of aligned arrow strokes into a false line that cuts them.
 const MAX_GAP: usize = 20;
 
 const ANGLE_STEPS: usize = 61; // −15° … +15° in 0.5° steps.

@@ -13,7 +13,7 @@
 //! * **Distractors** are judged against the typical glyph size `S`, the median of group sizes
 //!   weighted by box area (so many specks, dots or title letters cannot define `S`):
 //!   groups smaller than `0.35·S` (tiny marks, dots far from anything), larger than `3.5·S`
-//!   (blobs, hands, shadows), more elongated than 6:1 (lines), or a printed title — a wide, low
+//!   (blobs, hands, shadows), more elongated than 9:1 (lines), or a printed title — a wide, low
 //!   group (width ≥ 2.5 × height, height < 0.7·S) made of at least 3 separate marks, or a
 //!   line of ≥ 3 small marks with aligned tops and bottoms (title letters grouped one by one)
 //!   — and solid masses filling > 60 % of their box (smudges, blots) are rejected.
