@@ -9,6 +9,11 @@
 //! steps and ±3 ρ bins. A row of arrows cannot reach this: arrows are separated by gaps and
 //! their strokes are not aligned to within 2 px over the sheet.
 //!
+//! On sheets the lines are *found* on a permissive binarisation (every pixel above the ink's
+//! low threshold) and *cleared* from the ink map ([`remove_rulings_detected_on`]); a line's
+//! coverage counts the columns where it meets ink, not the extent between its first and last
+//! hit (see `covered_length`: on squared paper, crossings alone spanned the sheet at any angle).
+//!
 //! Removal is local and conservative: walking along each detected line at full resolution
 //! outwards from its middle, tracking a drift of up to ±5 px (0.5° angle steps leave up to
 //! 3 px of error at the ends of a long line; remnants there bridged whole rows of glyphs), an
@@ -27,6 +32,25 @@ pub fn remove_rulings(ink: &mut [u8], w: usize, h: usize, span_x: usize, span_y:
     remove_rulings_with(ink, w, h, (span_x, span_y), frac, 7, 1);
 }
 
+/// [`remove_rulings`] with the lines *found* on `detect`, a more permissive binarisation of the
+/// same picture (faint rulings binarise in dashes at the ink threshold, but run on unbroken
+/// just above the paper's grain), and *cleared* from `ink`.
+pub fn remove_rulings_detected_on(
+    ink: &mut [u8],
+    detect: &[u8],
+    w: usize,
+    h: usize,
+    span: (usize, usize),
+    frac: f32,
+) {
+    remove_horizontal(ink, Some(detect), w, h, span.0, frac, 7, 1);
+    let mut t = transpose(ink, w, h);
+    let td = transpose(detect, w, h);
+    remove_horizontal(&mut t, Some(&td), h, w, span.1, frac, 7, 1);
+    let back = transpose(&t, h, w);
+    ink.copy_from_slice(&back);
+}
+
 /// [`remove_rulings`] with an explicit ruling thickness limit (cross-runs up to
 /// `max_thickness` px are cleared) and a family size: a direction's lines are removed only
 /// when at least `min_lines` of them are found (a squared card has many; an arrow's long
@@ -40,9 +64,9 @@ pub fn remove_rulings_with(
     max_thickness: usize,
     min_lines: usize,
 ) {
-    remove_horizontal(ink, w, h, span.0, frac, max_thickness, min_lines);
+    remove_horizontal(ink, None, w, h, span.0, frac, max_thickness, min_lines);
     let mut t = transpose(ink, w, h);
-    remove_horizontal(&mut t, h, w, span.1, frac, max_thickness, min_lines);
+    remove_horizontal(&mut t, None, h, w, span.1, frac, max_thickness, min_lines);
     let back = transpose(&t, h, w);
     ink.copy_from_slice(&back);
 }
@@ -68,8 +92,10 @@ const MAX_GAP: usize = 20;
 
 const ANGLE_STEPS: usize = 61; // −15° … +15° in 0.5° steps.
 
+#[allow(clippy::too_many_arguments)]
 fn remove_horizontal(
     ink: &mut [u8],
+    detect: Option<&[u8]>,
     w: usize,
     h: usize,
     span: usize,
@@ -81,12 +107,15 @@ fn remove_horizontal(
     if hw < 8 || hh < 8 {
         return;
     }
+    // Lines are found (votes, covered length) on `detect` when given, else on `ink` as it is
+    // being cleared.
+    let found_on: &[u8] = detect.unwrap_or(ink);
     // Half-resolution points.
     let mut pts: Vec<(f32, f32)> = Vec::new();
     for y in 0..hh {
         for x in 0..hw {
             let i = 2 * y * w + 2 * x;
-            if ink[i] | ink[i + 1] | ink[i + w] | ink[i + w + 1] != 0 {
+            if found_on[i] | found_on[i + 1] | found_on[i + w] | found_on[i + w + 1] != 0 {
                 pts.push((x as f32, y as f32));
             }
         }
@@ -151,7 +180,7 @@ fn remove_horizontal(
             let mut best = (0usize, 0f32);
             for &(s, c) in &angles[k.saturating_sub(1)..=(k + 1).min(ANGLE_STEPS - 1)] {
                 for d in [-1.5f32, -0.75, 0.0, 0.75, 1.5] {
-                    let len = covered_length(ink, w, h, s, c, rho0 + d);
+                    let len = covered_length(detect.unwrap_or(ink), w, h, s, c, rho0 + d);
                     if len > best.0 {
                         best = (len, (rho0 + d + (w as f32 / 2.0) * s) / c);
                     }
@@ -183,7 +212,7 @@ fn remove_horizontal(
         let mut best_fit = (0usize, 0f32, 1f32, rho0);
         for &(s, c) in &angles[k.saturating_sub(1)..=(k + 1).min(ANGLE_STEPS - 1)] {
             for d in [-1.5f32, -0.75, 0.0, 0.75, 1.5] {
-                let len = covered_length(ink, w, h, s, c, rho0 + d);
+                let len = covered_length(detect.unwrap_or(ink), w, h, s, c, rho0 + d);
                 if len > best_fit.0 {
                     best_fit = (len, s, c, rho0 + d);
                 }
@@ -191,7 +220,13 @@ fn remove_horizontal(
         }
         let (len, s, c, rho_full) = best_fit;
         if (len as f32) < frac * span as f32 {
+            if std::env::var("HPL_DBG").is_ok() {
+                eprintln!("DBG reject line k {k} rho {rho_full:.0} len {len}");
+            }
             continue;
+        }
+        if std::env::var("HPL_DBG").is_ok() {
+            eprintln!("DBG keep line k {k} rho {rho_full:.0} len {len} span {span}");
         }
         // Walk along the line in both directions from its best-covered point, tracking a
         // small drift (angle quantisation, paper curl, lens distortion): the centre of the thin
@@ -286,24 +321,25 @@ fn best_anchor(ink: &[u8], w: usize, h: usize, s: f32, c: f32, rho: f32) -> usiz
     hits.get(hits.len() / 2).copied().unwrap_or(w / 2)
 }
 
-/// Longest stretch along the line `y·c − x·s = rho` where ink lies within ±1 px of it,
-/// bridging gaps up to 20 px (faint rulings binarise with holes; a column of aligned arrow
-/// shafts has gaps of a row spacing).
+/// Ink along the line `y·c − x·s = rho`: the number of columns where ink lies within ±1 px
+/// of it, in the best stretch whose gaps are at most [`MAX_GAP`] px (faint rulings binarise
+/// with holes; a column of aligned arrow shafts has gaps of a row spacing). Columns are
+/// counted, not the stretch's extent: on squared paper a line at *any* angle meets a crossing
+/// grid line every few millimetres, so its extent spans the sheet while only a tenth of its
+/// columns hold ink, and such phantom lines cut through the arrows.
 fn covered_length(ink: &[u8], w: usize, h: usize, s: f32, c: f32, rho: f32) -> usize {
-    let (mut best, mut start, mut last) = (0usize, None::<usize>, 0usize);
+    let (mut best, mut hits, mut last) = (0usize, 0usize, None::<usize>);
     for x in 0..w {
         let yc = ((rho + x as f32 * s) / c).round() as i64;
         let hit =
             ((yc - 1).max(0)..=(yc + 1).min(h as i64 - 1)).any(|y| ink[y as usize * w + x] != 0);
         if hit {
-            match start {
-                Some(s0) if x - last <= MAX_GAP => best = best.max(x - s0 + 1),
-                _ => {
-                    start = Some(x);
-                    best = best.max(1);
-                }
-            }
-            last = x;
+            hits = match last {
+                Some(l) if x - l <= MAX_GAP => hits + 1,
+                _ => 1,
+            };
+            best = best.max(hits);
+            last = Some(x);
         }
     }
     best
@@ -312,6 +348,30 @@ fn covered_length(ink: &[u8], w: usize, h: usize, s: f32, c: f32, rho: f32) -> u
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn crossings_of_perpendicular_lines_do_not_cover_a_line() {
+        // Squared paper: vertical lines 2 px wide every 18 px. A horizontal line through them
+        // meets ink in 2 of every 18 columns; its covered length is that count, not the
+        // 400 px its crossings span.
+        let (w, h) = (400, 100);
+        let mut ink = vec![0u8; w * h];
+        for x in (0..w).filter(|x| x % 18 < 2) {
+            for y in 0..h {
+                ink[y * w + x] = 1;
+            }
+        }
+        let len = covered_length(&ink, w, h, 0.0, 1.0, 50.0);
+        assert_eq!(len, (0..w).filter(|x| x % 18 < 2).count());
+        // A real ruling with holes (2 px missing every 10) counts its inked columns.
+        for x in (0..w).filter(|x| x % 10 >= 2) {
+            ink[20 * w + x] = 1;
+        }
+        assert_eq!(
+            covered_length(&ink, w, h, 0.0, 1.0, 20.0),
+            (0..w).filter(|x| x % 10 >= 2 || x % 18 < 2).count()
+        );
+    }
 
     #[test]
     fn removes_long_line_keeps_crossing_stroke() {
