@@ -4,7 +4,8 @@
 //!
 //! 1. [`decode`](load_photo) — format sniffing, header-size check before decoding, DCT-domain
 //!    downscaling of JPEGs, EXIF orientation. See the `decode` module.
-//! 2. `preprocess` — flat-field (block-max background), colour-aware ink strength, hysteresis
+//! 2. `preprocess` — flat-field (block-max closing for the layout and cards; for a sheet the
+//!    lower of that and a median of block quartiles), colour-aware ink strength, hysteresis
 //!    binarisation with a global contrast floor, 3×3 closing.
 //! 3. `layout` — sheet vs cards from a low-resolution brightness map; sheet or card interiors.
 //!    Cards are then redone one by one at pixel resolution (`cards`: card pixels, per-card
@@ -182,13 +183,15 @@ pub fn analyse(photo: &Photo, mode: Option<LayoutMode>) -> Result<Page, VisionEr
     // Cards are binarised one by one (the `cards` module); the sheet as a whole.
     // The sheet's ink threshold `low` also sets the permissive map rulings are found on.
     let mut sheet_low = 0u8;
+    let mut sheet_strength = Vec::new();
     let mut ink = if cards_mode {
         vec![0u8; w * h]
     } else {
-        let hist = preprocess::masked_hist(&pre.strength, w, h, &lay.sheet, block, bw);
+        sheet_strength = preprocess::strength(rgb, preprocess::Params::SHEET).strength;
+        let hist = preprocess::masked_hist(&sheet_strength, w, h, &lay.sheet, block, bw);
         let total = hist.iter().map(|&c| c as u64).sum::<u64>().max(1);
         sheet_low = preprocess::thresholds(&hist, total, preprocess::FLOORS).0;
-        preprocess::binarise(&pre.strength, w, h, &hist)
+        preprocess::binarise(&sheet_strength, w, h, &hist)
     };
     let mask_with = |ink: &mut [u8], m: &[u8]| {
         for y in 0..h {
@@ -238,8 +241,7 @@ pub fn analyse(photo: &Photo, mode: Option<LayoutMode>) -> Result<Page, VisionEr
         // seeded or not — where faint grid lines that binarise in dashes run on, and cleared
         // from `ink`. (Above 3/4 of `low`, noise made false lines: 533 sheet symbols found of
         // 882 on the 200 JPEG test photos, against 629 at `low` and 583 with `ink` itself.)
-        let mut detect: Vec<u8> = pre
-            .strength
+        let mut detect: Vec<u8> = sheet_strength
             .iter()
             .map(|&v| u8::from(v > sheet_low))
             .collect();

@@ -10,6 +10,19 @@
 //!    is followed by a min filter of the same radius (a grey *closing*): a plain max filter
 //!    smeared the lit paper ~50 px into every broad shadow, whose edge then binarised as a
 //!    huge blob that set the typical glyph size and got every arrow rejected.
+//!
+//!    Once a photo is known to show a *sheet*, it is redone with [`Background::Median`]: the
+//!    *lower* of the closing and a robust estimate — the upper quartile of each block (paper
+//!    covers well over a quarter of a block even on squared paper; the median itself let grid
+//!    lines binarise), then the median over the same window. The closing follows the brightest
+//!    pixels, and JPEG rings a bright halo (chroma overshoot) around strong coloured strokes: on
+//!    cream paper a row of blue felt-tip arrows lifted the background of its whole row, which
+//!    then binarised as one black bar. The median alone failed at the edges of broad shadows
+//!    (it follows whichever side fills most of the window, and lifted the shaded side); taking
+//!    the lower of the two never makes paper look darker than the closing did. On the 200
+//!    synthetic test photos (seed 3), with the regrouping of `segment`, this raised the sheets
+//!    read exactly from 28 to 38 of 103. Cards keep the closing: near a small card's edge the
+//!    window holds as much table as card.
 //! 2. **Ink strength** at each pixel is `max over R,G,B of (bg_c − I_c) / bg_c`: darkness
 //!    relative to the local paper in the channel where the ink is darkest. Grey pencil darkens
 //!    all three channels a little; red felt-tip darkens G and B a lot; yellow darkens B. Dividing
@@ -35,15 +48,40 @@
 pub struct Params {
     /// Background window as a fraction of the long side.
     pub window_frac: f64,
+    /// How the paper's level is estimated over that window.
+    pub background: Background,
+}
+
+/// The paper estimate of step 1.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Background {
+    /// Block maxima, then a grey closing: follows a bright card on a darker table up to its
+    /// edge, but also picks up the bright JPEG halos that ring around strong coloured strokes
+    /// (on cream paper a row of blue felt-tip arrows then lifts the whole row's background,
+    /// and the row binarises as one black bar).
+    Closing,
+    /// The lower of [`Background::Closing`] and block upper quartiles followed by a median over
+    /// the window (immune to ink, rulings and halos; on a sheet the paper covers most of every
+    /// window). Not for cards: near a small card's edge the window holds as much table as card.
+    Median,
 }
 
 impl Params {
-    /// For photos of sheets and cards.
+    /// For photos, before the layout is known (and for cards).
     pub const PHOTO: Params = Params {
         window_frac: 1.0 / 16.0,
+        background: Background::Closing,
+    };
+    /// For a photo once it is known to show a sheet.
+    pub const SHEET: Params = Params {
+        window_frac: 1.0 / 16.0,
+        background: Background::Median,
     };
     /// For crops holding one glyph (nearly uniform light, strokes are large relative to size).
-    pub const CROP: Params = Params { window_frac: 0.45 };
+    pub const CROP: Params = Params {
+        window_frac: 0.45,
+        background: Background::Closing,
+    };
 }
 
 /// Steps 1–2: the ink-strength map and the block maps.
@@ -148,13 +186,39 @@ pub fn strength(rgb: &image::RgbImage, params: Params) -> Strength {
         .map(|i| ((bmax[0][i] as u32 + 2 * bmax[1][i] as u32 + bmax[2][i] as u32) / 4) as u8)
         .collect();
     let radius = ((long as f64 * params.window_frac) / (2.0 * block as f64)).ceil() as usize;
-    let bg: Vec<Vec<f32>> = bmax
-        .iter()
-        .map(|m| {
-            // Grey closing (max then min): removes ink narrower than the window but keeps
-            // the steps of broad shadows, which a plain max filter would smear into the shade.
-            let f = max_filter(m, bw, bh, radius.max(1));
-            let f = min_filter(&f, bw, bh, radius.max(1));
+    let bg: Vec<Vec<f32>> = (0..3)
+        .map(|c| {
+            let f = match params.background {
+                // Grey closing (max then min): removes ink narrower than the window but keeps
+                // the steps of broad shadows, which a plain max filter would smear into the
+                // shade.
+                Background::Closing => {
+                    let f = max_filter(&bmax[c], bw, bh, radius.max(1));
+                    min_filter(&f, bw, bh, radius.max(1))
+                }
+                // Each block's upper quartile, then the median over the window.
+                Background::Median => {
+                    let med = block_upper_quartiles(data, w, h, block, bw, bh, c);
+                    let med = median_filter(&med, bw, bh, radius.max(1));
+                    let f = max_filter(&bmax[c], bw, bh, radius.max(1));
+                    let closing = min_filter(&f, bw, bh, radius.max(1));
+                    // The closing sits a few levels above the quartile on clean paper (it follows
+                    // the brightest grain); that typical offset, measured on this photo, is added
+                    // back so that only the halos' local excess is cut.
+                    let mut diff: Vec<u8> = closing
+                        .iter()
+                        .zip(&med)
+                        .map(|(&k, &m)| k.saturating_sub(m))
+                        .collect();
+                    let mid = diff.len() / 2;
+                    let offset = *diff.select_nth_unstable(mid).1;
+                    let slack = offset.saturating_add(QUARTILE_SLACK);
+                    med.iter()
+                        .zip(&closing)
+                        .map(|(&m, &k)| m.saturating_add(slack).min(k))
+                        .collect()
+                }
+            };
             let f = box3(&box3(&f, bw, bh), bw, bh);
             f.into_iter().map(|v| v.max(1) as f32).collect()
         })
@@ -201,6 +265,54 @@ pub fn strength(rgb: &image::RgbImage, params: Params) -> Strength {
         block_luma,
         block_ink,
     }
+}
+
+/// Per block of `block`² pixels, the upper quartile of channel `c`.
+fn block_upper_quartiles(
+    data: &[u8],
+    w: usize,
+    h: usize,
+    block: usize,
+    bw: usize,
+    bh: usize,
+    c: usize,
+) -> Vec<u8> {
+    let mut out = vec![0u8; bw * bh];
+    let mut buf: Vec<u8> = Vec::with_capacity(block * block);
+    for by in 0..bh {
+        for bx in 0..bw {
+            buf.clear();
+            for y in by * block..((by + 1) * block).min(h) {
+                let row = &data[(y * w + bx * block) * 3..(y * w + ((bx + 1) * block).min(w)) * 3];
+                buf.extend(row.chunks_exact(3).map(|p| p[c]));
+            }
+            let mid = buf.len() * 3 / 4;
+            out[by * bw + bx] = *buf.select_nth_unstable(mid).1;
+        }
+    }
+    out
+}
+
+/// Median over a `(2r + 1)²` window (clipped at the borders), sampling every other row and
+/// column of the window when `r > 3` (the window is large and smooth; a quarter of it is as good
+/// a sample and four times cheaper).
+pub fn median_filter(src: &[u8], w: usize, h: usize, r: usize) -> Vec<u8> {
+    let step = if r > 3 { 2 } else { 1 };
+    let mut out = vec![0u8; w * h];
+    let mut buf: Vec<u8> = Vec::with_capacity((2 * r + 1) * (2 * r + 1));
+    for y in 0..h {
+        for x in 0..w {
+            buf.clear();
+            let (y0, y1) = (y.saturating_sub(r), (y + r).min(h - 1));
+            let (x0, x1) = (x.saturating_sub(r), (x + r).min(w - 1));
+            for yy in (y0..=y1).step_by(step) {
+                buf.extend(src[yy * w + x0..=yy * w + x1].iter().step_by(step));
+            }
+            let mid = buf.len() / 2;
+            out[y * w + x] = *buf.select_nth_unstable(mid).1;
+        }
+    }
+    out
 }
 
 fn interp_index(x: usize, block: usize, n: usize) -> (usize, usize, f32) {
@@ -404,3 +516,60 @@ mod probe {
         }
     }
 }
+
+#[cfg(test)]
+mod median_tests {
+    use super::median_filter;
+    use proptest::prelude::*;
+
+    /// Naive reference: the full window, sorted.
+    fn naive(src: &[u8], w: usize, h: usize, r: usize) -> Vec<u8> {
+        let mut out = vec![0; w * h];
+        for y in 0..h {
+            for x in 0..w {
+                let mut v = Vec::new();
+                for yy in y.saturating_sub(r)..=(y + r).min(h - 1) {
+                    for xx in x.saturating_sub(r)..=(x + r).min(w - 1) {
+                        v.push(src[yy * w + xx]);
+                    }
+                }
+                v.sort_unstable();
+                out[y * w + x] = v[v.len() / 2];
+            }
+        }
+        out
+    }
+
+    proptest! {
+        #[test]
+        fn small_windows_match_the_naive_median(
+            w in 1usize..12, h in 1usize..12, r in 1usize..=3,
+            src in proptest::collection::vec(any::<u8>(), 144)
+        ) {
+            let src = &src[..w * h];
+            prop_assert_eq!(median_filter(src, w, h, r), naive(src, w, h, r));
+        }
+    }
+
+    #[test]
+    fn ink_narrower_than_the_window_leaves_the_paper_level() {
+        // Paper at 200 with a dark 5-block-wide stroke: the background stays at paper level
+        // everywhere (a closing would too; a median also ignores bright halos, below).
+        let (w, h) = (40, 30);
+        let mut src = vec![200u8; w * h];
+        for y in 0..h {
+            for x in 18..23 {
+                src[y * w + x] = 40;
+            }
+            src[y * w + 17] = 250; // bright JPEG halo along the stroke
+            src[y * w + 23] = 250;
+        }
+        let bg = median_filter(&src, w, h, 7);
+        assert!(bg.iter().all(|&v| v == 200), "{bg:?}");
+    }
+}
+
+/// Grey levels of tolerance added, over the photo's typical closing − quartile offset, before
+/// the quartile estimate undercuts the closing (taking the bare quartile made faint pencil fall
+/// under the absolute contrast floors).
+const QUARTILE_SLACK: u8 = 6;

@@ -10,6 +10,10 @@
 //!   side, capped at `0.2 ×` the typical glyph size once that is known. Children leave gaps of
 //!   at least about 25 % of a glyph between arrows, so neighbours in a row stay apart, while a
 //!   detached head (a few pixels away) or a head inside a loop (boxes overlap) joins its glyph.
+//!   A group that grows too big to be a glyph (> 3.5·S, or a large share of the sheet) was
+//!   chained up through a shadow's edge or grid remnants; its members are grouped again with
+//!   the gap scaled by each piece's own size (`regroup_by_piece`), so the arrows it swallowed
+//!   come back instead of being rejected with it.
 //! * **Distractors** are judged against the typical glyph size `S`, the median of group sizes
 //!   weighted by box area (so many specks, dots or title letters cannot define `S`):
 //!   groups smaller than `0.35·S` (tiny marks, dots far from anything), larger than `3.5·S`
@@ -158,6 +162,21 @@ pub fn segment_sheet(labels: &Labels, unit: f64, extent: (u32, u32), gap_factor:
     // cannot undo; the cap matters for groups formed from now on).
     let groups = merge_groups(groups, gap_factor, Some(0.2 * s + 1.0));
     let s = typical_size_bounded(&groups, span);
+    // A group too big to be one glyph was chained up through a shadow's edge or grid remnants:
+    // its members are grouped again, each merge judged by the pieces' own sizes.
+    let cap = 0.2 * s + 1.0;
+    let groups: Vec<Group> = groups
+        .into_iter()
+        .flat_map(|g| {
+            let sz = size(&g.bbox);
+            if sz > 3.5 * s || sz > GIANT_FRAC * span {
+                regroup_by_piece(labels, &g, gap_factor, cap)
+            } else {
+                vec![g]
+            }
+        })
+        .collect();
+    let s = typical_size_bounded(&groups, span);
     let text = text_line_members(&groups, s);
     let mut glyphs = Vec::new();
     for (gi, g) in groups.into_iter().enumerate() {
@@ -177,6 +196,51 @@ pub fn segment_sheet(labels: &Labels, unit: f64, extent: (u32, u32), gap_factor:
         }
     }
     Segmented { glyphs, rejected }
+}
+
+/// Groups the members of `g` again, merging two groups when their gap is at most `k` times the
+/// larger of their largest *pieces* (+1 px, at most `cap`). [`merge_groups`] scales the gap by
+/// the union's size, which grows with every merge: one chain (a shadow's edge binarised in
+/// dashes) can then pull a whole page into one group.
+fn regroup_by_piece(labels: &Labels, g: &Group, k: f64, cap: f64) -> Vec<Group> {
+    let mut parts: Vec<(Group, f64)> = g
+        .members
+        .iter()
+        .map(|&m| {
+            let c = &labels.components[m as usize - 1];
+            let group = Group {
+                bbox: c.bbox,
+                area: c.area as u64,
+                members: vec![m],
+            };
+            (group, size(&c.bbox))
+        })
+        .collect();
+    loop {
+        let mut merged = false;
+        let mut i = 0;
+        while i < parts.len() {
+            let mut j = i + 1;
+            while j < parts.len() {
+                let thr = (k * parts[i].1.max(parts[j].1) + 1.0).min(cap);
+                if gap(&parts[i].0.bbox, &parts[j].0.bbox) <= thr {
+                    let (other, piece) = parts.remove(j);
+                    let (gi, pi) = &mut parts[i];
+                    gi.bbox = gi.bbox.union(&other.bbox);
+                    gi.area += other.area;
+                    gi.members.extend(other.members);
+                    *pi = pi.max(piece);
+                    merged = true;
+                } else {
+                    j += 1;
+                }
+            }
+            i += 1;
+        }
+        if !merged {
+            return parts.into_iter().map(|(g, _)| g).collect();
+        }
+    }
 }
 
 /// Remnants of a grid or rulings that the Hough removal missed (lines binarised in pieces under

@@ -75,11 +75,11 @@ fn synthetic_pages_match_ground_truth() {
          recall {recall:.3}, precision {precision:.3}, extra {}",
         found_total - matched
     );
-    // Floors just below the measured figures (recall 0.915, exact 30/40, order 23/40,
+    // Floors just below the measured figures (recall 0.918, exact 30/40, order 24/40,
     // mode 38/40 at the time of writing), so regressions fail.
     assert!(recall >= 0.90, "recall {recall:.3}");
     assert!(exact >= 29, "exact-count {exact}/{pages}");
-    assert!(order_ok >= 22, "order {order_ok}/{pages}");
+    assert!(order_ok >= 23, "order {order_ok}/{pages}");
     assert!(mode_ok >= 37, "mode {mode_ok}/{pages}");
 }
 
