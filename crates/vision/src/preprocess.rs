@@ -21,7 +21,7 @@
 //!    (it follows whichever side fills most of the window, and lifted the shaded side); taking
 //!    the lower of the two never makes paper look darker than the closing did. On the 200
 //!    synthetic test photos (seed 3), with the regrouping of `segment`, this raised the sheets
-//!    read exactly from 28 to 38 of 103. Cards keep the closing: near a small card's edge the
+//!    read exactly from 28 to 34 of 103 and the sheet symbols found from 650 to 699 of 882. Cards keep the closing: near a small card's edge the
 //!    window holds as much table as card.
 //! 2. **Ink strength** at each pixel is `max over R,G,B of (bg_c − I_c) / bg_c`: darkness
 //!    relative to the local paper in the channel where the ink is darkest. Grey pencil darkens
