@@ -424,6 +424,57 @@ pub fn group_mask(labels: &Labels, g: &Group) -> GrayImage {
 mod tests {
     use super::*;
 
+    #[test]
+    fn a_chain_of_dashes_does_not_swallow_two_glyphs() {
+        // Two 40 px outlined squares with a chain of short dashes between them, 5 px from each
+        // square and 8 px apart: merging by the union's size chains the whole row into one
+        // page-wide group; regrouping by piece size gives the two glyphs back.
+        let (w, h) = (320, 100);
+        let mut ink = vec![0u8; w * h];
+        let mut square = |x0: usize| {
+            for t in 0..40 {
+                for d in 0..3 {
+                    ink[(20 + d) * w + x0 + t] = 1;
+                    ink[(57 + d) * w + x0 + t] = 1;
+                    ink[(20 + t) * w + x0 + d] = 1;
+                    ink[(20 + t) * w + x0 + 37 + d] = 1;
+                }
+            }
+        };
+        square(20);
+        square(260);
+        let mut x = 65;
+        while x + 12 <= 255 {
+            for xx in x..x + 12 {
+                for y in 39..42 {
+                    ink[y * w + xx] = 1;
+                }
+            }
+            x += 12 + 8;
+        }
+        let labels = crate::components::label(&ink, w, h);
+        let singles: Vec<Group> = labels
+            .components
+            .iter()
+            .enumerate()
+            .map(|(k, c)| Group {
+                bbox: c.bbox,
+                area: c.area as u64,
+                members: vec![k as u32 + 1],
+            })
+            .collect();
+        assert_eq!(
+            merge_groups(singles, 0.15, None).len(),
+            1,
+            "the union rule chains the row"
+        );
+        let seg = segment_sheet(&labels, 1.0, (w as u32, h as u32), 0.15);
+        let mut xs: Vec<u32> = seg.glyphs.iter().map(|g| g.bbox.x0).collect();
+        xs.sort_unstable();
+        assert_eq!(xs.len(), 2, "two glyphs, found at x {xs:?}");
+        assert!(xs[0] <= 20 && xs[1] >= 240, "{xs:?}");
+    }
+
     fn g(x0: u32, y0: u32, x1: u32, y1: u32, area: u64) -> Group {
         Group {
             bbox: BBox::new(x0, y0, x1, y1),
