@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Runs all of HPL's tests: formatting, lints, and every crate's unit, property, golden and CLI tests.
-# This is the one test command; .ci/run calls it. Rust (cargo, rustfmt, clippy) is all it needs.
+# This is the one test command; .ci/run calls it. Rust (cargo, rustfmt, clippy) is all the first
+# three steps need; the last one installs the Aseba playground (Debian packages, as root) and runs
+# hpl-robot's simulator tests in a private network namespace (scripts/sim/).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -10,3 +12,6 @@ echo "== cargo clippy"
 cargo clippy --workspace --all-targets --quiet -- -D warnings
 echo "== cargo test"
 cargo test --workspace
+echo "== simulator tests (Aseba playground in a private network namespace)"
+bash scripts/sim/install.sh
+bash scripts/sim/run-tests.sh
