@@ -20,6 +20,7 @@
 
 pub mod adaboost;
 pub mod bayes;
+pub mod cnn;
 pub mod eval;
 pub mod forest;
 pub mod knn;

@@ -110,6 +110,9 @@ enum Command {
         /// Seed of the fit
         #[arg(long, default_value_t = 1)]
         seed: u64,
+        /// Epochs of the glyph network averaged with the classifier (0: classifier alone)
+        #[arg(long, default_value_t = hpl_classify::cnn::CNN_EPOCHS)]
+        cnn_epochs: usize,
     },
     /// Evaluate a model on a glyph folder or a folder of photos with JSON ground truth
     Eval {
@@ -132,6 +135,9 @@ enum Command {
         /// Seed of the split and the fits
         #[arg(long, default_value_t = 1)]
         seed: u64,
+        /// Epochs of the glyph network compared alone and averaged with the forest (0: skip)
+        #[arg(long, default_value_t = hpl_classify::cnn::CNN_EPOCHS)]
+        cnn_epochs: usize,
         /// JSON instead of a table
         #[arg(long)]
         json: bool,
@@ -171,14 +177,20 @@ fn main() -> ExitCode {
             out,
             classifier,
             seed,
-        } => train(&data, &out, classifier, seed),
+            cnn_epochs,
+        } => train(&data, &out, classifier, seed, cnn_epochs),
         Command::Eval {
             data,
             model,
             json,
             plot,
         } => eval(&data, model.as_deref(), json, plot.as_deref()),
-        Command::Compare { data, seed, json } => compare(&data, seed, json),
+        Command::Compare {
+            data,
+            seed,
+            cnn_epochs,
+            json,
+        } => compare(&data, seed, cnn_epochs, json),
     };
     match outcome {
         Ok(code) => code,
@@ -371,12 +383,35 @@ fn load_glyph_set(data: &Path) -> Result<dataset::GlyphSet> {
     Ok(set)
 }
 
-fn train(data: &Path, out: &Path, kind: ClassifierKind, seed: u64) -> Result<ExitCode> {
+fn train(
+    data: &Path,
+    out: &Path,
+    kind: ClassifierKind,
+    seed: u64,
+    cnn_epochs: usize,
+) -> Result<ExitCode> {
     let set = load_glyph_set(data)?;
     let samples: Vec<_> = set.samples.iter().collect();
     eprintln!("training {kind} on {} glyphs…", samples.len());
-    let model = training::train(&samples, kind, seed)?;
+    let mut model = training::train(&samples, kind, seed)?;
+    if cnn_epochs > 0 {
+        let bar = progress_bar(cnn_epochs, "glyph network, epoch");
+        let cnn = training::train_cnn(
+            &samples,
+            hpl_classify::cnn::CnnParams {
+                epochs: cnn_epochs,
+                seed,
+            },
+            &|epoch, loss| {
+                bar.set_message(format!("loss {loss:.3}"));
+                bar.set_position(epoch as u64);
+            },
+        )?;
+        bar.finish_and_clear();
+        model = model.with_cnn(cnn);
+    }
     model.save(out)?;
+    let kind = model.describe_kind();
     let counts: Vec<String> = hpl_core::Symbol::ALL
         .iter()
         .zip(model.training.samples_per_class)
@@ -393,7 +428,7 @@ fn eval(
     plot_out: Option<&Path>,
 ) -> Result<ExitCode> {
     let model = Model::load_or_shipped(model_path)?;
-    let kind = model.kind();
+    let kind = model.describe_kind();
     let (matrix, title) = if dataset::is_page_folder(data) {
         let pages = dataset::load_pages(data)?;
         let reader = Reader::new(model);
@@ -405,7 +440,7 @@ fn eval(
             println!(
                 "{}",
                 json!({
-                    "kind": "pages", "classifier": kind.name(), "pages": result.pages,
+                    "kind": "pages", "classifier": kind, "pages": result.pages,
                     "exact": result.exact, "exact_rate": result.exact_rate(),
                     "right_count": result.right_count, "right_mode": result.right_mode,
                     "missed": result.missed, "extra": result.extra,
@@ -445,7 +480,7 @@ fn eval(
             println!(
                 "{}",
                 json!({
-                    "kind": "glyphs", "classifier": kind.name(),
+                    "kind": "glyphs", "classifier": kind,
                     "confusion": result.matrix.to_json(),
                     "unsure": result.unsure, "wrong": result.wrong, "wrong_and_unsure": result.unsure_wrong,
                     "skipped": set.failures.len(),
@@ -470,11 +505,12 @@ fn eval(
     Ok(ExitCode::SUCCESS)
 }
 
-fn compare(data: &Path, seed: u64, json: bool) -> Result<ExitCode> {
+fn compare(data: &Path, seed: u64, cnn_epochs: usize, json: bool) -> Result<ExitCode> {
     let set = load_glyph_set(data)?;
-    let bar = progress_bar(ClassifierKind::ALL.len(), "fitting");
-    let rows = evaluation::compare(&set.samples, seed, &|kind| {
-        bar.set_message(kind.name().to_string());
+    let steps = ClassifierKind::ALL.len() + usize::from(cnn_epochs > 0);
+    let bar = progress_bar(steps, "fitting");
+    let rows = evaluation::compare(&set.samples, seed, cnn_epochs, &|name| {
+        bar.set_message(name.to_string());
         bar.inc(1);
     })?;
     bar.finish_and_clear();
@@ -482,7 +518,7 @@ fn compare(data: &Path, seed: u64, json: bool) -> Result<ExitCode> {
         let rows: Vec<_> = rows
             .iter()
             .map(|r| {
-                json!({"classifier": r.classifier.name(), "accuracy": r.matrix.accuracy(),
+                json!({"classifier": r.classifier, "accuracy": r.matrix.accuracy(),
                        "macro_f1": r.matrix.macro_f1(), "fit_seconds": r.fit_seconds,
                        "confusion": r.matrix.to_json()})
             })
@@ -502,7 +538,7 @@ fn compare(data: &Path, seed: u64, json: bool) -> Result<ExitCode> {
     for r in &rows {
         print!(
             "{:<10} {:>7.1}% {:>8.3} {:>7.1}",
-            r.classifier.name(),
+            r.classifier,
             r.matrix.accuracy() * 100.0,
             r.matrix.macro_f1(),
             r.fit_seconds

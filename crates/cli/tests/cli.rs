@@ -326,12 +326,15 @@ fn train_eval_and_compare_on_a_small_set_with_missing_classes() {
         path_str(&model),
         "--classifier",
         "forest",
+        "--cnn-epochs",
+        "3",
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(
         stderr(&o).contains("not_a_symbol"),
         "unknown folder reported"
     );
+    assert!(stderr(&o).contains("forest+cnn"), "{}", stderr(&o));
 
     let plot = dir.path().join("matrix.png");
     let o = hpl(&[
@@ -345,6 +348,7 @@ fn train_eval_and_compare_on_a_small_set_with_missing_classes() {
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let v = &json_lines(&o)[0];
+    assert_eq!(v["classifier"], "forest+cnn");
     let accuracy = v["confusion"]["accuracy"].as_f64().unwrap();
     assert!(accuracy > 0.8, "training-set accuracy {accuracy}");
     let counts = v["confusion"]["counts"].as_array().unwrap();
@@ -364,7 +368,7 @@ fn train_eval_and_compare_on_a_small_set_with_missing_classes() {
         "{table}"
     );
 
-    let o = hpl(&["compare", path_str(&data), "--json"]);
+    let o = hpl(&["compare", path_str(&data), "--json", "--cnn-epochs", "2"]);
     assert!(o.status.success(), "{}", stderr(&o));
     let rows = json_lines(&o).remove(0);
     let names: Vec<&str> = rows
@@ -375,7 +379,17 @@ fn train_eval_and_compare_on_a_small_set_with_missing_classes() {
         .collect();
     assert_eq!(
         names,
-        ["tree", "svm", "mlp", "knn", "forest", "adaboost", "bayes"]
+        [
+            "tree",
+            "svm",
+            "mlp",
+            "knn",
+            "forest",
+            "adaboost",
+            "bayes",
+            "cnn",
+            "forest+cnn"
+        ]
     );
 }
 

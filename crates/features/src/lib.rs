@@ -28,8 +28,13 @@
 //! A gap-aligned angular profile ([`angular`]) adds a rotation-invariant, mirror-chiral cue for
 //! loops: whether the head comes before or after the gap when walking round clockwise.
 //!
-//! Vector layout: `fourier` (30) · `geometric` (43) · `grid` (36) · `angular` (50) · `hist_x`
-//! (16) · `hist_y` (16) · `hellinger` (12) = 203 values.
+//! Vector layout: `fourier` (30) · `geometric` (43) · `grid` (36) · `angular` (74) · `hist_x`
+//! (16) · `hist_y` (16) · `hellinger` (12) = 227 values.
+//!
+//! Besides the vector, [`GlyphFeatures::pixels`] keeps the normalised glyph as two 32×32
+//! planes ([`pixels`]) for the convolutional network of `hpl_classify::cnn`, which sees the head
+//! itself and is what finally tells ↻ from ↺ on synthetic glyphs (F1 0.87 against the forest's
+//! 0.81).
 
 #![deny(missing_docs)]
 
@@ -40,6 +45,7 @@ pub mod grid;
 pub mod histogram;
 pub mod moments;
 pub mod normalise;
+pub mod pixels;
 
 use hpl_core::SYMBOL_COUNT;
 use image::GrayImage;
@@ -69,6 +75,10 @@ pub struct GlyphFeatures {
     pub grid: Vec<f64>,
     /// Gap-aligned angular ink profile ([`angular::names`]), for loop direction.
     pub angular: Vec<f64>,
+    /// The normalised glyph as two small images ([`pixels`]), for the convolutional network.
+    /// Not part of [`feature_vector`].
+    #[serde(default)]
+    pub pixels: Vec<f32>,
 }
 
 /// Length of [`feature_vector`].
@@ -92,6 +102,7 @@ pub fn describe(mask: &GrayImage) -> Result<GlyphFeatures, FeatureError> {
         histograms: DensityHistograms::of(&g.redrawn),
         grid: grid::density(&g.redrawn),
         angular: angular::profile(&g.raw),
+        pixels: pixels::image(&g),
     })
 }
 

@@ -169,7 +169,6 @@ impl Bitmap {
 #[derive(Debug, Clone)]
 pub(crate) struct Canonical {
     /// The glyph resampled into the canvas, before thinning.
-    #[cfg_attr(not(test), allow(dead_code))]
     pub raw: Bitmap,
     /// One-pixel skeleton of `raw` (or `raw` itself when thinning erased everything).
     pub skeleton: Bitmap,

@@ -162,35 +162,70 @@ pub fn evaluate_pages(
 /// One classifier's line of the comparison.
 #[derive(Debug, Clone, Serialize)]
 pub struct ComparisonRow {
-    /// Which classifier.
-    pub classifier: ClassifierKind,
+    /// Which classifier: a [`ClassifierKind`] name, `cnn` or `forest+cnn`.
+    pub classifier: String,
     /// Test-split confusion matrix.
     pub matrix: ConfusionMatrix,
     /// Wall-clock seconds the fit took on this machine (informative, not a benchmark).
     pub fit_seconds: f64,
 }
 
-/// Fits all seven classifiers on a seeded stratified 60/40 split and evaluates each on the 40 %.
+/// Fits all seven classifiers on a seeded stratified 60/40 split and evaluates each on the 40 %;
+/// with `cnn_epochs > 0` also the glyph network, alone (`cnn`) and averaged with the forest
+/// (`forest+cnn`, the shipped model's recipe). `progress` gets the name of each fit as it starts.
 pub fn compare(
     samples: &[GlyphSample],
     seed: u64,
-    progress: &(dyn Fn(ClassifierKind) + Sync),
+    cnn_epochs: usize,
+    progress: &(dyn Fn(&str) + Sync),
 ) -> Result<Vec<ComparisonRow>, ReadError> {
     let labels: Vec<usize> = samples.iter().map(|s| s.symbol.index()).collect();
     let (train_idx, test_idx) = hpl_classify::stratified_split(&labels, 0.6, seed);
     let train: Vec<&GlyphSample> = train_idx.iter().map(|&i| &samples[i]).collect();
     let test: Vec<&GlyphSample> = test_idx.iter().map(|&i| &samples[i]).collect();
     let mut rows = Vec::new();
+    let mut forest = None;
     for kind in ClassifierKind::ALL {
-        progress(kind);
+        progress(kind.name());
         let start = Instant::now();
         let model = crate::training::train(&train, kind, seed)?;
         let fit_seconds = start.elapsed().as_secs_f64();
         let matrix = evaluate_glyphs(&model, &test).matrix;
         rows.push(ComparisonRow {
-            classifier: kind,
+            classifier: kind.name().to_string(),
             matrix,
             fit_seconds,
+        });
+        if kind == ClassifierKind::RandomForest {
+            forest = Some((model, fit_seconds));
+        }
+    }
+    if cnn_epochs > 0 {
+        progress("cnn");
+        let start = Instant::now();
+        let params = hpl_classify::cnn::CnnParams {
+            epochs: cnn_epochs,
+            seed,
+        };
+        let cnn = crate::training::train_cnn(&train, params, &|_, _| {})?;
+        let fit_seconds = start.elapsed().as_secs_f64();
+        let mut alone = ConfusionMatrix::new();
+        for s in &test {
+            let p = cnn.predict_proba(&s.features.pixels);
+            let best = (0..p.len()).fold(0, |b, k| if p[k] > p[b] { k } else { b });
+            alone.add(s.symbol.index(), best);
+        }
+        rows.push(ComparisonRow {
+            classifier: "cnn".into(),
+            matrix: alone,
+            fit_seconds,
+        });
+        let (forest, forest_seconds) = forest.expect("the forest is one of the seven");
+        let both = forest.with_cnn(cnn);
+        rows.push(ComparisonRow {
+            classifier: both.describe_kind(),
+            matrix: evaluate_glyphs(&both, &test).matrix,
+            fit_seconds: forest_seconds + fit_seconds,
         });
     }
     Ok(rows)

@@ -5,10 +5,18 @@
 //! without them could not describe a new glyph. The file also records how it was trained and the
 //! confidence below which a symbol is reported as unsure.
 //!
+//! A model may also hold a small convolutional network on the glyph image
+//! (`hpl_classify::cnn`); its class probabilities are then averaged with the classifier's. The
+//! shipped model is a random forest on the study's features averaged with such a network: the
+//! forest alone confuses ↻ and ↺ (its F1 on them was about 0.81 on held-out synthetic glyphs),
+//! the network sees the head itself, and two models that look at the glyph in different ways
+//! are a hedge against either one fitting the synthetic generator's quirks.
+//!
 //! JSON was chosen over a binary format so that a model can be inspected and diffed; the shipped
-//! model is small enough (an MLP's weights) that the size does not matter.
+//! one is about 5.5 MB (a 100-tree forest and 150 000 network weights).
 
 use crate::ReadError;
+use hpl_classify::cnn::CnnModel;
 use hpl_classify::{ClassifierKind, FittedClassifier};
 use hpl_core::{SYMBOL_COUNT, Symbol};
 use hpl_features::{ClassCentroids, GlyphFeatures};
@@ -16,7 +24,7 @@ use serde::{Deserialize, Serialize};
 use std::path::Path;
 
 /// Version of the model file layout; bumped when a field changes meaning.
-const FORMAT_VERSION: u32 = 1;
+const FORMAT_VERSION: u32 = 2;
 
 /// The shipped default model, trained by the command documented in the README.
 static SHIPPED_MODEL: &str = include_str!("../../../models/default.json");
@@ -44,6 +52,9 @@ pub struct Model {
     pub centroids: ClassCentroids,
     /// The fitted classifier.
     pub classifier: FittedClassifier,
+    /// A convolutional network on the glyph image, averaged with the classifier when present.
+    #[serde(default)]
+    pub cnn: Option<CnnModel>,
     /// Symbols with a confidence below this are flagged as unsure.
     pub unsure_below: f64,
     /// How the model was trained.
@@ -75,6 +86,7 @@ impl Model {
             feature_count: hpl_features::FEATURE_COUNT,
             centroids,
             classifier,
+            cnn: None,
             unsure_below: DEFAULT_UNSURE_BELOW,
             training,
         }
@@ -142,10 +154,31 @@ impl Model {
         std::fs::write(path, text).map_err(|e| ReadError::io(path, e))
     }
 
-    /// Classifies a described glyph.
+    /// This model with a convolutional network added to its vote.
+    pub fn with_cnn(mut self, cnn: CnnModel) -> Model {
+        self.cnn = Some(cnn);
+        self
+    }
+
+    /// A short name of what votes: `forest`, or `forest+cnn`.
+    pub fn describe_kind(&self) -> String {
+        match self.cnn {
+            Some(_) => format!("{}+cnn", self.kind()),
+            None => self.kind().to_string(),
+        }
+    }
+
+    /// Classifies a described glyph: the classifier's probabilities, averaged with the network's
+    /// when the model has one.
     pub fn predict(&self, features: &GlyphFeatures) -> Prediction {
         let vector = hpl_features::feature_vector(features, &self.centroids);
-        let probabilities = self.classifier.predict_proba(&vector);
+        let mut probabilities = self.classifier.predict_proba(&vector);
+        if let Some(cnn) = &self.cnn {
+            let net = cnn.predict_proba(&features.pixels);
+            for (p, q) in probabilities.iter_mut().zip(net) {
+                *p = 0.5 * (*p + q);
+            }
+        }
         self.prediction_from(probabilities)
     }
 
@@ -233,9 +266,10 @@ mod tests {
             ("{\"weights\": [1, 2]}", "not an HPL model"),
             ("{\"format_version\": 99}", "format 99 is not supported"),
             (
-                "{\"format_version\": 1, \"feature_count\": 3}",
+                "{\"format_version\": 2, \"feature_count\": 3}",
                 "damaged model file",
             ),
+            ("{\"format_version\": 1}", "retrain it"),
         ];
         for (text, expected) in cases {
             let path = dir.path().join("bad.json");

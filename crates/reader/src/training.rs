@@ -8,6 +8,7 @@
 use crate::dataset::GlyphSample;
 use crate::{Model, ReadError, TrainingSummary};
 use hpl_classify::ClassifierKind;
+use hpl_classify::cnn::{CnnModel, CnnParams};
 use hpl_core::SYMBOL_COUNT;
 use hpl_features::ClassCentroids;
 
@@ -36,4 +37,16 @@ pub fn train(
             seed,
         },
     ))
+}
+
+/// Fits the convolutional network on the samples' glyph images ([`hpl_features::pixels`]);
+/// `progress` gets the epoch (from 1) and its mean loss.
+pub fn train_cnn(
+    samples: &[&GlyphSample],
+    params: CnnParams,
+    progress: &dyn Fn(usize, f64),
+) -> Result<CnnModel, ReadError> {
+    let images: Vec<Vec<f32>> = samples.iter().map(|s| s.features.pixels.clone()).collect();
+    let labels: Vec<usize> = samples.iter().map(|s| s.symbol.index()).collect();
+    Ok(CnnModel::fit(&images, &labels, params, progress)?)
 }

@@ -1,0 +1,548 @@
+//! A small convolutional network on the normalised glyph image, trained with candle.
+//!
+//! The study's classifiers see hand-made features, and for ↻ vs ↺ those carry the head's
+//! direction only indirectly (where ink sticks out of the loop, which way the contour turns).
+//! A convolutional network sees the head itself — its barbs, where it sits on the loop, which
+//! way it opens — so it is offered next to the feature classifiers, and the shipped model
+//! averages the two (see `hpl_reader::Model`).
+//!
+//! # Input
+//!
+//! [`CNN_CHANNELS`] planes of [`CNN_SIDE`]×[`CNN_SIDE`] values in `0..=1`, produced by
+//! `hpl_features` from the same normalised glyph every other feature is measured on: the
+//! skeleton redrawn with a fixed pen (the shape, whatever the pen) and the glyph as drawn (filled
+//! heads, thickness). Both are 2×2 average-pooled from the 64 px canvas.
+//!
+//! # Architecture and training
+//!
+//! Three 3×3 convolutions (16, 32, 64 channels, zero padding), each followed by ReLU and 2×2
+//! max-pooling, then a 128-unit ReLU layer with dropout [`CNN_DROPOUT`] in training and a
+//! 6-way output: about 150 000 weights. Trained on the cross-entropy loss with candle-nn's AdamW
+//! (learning rate [`CNN_LR`], divided by ten for the last third of the epochs, weight decay
+//! 1e-4) on mini-batches of [`CNN_BATCH`]. Each epoch every image is shifted by a random whole
+//! number of pixels (up to [`CNN_MAX_SHIFT`] each way), so that where a segmentation box cuts a
+//! glyph matters less. Mirroring
+//! images with their labels (↻↔↺, ↱↔↰) and turning loops by quarter turns, exact symmetries of
+//! the task, were tried and dropped: with the same 16 epochs the network's F1 on ↻/↺ fell from
+//! 0.86 to 0.82 on held-out synthetic glyphs. Weights are initialised from the seeded ChaCha RNG (uniform in
+//! `±1/sqrt(fan_in)`, PyTorch's default) and the batch order and shifts come from the same RNG,
+//! so training is deterministic on the CPU device.
+//!
+//! Inference is plain Rust over the stored `Vec<f32>` weights (about 2.5 M multiply-adds, a
+//! couple of milliseconds), so reading a photo needs no candle tensors; a test checks that it
+//! agrees with candle's forward pass.
+
+use crate::ClassifyError;
+use candle_core::{DType, Device, Tensor, Var};
+use candle_nn::{AdamW, Optimizer, ParamsAdamW};
+use hpl_core::SYMBOL_COUNT;
+use rand::{RngExt, SeedableRng, seq::SliceRandom};
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+/// Side of the input planes.
+pub const CNN_SIDE: usize = 32;
+/// Number of input planes.
+pub const CNN_CHANNELS: usize = 2;
+/// Length of one input image (`CNN_CHANNELS × CNN_SIDE × CNN_SIDE`, plane after plane).
+pub const CNN_INPUT_LEN: usize = CNN_CHANNELS * CNN_SIDE * CNN_SIDE;
+/// Output channels of the three convolutions.
+pub const CNN_CONV_CHANNELS: [usize; 3] = [16, 32, 64];
+/// Width of the hidden dense layer.
+pub const CNN_HIDDEN: usize = 128;
+/// Mini-batch size.
+pub const CNN_BATCH: usize = 64;
+/// AdamW learning rate (first two thirds of the epochs).
+pub const CNN_LR: f64 = 1e-3;
+/// Dropout before the output layer, in training only.
+pub const CNN_DROPOUT: f32 = 0.3;
+/// Largest random shift, in pixels, applied to training images.
+pub const CNN_MAX_SHIFT: i64 = 2;
+/// Default number of training epochs.
+pub const CNN_EPOCHS: usize = 16;
+
+/// One 3×3 convolution with zero padding: `out × in × 3 × 3` weights, row-major.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Conv {
+    /// Input channels.
+    pub channels_in: usize,
+    /// Output channels.
+    pub channels_out: usize,
+    /// Kernel weights, `[out][in][ky][kx]`.
+    pub weights: Vec<f32>,
+    /// One bias per output channel.
+    pub bias: Vec<f32>,
+}
+
+/// A fitted network.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct CnnModel {
+    /// The convolutions, input first.
+    pub convs: Vec<Conv>,
+    /// Dense layers, row-major `fan_in × fan_out` like the MLP's.
+    pub dense: Vec<crate::mlp::Dense>,
+    /// Classes that occurred in training; the others get probability 0.
+    pub present: [bool; SYMBOL_COUNT],
+}
+
+fn backend(e: candle_core::Error) -> ClassifyError {
+    ClassifyError::Backend(format!("cnn: {e}"))
+}
+
+/// `image` shifted by `(dx, dy)` pixels in every plane, zeros shifted in.
+fn shifted(image: &[f32], dx: i64, dy: i64) -> Vec<f32> {
+    let s = CNN_SIDE as i64;
+    let mut out = vec![0.0; image.len()];
+    for c in 0..CNN_CHANNELS {
+        let plane = c * CNN_SIDE * CNN_SIDE;
+        for y in 0..s {
+            let sy = y - dy;
+            if !(0..s).contains(&sy) {
+                continue;
+            }
+            for x in 0..s {
+                let sx = x - dx;
+                if (0..s).contains(&sx) {
+                    out[plane + (y * s + x) as usize] = image[plane + (sy * s + sx) as usize];
+                }
+            }
+        }
+    }
+    out
+}
+
+/// Training settings.
+#[derive(Debug, Clone, Copy)]
+pub struct CnnParams {
+    /// Passes over the training images.
+    pub epochs: usize,
+    /// Seed of the initialisation, batch order and shifts.
+    pub seed: u64,
+}
+
+impl Default for CnnParams {
+    fn default() -> Self {
+        CnnParams {
+            epochs: CNN_EPOCHS,
+            seed: 1,
+        }
+    }
+}
+
+struct Vars {
+    convs: Vec<(Var, Var)>,
+    dense: Vec<(Var, Var)>,
+}
+
+impl Vars {
+    fn all(&self) -> Vec<Var> {
+        self.convs
+            .iter()
+            .chain(&self.dense)
+            .flat_map(|(w, b)| [w.clone(), b.clone()])
+            .collect()
+    }
+
+    /// Logits for a batch `(n, CNN_CHANNELS, CNN_SIDE, CNN_SIDE)`.
+    fn forward(&self, x: &Tensor, dropout: Option<f32>) -> candle_core::Result<Tensor> {
+        let mut h = x.clone();
+        for (w, b) in &self.convs {
+            let c = b.as_tensor().dims1()?;
+            h = h
+                .conv2d(w.as_tensor(), 1, 1, 1, 1)?
+                .broadcast_add(&b.as_tensor().reshape((1, c, 1, 1))?)?
+                .relu()?
+                .max_pool2d(2)?;
+        }
+        h = h.flatten_from(1)?;
+        let last = self.dense.len() - 1;
+        for (l, (w, b)) in self.dense.iter().enumerate() {
+            h = h.matmul(w.as_tensor())?.broadcast_add(b.as_tensor())?;
+            if l < last {
+                h = h.relu()?;
+                if let Some(p) = dropout {
+                    h = candle_nn::ops::dropout(&h, p)?;
+                }
+            }
+        }
+        Ok(h)
+    }
+}
+
+impl CnnModel {
+    /// Fits a network on `images` (each [`CNN_INPUT_LEN`] values) with class indices `labels`;
+    /// `progress` is called after every epoch with the epoch number (from 1) and its mean loss.
+    pub fn fit(
+        images: &[Vec<f32>],
+        labels: &[usize],
+        params: CnnParams,
+        progress: &dyn Fn(usize, f64),
+    ) -> Result<CnnModel, ClassifyError> {
+        if images.is_empty() {
+            return Err(ClassifyError::EmptyTrainingSet);
+        }
+        if images.len() != labels.len() {
+            return Err(ClassifyError::LengthMismatch {
+                rows: images.len(),
+                labels: labels.len(),
+            });
+        }
+        for (row, im) in images.iter().enumerate() {
+            if im.len() != CNN_INPUT_LEN {
+                return Err(ClassifyError::RaggedFeatures {
+                    row,
+                    expected: CNN_INPUT_LEN,
+                    found: im.len(),
+                });
+            }
+            if let Some(column) = im.iter().position(|v| !v.is_finite()) {
+                return Err(ClassifyError::NonFinite { row, column });
+            }
+        }
+        let mut present = [false; SYMBOL_COUNT];
+        for (row, &label) in labels.iter().enumerate() {
+            if label >= SYMBOL_COUNT {
+                return Err(ClassifyError::InvalidLabel { row, label });
+            }
+            present[label] = true;
+        }
+        let dev = Device::Cpu;
+        let mut rng = ChaCha8Rng::seed_from_u64(params.seed);
+        let mut uniform = |len: usize, fan_in: usize| -> Vec<f32> {
+            let bound = 1.0 / (fan_in as f32).sqrt();
+            (0..len).map(|_| rng.random_range(-bound..bound)).collect()
+        };
+        let var = |v: Vec<f32>, shape: &[usize]| -> Result<Var, ClassifyError> {
+            let t = Tensor::from_vec(v, shape, &dev).map_err(backend)?;
+            Var::from_tensor(&t).map_err(backend)
+        };
+        let mut convs = Vec::new();
+        let mut cin = CNN_CHANNELS;
+        for &cout in &CNN_CONV_CHANNELS {
+            let fan_in = cin * 9;
+            let w = var(uniform(cout * cin * 9, fan_in), &[cout, cin, 3, 3])?;
+            let b = var(uniform(cout, fan_in), &[cout])?;
+            convs.push((w, b));
+            cin = cout;
+        }
+        let side = CNN_SIDE >> CNN_CONV_CHANNELS.len();
+        let flat = cin * side * side;
+        let mut dense = Vec::new();
+        for (fi, fo) in [(flat, CNN_HIDDEN), (CNN_HIDDEN, SYMBOL_COUNT)] {
+            let w = var(uniform(fi * fo, fi), &[fi, fo])?;
+            let b = var(uniform(fo, fi), &[fo])?;
+            dense.push((w, b));
+        }
+        let vars = Vars { convs, dense };
+        let mut opt = AdamW::new(
+            vars.all(),
+            ParamsAdamW {
+                lr: CNN_LR,
+                weight_decay: 1e-4,
+                ..Default::default()
+            },
+        )
+        .map_err(backend)?;
+        let mut order: Vec<usize> = (0..images.len()).collect();
+        let mut rng = ChaCha8Rng::seed_from_u64(params.seed ^ 0x5eed);
+        for epoch in 0..params.epochs {
+            if epoch == params.epochs * 2 / 3 {
+                opt.set_learning_rate(CNN_LR / 10.0);
+            }
+            order.shuffle(&mut rng);
+            let (mut loss_sum, mut batches) = (0.0, 0usize);
+            for batch in order.chunks(CNN_BATCH) {
+                let mut flat = Vec::with_capacity(batch.len() * CNN_INPUT_LEN);
+                for &i in batch {
+                    let dx = rng.random_range(-CNN_MAX_SHIFT..=CNN_MAX_SHIFT);
+                    let dy = rng.random_range(-CNN_MAX_SHIFT..=CNN_MAX_SHIFT);
+                    flat.extend(shifted(&images[i], dx, dy));
+                }
+                let yb: Vec<u32> = batch.iter().map(|&i| labels[i] as u32).collect();
+                let xb =
+                    Tensor::from_vec(flat, (batch.len(), CNN_CHANNELS, CNN_SIDE, CNN_SIDE), &dev)
+                        .map_err(backend)?;
+                let yb = Tensor::from_vec(yb, batch.len(), &dev).map_err(backend)?;
+                let logits = vars.forward(&xb, Some(CNN_DROPOUT)).map_err(backend)?;
+                let loss = candle_nn::loss::cross_entropy(&logits, &yb).map_err(backend)?;
+                opt.backward_step(&loss).map_err(backend)?;
+                loss_sum += loss.to_scalar::<f32>().map_err(backend)? as f64;
+                batches += 1;
+            }
+            progress(epoch + 1, loss_sum / batches.max(1) as f64);
+        }
+        let to_vec = |v: &Var| -> Result<Vec<f32>, ClassifyError> {
+            v.as_tensor()
+                .to_dtype(DType::F32)
+                .and_then(|t| t.flatten_all())
+                .and_then(|t| t.to_vec1::<f32>())
+                .map_err(backend)
+        };
+        let mut model = CnnModel {
+            convs: Vec::new(),
+            dense: Vec::new(),
+            present,
+        };
+        let mut cin = CNN_CHANNELS;
+        for ((w, b), &cout) in vars.convs.iter().zip(&CNN_CONV_CHANNELS) {
+            model.convs.push(Conv {
+                channels_in: cin,
+                channels_out: cout,
+                weights: to_vec(w)?,
+                bias: to_vec(b)?,
+            });
+            cin = cout;
+        }
+        for ((w, b), (fi, fo)) in vars
+            .dense
+            .iter()
+            .zip([(flat, CNN_HIDDEN), (CNN_HIDDEN, SYMBOL_COUNT)])
+        {
+            model.dense.push(crate::mlp::Dense {
+                fan_in: fi,
+                fan_out: fo,
+                weights: to_vec(w)?,
+                bias: to_vec(b)?,
+            });
+        }
+        Ok(model)
+    }
+
+    /// Output logits for one image ([`CNN_INPUT_LEN`] values; shorter input is zero-padded).
+    pub fn logits(&self, image: &[f32]) -> Vec<f32> {
+        let mut h: Vec<f32> = image
+            .iter()
+            .copied()
+            .chain(std::iter::repeat(0.0))
+            .take(CNN_INPUT_LEN)
+            .collect();
+        let mut side = CNN_SIDE;
+        for conv in &self.convs {
+            h = max_pool2(&relu(conv3x3(&h, conv, side)), conv.channels_out, side);
+            side /= 2;
+        }
+        let last = self.dense.len().saturating_sub(1);
+        for (l, layer) in self.dense.iter().enumerate() {
+            let mut out = layer.bias.clone();
+            for (i, &hi) in h.iter().enumerate().take(layer.fan_in) {
+                if hi == 0.0 {
+                    continue;
+                }
+                let row = &layer.weights[i * layer.fan_out..(i + 1) * layer.fan_out];
+                for (o, &w) in out.iter_mut().zip(row) {
+                    *o += hi * w;
+                }
+            }
+            h = if l < last { relu(out) } else { out };
+        }
+        h
+    }
+
+    /// Class probabilities for one image; classes absent from training get 0.
+    pub fn predict_proba(&self, image: &[f32]) -> [f64; SYMBOL_COUNT] {
+        let logits = self.logits(image);
+        let max = logits
+            .iter()
+            .zip(&self.present)
+            .filter(|(_, p)| **p)
+            .map(|(&l, _)| l)
+            .fold(f32::MIN, f32::max);
+        let mut out = [0.0; SYMBOL_COUNT];
+        let mut sum = 0.0;
+        for k in 0..SYMBOL_COUNT.min(logits.len()) {
+            if self.present[k] {
+                out[k] = ((logits[k] - max) as f64).exp();
+                sum += out[k];
+            }
+        }
+        if sum > 0.0 {
+            out.iter_mut().for_each(|p| *p /= sum);
+        }
+        out
+    }
+}
+
+fn relu(mut v: Vec<f32>) -> Vec<f32> {
+    v.iter_mut().for_each(|x| *x = x.max(0.0));
+    v
+}
+
+/// 3×3 convolution with zero padding of `channels_in` planes of `side × side`.
+fn conv3x3(input: &[f32], conv: &Conv, side: usize) -> Vec<f32> {
+    let plane = side * side;
+    let mut out = vec![0.0f32; conv.channels_out * plane];
+    for o in 0..conv.channels_out {
+        let dst = &mut out[o * plane..(o + 1) * plane];
+        dst.iter_mut().for_each(|v| *v = conv.bias[o]);
+        for i in 0..conv.channels_in {
+            let src = &input[i * plane..(i + 1) * plane];
+            let k =
+                &conv.weights[(o * conv.channels_in + i) * 9..(o * conv.channels_in + i + 1) * 9];
+            for ky in 0..3 {
+                for kx in 0..3 {
+                    let w = k[ky * 3 + kx];
+                    if w == 0.0 {
+                        continue;
+                    }
+                    // Output (x, y) reads input (x + kx − 1, y + ky − 1).
+                    let (dy, dx) = (ky as i64 - 1, kx as i64 - 1);
+                    let y_range =
+                        (0.max(-dy) as usize)..((side as i64).min(side as i64 - dy) as usize);
+                    let x_range =
+                        (0.max(-dx) as usize)..((side as i64).min(side as i64 - dx) as usize);
+                    for y in y_range {
+                        let sy = (y as i64 + dy) as usize;
+                        let d_row = &mut dst[y * side..(y + 1) * side];
+                        let s_row = &src[sy * side..(sy + 1) * side];
+                        for x in x_range.clone() {
+                            d_row[x] += w * s_row[(x as i64 + dx) as usize];
+                        }
+                    }
+                }
+            }
+        }
+    }
+    out
+}
+
+/// 2×2 max-pooling of `channels` planes of `side × side` (side even).
+fn max_pool2(input: &[f32], channels: usize, side: usize) -> Vec<f32> {
+    let half = side / 2;
+    let mut out = vec![0.0f32; channels * half * half];
+    for c in 0..channels {
+        for y in 0..half {
+            for x in 0..half {
+                let at = |yy: usize, xx: usize| input[c * side * side + yy * side + xx];
+                out[c * half * half + y * half + x] = at(2 * y, 2 * x)
+                    .max(at(2 * y, 2 * x + 1))
+                    .max(at(2 * y + 1, 2 * x))
+                    .max(at(2 * y + 1, 2 * x + 1));
+            }
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Two classes a convolution separates at once: a bar in the top half or in the bottom half.
+    fn bars(n: usize) -> (Vec<Vec<f32>>, Vec<usize>) {
+        let mut images = Vec::new();
+        let mut labels = Vec::new();
+        for i in 0..n {
+            let mut im = vec![0.0f32; CNN_INPUT_LEN];
+            let label = i % 2;
+            let y = if label == 0 { 6 + i % 5 } else { 21 + i % 5 };
+            let x0 = 4 + (i * 7) % 9;
+            for x in x0..x0 + 14 {
+                for c in 0..CNN_CHANNELS {
+                    im[c * CNN_SIDE * CNN_SIDE + y * CNN_SIDE + x] = 1.0;
+                }
+            }
+            images.push(im);
+            labels.push(if label == 0 { 0 } else { 1 });
+        }
+        (images, labels)
+    }
+
+    #[test]
+    fn learns_top_from_bottom_and_masks_absent_classes() {
+        let (images, labels) = bars(256);
+        let model = CnnModel::fit(
+            &images,
+            &labels,
+            CnnParams { epochs: 6, seed: 3 },
+            &|_, _| {},
+        )
+        .unwrap();
+        let (test, truth) = bars(41);
+        let right = test
+            .iter()
+            .zip(&truth)
+            .filter(|(im, t)| {
+                let p = model.predict_proba(im);
+                assert!((p.iter().sum::<f64>() - 1.0).abs() < 1e-9);
+                assert!(p[2..].iter().all(|&q| q == 0.0), "absent classes get {p:?}");
+                (if p[1] > p[0] { 1 } else { 0 }) == **t
+            })
+            .count();
+        assert!(right >= 39, "{right}/41 right");
+    }
+
+    #[test]
+    fn plain_inference_matches_candle_forward() {
+        let (images, labels) = bars(64);
+        let model = CnnModel::fit(
+            &images,
+            &labels,
+            CnnParams { epochs: 1, seed: 5 },
+            &|_, _| {},
+        )
+        .unwrap();
+        let dev = Device::Cpu;
+        let var = |v: &[f32], shape: &[usize]| {
+            Var::from_tensor(&Tensor::from_vec(v.to_vec(), shape, &dev).unwrap()).unwrap()
+        };
+        let vars = Vars {
+            convs: model
+                .convs
+                .iter()
+                .map(|c| {
+                    (
+                        var(&c.weights, &[c.channels_out, c.channels_in, 3, 3]),
+                        var(&c.bias, &[c.channels_out]),
+                    )
+                })
+                .collect(),
+            dense: model
+                .dense
+                .iter()
+                .map(|d| {
+                    (
+                        var(&d.weights, &[d.fan_in, d.fan_out]),
+                        var(&d.bias, &[d.fan_out]),
+                    )
+                })
+                .collect(),
+        };
+        let x = Tensor::from_vec(
+            images[3].clone(),
+            (1, CNN_CHANNELS, CNN_SIDE, CNN_SIDE),
+            &dev,
+        )
+        .unwrap();
+        let candle: Vec<f32> = vars
+            .forward(&x, None)
+            .unwrap()
+            .flatten_all()
+            .unwrap()
+            .to_vec1()
+            .unwrap();
+        let plain = model.logits(&images[3]);
+        for (a, b) in candle.iter().zip(&plain) {
+            assert!((a - b).abs() < 1e-4, "candle {candle:?} vs plain {plain:?}");
+        }
+    }
+
+    #[test]
+    fn shifting_moves_ink_and_fills_zeros() {
+        let mut im = vec![0.0f32; CNN_INPUT_LEN];
+        im[5 * CNN_SIDE + 5] = 1.0;
+        let s = shifted(&im, 2, -1);
+        assert_eq!(s[4 * CNN_SIDE + 7], 1.0);
+        assert_eq!(s.iter().sum::<f32>(), 1.0);
+        assert_eq!(shifted(&im, 40, 0).iter().sum::<f32>(), 0.0);
+    }
+
+    #[test]
+    fn bad_training_input_is_refused() {
+        let (images, labels) = bars(4);
+        let p = CnnParams { epochs: 1, seed: 1 };
+        assert!(CnnModel::fit(&[], &[], p, &|_, _| {}).is_err());
+        assert!(CnnModel::fit(&images, &labels[..3], p, &|_, _| {}).is_err());
+        assert!(CnnModel::fit(&[vec![0.0; 5]], &[0], p, &|_, _| {}).is_err());
+        assert!(CnnModel::fit(&images, &[0, 1, 9, 0], p, &|_, _| {}).is_err());
+    }
+}
