@@ -178,34 +178,8 @@ impl CnnModel {
         params: CnnParams,
         progress: &dyn Fn(usize, f64),
     ) -> Result<CnnModel, ClassifyError> {
-        if images.is_empty() {
-            return Err(ClassifyError::EmptyTrainingSet);
-        }
-        if images.len() != labels.len() {
-            return Err(ClassifyError::LengthMismatch {
-                rows: images.len(),
-                labels: labels.len(),
-            });
-        }
-        for (row, im) in images.iter().enumerate() {
-            if im.len() != CNN_INPUT_LEN {
-                return Err(ClassifyError::RaggedFeatures {
-                    row,
-                    expected: CNN_INPUT_LEN,
-                    found: im.len(),
-                });
-            }
-            if let Some(column) = im.iter().position(|v| !v.is_finite()) {
-                return Err(ClassifyError::NonFinite { row, column });
-            }
-        }
-        let mut present = [false; SYMBOL_COUNT];
-        for (row, &label) in labels.iter().enumerate() {
-            if label >= SYMBOL_COUNT {
-                return Err(ClassifyError::InvalidLabel { row, label });
-            }
-            present[label] = true;
-        }
+        let present =
+            crate::validate_rows(images, labels, Some(CNN_INPUT_LEN), |v: f32| v.is_finite())?;
         let dev = Device::Cpu;
         let mut rng = ChaCha8Rng::seed_from_u64(params.seed);
         let mut uniform = |len: usize, fan_in: usize| -> Vec<f32> {

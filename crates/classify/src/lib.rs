@@ -236,6 +236,17 @@ pub(crate) fn argmax(p: &[f64]) -> usize {
 }
 
 fn validate(x: &[Vec<f64>], y: &[usize]) -> Result<[bool; SYMBOL_COUNT], ClassifyError> {
+    validate_rows(x, y, None, f64::is_finite)
+}
+
+/// Checks training rows (all of length `width`, or of the first row's length when `None`) and
+/// labels, and returns which classes occur.
+pub(crate) fn validate_rows<T: Copy>(
+    x: &[Vec<T>],
+    y: &[usize],
+    width: Option<usize>,
+    finite: impl Fn(T) -> bool,
+) -> Result<[bool; SYMBOL_COUNT], ClassifyError> {
     if x.is_empty() {
         return Err(ClassifyError::EmptyTrainingSet);
     }
@@ -245,7 +256,7 @@ fn validate(x: &[Vec<f64>], y: &[usize]) -> Result<[bool; SYMBOL_COUNT], Classif
             labels: y.len(),
         });
     }
-    let d = x[0].len();
+    let d = width.unwrap_or(x[0].len());
     if d == 0 {
         return Err(ClassifyError::NoFeatures);
     }
@@ -257,7 +268,7 @@ fn validate(x: &[Vec<f64>], y: &[usize]) -> Result<[bool; SYMBOL_COUNT], Classif
                 found: r.len(),
             });
         }
-        if let Some(column) = r.iter().position(|v| !v.is_finite()) {
+        if let Some(column) = r.iter().position(|&v| !finite(v)) {
             return Err(ClassifyError::NonFinite { row, column });
         }
     }

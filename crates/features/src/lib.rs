@@ -33,8 +33,8 @@
 //!
 //! Besides the vector, [`GlyphFeatures::pixels`] keeps the normalised glyph as two 32×32
 //! planes ([`pixels`]) for the convolutional network of `hpl_classify::cnn`, which sees the head
-//! itself and is what finally tells ↻ from ↺ on synthetic glyphs (F1 0.87 against the forest's
-//! 0.81).
+//! itself: averaged with the forest it brings the F1 on held-out synthetic ↻/↺ from about 0.81
+//! (forest alone) to 0.90.
 
 #![deny(missing_docs)]
 

@@ -13,7 +13,7 @@
 //! are a hedge against either one fitting the synthetic generator's quirks.
 //!
 //! JSON was chosen over a binary format so that a model can be inspected and diffed; the shipped
-//! one is about 5.5 MB (a 100-tree forest and 150 000 network weights).
+//! one is about 8 MB (a 100-tree forest fitted on 24 000 glyphs and 150 000 network weights).
 
 use crate::ReadError;
 use hpl_classify::cnn::CnnModel;
