@@ -128,6 +128,21 @@ enum Command {
         #[arg(long, value_name = "OUT.png")]
         plot: Option<PathBuf>,
     },
+    /// Talk to a Thymio II (or the Aseba playground's simulated one)
+    Robot {
+        #[command(subcommand)]
+        command: RobotCommand,
+    },
+    /// Stop a robot: write 0 to both motor targets and confirm (stops a running program that
+    /// keeps setting them)
+    Stop {
+        /// The robot: tcp:HOST:PORT or serial:PATH
+        #[arg(long, value_name = "ADDR")]
+        robot: String,
+        /// Seconds to wait for the robot's answers
+        #[arg(long, default_value_t = 5.0, value_name = "S")]
+        timeout: f64,
+    },
     /// Compare all seven classifiers on a seeded 60/40 split of a glyph folder
     Compare {
         /// Glyph folder
@@ -143,6 +158,22 @@ enum Command {
         json: bool,
     },
 }
+
+#[derive(Subcommand)]
+enum RobotCommand {
+    /// Connect and print the node's id, name and protocol version
+    List {
+        /// The robot: tcp:HOST:PORT or serial:PATH
+        #[arg(long, value_name = "ADDR", default_value = DEFAULT_ROBOT)]
+        robot: String,
+        /// Seconds to wait for the robot's answers
+        #[arg(long, default_value_t = 5.0, value_name = "S")]
+        timeout: f64,
+    },
+}
+
+/// Where `asebaswitch` (in front of the playground or a robot) listens by default.
+const DEFAULT_ROBOT: &str = "tcp:127.0.0.1:33334";
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
@@ -191,6 +222,10 @@ fn main() -> ExitCode {
             cnn_epochs,
             json,
         } => compare(&data, seed, cnn_epochs, json),
+        Command::Robot {
+            command: RobotCommand::List { robot, timeout },
+        } => robot_list(&robot, timeout),
+        Command::Stop { robot, timeout } => robot_stop(&robot, timeout),
     };
     match outcome {
         Ok(code) => code,
@@ -551,5 +586,61 @@ fn compare(data: &Path, seed: u64, cnn_epochs: usize, json: bool) -> Result<Exit
         }
         println!();
     }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn connect_robot(robot: &str, timeout: f64) -> Result<hpl_robot::Node> {
+    let address: hpl_robot::RobotAddress = robot.parse().map_err(|e| flat("--robot", e))?;
+    if !(timeout.is_finite() && timeout > 0.0 && timeout <= 3600.0) {
+        bail!("--timeout must be a number of seconds in (0, 3600], not {timeout}");
+    }
+    let timeout = std::time::Duration::from_secs_f64(timeout);
+    let default = if robot == DEFAULT_ROBOT {
+        " (the default address; give another with --robot ADDR)"
+    } else {
+        ""
+    };
+    hpl_robot::Node::connect(&address, timeout)
+        .map_err(|e| anyhow::anyhow!("no robot answers at {address}{default}: {e}"))
+}
+
+/// A robot error as one message: its `Display` already includes its source, so the `{:#}`
+/// chain would say it twice.
+fn flat(context: &str, e: hpl_robot::Error) -> anyhow::Error {
+    anyhow::anyhow!("{context}: {e}")
+}
+
+fn robot_list(robot: &str, timeout: f64) -> Result<ExitCode> {
+    let node = connect_robot(robot, timeout)?;
+    let d = node.description();
+    println!(
+        "node {}\t{}\tprotocol {}\t{}",
+        node.id(),
+        d.name(),
+        d.protocol_version(),
+        node.link().peer()
+    );
+    node.close()
+        .map_err(|e| flat("could not confirm the robot's motors are stopped", e))?;
+    Ok(ExitCode::SUCCESS)
+}
+
+fn robot_stop(robot: &str, timeout: f64) -> Result<ExitCode> {
+    let mut node = connect_robot(robot, timeout)?;
+    match node.stop_motors() {
+        Ok(()) => {}
+        Err(hpl_robot::Error::MotorsNotStopped { left, right }) => {
+            eprintln!(
+                "hpl: the motor targets read back {left}, {right}: a running program sets them; stopping it"
+            );
+            node.stop()
+                .map_err(|e| flat("could not stop the robot's program", e))?;
+        }
+        Err(e) => return Err(flat("could not stop the robot's motors", e)),
+    }
+    let id = node.id();
+    node.close()
+        .map_err(|e| flat("could not confirm the robot's motors are stopped", e))?;
+    println!("node {id}: motors stopped (motor.left.target = motor.right.target = 0)");
     Ok(ExitCode::SUCCESS)
 }

@@ -447,3 +447,42 @@ fn a_page_of_one_hundred_arrows() {
     eprintln!("100-arrow page: {right}/100 in place");
     assert!(right >= 80, "only {right}/100 read in place");
 }
+
+/// A TCP port on the loopback that nobody listens on (bound, then released).
+fn dead_robot() -> String {
+    let listener = std::net::TcpListener::bind("127.0.0.1:0").expect("bind a free port");
+    let port = listener.local_addr().unwrap().port();
+    drop(listener);
+    format!("tcp:127.0.0.1:{port}")
+}
+
+#[test]
+fn robot_commands_without_a_robot_fail_clearly() {
+    let robot = dead_robot();
+    for args in [
+        vec!["robot", "list", "--robot", &robot, "--timeout", "2"],
+        vec!["stop", "--robot", &robot, "--timeout", "2"],
+    ] {
+        let o = hpl(&args);
+        let err = stderr(&o);
+        assert!(!o.status.success(), "{args:?} succeeded: {}", stdout(&o));
+        assert_eq!(o.status.code(), Some(1), "{args:?}: {err}");
+        assert!(
+            err.contains(&format!("no robot answers at {robot}")) && err.contains("cannot connect"),
+            "{args:?}: {err}"
+        );
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
+        assert!(stdout(&o).is_empty(), "{args:?}: {}", stdout(&o));
+    }
+    let o = hpl(&["stop", "--robot", "udp:1.2.3.4:5"]);
+    assert!(!o.status.success());
+    assert!(
+        stderr(&o).contains("invalid robot address"),
+        "{}",
+        stderr(&o)
+    );
+    // `--robot` is required for stop.
+    let o = hpl(&["stop"]);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("--robot"), "{}", stderr(&o));
+}

@@ -9,6 +9,8 @@
 //! - [`node`]: [`Node`], one Aseba node on a link: discovery, description, variables by name
 //!   (addresses always from the description), motors, bytecode upload, run and stop; it zeroes
 //!   the motors whenever it lets go of the robot, including on drop.
+//! - [`bytecode`]: an assembler for the Aseba VM: [`bytecode::Instruction`]s, labels and event
+//!   handlers in, the words for [`Node::upload_bytecode`] out.
 //! - [`sim`] (Linux): test support that runs a real headless playground with one Thymio behind
 //!   `asebaswitch`, and reads the robot's ground-truth pose over D-Bus.
 //!
@@ -49,6 +51,7 @@
 #![deny(missing_docs)]
 
 pub mod address;
+pub mod bytecode;
 mod error;
 pub mod link;
 pub mod node;

@@ -16,6 +16,7 @@
 
 use std::time::{Duration, Instant};
 
+use hpl_robot::bytecode::{Assembler, BinaryOp, Instruction::*};
 use hpl_robot::sim::{Pose, Simulator, World};
 use hpl_robot::{Node, NodeDescription};
 
@@ -50,27 +51,29 @@ fn connect(sim: &Simulator) -> Node {
 fn program(d: &NodeDescription, speed: Option<i16>) -> (Vec<u16>, u16) {
     let ticks = d.user_variables_start();
     let motor = d.local_event("motor").expect("a motor event");
-    assert!(ticks < 0x1000);
-    // Table of one event, code from word 3. The when-flag walk starts at 4N+3 = 7, which is
-    // an instruction boundary in both versions (BYTECODE.md gotcha 1).
-    let mut words = vec![
-        3,
-        motor,
-        3,
-        0x3000 | ticks, // LOAD ticks
-        0x1001,         // SMALL_IMMEDIATE 1
-        0x8002,         // ADD
-        0x4000 | ticks, // STORE ticks
-    ];
+    let mut asm = Assembler::new();
+    asm.event(motor).unwrap();
+    asm.extend([
+        Load(ticks),
+        SmallImmediate(1),
+        Binary(BinaryOp::Add),
+        Store(ticks),
+    ]);
     if let Some(speed) = speed {
-        assert!((0..2048).contains(&speed));
         for name in ["motor.left.target", "motor.right.target"] {
             let (address, _) = d.variable(name).unwrap();
-            words.extend([0x1000 | speed as u16, 0x4000 | address]);
+            asm.set(address, speed);
         }
     }
-    words.push(0x0000); // STOP
-    (words, ticks)
+    asm.push(Stop);
+    let program = asm
+        .assemble_for(d)
+        .unwrap_or_else(|e| panic!("cannot assemble: {e}"));
+    // Table of one event, code from word 3; the when-flag walk starts at 4N+3 = 7, an
+    // instruction boundary in both versions, so no padding (BYTECODE.md gotcha 1).
+    assert_eq!(program.padding(), 0);
+    assert_eq!(program.event_address(motor), Some(3));
+    (program.into_words(), ticks)
 }
 
 fn ticks(node: &mut Node, at: u16) -> i16 {
@@ -295,6 +298,99 @@ fn uploaded_program_counts_robot_time_until_stopped() {
         "{state:?}"
     );
     assert_eq!(node.get_variable("motor.left.target").unwrap(), [0]);
+    node.close().unwrap();
+    sim.check_running().unwrap();
+}
+
+/// BYTECODE.md section 10 (test A), written with the assembler, every address and id from the
+/// description: init sets `count = 166`, `done = 0` and both motor targets to 200; each
+/// `motor` tick counts down, and at 0 zeroes the motors, sets `done = 1` and turns the top
+/// LEDs green.
+fn worked_example(d: &NodeDescription) -> (Vec<u16>, u16, u16) {
+    let count = d.user_variables_start();
+    let done = count + 1;
+    let (left, _) = d.variable("motor.left.target").unwrap();
+    let (right, _) = d.variable("motor.right.target").unwrap();
+    let leds_top = d.native("leds.top").expect("leds.top");
+    let tmp = d.variables_size() - 3;
+    let mut a = Assembler::new();
+    let end = a.label();
+    a.event(d.local_event("motor").unwrap()).unwrap();
+    a.extend([Load(count), SmallImmediate(0)]);
+    a.push(Branch {
+        op: BinaryOp::Gt,
+        when: false,
+        target: end,
+    });
+    a.extend([
+        Load(count),
+        SmallImmediate(1),
+        Binary(BinaryOp::Sub),
+        Store(count),
+        Load(count),
+        SmallImmediate(0),
+    ]);
+    a.push(Branch {
+        op: BinaryOp::Eq,
+        when: false,
+        target: end,
+    });
+    a.set(left, 0).set(right, 0).set(done, 1);
+    for (i, v) in [0, 32, 0].into_iter().enumerate() {
+        let t = tmp + i as u16;
+        a.set(t, v).constant(t as i16);
+    }
+    a.push(NativeCall(leds_top));
+    a.bind(end).unwrap().push(Stop);
+    a.event(hpl_robot::bytecode::INIT_EVENT).unwrap();
+    a.set(count, 166)
+        .set(done, 0)
+        .set(left, 200)
+        .set(right, 200);
+    a.push(Stop);
+    let p = a.assemble_for(d).unwrap();
+    (p.into_words(), count, done)
+}
+
+#[test]
+#[ignore = "needs the Aseba playground in a private network namespace: run scripts/sim/run-tests.sh"]
+fn assembled_worked_example_drives_166_ticks() {
+    let mut sim = simulator();
+    let mut node = connect(&sim);
+    let (words, count, done) = worked_example(node.description());
+    // The playground's description gives BYTECODE.md's exact 43 words.
+    assert_eq!(words.len(), 43);
+    assert_eq!(&words[..5], [0x0005, 0xfff0, 0x0005, 0xffff, 0x0022]);
+    assert_eq!(
+        &words[23..34],
+        [
+            0x1000, 0x4247, 0x1247, 0x1020, 0x4248, 0x1248, 0x1000, 0x4249, 0x1249, 0xc023, 0x0000
+        ]
+    );
+    let p0 = pose(&sim);
+    node.upload_bytecode(&words).unwrap();
+    let wall = Instant::now();
+    let state = node.run().unwrap();
+    eprintln!("after Run: {state:?}");
+    while node.read_memory(done, 1).unwrap() != [1] {
+        assert!(wall.elapsed() < Duration::from_secs(5), "done never set");
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    let wall = wall.elapsed();
+    assert_eq!(node.read_memory(count, 1).unwrap(), [0]);
+    assert_eq!(node.get_variable("motor.left.target").unwrap(), [0]);
+    assert_eq!(node.get_variable("motor.right.target").unwrap(), [0]);
+    assert_still(&sim, Duration::from_millis(300));
+    let p1 = pose(&sim);
+    let dx = p1.x - p0.x;
+    eprintln!(
+        "worked example: dx = {dx:.3} cm, dy = {:.3} cm in {wall:.2?} wall (BYTECODE.md: 11.14–11.16 cm)",
+        p1.y - p0.y
+    );
+    // 166 ticks at 200 = ceil(166/3) world steps of 30 ms = 11.155 cm (gotcha 9).
+    assert!((dx - 11.155).abs() < 0.3, "dx = {dx} cm");
+    assert!((p1.y - p0.y).abs() < 0.3);
+    node.stop().unwrap();
     node.close().unwrap();
     sim.check_running().unwrap();
 }
