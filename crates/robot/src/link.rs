@@ -29,7 +29,7 @@ use std::io::{self, Read, Write};
 use std::net::{SocketAddr, TcpStream, ToSocketAddrs};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
-use std::sync::mpsc::{self, Receiver, RecvTimeoutError, SyncSender, TryRecvError};
+use std::sync::mpsc::{self, Receiver, RecvTimeoutError, SyncSender};
 use std::thread::JoinHandle;
 use std::time::Duration;
 
@@ -309,23 +309,8 @@ impl Link {
     /// # Errors
     /// As [`recv`](Self::recv).
     pub fn try_recv(&mut self) -> Result<Option<Received>> {
-        if let Some(received) = self.pending.pop_front() {
-            return Ok(Some(received));
-        }
-        if let Some(closed) = &self.closed {
-            return Err(self.closed_error(closed.clone()));
-        }
-        let Some(rx) = &self.rx else {
-            return Err(self.closed_error(ClosedState::Disconnected(String::new())));
-        };
-        let incoming = match rx.try_recv() {
-            Ok(incoming) => incoming,
-            Err(TryRecvError::Empty) => return Ok(None),
-            Err(TryRecvError::Disconnected) => {
-                Incoming::Closed(Closed::Io(io::Error::other("the reader thread ended")))
-            }
-        };
-        self.take(incoming).map(Some)
+        // A zero timeout is `try_recv`: the channel answers at once, empty or not.
+        self.recv(Duration::ZERO)
     }
 
     fn take(&mut self, incoming: Incoming) -> Result<Received> {
