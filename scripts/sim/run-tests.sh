@@ -19,7 +19,7 @@ for tool in asebaplayground asebaswitch dbus-daemon gdbus unshare ip timeout; do
 done
 
 echo "== building the simulator tests"
-cargo test -p hpl-robot --test sim --no-run
+cargo test -p hpl-robot --test sim --test sim_runs --no-run
 
 # Root can make namespaces directly; others need a user namespace that maps them to root.
 userns=()
@@ -33,4 +33,4 @@ echo "== running the simulator tests in a private network namespace"
 timeout 600 unshare "${userns[@]}" --net --pid --fork --kill-child --mount-proc \
   bash -c "set -euo pipefail
     ip link set lo up
-    HPL_SIM=1 cargo test --offline -p hpl-robot --test sim -- --ignored --test-threads=1 --nocapture $filter"
+    HPL_SIM=1 cargo test --offline -p hpl-robot --test sim --test sim_runs -- --ignored --test-threads=1 --nocapture $filter"

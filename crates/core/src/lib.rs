@@ -12,12 +12,16 @@
 #![deny(missing_docs)]
 
 mod bbox;
+pub mod energy;
+pub mod motion;
 mod profile;
 mod program;
 mod symbol;
 mod truth;
 
 pub use bbox::BBox;
+pub use energy::{EnergyMeter, EnergyRule, TopColour};
+pub use motion::{Pose, Segment};
 pub use profile::RobotProfile;
 pub use program::{Program, ProgramParseError};
 pub use symbol::{SYMBOL_COUNT, Symbol, UnknownSymbol};

@@ -161,6 +161,19 @@ pub enum Error {
         /// What is missing.
         what: String,
     },
+
+    /// The step program cannot be built for this node.
+    #[error(transparent)]
+    StepProgram(#[from] crate::step_program::StepProgramError),
+
+    /// A program, profile or energy rule that cannot be run (too many steps, a rule that does
+    /// not fit the robot's arithmetic, ...).
+    #[error("cannot run this program: {0}")]
+    InvalidRun(String),
+
+    /// The on-robot program is not in a state the host expects (it was replaced or reset).
+    #[error("the robot's program is not running as expected: {0}")]
+    ProgramLost(String),
 }
 
 /// Shorthand for results of this crate.

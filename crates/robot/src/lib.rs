@@ -11,6 +11,10 @@
 //!   the motors whenever it lets go of the robot, including on drop.
 //! - [`bytecode`]: an assembler for the Aseba VM: [`bytecode::Instruction`]s, labels and event
 //!   handlers in, the words for [`Node::upload_bytecode`] out.
+//! - [`step_program`]: the program the robot runs: a step table timed by its own 100 Hz
+//!   `motor` event, the energy rule and its LEDs, a host watchdog and a ground-edge log.
+//! - [`runner`]: the host side of a run: upload, send a table, feed the watchdog, follow the
+//!   progress, stop on cancel; the motors end at 0 on every path.
 //! - [`sim`] (Linux): test support that runs a real headless playground with one Thymio behind
 //!   `asebaswitch`, and reads the robot's ground-truth pose over D-Bus.
 //!
@@ -55,6 +59,10 @@ pub mod bytecode;
 mod error;
 pub mod link;
 pub mod node;
+pub mod runner;
+pub mod step_program;
+#[cfg(test)]
+mod test_support;
 #[cfg(target_os = "linux")]
 pub mod sim;
 

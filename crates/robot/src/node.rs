@@ -344,8 +344,12 @@ impl Node {
     pub fn stop_motors(&mut self) -> Result<()> {
         self.write_motor_targets(0, 0)?;
         let (l, r) = self.motor_addresses()?;
-        let left = self.read_memory(l, 1)?[0];
-        let right = self.read_memory(r, 1)?[0];
+        let (left, right) = if u32::from(r) == u32::from(l) + 1 {
+            let both = self.read_memory(l, 2)?;
+            (both[0], both[1])
+        } else {
+            (self.read_memory(l, 1)?[0], self.read_memory(r, 1)?[0])
+        };
         if (left, right) == (0, 0) {
             Ok(())
         } else {

@@ -92,6 +92,9 @@ pub struct World {
     pub height: f64,
     /// The robot's starting pose.
     pub robot: Pose,
+    /// A ground image (PNG bytes) stretched over the whole arena, row 0 at the top (y = height);
+    /// `None` for plain white ground.
+    pub ground_png: Option<Vec<u8>>,
 }
 
 impl Default for World {
@@ -105,20 +108,29 @@ impl Default for World {
                 y: 60.0,
                 angle: 0.0,
             },
+            ground_png: None,
         }
     }
 }
 
 impl World {
+    /// The file name of the ground texture next to the world file.
+    pub const GROUND_FILE: &str = "ground.png";
+
     /// The `.playground` file for this world, the robot's Aseba port being `port` (node id 1).
     pub fn to_playground(&self, port: u16) -> String {
         let Pose { x, y, angle } = self.robot;
+        let texture = if self.ground_png.is_some() {
+            format!(" groundTexture=\"{}\"", Self::GROUND_FILE)
+        } else {
+            String::new()
+        };
         format!(
             "<!DOCTYPE aseba-playground>\n\
              <!-- Written by hpl-robot's simulator harness. Units: cm, radians. -->\n\
              <aseba-playground>\n\
              \t<color name=\"white\" r=\"1.0\" g=\"1.0\" b=\"1.0\" />\n\
-             \t<world w=\"{w}\" h=\"{h}\" color=\"white\" />\n\
+             \t<world w=\"{w}\" h=\"{h}\" color=\"white\"{texture} />\n\
              \t<robot type=\"thymio2\" x=\"{x}\" y=\"{y}\" angle=\"{angle}\" port=\"{port}\" name=\"thymio\" nodeId=\"1\" />\n\
              </aseba-playground>\n",
             w = self.width,
@@ -353,6 +365,10 @@ impl Simulator {
             UnixStream::connect(&bus).is_ok()
         })?;
 
+        if let Some(png) = &config.world.ground_png {
+            let ground = root.join(World::GROUND_FILE);
+            fs::write(&ground, png).map_err(io_err(format!("writing {}", ground.display())))?;
+        }
         let world_file = root.join("world.playground");
         fs::write(&world_file, config.world.to_playground(playground_port))
             .map_err(io_err(format!("writing {}", world_file.display())))?;

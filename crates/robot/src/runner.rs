@@ -1,0 +1,288 @@
+//! The host side of a run: upload the step program, send a table, start it, feed the watchdog,
+//! follow its progress, and make sure the motors end at zero whatever happens.
+//!
+//! [`StepRunner::upload`] puts the [`step_program`](crate::step_program) on the robot once;
+//! [`StepRunner::run`] can then execute any number of step tables (calibration runs two).
+//! During a run the host, every [`RunOptions::poll_every`]:
+//! - writes the watchdog back to [`RunOptions::watchdog_ticks`] (a host that stops doing so,
+//!   because it crashed, was killed or lost the link, leaves a robot that stops by itself
+//!   within `watchdog_ticks` ticks: 0.6 s by default, so that a host killed just before a
+//!   feed leaves the robot running at most about 0.75 s, while a laptop may stall for half a
+//!   second without stopping the robot);
+//! - reads the program's header (state, step, energy, clock) and reports it to the caller;
+//! - checks the caller's cancel flag (set by Ctrl-C in the CLI), and on it writes `state =
+//!   Stopped` and zeroes the motors.
+//!
+//! Every error path zeroes the motors best-effort before returning the error.
+
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+use hpl_core::{EnergyRule, Segment};
+
+use crate::error::{Error, Result};
+use crate::node::Node;
+use crate::step_program::{
+    self, Edge, HEADER_WORDS, Layout, MAX_EDGES, RobotState, offset, rule_words, start_header,
+    table_words,
+};
+
+/// How a run is driven.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct RunOptions {
+    /// The energy rule the robot applies.
+    pub rule: EnergyRule,
+    /// Ticks of host silence after which the robot stops itself (0 turns the watchdog off).
+    pub watchdog_ticks: i16,
+    /// How often the host feeds the watchdog and reads the progress.
+    pub poll_every: Duration,
+}
+
+impl Default for RunOptions {
+    fn default() -> Self {
+        RunOptions {
+            rule: EnergyRule::default(),
+            watchdog_ticks: 60,
+            poll_every: Duration::from_millis(100),
+        }
+    }
+}
+
+/// What the robot reported at one poll.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Progress {
+    /// The program's state.
+    pub state: RobotState,
+    /// Segments started so far (1 while the first runs).
+    pub step: u16,
+    /// Segments in the table.
+    pub steps: u16,
+    /// Energy left.
+    pub energy: i16,
+    /// Ticks since the start (wraps after 327 s).
+    pub clock: u16,
+}
+
+/// How a run ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Outcome {
+    /// Every segment was executed.
+    Finished,
+    /// The energy ran out; the robot stopped.
+    OutOfEnergy,
+    /// The robot stopped itself because the watchdog was not fed in time.
+    HostLost,
+    /// The caller cancelled the run; the robot was stopped.
+    Cancelled,
+}
+
+impl Outcome {
+    /// Whether the program ran to its end.
+    pub fn finished(self) -> bool {
+        self == Outcome::Finished
+    }
+
+    /// A few words for people.
+    pub fn describe(self) -> &'static str {
+        match self {
+            Outcome::Finished => "finished",
+            Outcome::OutOfEnergy => "out of energy",
+            Outcome::HostLost => "stopped by its watchdog (the host went silent)",
+            Outcome::Cancelled => "stopped on request",
+        }
+    }
+}
+
+/// The end of a run.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct RunReport {
+    /// How it ended.
+    pub outcome: Outcome,
+    /// The last progress read.
+    pub last: Progress,
+    /// Energy used.
+    pub energy_used: i32,
+    /// The light/dark edges seen under the ground sensors, in order.
+    pub edges: Vec<Edge>,
+    /// Wall time from start to end.
+    pub wall: Duration,
+}
+
+/// The step program, uploaded and running on one node.
+#[derive(Debug, Clone)]
+pub struct StepRunner {
+    layout: Layout,
+    options: RunOptions,
+}
+
+impl StepRunner {
+    /// Assembles the step program for the node, uploads it and runs it (it then idles, motors
+    /// at 0, until a table is sent).
+    ///
+    /// # Errors
+    /// [`Error::InvalidRun`] for an energy rule that does not fit the robot's arithmetic,
+    /// [`Error::StepProgram`] when the node lacks what the program needs, and the node's
+    /// errors (after which the motors are zeroed).
+    pub fn upload(node: &mut Node, options: RunOptions) -> Result<StepRunner> {
+        options.rule.validate().map_err(Error::InvalidRun)?;
+        let (words, layout) = step_program::assemble(node.description())?;
+        node.upload_bytecode(&words)?;
+        node.run()?;
+        Ok(StepRunner { layout, options })
+    }
+
+    /// The variables' layout on this node.
+    pub fn layout(&self) -> &Layout {
+        &self.layout
+    }
+
+    /// The options.
+    pub fn options(&self) -> &RunOptions {
+        &self.options
+    }
+
+    /// Executes a step table to its end (or until the energy runs out, the watchdog fires or
+    /// `cancel` is set), calling `progress` at every poll. The motors are at 0 when this returns,
+    /// on success and on error (best-effort).
+    ///
+    /// # Errors
+    /// [`Error::InvalidRun`] for a table longer than the node holds or with speeds beyond ±500,
+    /// [`Error::ProgramLost`] when the program's state reads back as something it never sets
+    /// (another client replaced it), and the node's errors.
+    pub fn run(
+        &self,
+        node: &mut Node,
+        segments: &[Segment],
+        cancel: &AtomicBool,
+        mut progress: impl FnMut(&Progress),
+    ) -> Result<RunReport> {
+        if segments.len() > usize::from(self.layout.max_steps) {
+            return Err(Error::InvalidRun(format!(
+                "{} steps; the robot holds at most {}",
+                segments.len(),
+                self.layout.max_steps
+            )));
+        }
+        if let Some(s) = segments
+            .iter()
+            .find(|s| s.left.abs() > crate::MAX_SPEED || s.right.abs() > crate::MAX_SPEED)
+        {
+            return Err(Error::InvalidRun(format!(
+                "motor speeds {}, {} are beyond ±{}",
+                s.left,
+                s.right,
+                crate::MAX_SPEED
+            )));
+        }
+        let result = self.drive(node, segments, cancel, &mut progress);
+        match result {
+            Ok(report) => {
+                node.stop_motors()?;
+                Ok(report)
+            }
+            Err(e) => {
+                // Best-effort: tell the program to stop, then zero the motors.
+                let _ = node.write_memory(
+                    self.layout.at(offset::STATE),
+                    &[RobotState::Stopped as i16],
+                );
+                let _ = node.stop_motors();
+                Err(e)
+            }
+        }
+    }
+
+    fn drive(
+        &self,
+        node: &mut Node,
+        segments: &[Segment],
+        cancel: &AtomicBool,
+        progress: &mut dyn FnMut(&Progress),
+    ) -> Result<RunReport> {
+        let l = &self.layout;
+        let rule = &self.options.rule;
+        let n = segments.len() as u16; // checked against max_steps
+        // Configuration first, the header (with state = running) last, in one message.
+        node.write_memory(l.at(offset::STATE), &[RobotState::Idle as i16])?;
+        if !segments.is_empty() {
+            node.write_memory(l.at(offset::TABLE), &table_words(segments))?;
+        }
+        node.write_memory(
+            l.at(offset::WHITE),
+            &rule_words(rule, self.options.watchdog_ticks > 0),
+        )?;
+        node.write_memory(l.at(offset::N_EDGES), &[0])?;
+        node.write_memory(l.at(offset::DARK), &[0, 0])?;
+        let started = Instant::now();
+        node.write_memory(
+            l.at(offset::STATE),
+            &start_header(rule, n, self.options.watchdog_ticks.max(0)),
+        )?;
+        let outcome = loop {
+            if cancel.load(Ordering::SeqCst) {
+                node.write_memory(l.at(offset::STATE), &[RobotState::Stopped as i16])?;
+                node.stop_motors()?;
+                break Outcome::Cancelled;
+            }
+            if self.options.watchdog_ticks > 0 {
+                node.write_memory(l.at(offset::WATCHDOG), &[self.options.watchdog_ticks])?;
+            }
+            let p = self.read_progress(node, n)?;
+            progress(&p);
+            match p.state {
+                RobotState::Running => sleep_unless_cancelled(self.options.poll_every, cancel),
+                RobotState::Done => break Outcome::Finished,
+                RobotState::OutOfEnergy => break Outcome::OutOfEnergy,
+                RobotState::HostLost => break Outcome::HostLost,
+                RobotState::Stopped => break Outcome::Cancelled,
+                RobotState::Idle => {
+                    return Err(Error::ProgramLost(
+                        "it went back to idle during the run (was it reset?)".into(),
+                    ));
+                }
+            }
+        };
+        let last = self.read_progress(node, n)?;
+        let log = node.read_memory(l.at(offset::N_EDGES), 1 + 2 * MAX_EDGES)?;
+        let count = usize::from((log[0].max(0) as u16).min(MAX_EDGES));
+        let edges = (0..count)
+            .map(|i| Edge::from_pair(log[1 + 2 * i], log[2 + 2 * i]))
+            .collect();
+        Ok(RunReport {
+            outcome,
+            last,
+            energy_used: i32::from(rule.capacity) - i32::from(last.energy),
+            edges,
+            wall: started.elapsed(),
+        })
+    }
+
+    fn read_progress(&self, node: &mut Node, steps: u16) -> Result<Progress> {
+        let h = node.read_memory(self.layout.at(offset::STATE), HEADER_WORDS)?;
+        let state = RobotState::from_value(h[usize::from(offset::STATE)]).ok_or_else(|| {
+            Error::ProgramLost(format!(
+                "its state variable reads {}",
+                h[usize::from(offset::STATE)]
+            ))
+        })?;
+        Ok(Progress {
+            state,
+            step: h[usize::from(offset::STEP)].max(0) as u16,
+            steps,
+            energy: h[usize::from(offset::ENERGY)],
+            clock: h[usize::from(offset::CLOCK)] as u16,
+        })
+    }
+}
+
+/// Sleeps for `total`, waking every 5 ms to return early when `cancel` is set.
+fn sleep_unless_cancelled(total: Duration, cancel: &AtomicBool) {
+    let until = Instant::now() + total;
+    while !cancel.load(Ordering::SeqCst) {
+        let left = until.saturating_duration_since(Instant::now());
+        if left.is_zero() {
+            return;
+        }
+        std::thread::sleep(left.min(Duration::from_millis(5)));
+    }
+}

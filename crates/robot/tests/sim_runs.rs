@@ -1,0 +1,322 @@
+//! Step-table runs against the real Aseba playground: poses after multi-step programs, energy
+//! on white and black ground, the LEDs, stopping on request, the watchdog when the host goes
+//! silent, and calibration on a striped ground.
+//!
+//! Like `tests/sim.rs`, these are `#[ignore]`d and run by `scripts/sim/run-tests.sh` inside a
+//! private network namespace. Measured figures are printed (`--nocapture`).
+
+#![cfg(target_os = "linux")]
+
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+use hpl_core::{EnergyMeter, EnergyRule, Program, RobotProfile, motion};
+use hpl_robot::Node;
+use hpl_robot::runner::{Outcome, RunOptions, StepRunner};
+use hpl_robot::sim::{Pose, Simulator, World};
+use hpl_robot::step_program::offset;
+
+const TIMEOUT: Duration = Duration::from_secs(5);
+
+fn simulator(world: &World) -> Simulator {
+    if std::env::var("HPL_SIM").as_deref() != Ok("1") {
+        panic!(
+            "the simulator tests need the Aseba playground inside a private network namespace: \
+             run `bash scripts/sim/run-tests.sh` (it sets HPL_SIM=1)"
+        );
+    }
+    Simulator::start(world).unwrap_or_else(|e| panic!("cannot start the simulator: {e}"))
+}
+
+fn connect(sim: &Simulator) -> Node {
+    Node::connect(&sim.address(), TIMEOUT).unwrap_or_else(|e| {
+        panic!(
+            "cannot connect to the simulator: {e}\nplayground log:\n{}",
+            sim.log("asebaplayground").unwrap_or_default()
+        )
+    })
+}
+
+fn pose(sim: &Simulator) -> motion::Pose {
+    let p = sim.pose().unwrap_or_else(|e| panic!("pose: {e}"));
+    motion::Pose {
+        x: p.x,
+        y: p.y,
+        theta: p.angle,
+    }
+}
+
+fn sim_pose(p: motion::Pose) -> Pose {
+    Pose {
+        x: p.x,
+        y: p.y,
+        angle: p.theta,
+    }
+}
+
+/// A PNG of `width_cm × height_cm` at 5 px/cm, black where `dark(x_cm, y_cm)` (y up).
+fn ground(width_cm: u32, height_cm: u32, dark: impl Fn(f64, f64) -> bool) -> Vec<u8> {
+    const PX: u32 = 5;
+    let (w, h) = (width_cm * PX, height_cm * PX);
+    let img = image::GrayImage::from_fn(w, h, |x, y| {
+        let xc = (f64::from(x) + 0.5) / f64::from(PX);
+        let yc = f64::from(height_cm) - (f64::from(y) + 0.5) / f64::from(PX);
+        image::Luma([if dark(xc, yc) { 0 } else { 255 }])
+    });
+    let mut png = Vec::new();
+    img.write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
+        .unwrap();
+    png
+}
+
+fn world(width: f64, height: f64, start: motion::Pose, ground_png: Option<Vec<u8>>) -> World {
+    World {
+        width,
+        height,
+        robot: sim_pose(start),
+        ground_png,
+    }
+}
+
+fn never() -> AtomicBool {
+    AtomicBool::new(false)
+}
+
+#[test]
+#[ignore = "needs the Aseba playground in a private network namespace: run scripts/sim/run-tests.sh"]
+fn ten_step_program_with_arcs_and_rotations_ends_within_tolerance() {
+    let profile = RobotProfile::default();
+    let program: Program =
+        "up forward_left rotate_right up rotate_right forward_right down rotate_left up forward_right"
+            .parse()
+            .unwrap();
+    assert_eq!(program.len(), 10);
+    let start = motion::Pose::new_deg(60.0, 60.0, 0.0);
+    let ideal = motion::ideal_path(start, &program.symbols, &profile);
+    for p in &ideal {
+        assert!((15.0..165.0).contains(&p.x) && (15.0..165.0).contains(&p.y), "{p:?}");
+    }
+    let want = *ideal.last().unwrap();
+    let sim = simulator(&world(180.0, 180.0, start, None));
+    let mut node = connect(&sim);
+    let runner = StepRunner::upload(&mut node, RunOptions::default()).unwrap();
+    let segments = motion::segments(&program.symbols, &profile);
+    let mut polls = 0;
+    let report = runner
+        .run(&mut node, &segments, &never(), |_| polls += 1)
+        .unwrap();
+    assert_eq!(report.outcome, Outcome::Finished, "{report:?}");
+    assert_eq!(report.last.step, 10);
+    std::thread::sleep(Duration::from_millis(100));
+    let got = pose(&sim);
+    let dist = got.distance(&want);
+    let heading = got.heading_error_deg(&want);
+    let ticks: u32 = segments.iter().map(|s| u32::from(s.ticks)).sum();
+    println!(
+        "10-step program: ideal ({:.2}, {:.2}, {:.1}°), reached ({:.2}, {:.2}, {:.1}°): \
+         {dist:.2} cm, {heading:.2}° off; {ticks} ticks on the robot, {:.2} s wall, {polls} polls",
+        want.x,
+        want.y,
+        want.theta_deg(),
+        got.x,
+        got.y,
+        got.theta_deg(),
+        report.wall.as_secs_f64(),
+    );
+    assert!(dist < 1.5, "{dist} cm off");
+    assert!(heading < 3.0, "{heading}° off");
+    // The motors are at 0 and the robot is still.
+    assert_eq!(node.get_variable("motor.left.target").unwrap(), [0]);
+    assert_eq!(node.get_variable("motor.right.target").unwrap(), [0]);
+    std::thread::sleep(Duration::from_millis(300));
+    assert!(pose(&sim).distance(&got) < 0.05);
+}
+
+#[test]
+#[ignore = "needs the Aseba playground in a private network namespace: run scripts/sim/run-tests.sh"]
+fn dark_ground_costs_four_times_as_much_energy_and_the_leds_show_it() {
+    let profile = RobotProfile::default();
+    // Left half white, right half black.
+    let png = ground(200, 60, |x, _| x >= 100.0);
+    let start = motion::Pose::new_deg(20.0, 30.0, 0.0);
+    let sim = simulator(&world(200.0, 60.0, start, Some(png)));
+    let mut node = connect(&sim);
+    let options = RunOptions::default();
+    let rule = options.rule.clone();
+    let runner = StepRunner::upload(&mut node, options).unwrap();
+    let program: Program = "up up".parse().unwrap();
+    let segments = motion::segments(&program.symbols, &profile);
+
+    let white = runner.run(&mut node, &segments, &never(), |_| {}).unwrap();
+    assert_eq!(white.outcome, Outcome::Finished);
+    // The robot's sensors (7.2 cm ahead) stay on white: 20 + 22 + 7.2 < 100.
+    let mut meter = EnergyMeter::new(rule.clone());
+    for s in &segments {
+        for _ in 0..s.ticks {
+            meter.tick(s.left, s.right, [938, 938]);
+        }
+    }
+    // The LED arguments the program passed to leds.top and leds.circle.
+    let base = runner.layout().at(offset::TOP);
+    let leds = node.read_memory(base, 11).unwrap();
+    assert_eq!(leds[..3], rule.top_colour(rule.capacity as i32 - white.energy_used).rgb());
+    assert_eq!(
+        leds[3..],
+        rule.circle_leds(rule.capacity as i32 - white.energy_used)
+    );
+
+    sim.set_pose(sim_pose(motion::Pose::new_deg(130.0, 30.0, 0.0)))
+        .unwrap();
+    std::thread::sleep(Duration::from_millis(200));
+    let black = runner.run(&mut node, &segments, &never(), |_| {}).unwrap();
+    assert_eq!(black.outcome, Outcome::Finished);
+    let ratio = black.energy_used as f64 / white.energy_used as f64;
+    println!(
+        "energy for `up up`: white {} (the rule predicts {} for white readings), black {} \
+         (×{ratio:.2}); LEDs after white: top {:?}, circle {:?}",
+        white.energy_used,
+        meter.used(),
+        black.energy_used,
+        &leds[..3],
+        &leds[3..]
+    );
+    let predicted = f64::from(meter.used());
+    assert!(
+        (f64::from(white.energy_used) - predicted).abs() <= predicted * 0.02,
+        "white {} vs predicted {predicted}",
+        white.energy_used
+    );
+    assert!((3.6..=4.05).contains(&ratio), "black/white = {ratio}");
+    let leds = node.read_memory(base, 11).unwrap();
+    let left = rule.capacity as i32 - black.energy_used;
+    assert_eq!(leds[..3], rule.top_colour(left).rgb());
+    assert_eq!(leds[3..], rule.circle_leds(left));
+}
+
+#[test]
+#[ignore = "needs the Aseba playground in a private network namespace: run scripts/sim/run-tests.sh"]
+fn running_out_of_energy_stops_the_robot_and_says_so() {
+    let profile = RobotProfile::default();
+    let png = ground(200, 60, |_, _| true);
+    let start = motion::Pose::new_deg(30.0, 30.0, 0.0);
+    let sim = simulator(&world(200.0, 60.0, start, Some(png)));
+    let mut node = connect(&sim);
+    let rule = EnergyRule {
+        capacity: 5000,
+        ..EnergyRule::default()
+    };
+    let runner = StepRunner::upload(
+        &mut node,
+        RunOptions {
+            rule,
+            ..RunOptions::default()
+        },
+    )
+    .unwrap();
+    let segments = motion::segments(&"up up up".parse::<Program>().unwrap().symbols, &profile);
+    let report = runner.run(&mut node, &segments, &never(), |_| {}).unwrap();
+    assert_eq!(report.outcome, Outcome::OutOfEnergy, "{report:?}");
+    assert_eq!(report.last.energy, 0);
+    let at_stop = pose(&sim);
+    std::thread::sleep(Duration::from_millis(500));
+    let later = pose(&sim);
+    // About 4100 per black step: out of energy during the second step, about 13.4 cm along.
+    let travelled = at_stop.distance(&start);
+    println!(
+        "out of energy after {travelled:.2} cm on black (step {} of 3); then moved {:.3} cm in 0.5 s",
+        report.last.step,
+        later.distance(&at_stop)
+    );
+    assert_eq!(report.last.step, 2);
+    assert!((11.0..16.0).contains(&travelled), "{travelled}");
+    assert!(later.distance(&at_stop) < 0.05);
+}
+
+#[test]
+#[ignore = "needs the Aseba playground in a private network namespace: run scripts/sim/run-tests.sh"]
+fn cancelling_mid_motion_stops_the_motors_at_once() {
+    let profile = RobotProfile::default();
+    let start = motion::Pose::new_deg(30.0, 60.0, 0.0);
+    let sim = simulator(&world(200.0, 120.0, start, None));
+    let mut node = connect(&sim);
+    let runner = StepRunner::upload(&mut node, RunOptions::default()).unwrap();
+    let segments = motion::segments(&[hpl_core::Symbol::Up; 8], &profile);
+    let cancel = AtomicBool::new(false);
+    let mut cancelled_at = None;
+    let report = runner
+        .run(&mut node, &segments, &cancel, |p| {
+            if p.clock >= 150 && cancelled_at.is_none() {
+                cancel.store(true, Ordering::SeqCst);
+                cancelled_at = Some(Instant::now());
+            }
+        })
+        .unwrap();
+    let latency = cancelled_at.unwrap().elapsed();
+    assert_eq!(report.outcome, Outcome::Cancelled);
+    assert_eq!(node.get_variable("motor.left.target").unwrap(), [0]);
+    let a = pose(&sim);
+    std::thread::sleep(Duration::from_millis(500));
+    let b = pose(&sim);
+    println!(
+        "cancel: motors confirmed at 0 {:.0} ms after the request; moved {:.3} cm in the next 0.5 s; \
+         stopped {:.2} cm from the start",
+        latency.as_secs_f64() * 1000.0,
+        a.distance(&b),
+        a.distance(&start)
+    );
+    assert!(a.distance(&b) < 0.05);
+    assert!(report.last.step < 8);
+}
+
+#[test]
+#[ignore = "needs the Aseba playground in a private network namespace: run scripts/sim/run-tests.sh"]
+fn a_silent_host_is_caught_by_the_watchdog_within_a_second() {
+    let profile = RobotProfile::default();
+    let start = motion::Pose::new_deg(30.0, 60.0, 0.0);
+    let sim = simulator(&world(200.0, 120.0, start, None));
+    let mut node = connect(&sim);
+    let runner = StepRunner::upload(&mut node, RunOptions::default()).unwrap();
+    let segments = motion::segments(&[hpl_core::Symbol::Up; 8], &profile);
+    // Start the run by hand, feed the watchdog once, then go silent with the link still open.
+    let l = runner.layout().clone();
+    node.write_memory(l.at(offset::TABLE), &hpl_robot::step_program::table_words(&segments))
+        .unwrap();
+    node.write_memory(
+        l.at(offset::WHITE),
+        &hpl_robot::step_program::rule_words(&runner.options().rule, true),
+    )
+    .unwrap();
+    node.write_memory(
+        l.at(offset::STATE),
+        &hpl_robot::step_program::start_header(&runner.options().rule, 8, 60),
+    )
+    .unwrap();
+    let silent_from = Instant::now();
+    // Follow the pose until the robot has stopped.
+    let mut last = pose(&sim);
+    let mut moving_until = silent_from;
+    while silent_from.elapsed() < Duration::from_secs(3) {
+        std::thread::sleep(Duration::from_millis(20));
+        let p = pose(&sim);
+        if p.distance(&last) > 0.005 {
+            moving_until = Instant::now();
+        }
+        last = p;
+    }
+    let stopped_after = moving_until - silent_from;
+    let state = node.read_memory(l.at(offset::STATE), 1).unwrap()[0];
+    println!(
+        "silent host: the robot stopped {:.0} ms after the last message (watchdog 60 ticks), \
+         {:.2} cm from the start",
+        stopped_after.as_secs_f64() * 1000.0,
+        last.distance(&start)
+    );
+    assert_eq!(
+        state,
+        hpl_robot::step_program::RobotState::HostLost as i16,
+        "state"
+    );
+    assert!(stopped_after < Duration::from_secs(1), "{stopped_after:?}");
+    assert!(stopped_after > Duration::from_millis(450), "{stopped_after:?}");
+    assert_eq!(node.get_variable("motor.left.target").unwrap(), [0]);
+}
