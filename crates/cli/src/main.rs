@@ -11,6 +11,10 @@ use serde_json::json;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
+mod playground_cmd;
+mod robot_cmd;
+use robot_cmd::{DEFAULT_ROBOT, ProgramSource, RunRequest};
+
 #[derive(Parser)]
 #[command(
     name = "hpl",
@@ -133,8 +137,151 @@ enum Command {
         #[command(subcommand)]
         command: RobotCommand,
     },
-    /// Stop a robot: write 0 to both motor targets and confirm (stops a running program that
-    /// keeps setting them)
+    /// Run a program on a Thymio II: from a photo, or from --program text. Without --robot,
+    /// predict where it would go
+    Run {
+        /// Photo of the program (or give --program)
+        photo: Option<PathBuf>,
+        /// The program as text, e.g. "up up rotate_left" or "↑ ↑ ↺"
+        #[arg(long, value_name = "TEXT", conflicts_with = "photo")]
+        program: Option<String>,
+        /// The robot: tcp:HOST:PORT or serial:PATH (e.g. serial:/dev/ttyACM0)
+        #[arg(long, value_name = "ADDR")]
+        robot: Option<String>,
+        /// Robot profile (JSON, as written by `hpl calibrate`); default: the simulator's
+        #[arg(long, value_name = "FILE")]
+        profile: Option<PathBuf>,
+        /// Model file for the photo (default: the shipped model)
+        #[arg(long, value_name = "M")]
+        model: Option<PathBuf>,
+        /// Layout of the photo
+        #[arg(long, value_enum, default_value = "auto")]
+        mode: ModeArg,
+        /// Run even if some symbols of the photo are unsure
+        #[arg(long)]
+        accept_unsure: bool,
+        /// Draw what was read on the photo and save it here
+        #[arg(long, value_name = "OUT.png", requires = "photo")]
+        overlay: Option<PathBuf>,
+        /// A task (see `hpl tasks list`): without --robot, run on its map and check the program
+        #[arg(long, value_name = "T")]
+        task: Option<String>,
+        /// Without --robot: the map to simulate on (a shipped map's name or a TOML file)
+        #[arg(long, value_name = "MAP", default_value = playground_cmd::DEFAULT_MAP)]
+        map: String,
+        /// Without --robot: start on this location of the map (default: the map's start)
+        #[arg(long, value_name = "LOC")]
+        from: Option<String>,
+        /// Without --robot: the location the program should reach (says how far from the best)
+        #[arg(long, value_name = "LOC")]
+        to: Option<String>,
+        /// Without --robot: draw the map and the robot's path here
+        #[arg(long, value_name = "OUT.png")]
+        render: Option<PathBuf>,
+        /// One JSON object at the end instead of text
+        #[arg(long)]
+        json: bool,
+        /// Seconds to wait for the robot's answers
+        #[arg(long, default_value_t = 5.0, value_name = "S")]
+        timeout: f64,
+    },
+    /// Simulate a program on a playground map: path, energy, places visited
+    Sim {
+        /// The map (a shipped map's name, see `hpl map list`, or a TOML file)
+        #[arg(long, value_name = "MAP")]
+        map: String,
+        /// The program, e.g. "up up rotate_left"
+        #[arg(long, value_name = "TEXT")]
+        program: String,
+        /// Start on this location (default: the map's start)
+        #[arg(long, value_name = "LOC")]
+        from: Option<String>,
+        /// The location the program should reach (says how far from the best)
+        #[arg(long, value_name = "LOC")]
+        to: Option<String>,
+        /// Draw the map and the robot's path here
+        #[arg(long, value_name = "OUT.png")]
+        render: Option<PathBuf>,
+        /// Robot profile (JSON, as written by `hpl calibrate`)
+        #[arg(long, value_name = "FILE")]
+        profile: Option<PathBuf>,
+        /// JSON instead of text
+        #[arg(long)]
+        json: bool,
+    },
+    /// The best program from one place to another: least energy (default) or fewest steps
+    Plan {
+        /// The map
+        #[arg(long, value_name = "MAP")]
+        map: String,
+        /// Start location (default: the map's start)
+        #[arg(long, value_name = "LOC")]
+        from: Option<String>,
+        /// Target location
+        #[arg(long, value_name = "LOC")]
+        to: String,
+        /// Fewest symbols instead of least energy
+        #[arg(long)]
+        fewest_steps: bool,
+        /// Robot profile (JSON, as written by `hpl calibrate`)
+        #[arg(long, value_name = "FILE")]
+        profile: Option<PathBuf>,
+        /// JSON instead of text
+        #[arg(long)]
+        json: bool,
+    },
+    /// The scaffolded tasks: list them, show one, check a program against one
+    Tasks {
+        #[command(subcommand)]
+        command: TasksCommand,
+    },
+    /// Playground maps: list, show, print, and write as Aseba Playground worlds
+    Map {
+        #[command(subcommand)]
+        command: MapCommand,
+    },
+    /// Write a program as an Aseba Studio file (.aesl) that runs on the robot by itself
+    ExportAesl {
+        /// Photo of the program (or give --program)
+        photo: Option<PathBuf>,
+        /// The program as text, e.g. "up up rotate_left"
+        #[arg(long, value_name = "TEXT", conflicts_with = "photo")]
+        program: Option<String>,
+        /// Where to write the .aesl file
+        #[arg(long, value_name = "FILE.aesl")]
+        out: PathBuf,
+        /// Robot profile (JSON, as written by `hpl calibrate`)
+        #[arg(long, value_name = "FILE")]
+        profile: Option<PathBuf>,
+        /// Model file for the photo (default: the shipped model)
+        #[arg(long, value_name = "M")]
+        model: Option<PathBuf>,
+        /// Layout of the photo
+        #[arg(long, value_enum, default_value = "auto")]
+        mode: ModeArg,
+        /// Export even if some symbols of the photo are unsure
+        #[arg(long)]
+        accept_unsure: bool,
+    },
+    /// Measure a robot's speed and turn rate on the printed calibration strip
+    Calibrate {
+        /// The robot: tcp:HOST:PORT or serial:PATH
+        #[arg(long, value_name = "ADDR")]
+        robot: Option<String>,
+        /// Write the strip to print (PNG, 300 dpi, true scale)
+        #[arg(long, value_name = "STRIP.png")]
+        print: Option<PathBuf>,
+        /// Where to write the measured profile (JSON, for --profile)
+        #[arg(long, value_name = "PROFILE.json")]
+        out: Option<PathBuf>,
+        /// The profile to start from (default: the simulator's)
+        #[arg(long, value_name = "FILE")]
+        profile: Option<PathBuf>,
+        /// Seconds to wait for the robot's answers
+        #[arg(long, default_value_t = 5.0, value_name = "S")]
+        timeout: f64,
+    },
+    /// Stop a robot: stop its program and write 0 to both motor targets, then confirm
     Stop {
         /// The robot: tcp:HOST:PORT or serial:PATH
         #[arg(long, value_name = "ADDR")]
@@ -160,6 +307,88 @@ enum Command {
 }
 
 #[derive(Subcommand)]
+enum TasksCommand {
+    /// The tasks in teaching order
+    List {
+        /// JSON instead of text
+        #[arg(long)]
+        json: bool,
+    },
+    /// A task's text, map, start, target, success rule and teacher's note
+    Show {
+        /// The task's id (see `hpl tasks list`)
+        task: String,
+        /// JSON instead of text
+        #[arg(long)]
+        json: bool,
+    },
+    /// Check a program (a photo, or --program) against a task in the simulator
+    Check {
+        /// The task's id
+        task: String,
+        /// Photo of the program (or give --program)
+        photo: Option<PathBuf>,
+        /// The program as text
+        #[arg(long, value_name = "TEXT", conflicts_with = "photo")]
+        program: Option<String>,
+        /// Draw the map and the robot's path here
+        #[arg(long, value_name = "OUT.png")]
+        render: Option<PathBuf>,
+        /// Model file for the photo (default: the shipped model)
+        #[arg(long, value_name = "M")]
+        model: Option<PathBuf>,
+        /// Check even if some symbols of the photo are unsure
+        #[arg(long)]
+        accept_unsure: bool,
+        /// JSON instead of text
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+#[derive(Subcommand)]
+enum MapCommand {
+    /// The shipped maps
+    List {
+        /// A JSON array of names
+        #[arg(long)]
+        json: bool,
+    },
+    /// A map's size, places and start
+    Show {
+        /// A shipped map's name or a TOML file
+        map: String,
+        /// JSON instead of text
+        #[arg(long)]
+        json: bool,
+    },
+    /// Render a map: true scale for printing, or a preview
+    Render {
+        /// A shipped map's name or a TOML file
+        map: String,
+        /// A PNG at true scale (print it at 100 %)
+        #[arg(long, value_name = "OUT.png")]
+        print: Option<PathBuf>,
+        /// A small preview PNG with the places named
+        #[arg(long, value_name = "OUT.png")]
+        preview: Option<PathBuf>,
+        /// Resolution of --print
+        #[arg(long, default_value_t = 300.0)]
+        dpi: f64,
+        /// Cut the print into pages: a4, a3, or none (one large image)
+        #[arg(long, default_value = "a4")]
+        paper: String,
+    },
+    /// Write an Aseba Playground world (DIR/NAME.playground and its ground texture)
+    World {
+        /// A shipped map's name or a TOML file
+        map: String,
+        /// Output folder
+        dir: PathBuf,
+    },
+}
+
+#[derive(Subcommand)]
 enum RobotCommand {
     /// Connect and print the node's id, name and protocol version
     List {
@@ -171,9 +400,6 @@ enum RobotCommand {
         timeout: f64,
     },
 }
-
-/// Where `asebaswitch` (in front of the playground or a robot) listens by default.
-const DEFAULT_ROBOT: &str = "tcp:127.0.0.1:33334";
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
@@ -224,8 +450,161 @@ fn main() -> ExitCode {
         } => compare(&data, seed, cnn_epochs, json),
         Command::Robot {
             command: RobotCommand::List { robot, timeout },
-        } => robot_list(&robot, timeout),
-        Command::Stop { robot, timeout } => robot_stop(&robot, timeout),
+        } => robot_cmd::robot_list(&robot, timeout),
+        Command::Stop { robot, timeout } => robot_cmd::robot_stop(&robot, timeout),
+        Command::Calibrate {
+            robot,
+            print,
+            out,
+            profile,
+            timeout,
+        } => robot_cmd::calibrate(
+            robot.as_deref(),
+            print.as_deref(),
+            profile.as_deref(),
+            out.as_deref(),
+            timeout,
+        ),
+        Command::Run {
+            photo,
+            program,
+            robot,
+            profile,
+            model,
+            mode,
+            accept_unsure,
+            overlay,
+            task,
+            map,
+            from,
+            to,
+            render,
+            json,
+            timeout,
+        } => robot_cmd::run(&RunRequest {
+            source: ProgramSource {
+                photo: photo.as_deref(),
+                text: program.as_deref(),
+                model: model.as_deref(),
+                mode: mode.layout(),
+                accept_unsure,
+                overlay: overlay.as_deref(),
+            },
+            robot: robot.as_deref(),
+            profile: profile.as_deref(),
+            task: task.as_deref(),
+            sim: playground_cmd::SimRequest {
+                map: &map,
+                from: from.as_deref(),
+                to: to.as_deref(),
+                render: render.as_deref(),
+                json,
+            },
+            json,
+            timeout,
+        }),
+        Command::Sim {
+            map,
+            program,
+            from,
+            to,
+            render,
+            profile,
+            json,
+        } => (|| {
+            let program = hpl_core::Program::parse(&program)
+                .map_err(|e| anyhow::anyhow!("--program: {e}"))?;
+            let profile = robot_cmd::load_profile(profile.as_deref())?;
+            playground_cmd::simulate(
+                &program,
+                &profile,
+                &hpl_core::EnergyRule::default(),
+                &playground_cmd::SimRequest {
+                    map: &map,
+                    from: from.as_deref(),
+                    to: to.as_deref(),
+                    render: render.as_deref(),
+                    json,
+                },
+            )
+        })(),
+        Command::Plan {
+            map,
+            from,
+            to,
+            fewest_steps,
+            profile,
+            json,
+        } => robot_cmd::load_profile(profile.as_deref()).and_then(|profile| {
+            playground_cmd::plan(
+                &map,
+                from.as_deref(),
+                &to,
+                fewest_steps,
+                &profile,
+                &hpl_core::EnergyRule::default(),
+                json,
+            )
+        }),
+        Command::Tasks { command } => match command {
+            TasksCommand::List { json } => playground_cmd::tasks_list(json),
+            TasksCommand::Show { task, json } => playground_cmd::tasks_show(&task, json),
+            TasksCommand::Check {
+                task,
+                photo,
+                program,
+                render,
+                model,
+                accept_unsure,
+                json,
+            } => robot_cmd::task_check(
+                &task,
+                &ProgramSource {
+                    photo: photo.as_deref(),
+                    text: program.as_deref(),
+                    model: model.as_deref(),
+                    mode: None,
+                    accept_unsure,
+                    overlay: None,
+                },
+                render.as_deref(),
+                json,
+            ),
+        },
+        Command::Map { command } => match command {
+            MapCommand::List { json } => playground_cmd::map_list(json),
+            MapCommand::Show { map, json } => playground_cmd::map_show(&map, json),
+            MapCommand::Render {
+                map,
+                print,
+                preview,
+                dpi,
+                paper,
+            } => {
+                playground_cmd::map_render(&map, print.as_deref(), preview.as_deref(), dpi, &paper)
+            }
+            MapCommand::World { map, dir } => playground_cmd::map_world(&map, &dir),
+        },
+        Command::ExportAesl {
+            photo,
+            program,
+            out,
+            profile,
+            model,
+            mode,
+            accept_unsure,
+        } => robot_cmd::export_aesl(
+            &ProgramSource {
+                photo: photo.as_deref(),
+                text: program.as_deref(),
+                model: model.as_deref(),
+                mode: mode.layout(),
+                accept_unsure,
+                overlay: None,
+            },
+            profile.as_deref(),
+            &out,
+        ),
     };
     match outcome {
         Ok(code) => code,
@@ -586,61 +965,5 @@ fn compare(data: &Path, seed: u64, cnn_epochs: usize, json: bool) -> Result<Exit
         }
         println!();
     }
-    Ok(ExitCode::SUCCESS)
-}
-
-fn connect_robot(robot: &str, timeout: f64) -> Result<hpl_robot::Node> {
-    let address: hpl_robot::RobotAddress = robot.parse().map_err(|e| flat("--robot", e))?;
-    if !(timeout.is_finite() && timeout > 0.0 && timeout <= 3600.0) {
-        bail!("--timeout must be a number of seconds in (0, 3600], not {timeout}");
-    }
-    let timeout = std::time::Duration::from_secs_f64(timeout);
-    let default = if robot == DEFAULT_ROBOT {
-        " (the default address; give another with --robot ADDR)"
-    } else {
-        ""
-    };
-    hpl_robot::Node::connect(&address, timeout)
-        .map_err(|e| anyhow::anyhow!("no robot answers at {address}{default}: {e}"))
-}
-
-/// A robot error as one message: its `Display` already includes its source, so the `{:#}`
-/// chain would say it twice.
-fn flat(context: &str, e: hpl_robot::Error) -> anyhow::Error {
-    anyhow::anyhow!("{context}: {e}")
-}
-
-fn robot_list(robot: &str, timeout: f64) -> Result<ExitCode> {
-    let node = connect_robot(robot, timeout)?;
-    let d = node.description();
-    println!(
-        "node {}\t{}\tprotocol {}\t{}",
-        node.id(),
-        d.name(),
-        d.protocol_version(),
-        node.link().peer()
-    );
-    node.close()
-        .map_err(|e| flat("could not confirm the robot's motors are stopped", e))?;
-    Ok(ExitCode::SUCCESS)
-}
-
-fn robot_stop(robot: &str, timeout: f64) -> Result<ExitCode> {
-    let mut node = connect_robot(robot, timeout)?;
-    match node.stop_motors() {
-        Ok(()) => {}
-        Err(hpl_robot::Error::MotorsNotStopped { left, right }) => {
-            eprintln!(
-                "hpl: the motor targets read back {left}, {right}: a running program sets them; stopping it"
-            );
-            node.stop()
-                .map_err(|e| flat("could not stop the robot's program", e))?;
-        }
-        Err(e) => return Err(flat("could not stop the robot's motors", e)),
-    }
-    let id = node.id();
-    node.close()
-        .map_err(|e| flat("could not confirm the robot's motors are stopped", e))?;
-    println!("node {id}: motors stopped (motor.left.target = motor.right.target = 0)");
     Ok(ExitCode::SUCCESS)
 }

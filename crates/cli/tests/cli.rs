@@ -462,6 +462,15 @@ fn robot_commands_without_a_robot_fail_clearly() {
     for args in [
         vec!["robot", "list", "--robot", &robot, "--timeout", "2"],
         vec!["stop", "--robot", &robot, "--timeout", "2"],
+        vec![
+            "run",
+            "--program",
+            "up",
+            "--robot",
+            &robot,
+            "--timeout",
+            "2",
+        ],
     ] {
         let o = hpl(&args);
         let err = stderr(&o);
@@ -485,4 +494,206 @@ fn robot_commands_without_a_robot_fail_clearly() {
     let o = hpl(&["stop"]);
     assert!(!o.status.success());
     assert!(stderr(&o).contains("--robot"), "{}", stderr(&o));
+}
+
+#[test]
+fn run_without_a_robot_simulates_it_on_a_map() {
+    let dir = tempfile::tempdir().unwrap();
+    let render = dir.path().join("path.png");
+    let o = hpl(&[
+        "run",
+        "--program",
+        "up up",
+        "--map",
+        "line",
+        "--render",
+        path_str(&render),
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v = &json_lines(&o)[0];
+    // The line map starts at home (11, 16.5) facing +x; places every 11 cm.
+    let x = v["pose"]["x"].as_f64().unwrap();
+    assert!((x - 33.0).abs() < 0.05, "{v}");
+    assert_eq!(v["visited"], serde_json::json!(["tree", "well"]));
+    assert_eq!(v["reached"], "well");
+    let used = v["energy_used"].as_i64().unwrap();
+    assert!(
+        used > 1500 && used + v["energy_left"].as_i64().unwrap() == 16_000,
+        "{v}"
+    );
+    assert!(image::open(&render).unwrap().width() > 100);
+
+    // In text: one line per step and a summary.
+    let o = hpl(&["run", "--program", "↑ ↺", "--map", "line"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = stdout(&o);
+    assert!(
+        out.contains("1. ↑ up") && out.contains("2. ↺ rotate_left"),
+        "{out}"
+    );
+    assert!(out.contains("energy used"), "{out}");
+    assert!(stderr(&o).contains("no --robot given"), "{}", stderr(&o));
+
+    // Sixty turns on the spot are more than the energy allows: exit 3, out of energy.
+    let long = vec!["rotate_left"; 60].join(" ");
+    let o = hpl(&["run", "--program", &long, "--map", "line", "--json"]);
+    assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
+    let v = &json_lines(&o)[0];
+    assert_eq!(v["verdict"], "out_of_energy");
+    assert_eq!(v["energy_left"], 0);
+}
+
+#[test]
+fn maps_sim_and_plan_follow_the_json_contracts() {
+    let o = hpl(&["map", "list", "--json"]);
+    assert!(o.status.success());
+    let names = &json_lines(&o)[0];
+    let names: Vec<&str> = names
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|n| n.as_str().unwrap())
+        .collect();
+    assert!(names.len() >= 3 && names.contains(&"line"), "{names:?}");
+    for name in &names {
+        let o = hpl(&["map", "show", name, "--json"]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let v = &json_lines(&o)[0];
+        assert_eq!(v["name"], *name);
+        assert_eq!(v["size_cm"].as_array().unwrap().len(), 2);
+        assert!(v["locations"][0]["x"].is_number() && v["locations"][0]["name"].is_string());
+        assert!(v["start"]["theta_deg"].is_number());
+    }
+    // The least-energy plan, simulated, reaches its target with the energy it claims.
+    let o = hpl(&["plan", "--map", "justhink", "--to", "st_gallen", "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let plan = &json_lines(&o)[0];
+    let program: Vec<&str> = plan["program"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| s.as_str().unwrap())
+        .collect();
+    assert_eq!(plan["steps"], program.len());
+    let text = program.join(" ");
+    let o = hpl(&[
+        "sim",
+        "--map",
+        "justhink",
+        "--program",
+        &text,
+        "--to",
+        "st_gallen",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let sim = &json_lines(&o)[0];
+    assert_eq!(sim["reached"], "st_gallen");
+    assert_eq!(sim["verdict"], "reached_target");
+    assert_eq!(sim["energy_used"], plan["energy"]);
+    // A detour costs more, and the feedback says how much.
+    let o = hpl(&[
+        "sim",
+        "--map",
+        "justhink",
+        "--program",
+        &format!("rotate_left rotate_right {text}"),
+        "--to",
+        "st_gallen",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stdout(&o).contains("away from the best"), "{}", stdout(&o));
+    // Unknown maps and places are clear errors.
+    let o = hpl(&["map", "show", "atlantis"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("atlantis"), "{}", stderr(&o));
+    let o = hpl(&["plan", "--map", "line", "--to", "moon"]);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("moon"), "{}", stderr(&o));
+    // The world for the Aseba playground.
+    let dir = tempfile::tempdir().unwrap();
+    let o = hpl(&["map", "world", "line", path_str(dir.path())]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let world = std::fs::read_to_string(dir.path().join("line.playground")).unwrap();
+    assert!(world.contains("groundTexture=\"line.png\""), "{world}");
+    assert!(dir.path().join("line.png").exists());
+}
+
+#[test]
+fn run_refuses_bad_programs_clearly() {
+    for (args, want) in [
+        (vec!["run", "--program", "up jump"], "word 2"),
+        (vec!["run", "--program", " , "], "empty"),
+        (vec!["run"], "give a photo"),
+        (vec!["run", "no-such-photo.jpg"], "no-such-photo.jpg"),
+    ] {
+        let o = hpl(&args);
+        assert_eq!(o.status.code(), Some(1), "{args:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains(want), "{args:?}: {}", stderr(&o));
+        assert!(!stderr(&o).contains("panicked"));
+    }
+    let o = hpl(&["run", "photo.jpg", "--program", "up"]);
+    assert!(!o.status.success());
+    let dir = tempfile::tempdir().unwrap();
+    let profile = dir.path().join("profile.json");
+    std::fs::write(&profile, r#"{"mm_per_s_per_unit": -3}"#).unwrap();
+    let o = hpl(&["run", "--program", "up", "--profile", path_str(&profile)]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("mm_per_s_per_unit"), "{}", stderr(&o));
+}
+
+#[test]
+fn tasks_are_listed_shown_and_checked() {
+    let o = hpl(&["tasks", "list", "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let tasks = json_lines(&o)[0].as_array().unwrap().clone();
+    assert!(tasks.len() >= 10);
+    assert_eq!(tasks[0]["id"], "first-steps");
+    let o = hpl(&["tasks", "show", "first-steps"]);
+    assert!(stdout(&o).contains("For the teacher"), "{}", stdout(&o));
+    // Right and wrong answers to the first task.
+    let o = hpl(&[
+        "tasks",
+        "check",
+        "first-steps",
+        "--program",
+        "up up",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(json_lines(&o)[0]["passed"], true);
+    let o = hpl(&["tasks", "check", "first-steps", "--program", "up up up"]);
+    assert_eq!(o.status.code(), Some(6), "{}", stderr(&o));
+    assert!(stdout(&o).contains("Not yet"), "{}", stdout(&o));
+    // `hpl run --task` without a robot checks the run in the simulator.
+    let o = hpl(&["run", "--task", "first-steps", "--program", "↑ ↑"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stdout(&o).contains("Well done"), "{}", stdout(&o));
+    let o = hpl(&["tasks", "show", "no-such-task"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("first-steps"), "{}", stderr(&o));
+}
+
+#[test]
+fn export_aesl_writes_a_studio_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("prog.aesl");
+    let o = hpl(&[
+        "export-aesl",
+        "--program",
+        "up rotate_left forward_right",
+        "--out",
+        path_str(&out),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = std::fs::read_to_string(&out).unwrap();
+    assert!(text.starts_with("<!DOCTYPE aesl-source>"), "{text}");
+    assert!(text.contains("up rotate_left forward_right"));
+    assert!(text.contains("onevent motor"));
+    // 200 steps do not fit the robot's table.
+    let long = vec!["up"; 200].join(" ");
+    let o = hpl(&["export-aesl", "--program", &long, "--out", path_str(&out)]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("128"), "{}", stderr(&o));
 }

@@ -85,7 +85,10 @@ impl EnergyRule {
     /// A sentence saying which constant is out of range.
     pub fn validate(&self) -> Result<(), String> {
         if self.capacity < 8 {
-            return Err(format!("capacity must be at least 8, not {}", self.capacity));
+            return Err(format!(
+                "capacity must be at least 8, not {}",
+                self.capacity
+            ));
         }
         if !(0..=1023).contains(&self.black) || !(0..=1023).contains(&self.white) {
             return Err("ground readings must lie within 0..=1023".into());
@@ -144,8 +147,8 @@ impl EnergyRule {
 
     /// The cost of one tick at these motor targets and ground readings.
     pub fn tick_cost(&self, left: i16, right: i16, ground: [i16; 2]) -> i32 {
-        let travel = (i32::from(left).abs().min(MAX_SPEED) + i32::from(right).abs().min(MAX_SPEED))
-            / 16;
+        let travel =
+            (i32::from(left).abs().min(MAX_SPEED) + i32::from(right).abs().min(MAX_SPEED)) / 16;
         travel * (16 + i32::from(self.dark_extra) * self.darkness(ground))
     }
 

@@ -311,7 +311,10 @@ mod tests {
         assert_eq!((fr.left, fr.right, fr.ticks), (fl.right, fl.left, fl.ticks));
         let rr = segment_for(Symbol::RotateRight, &p);
         let rl = segment_for(Symbol::RotateLeft, &p);
-        assert_eq!((rr.left, rr.right, rr.ticks), (-rl.left, -rl.right, rl.ticks));
+        assert_eq!(
+            (rr.left, rr.right, rr.ticks),
+            (-rl.left, -rl.right, rl.ticks)
+        );
         let up = segment_for(Symbol::Up, &p);
         let down = segment_for(Symbol::Down, &p);
         assert_eq!((up.left, up.ticks), (-down.left, down.ticks));
@@ -354,7 +357,10 @@ mod tests {
             y += v * (th + w * dt / 2.0).sin() * dt;
             th += w * dt;
         }
-        assert!(close(exact.x, x, 1e-4) && close(exact.y, y, 1e-4), "{exact:?}");
+        assert!(
+            close(exact.x, x, 1e-4) && close(exact.y, y, 1e-4),
+            "{exact:?}"
+        );
         assert!(close(exact.theta, normalise_angle(th), 1e-9));
     }
 
@@ -372,7 +378,10 @@ mod tests {
         let predicted = predicted_path(Pose::default(), &segments(&program, &p), &p);
         assert_eq!(ideal.len(), 5);
         for (a, b) in ideal.iter().zip(&predicted) {
-            assert!(a.distance(b) < 0.1 && a.heading_error_deg(b) < 0.3, "{a:?} {b:?}");
+            assert!(
+                a.distance(b) < 0.1 && a.heading_error_deg(b) < 0.3,
+                "{a:?} {b:?}"
+            );
         }
         let end = ideal[4];
         // up (11,0) → arc right (22,−11) facing −90° → two left turns face 0° → down (11,−11).

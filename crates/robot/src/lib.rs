@@ -55,16 +55,18 @@
 #![deny(missing_docs)]
 
 pub mod address;
+pub mod aesl;
 pub mod bytecode;
+pub mod calibration;
 mod error;
 pub mod link;
 pub mod node;
 pub mod runner;
+#[cfg(target_os = "linux")]
+pub mod sim;
 pub mod step_program;
 #[cfg(test)]
 mod test_support;
-#[cfg(target_os = "linux")]
-pub mod sim;
 
 pub use address::RobotAddress;
 pub use error::{Error, Result};

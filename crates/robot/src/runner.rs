@@ -27,6 +27,9 @@ use crate::step_program::{
     table_words,
 };
 
+/// How long the robot's clock may stand still during a run before the host gives up.
+const STALLED_AFTER: Duration = Duration::from_secs(1);
+
 /// How a run is driven.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct RunOptions {
@@ -182,10 +185,8 @@ impl StepRunner {
             }
             Err(e) => {
                 // Best-effort: tell the program to stop, then zero the motors.
-                let _ = node.write_memory(
-                    self.layout.at(offset::STATE),
-                    &[RobotState::Stopped as i16],
-                );
+                let _ =
+                    node.write_memory(self.layout.at(offset::STATE), &[RobotState::Stopped as i16]);
                 let _ = node.stop_motors();
                 Err(e)
             }
@@ -218,6 +219,9 @@ impl StepRunner {
             l.at(offset::STATE),
             &start_header(rule, n, self.options.watchdog_ticks.max(0)),
         )?;
+        // A clock that stops while the state says running means the VM itself was stopped
+        // (another client sent Stop, as `hpl stop` does).
+        let mut clock_seen = (0u16, Instant::now());
         let outcome = loop {
             if cancel.load(Ordering::SeqCst) {
                 node.write_memory(l.at(offset::STATE), &[RobotState::Stopped as i16])?;
@@ -229,6 +233,15 @@ impl StepRunner {
             }
             let p = self.read_progress(node, n)?;
             progress(&p);
+            if p.clock != clock_seen.0 {
+                clock_seen = (p.clock, Instant::now());
+            } else if p.state == RobotState::Running && clock_seen.1.elapsed() > STALLED_AFTER {
+                return Err(Error::ProgramLost(format!(
+                    "its clock has not moved for {:.1} s: was it stopped by another client \
+                     (hpl stop)?",
+                    STALLED_AFTER.as_secs_f64()
+                )));
+            }
             match p.state {
                 RobotState::Running => sleep_unless_cancelled(self.options.poll_every, cancel),
                 RobotState::Done => break Outcome::Finished,

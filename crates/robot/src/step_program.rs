@@ -658,7 +658,11 @@ mod tests {
         let (words, layout) = assemble(&d).unwrap();
         assert_eq!(layout.base, 74);
         assert_eq!(layout.max_steps, MAX_STEPS);
-        assert!(words.len() < usize::from(d.bytecode_size()), "{}", words.len());
+        assert!(
+            words.len() < usize::from(d.bytecode_size()),
+            "{}",
+            words.len()
+        );
         assert!(
             layout.at(offset::TABLE) + layout.max_steps * 3 <= d.variables_size(),
             "table overruns memory"
@@ -669,7 +673,10 @@ mod tests {
     fn rule_words_match_the_layout() {
         let rule = EnergyRule::default();
         let w = rule_words(&rule, true);
-        assert_eq!(w.len(), usize::from(offset::WATCHDOG_ON - offset::WHITE + 1));
+        assert_eq!(
+            w.len(),
+            usize::from(offset::WATCHDOG_ON - offset::WHITE + 1)
+        );
         assert_eq!(w[0], 938);
         assert_eq!(w[1], 861);
         assert_eq!(w[usize::from(offset::WATCHDOG_ON - offset::WHITE)], 1);
@@ -714,7 +721,10 @@ mod tests {
             vm.run_event(motor);
             let seg = segments[usize::from(vm.read(layout.at(offset::STEP))[0] as u16) - 1];
             assert_eq!(
-                (vm.read(layout.motor_left)[0], vm.read(layout.motor_right)[0]),
+                (
+                    vm.read(layout.motor_left)[0],
+                    vm.read(layout.motor_right)[0]
+                ),
                 (seg.left, seg.right),
                 "tick {tick}"
             );
@@ -728,7 +738,10 @@ mod tests {
         // One more tick ends the table: done, motors off.
         vm.write(layout.ground, &ground);
         vm.run_event(motor);
-        assert_eq!(vm.read(layout.at(offset::STATE))[0], RobotState::Done as i16);
+        assert_eq!(
+            vm.read(layout.at(offset::STATE))[0],
+            RobotState::Done as i16
+        );
         assert_eq!(vm.read(layout.motor_left)[0], 0);
         assert_eq!(vm.read(layout.motor_right)[0], 0);
         assert_eq!(vm.read(layout.at(offset::CLOCK))[0] as u32, total);
@@ -755,7 +768,10 @@ mod tests {
         );
         // The LEDs were shown with the energy left.
         let energy = meter.energy();
-        assert_eq!(vm.read(layout.at(offset::CIRCLE))[..8], rule.circle_leds(energy));
+        assert_eq!(
+            vm.read(layout.at(offset::CIRCLE))[..8],
+            rule.circle_leds(energy)
+        );
         assert_eq!(
             vm.read(layout.at(offset::TOP))[..3],
             rule.top_colour(energy).rgb()

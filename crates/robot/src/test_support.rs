@@ -119,7 +119,10 @@ impl Vm {
         self.executed = 0;
         loop {
             self.executed += 1;
-            assert!(self.executed < 1000, "over the playground's instruction budget");
+            assert!(
+                self.executed < 1000,
+                "over the playground's instruction budget"
+            );
             assert!(stack.len() <= self.stack_size, "stack overflow");
             let w = self.bytecode[pc];
             let arg = w & 0x0FFF;

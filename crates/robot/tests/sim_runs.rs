@@ -94,7 +94,10 @@ fn ten_step_program_with_arcs_and_rotations_ends_within_tolerance() {
     let start = motion::Pose::new_deg(60.0, 60.0, 0.0);
     let ideal = motion::ideal_path(start, &program.symbols, &profile);
     for p in &ideal {
-        assert!((15.0..165.0).contains(&p.x) && (15.0..165.0).contains(&p.y), "{p:?}");
+        assert!(
+            (15.0..165.0).contains(&p.x) && (15.0..165.0).contains(&p.y),
+            "{p:?}"
+        );
     }
     let want = *ideal.last().unwrap();
     let sim = simulator(&world(180.0, 180.0, start, None));
@@ -159,7 +162,11 @@ fn dark_ground_costs_four_times_as_much_energy_and_the_leds_show_it() {
     // The LED arguments the program passed to leds.top and leds.circle.
     let base = runner.layout().at(offset::TOP);
     let leds = node.read_memory(base, 11).unwrap();
-    assert_eq!(leds[..3], rule.top_colour(rule.capacity as i32 - white.energy_used).rgb());
+    assert_eq!(
+        leds[..3],
+        rule.top_colour(rule.capacity as i32 - white.energy_used)
+            .rgb()
+    );
     assert_eq!(
         leds[3..],
         rule.circle_leds(rule.capacity as i32 - white.energy_used)
@@ -279,8 +286,11 @@ fn a_silent_host_is_caught_by_the_watchdog_within_a_second() {
     let segments = motion::segments(&[hpl_core::Symbol::Up; 8], &profile);
     // Start the run by hand, feed the watchdog once, then go silent with the link still open.
     let l = runner.layout().clone();
-    node.write_memory(l.at(offset::TABLE), &hpl_robot::step_program::table_words(&segments))
-        .unwrap();
+    node.write_memory(
+        l.at(offset::TABLE),
+        &hpl_robot::step_program::table_words(&segments),
+    )
+    .unwrap();
     node.write_memory(
         l.at(offset::WHITE),
         &hpl_robot::step_program::rule_words(&runner.options().rule, true),
@@ -317,6 +327,9 @@ fn a_silent_host_is_caught_by_the_watchdog_within_a_second() {
         "state"
     );
     assert!(stopped_after < Duration::from_secs(1), "{stopped_after:?}");
-    assert!(stopped_after > Duration::from_millis(450), "{stopped_after:?}");
+    assert!(
+        stopped_after > Duration::from_millis(450),
+        "{stopped_after:?}"
+    );
     assert_eq!(node.get_variable("motor.left.target").unwrap(), [0]);
 }

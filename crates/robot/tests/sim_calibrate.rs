@@ -1,0 +1,201 @@
+//! `hpl calibrate` against the real Aseba playground: the calibration strip as the ground
+//! texture (the same drawing as the printed one, [`Strip::ground_png`]), the robot at the
+//! strip's start, the whole measurement through [`calibration::calibrate`].
+//!
+//! The playground's own figures (shared/reference/aseba/README.md, measured from the
+//! ground-truth pose): 0.331–0.332 mm/s per motor unit, 0.4045–0.4047 °/s per unit when
+//! spinning, a wheel base of 9.4 cm. The calibration sees nothing but its ground-sensor edges;
+//! it must land within 2 % of those.
+//!
+//! Like `tests/sim.rs`, these are `#[ignore]`d and run by `scripts/sim/run-tests.sh` inside a
+//! private network namespace. Measured figures are printed (`--nocapture`).
+
+#![cfg(target_os = "linux")]
+
+use std::sync::atomic::AtomicBool;
+use std::time::Duration;
+
+use hpl_core::RobotProfile;
+use hpl_robot::Node;
+use hpl_robot::calibration::{
+    self, Calibration, CalibrationError, CalibrationOptions, Pass, Strip,
+};
+use hpl_robot::sim::{Pose, Simulator, World};
+
+const TIMEOUT: Duration = Duration::from_secs(5);
+/// White ground around the strip, so that the arena's walls stay clear of the robot.
+const MARGIN_CM: f64 = 10.0;
+/// Texture resolution: 0.5 mm pixels, well below the sensors' 1 cm footprint.
+const PX_PER_CM: f64 = 20.0;
+
+/// The playground's wheel speed per motor unit (16.6 cm/s at 500).
+const SIM_MM_PER_S_PER_UNIT: f64 = 0.332;
+/// The playground's spin rate per motor unit (40.47 °/s at ±100, 80.91 °/s at ±200).
+const SIM_DEG_PER_S_PER_UNIT: f64 = 0.4047;
+/// Enki's Thymio: 9.4 cm between the wheels.
+const SIM_WHEEL_BASE_CM: f64 = 9.4;
+
+fn simulator(world: &World) -> Simulator {
+    if std::env::var("HPL_SIM").as_deref() != Ok("1") {
+        panic!(
+            "the simulator tests need the Aseba playground inside a private network namespace: \
+             run `bash scripts/sim/run-tests.sh` (it sets HPL_SIM=1)"
+        );
+    }
+    Simulator::start(world).unwrap_or_else(|e| panic!("cannot start the simulator: {e}"))
+}
+
+fn connect(sim: &Simulator) -> Node {
+    Node::connect(&sim.address(), TIMEOUT).unwrap_or_else(|e| {
+        panic!(
+            "cannot connect to the simulator: {e}\nplayground log:\n{}",
+            sim.log("asebaplayground").unwrap_or_default()
+        )
+    })
+}
+
+/// A world whose ground is the strip, with the robot `ahead_cm` past the start line, `left_cm`
+/// left of the centre line, turned `heading_deg` counter-clockwise.
+fn strip_world(strip: &Strip, ahead_cm: f64, left_cm: f64, heading_deg: f64) -> World {
+    let (width, height) = strip.ground_size_cm(MARGIN_CM);
+    let (x, y) = strip.ground_start_cm(MARGIN_CM);
+    World {
+        width,
+        height,
+        robot: Pose {
+            x: x + ahead_cm,
+            y: y + left_cm,
+            angle: heading_deg.to_radians(),
+        },
+        ground_png: Some(
+            strip
+                .ground_png(PX_PER_CM, MARGIN_CM)
+                .unwrap_or_else(|e| panic!("ground texture: {e}")),
+        ),
+    }
+}
+
+fn never() -> AtomicBool {
+    AtomicBool::new(false)
+}
+
+fn percent_off(got: f64, want: f64) -> f64 {
+    (got / want - 1.0) * 100.0
+}
+
+/// Prints the calibration next to the playground's figures and checks it within 2 %.
+fn check(c: &Calibration, what: &str) {
+    let speed = percent_off(c.mm_per_s_per_unit, SIM_MM_PER_S_PER_UNIT);
+    let turn = percent_off(c.deg_per_s_per_unit, SIM_DEG_PER_S_PER_UNIT);
+    let base = percent_off(c.wheel_base_cm, SIM_WHEEL_BASE_CM);
+    println!(
+        "{what}:\n{c}\n=> {:.4} mm/s per unit ({speed:+.2} % from {SIM_MM_PER_S_PER_UNIT}), \
+         {:.4} °/s per unit ({turn:+.2} % from {SIM_DEG_PER_S_PER_UNIT}), wheel base {:.3} cm \
+         ({base:+.2} % from {SIM_WHEEL_BASE_CM}); {} edges used",
+        c.mm_per_s_per_unit,
+        c.deg_per_s_per_unit,
+        c.wheel_base_cm,
+        c.edges_used()
+    );
+    assert!(speed.abs() < 2.0, "speed {speed:+.2} % off");
+    assert!(turn.abs() < 2.0, "turn rate {turn:+.2} % off");
+    assert!(base.abs() < 2.0, "wheel base {base:+.2} % off");
+    let profile = c.apply(&RobotProfile::default());
+    profile.validate().unwrap();
+    assert_eq!(profile.mm_per_s_per_unit, c.mm_per_s_per_unit);
+    assert_eq!(profile.wheel_base_cm, c.wheel_base_cm);
+}
+
+fn assert_stopped(node: &mut Node, sim: &Simulator) {
+    assert_eq!(node.get_variable("motor.left.target").unwrap(), [0]);
+    assert_eq!(node.get_variable("motor.right.target").unwrap(), [0]);
+    let a = sim.pose().unwrap();
+    std::thread::sleep(Duration::from_millis(300));
+    let b = sim.pose().unwrap();
+    assert!(a.distance(&b) < 0.05, "still moving: {a:?} → {b:?}");
+}
+
+#[test]
+#[ignore = "needs the Aseba playground in a private network namespace: run scripts/sim/run-tests.sh"]
+fn calibration_on_the_strip_measures_the_playgrounds_speed_and_turn_rate() {
+    let strip = Strip::default();
+    let world = strip_world(&strip, 0.0, 0.0, 0.0);
+    let start = world.robot;
+    let sim = simulator(&world);
+    let mut node = connect(&sim);
+    let options = CalibrationOptions::default();
+    let c = calibration::calibrate(&mut node, &strip, &options, &never(), |m| {
+        println!("  calibrate: {m}")
+    })
+    .unwrap_or_else(|e| panic!("calibration failed: {e}"));
+    check(&c, "robot on the start line");
+    assert_eq!(c.passes.len(), 4);
+    assert!(c.passes.iter().all(|p| p.bars >= 5), "{c}");
+    assert!(c.passes[0].start_cm.abs() < 0.5, "{c}");
+    assert!(c.passes[0].heading_deg.abs() < 1.5, "{c}");
+    let (l, r) = (c.left.as_ref().unwrap(), c.right.as_ref().unwrap());
+    assert!(l.intervals >= 4 && r.intervals >= 4, "{c}");
+    assert_stopped(&mut node, &sim);
+    // Forward and back twice, then a spin each way: the robot ends near where it started.
+    let end = sim.pose().unwrap();
+    println!(
+        "ended at ({:.2}, {:.2}, {:.1}°), {:.2} cm from the start",
+        end.x,
+        end.y,
+        end.angle.to_degrees(),
+        end.distance(&start)
+    );
+    assert!(end.distance(&start) < 1.5, "{end:?}");
+}
+
+#[test]
+#[ignore = "needs the Aseba playground in a private network namespace: run scripts/sim/run-tests.sh"]
+fn a_robot_placed_a_little_off_still_calibrates() {
+    // 5 mm ahead of the line, 6 mm right of the centre, turned 3° left; one round, shorter spins.
+    let strip = Strip::default();
+    let world = strip_world(&strip, 0.5, -0.6, 3.0);
+    let sim = simulator(&world);
+    let mut node = connect(&sim);
+    let options = CalibrationOptions {
+        drive_rounds: 1,
+        spin_turns: 2.5,
+        ..CalibrationOptions::default()
+    };
+    let c = calibration::calibrate(&mut node, &strip, &options, &never(), |_| {})
+        .unwrap_or_else(|e| panic!("calibration failed: {e}"));
+    check(&c, "robot placed 5 mm ahead, 6 mm right, 3° left");
+    let forward = &c.passes[0];
+    assert!((forward.heading_deg - 3.0).abs() < 1.5, "{c}");
+    assert!((forward.start_cm - 0.5).abs() < 0.5, "{c}");
+    assert_stopped(&mut node, &sim);
+}
+
+#[test]
+#[ignore = "needs the Aseba playground in a private network namespace: run scripts/sim/run-tests.sh"]
+fn a_robot_beside_the_strip_is_told_so_and_left_stopped() {
+    // 7.5 cm left of the centre line: the sensors pass above the bars.
+    let strip = Strip::default();
+    let sim = simulator(&strip_world(&strip, 0.0, 7.5, 0.0));
+    let mut node = connect(&sim);
+    let err = calibration::calibrate(
+        &mut node,
+        &strip,
+        &CalibrationOptions::default(),
+        &never(),
+        |_| {},
+    )
+    .unwrap_err();
+    println!("robot beside the strip: {err}");
+    assert!(
+        matches!(
+            err,
+            CalibrationError::TooFewBars {
+                pass: Pass::Forward,
+                seen: 0,
+                of: 7
+            }
+        ),
+        "{err}"
+    );
+    assert_stopped(&mut node, &sim);
+}
