@@ -94,9 +94,18 @@ pub fn map_render(
     };
     if let Some(out) = print {
         if out.extension().and_then(|e| e.to_str()) == Some("pdf") {
-            anyhow::bail!(
-                "PDF output is not supported: write PNG pages (they carry their dpi; print them at 100 %)"
+            let paper = paper.unwrap_or(render::Paper::A4);
+            let pdf = render::print_pdf(&m, dpi, paper).map_err(|e| anyhow!("{e}"))?;
+            std::fs::write(out, pdf).with_context(|| format!("cannot write {}", out.display()))?;
+            println!(
+                "{}: {} ({} × {} cm) on {paper:?} pages at {dpi} dpi: print at 100 % (no \"fit to page\"), \
+                 trim along the crop marks and tape the tiles edge to edge",
+                out.display(),
+                m.name,
+                m.width(),
+                m.height()
             );
+            return Ok(ExitCode::SUCCESS);
         }
         let write = |path: &Path, png: Vec<u8>| {
             std::fs::write(path, png).with_context(|| format!("cannot write {}", path.display()))

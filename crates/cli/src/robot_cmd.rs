@@ -3,7 +3,8 @@
 //! Exit codes of `hpl run`: 0 when the program ran to its end, 1 on an error, 2 when the photo
 //! has symbols the model is unsure of (redraw them, or pass `--accept-unsure`), 3 when the robot
 //! ran out of energy, 4 when the robot stopped itself because the host went silent, 130 when it
-//! was stopped with Ctrl-C.
+//! was stopped with Ctrl-C. Without a robot (the simulator, [`crate::playground_cmd`]): 0, 3,
+//! 5 when the robot left the map or ended between places, 6 when a task is not passed.
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -209,9 +210,12 @@ pub fn run(request: &RunRequest<'_>) -> Result<ExitCode> {
     let rule = EnergyRule::default();
     let Some(robot) = request.robot else {
         if !request.json {
+            let map = match request.task {
+                Some(t) => format!("of the task {t:?}"),
+                None => format!("{:?}", request.sim.map),
+            };
             eprintln!(
-                "no --robot given: simulating the run on the map {:?} (connect a robot with --robot tcp:HOST:PORT or serial:PATH)",
-                request.sim.map
+                "no --robot given: simulating the run on the map {map} (connect a robot with --robot tcp:HOST:PORT or serial:PATH)"
             );
         }
         if let Some(task) = request.task {

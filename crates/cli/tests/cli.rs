@@ -611,6 +611,22 @@ fn maps_sim_and_plan_follow_the_json_contracts() {
     let o = hpl(&["plan", "--map", "line", "--to", "moon"]);
     assert!(!o.status.success());
     assert!(stderr(&o).contains("moon"), "{}", stderr(&o));
+    // A printable PDF, tiled on A4.
+    let pdf = tempfile::tempdir().unwrap();
+    let out = pdf.path().join("justhink.pdf");
+    let o = hpl(&[
+        "map",
+        "render",
+        "justhink",
+        "--print",
+        path_str(&out),
+        "--dpi",
+        "40",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let bytes = std::fs::read(&out).unwrap();
+    assert!(bytes.starts_with(b"%PDF-"));
+    assert!(stdout(&o).contains("A4 pages"), "{}", stdout(&o));
     // The world for the Aseba playground.
     let dir = tempfile::tempdir().unwrap();
     let o = hpl(&["map", "world", "line", path_str(dir.path())]);

@@ -294,14 +294,18 @@ fn hpl_calibrate_writes_a_profile_that_hpl_run_uses() {
     );
     assert!(speed_off.abs() < 2.0 && base_off.abs() < 2.0);
     assert_eq!(motors(&sim), (0, 0));
-    // The profile is accepted by hpl run.
+    // hpl run drives the robot with the measured profile.
     let o = hpl(&[
         "run",
         "--program",
         "up",
         "--profile",
         out.to_str().unwrap(),
+        "--robot",
+        &robot(&sim),
         "--json",
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["outcome"], "finished");
 }

@@ -12,13 +12,13 @@
 //! - [`print_pages`]: the same print cut into A4 or A3 pages (whichever orientation needs
 //!   fewer), each tile centred on its page with crop marks at its corners and a label in the
 //!   margin ("page 2 of 6: row 1, column 2"): trim each page along the marks and tape the tiles
-//!   edge to edge. PNG pages were chosen over PDF because every school printer prints a PNG at
-//!   100 %, and no PDF writer is needed for a raster page.
+//!   edge to edge. [`print_pdf`] puts the same pages into one PDF (raster pages sized in points,
+//!   written with `pdf-writer`), the easiest file to send to a school printer.
 
 use crate::map::{Decoration, Map};
 use ab_glyph::FontRef;
 use hpl_core::motion::Pose;
-use image::{GrayImage, ImageEncoder, Luma, Rgb, RgbImage};
+use image::{GrayImage, Luma, Rgb, RgbImage};
 use imageproc::drawing::{
     draw_filled_circle_mut, draw_hollow_circle_mut, draw_line_segment_mut, draw_text_mut,
 };
@@ -55,7 +55,7 @@ pub enum RenderError {
     BadResolution(f64),
     /// PNG encoding failed.
     #[error("cannot encode the PNG: {0}")]
-    Encode(#[from] image::ImageError),
+    Encode(#[from] png::EncodingError),
 }
 
 fn check_size(map: &Map, px_per_cm: f64) -> Result<(), RenderError> {
@@ -334,6 +334,59 @@ pub fn print_pages(map: &Map, dpi: f64, paper: Paper) -> Result<Vec<Page>, Rende
     Ok(pages)
 }
 
+/// The print as one PDF: every page of [`print_pages`] as a deflated grey raster, sized in
+/// points so that the PDF prints at true scale at 100 %.
+///
+/// # Errors
+/// As [`print_pages`].
+pub fn print_pdf(map: &Map, dpi: f64, paper: Paper) -> Result<Vec<u8>, RenderError> {
+    use pdf_writer::{Content, Filter, Finish, Name, Pdf, Rect, Ref};
+    let pages = print_pages(map, dpi, paper)?;
+    let mut pdf = Pdf::new();
+    let catalog = Ref::new(1);
+    let tree = Ref::new(2);
+    // Three objects per page: the page, its content stream, its image.
+    let ids = |i: usize| {
+        let base = 3 + 3 * i as i32;
+        (Ref::new(base), Ref::new(base + 1), Ref::new(base + 2))
+    };
+    pdf.catalog(catalog).pages(tree);
+    pdf.pages(tree)
+        .kids((0..pages.len()).map(|i| ids(i).0))
+        .count(pages.len() as i32);
+    let image_name = Name(b"Map");
+    for (i, page) in pages.iter().enumerate() {
+        let (page_id, content_id, image_id) = ids(i);
+        let (w, h) = (page.image.width(), page.image.height());
+        // Points are 1/72 inch; the raster has `dpi` pixels per inch.
+        let (w_pt, h_pt) = (
+            (f64::from(w) / dpi * 72.0) as f32,
+            (f64::from(h) / dpi * 72.0) as f32,
+        );
+        let mut p = pdf.page(page_id);
+        p.media_box(Rect::new(0.0, 0.0, w_pt, h_pt));
+        p.parent(tree);
+        p.contents(content_id);
+        p.resources().x_objects().pair(image_name, image_id);
+        p.finish();
+        let deflated = miniz_oxide::deflate::compress_to_vec_zlib(page.image.as_raw(), 6);
+        let mut image = pdf.image_xobject(image_id, &deflated);
+        image.filter(Filter::FlateDecode);
+        image.width(w as i32);
+        image.height(h as i32);
+        image.color_space().device_gray();
+        image.bits_per_component(8);
+        image.finish();
+        let mut content = Content::new();
+        content.save_state();
+        content.transform([w_pt, 0.0, 0.0, h_pt, 0.0, 0.0]);
+        content.x_object(image_name);
+        content.restore_state();
+        pdf.stream(content_id, &content.finish());
+    }
+    Ok(pdf.finish())
+}
+
 /// A page as PNG bytes with its dpi recorded.
 ///
 /// # Errors
@@ -348,7 +401,8 @@ pub fn page_png(page: &Page, dpi: f64) -> Result<Vec<u8>, RenderError> {
     )
 }
 
-/// PNG bytes of raw pixels, with a pHYs chunk when `dpi` is given.
+/// PNG bytes of raw 8-bit pixels, with a pHYs chunk (pixels per metre) when `dpi` is given,
+/// so that printing at 100 % gives true centimetres.
 pub(crate) fn encode_png(
     raw: &[u8],
     w: u32,
@@ -357,54 +411,54 @@ pub(crate) fn encode_png(
     dpi: Option<f64>,
 ) -> Result<Vec<u8>, RenderError> {
     let mut out = Vec::new();
-    image::codecs::png::PngEncoder::new(&mut out).write_image(raw, w, h, colour.into())?;
+    let mut encoder = png::Encoder::new(&mut out, w, h);
+    encoder.set_color(if colour == image::ColorType::L8 {
+        png::ColorType::Grayscale
+    } else {
+        png::ColorType::Rgb
+    });
+    encoder.set_depth(png::BitDepth::Eight);
     if let Some(dpi) = dpi {
-        out = with_phys(out, dpi);
+        let ppm = (dpi / 0.0254).round() as u32;
+        encoder.set_pixel_dims(Some(png::PixelDimensions {
+            xppu: ppm,
+            yppu: ppm,
+            unit: png::Unit::Meter,
+        }));
     }
+    let mut writer = encoder.write_header()?;
+    writer.write_image_data(raw)?;
+    writer.finish()?;
     Ok(out)
-}
-
-/// Inserts a pHYs chunk (pixels per metre) after the IHDR chunk of a PNG.
-fn with_phys(png: Vec<u8>, dpi: f64) -> Vec<u8> {
-    // Signature (8) + IHDR chunk (4 length + 4 type + 13 data + 4 CRC).
-    const AFTER_IHDR: usize = 8 + 25;
-    if png.len() < AFTER_IHDR || &png[12..16] != b"IHDR" {
-        return png;
-    }
-    let ppm = (dpi / 0.0254).round() as u32;
-    let mut data = Vec::with_capacity(9);
-    data.extend_from_slice(&ppm.to_be_bytes());
-    data.extend_from_slice(&ppm.to_be_bytes());
-    data.push(1); // unit: metre
-    let mut chunk = Vec::with_capacity(21);
-    chunk.extend_from_slice(&9u32.to_be_bytes());
-    chunk.extend_from_slice(b"pHYs");
-    chunk.extend_from_slice(&data);
-    let crc = crc32(&chunk[4..]);
-    chunk.extend_from_slice(&crc.to_be_bytes());
-    let mut out = Vec::with_capacity(png.len() + chunk.len());
-    out.extend_from_slice(&png[..AFTER_IHDR]);
-    out.extend_from_slice(&chunk);
-    out.extend_from_slice(&png[AFTER_IHDR..]);
-    out
-}
-
-/// The CRC-32 of PNG chunks (ISO 3309).
-fn crc32(bytes: &[u8]) -> u32 {
-    let mut crc = 0xFFFF_FFFFu32;
-    for &b in bytes {
-        crc ^= u32::from(b);
-        for _ in 0..8 {
-            let mask = (crc & 1).wrapping_neg();
-            crc = (crc >> 1) ^ (0xEDB8_8320 & mask);
-        }
-    }
-    !crc
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_pdf_holds_every_page_at_true_size() {
+        let map = Map::builtin("line").unwrap();
+        let pdf = print_pdf(&map, 30.0, Paper::A4).unwrap();
+        assert!(pdf.starts_with(b"%PDF-"));
+        let pages = print_pages(&map, 30.0, Paper::A4).unwrap();
+        // Each page has a media box of A4 in points (595.3 × 841.9; landscape here) and an image.
+        let count = |needle: &[u8]| pdf.windows(needle.len()).filter(|w| *w == needle).count();
+        assert_eq!(count(b"/MediaBox"), pages.len());
+        assert_eq!(count(b"/Subtype /Image"), pages.len());
+        let text = String::from_utf8_lossy(&pdf);
+        let at = text.find("/MediaBox [").unwrap() + "/MediaBox [".len();
+        let numbers: Vec<f64> = text[at..]
+            .split(']')
+            .next()
+            .unwrap()
+            .split_whitespace()
+            .map(|n| n.parse().unwrap())
+            .collect();
+        // Whole pixels at 30 dpi round the page by up to half a pixel (1.2 pt).
+        assert!((numbers[2] - 841.9).abs() < 1.3, "{numbers:?}");
+        assert!((numbers[3] - 595.3).abs() < 1.3, "{numbers:?}");
+    }
 
     #[test]
     fn pages_tile_the_map_at_true_scale() {
@@ -437,12 +491,6 @@ mod tests {
         let small = Map::builtin("line").unwrap();
         // 88 × 33 cm on A3 portrait (26.7 × 39 cm): 4 × 1 pages (landscape: 3 × 2).
         assert_eq!(print_pages(&small, dpi, Paper::A3).unwrap().len(), 4);
-    }
-
-    #[test]
-    fn crc_matches_the_png_spec() {
-        // CRC of the IEND chunk type, as in every PNG.
-        assert_eq!(crc32(b"IEND"), 0xAE42_6082);
     }
 
     #[test]

@@ -400,8 +400,14 @@ impl Simulator {
                     self.ground.reading_at(b.0, b.1),
                 ];
                 meter.tick(l, r, ground);
-                pose = frame.pose(t.after);
                 tick += 1;
+                if meter.is_empty() {
+                    // The robot zeroes its motors in the tick that empties the meter, before
+                    // the physics moves it: this tick does not move the robot.
+                    stopped = Some(Verdict::OutOfEnergy);
+                    break;
+                }
+                pose = frame.pose(t.after);
                 if tick.is_multiple_of(TRACE_EVERY_TICKS) {
                     trajectory.push(TracePoint {
                         tick,
@@ -411,10 +417,6 @@ impl Simulator {
                 }
                 if !self.map.contains(pose.x, pose.y) {
                     stopped = Some(Verdict::LeftMap);
-                    break;
-                }
-                if meter.is_empty() {
-                    stopped = Some(Verdict::OutOfEnergy);
                     break;
                 }
             }

@@ -737,50 +737,25 @@ impl Canvas {
 
     /// The PNG, with a `pHYs` chunk saying `ppc` pixels per centimetre.
     fn into_png(self, ppc: f64) -> Vec<u8> {
-        let mut png = Vec::new();
-        self.img
-            .write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
+        let ppm = (ppc * 100.0).round() as u32;
+        let mut out = Vec::new();
+        let mut encoder = png::Encoder::new(&mut out, self.img.width(), self.img.height());
+        encoder.set_color(png::ColorType::Grayscale);
+        encoder.set_depth(png::BitDepth::Eight);
+        encoder.set_pixel_dims(Some(png::PixelDimensions {
+            xppu: ppm,
+            yppu: ppm,
+            unit: png::Unit::Meter,
+        }));
+        let mut writer = encoder
+            .write_header()
             .expect("encoding a PNG into memory does not fail");
-        with_phys(png, (ppc * 100.0).round() as u32)
+        writer
+            .write_image_data(self.img.as_raw())
+            .and_then(|()| writer.finish())
+            .expect("encoding a PNG into memory does not fail");
+        out
     }
-}
-
-/// Inserts a `pHYs` chunk (pixels per metre, both axes) after the PNG's `IHDR` chunk.
-fn with_phys(png: Vec<u8>, px_per_m: u32) -> Vec<u8> {
-    // Signature (8), IHDR length (4), "IHDR" (4), 13 data bytes, CRC (4).
-    const AFTER_IHDR: usize = 8 + 4 + 4 + 13 + 4;
-    if png.len() < AFTER_IHDR || &png[12..16] != b"IHDR" {
-        return png;
-    }
-    let mut chunk = Vec::with_capacity(21);
-    chunk.extend_from_slice(&9u32.to_be_bytes());
-    let mut body = b"pHYs".to_vec();
-    body.extend_from_slice(&px_per_m.to_be_bytes());
-    body.extend_from_slice(&px_per_m.to_be_bytes());
-    body.push(1); // unit: metre
-    chunk.extend_from_slice(&body);
-    chunk.extend_from_slice(&crc32(&body).to_be_bytes());
-    let mut out = Vec::with_capacity(png.len() + chunk.len());
-    out.extend_from_slice(&png[..AFTER_IHDR]);
-    out.extend_from_slice(&chunk);
-    out.extend_from_slice(&png[AFTER_IHDR..]);
-    out
-}
-
-/// The CRC-32 of PNG chunks (ISO 3309, reflected, polynomial 0xEDB88320).
-fn crc32(bytes: &[u8]) -> u32 {
-    let mut crc = 0xFFFF_FFFFu32;
-    for &b in bytes {
-        crc ^= u32::from(b);
-        for _ in 0..8 {
-            crc = if crc & 1 == 1 {
-                (crc >> 1) ^ 0xEDB8_8320
-            } else {
-                crc >> 1
-            };
-        }
-    }
-    !crc
 }
 
 /// The 5 × 7 glyph of a character (rows top to bottom, bit 4 the leftmost column); lower case
@@ -2047,15 +2022,17 @@ mod tests {
         let ppc: f64 = 150.0 / 2.54;
         assert_eq!(img.width(), (40.0 * ppc).round() as u32);
         assert_eq!(img.height(), (18.0 * ppc).round() as u32);
-        // pHYs: 5906 px/m, metres, right after IHDR.
-        assert_eq!(&png[37..41], b"pHYs");
-        assert_eq!(u32::from_be_bytes(png[41..45].try_into().unwrap()), 5906);
-        assert_eq!(png[49], 1);
+        // pHYs: 5906 px/m on both axes, unit metre (the decoder above checked the CRCs).
+        let at = png.windows(4).position(|w| w == b"pHYs").unwrap();
         assert_eq!(
-            u32::from_be_bytes(png[50..54].try_into().unwrap()),
-            crc32(&png[37..50])
+            u32::from_be_bytes(png[at + 4..at + 8].try_into().unwrap()),
+            5906
         );
-        assert_eq!(crc32(b"IEND"), 0xAE42_6082);
+        assert_eq!(
+            u32::from_be_bytes(png[at + 8..at + 12].try_into().unwrap()),
+            5906
+        );
+        assert_eq!(png[at + 12], 1);
         // The 10 cm scale bar is 10 cm of pixels: find its row and measure it.
         let px = |x: f64, y: f64| {
             let c = ((x + s.behind_cm) * ppc) as u32;

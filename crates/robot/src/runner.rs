@@ -6,9 +6,9 @@
 //! During a run the host, every [`RunOptions::poll_every`]:
 //! - writes the watchdog back to [`RunOptions::watchdog_ticks`] (a host that stops doing so,
 //!   because it crashed, was killed or lost the link, leaves a robot that stops by itself
-//!   within `watchdog_ticks` ticks: 0.6 s by default, so that a host killed just before a
-//!   feed leaves the robot running at most about 0.75 s, while a laptop may stall for half a
-//!   second without stopping the robot);
+//!   `watchdog_ticks` ticks after the last feed: 0.6 s by default, so a killed host leaves the
+//!   robot running for at most about 0.6 s plus the 30 ms physics step (0.56–0.70 s measured),
+//!   while a laptop may stall for half a second without stopping the robot);
 //! - reads the program's header (state, step, energy, clock) and reports it to the caller;
 //! - checks the caller's cancel flag (set by Ctrl-C in the CLI), and on it writes `state =
 //!   Stopped` and zeroes the motors.
@@ -166,6 +166,13 @@ impl StepRunner {
                 self.layout.max_steps
             )));
         }
+        if let Some(s) = segments.iter().find(|s| s.ticks > i16::MAX as u16) {
+            return Err(Error::InvalidRun(format!(
+                "a step of {} ticks is longer than the robot counts ({} ticks, 327 s)",
+                s.ticks,
+                i16::MAX
+            )));
+        }
         if let Some(s) = segments
             .iter()
             .find(|s| s.left.abs() > crate::MAX_SPEED || s.right.abs() > crate::MAX_SPEED)
@@ -214,6 +221,17 @@ impl StepRunner {
         )?;
         node.write_memory(l.at(offset::N_EDGES), &[0])?;
         node.write_memory(l.at(offset::DARK), &[0, 0])?;
+        if cancel.load(Ordering::SeqCst) {
+            // Cancelled before the start (Ctrl-C during the upload): never start the robot.
+            let last = self.read_progress(node, n)?;
+            return Ok(RunReport {
+                outcome: Outcome::Cancelled,
+                last,
+                energy_used: 0,
+                edges: Vec::new(),
+                wall: Duration::ZERO,
+            });
+        }
         let started = Instant::now();
         node.write_memory(
             l.at(offset::STATE),

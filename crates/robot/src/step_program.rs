@@ -17,7 +17,9 @@
 //! 5. logs the tick of every light/dark edge under each ground sensor (with hysteresis), which
 //!    `hpl calibrate` turns into speed and turn rate.
 //!
-//! Stopping always writes 0 to both motor targets (Aseba's Stop does not). Every handler runs
+//! Stopping always writes 0 to both motor targets (Aseba's Stop does not). A host asks for a
+//! stop by writing `state = Stopped`; the robot then zeroes the motors itself on every tick
+//! while in that state, so that one message is enough even if the link dies right after it. Every handler runs
 //! well under the playground's 1000-instruction budget (about 200 instructions per tick).
 //!
 //! The variables live in user memory, at fixed offsets from the first user variable
@@ -405,7 +407,15 @@ pub fn assemble(d: &NodeDescription) -> Result<(Vec<u16>, Layout), StepProgramEr
     w.asm.event(motor)?;
     let halt = w.asm.label();
     let end = w.asm.label();
-    // if state != RUNNING: return
+    // if state == STOPPED: halt (the host's stop request is carried out by the robot itself,
+    // on every tick, so that it holds even if the host's next message is lost);
+    // else if state != RUNNING: return
+    let not_stopped = w.asm.label();
+    w.load(offset::STATE);
+    w.asm.constant(RobotState::Stopped as i16);
+    w.unless(BinaryOp::Eq, not_stopped);
+    w.asm.push(Jump(halt));
+    w.bind(not_stopped)?;
     w.load(offset::STATE);
     w.asm.constant(RobotState::Running as i16);
     w.unless(BinaryOp::Eq, end);
@@ -710,7 +720,8 @@ mod tests {
         let total: u32 = segments.iter().map(|s| u32::from(s.ticks)).sum();
         let mut ground = [938i16, 938];
         for tick in 0..total {
-            // Cross a black band in the middle of the run.
+            // Cross a black band in the middle of the run (ticks 100..160, logged at clocks 101 and
+            // 161 because the clock counts from 1).
             ground = if (100..160).contains(&tick) {
                 [80, 600]
             } else {
@@ -778,19 +789,38 @@ mod tests {
         );
     }
 
-    #[test]
-    fn the_watchdog_stops_the_motors_when_not_fed() {
+    /// A reference VM running the step program on the playground Thymio, started on `segments`
+    /// with `rule` and a watchdog of `watchdog` ticks (0: off), on white ground.
+    struct Started {
+        vm: crate::test_support::Vm,
+        layout: Layout,
+        motor: u16,
+    }
+
+    fn started(segments: &[Segment], rule: &EnergyRule, watchdog: i16) -> Started {
         let d = playground();
         let (words, layout) = assemble(&d).unwrap();
-        let segments = motion::segments(&[Symbol::Up; 3], &RobotProfile::default());
-        let rule = EnergyRule::default();
         let mut vm = crate::test_support::Vm::new(&d, &words);
         vm.run_event(crate::bytecode::INIT_EVENT);
-        vm.write(layout.at(offset::TABLE), &table_words(&segments));
-        vm.write(layout.at(offset::WHITE), &rule_words(&rule, true));
-        vm.write(layout.at(offset::STATE), &start_header(&rule, 3, 50));
+        vm.write(layout.at(offset::TABLE), &table_words(segments));
+        vm.write(layout.at(offset::WHITE), &rule_words(rule, watchdog > 0));
+        vm.write(
+            layout.at(offset::STATE),
+            &start_header(rule, segments.len() as u16, watchdog),
+        );
         vm.write(layout.ground, &[938, 938]);
         let motor = d.local_event("motor").unwrap();
+        Started { vm, layout, motor }
+    }
+
+    #[test]
+    fn the_watchdog_stops_the_motors_when_not_fed() {
+        let segments = motion::segments(&[Symbol::Up; 3], &RobotProfile::default());
+        let Started {
+            mut vm,
+            layout,
+            motor,
+        } = started(&segments, &EnergyRule::default(), 50);
         for _ in 0..49 {
             vm.run_event(motor);
         }
@@ -805,21 +835,44 @@ mod tests {
     }
 
     #[test]
+    fn a_stop_request_zeroes_the_motors_on_every_tick() {
+        let segments = motion::segments(&[Symbol::Up; 3], &RobotProfile::default());
+        let Started {
+            mut vm,
+            layout,
+            motor,
+        } = started(&segments, &EnergyRule::default(), 60);
+        for _ in 0..10 {
+            vm.run_event(motor);
+        }
+        assert_eq!(vm.read(layout.motor_left)[0], segments[0].left);
+        // The host's one message: state = stopped. Even if something sets the motors again
+        // (or the host's own zeroing never arrives), the next tick zeroes them.
+        vm.write(layout.at(offset::STATE), &[RobotState::Stopped as i16]);
+        for _ in 0..3 {
+            vm.write(layout.motor_left, &[150, 150]);
+            vm.run_event(motor);
+            assert_eq!(vm.read(layout.motor_left)[..2], [0, 0]);
+        }
+        assert_eq!(
+            vm.read(layout.at(offset::STATE))[0],
+            RobotState::Stopped as i16
+        );
+    }
+
+    #[test]
     fn running_out_of_energy_stops_the_robot() {
-        let d = playground();
-        let (words, layout) = assemble(&d).unwrap();
         let segments = motion::segments(&[Symbol::Up; 20], &RobotProfile::default());
         let rule = EnergyRule {
             capacity: 2000,
             ..EnergyRule::default()
         };
-        let mut vm = crate::test_support::Vm::new(&d, &words);
-        vm.run_event(crate::bytecode::INIT_EVENT);
-        vm.write(layout.at(offset::TABLE), &table_words(&segments));
-        vm.write(layout.at(offset::WHITE), &rule_words(&rule, false));
-        vm.write(layout.at(offset::STATE), &start_header(&rule, 20, 0));
+        let Started {
+            mut vm,
+            layout,
+            motor,
+        } = started(&segments, &rule, 0);
         vm.write(layout.ground, &[77, 77]);
-        let motor = d.local_event("motor").unwrap();
         let mut ticks = 0;
         while vm.read(layout.at(offset::STATE))[0] == RobotState::Running as i16 {
             vm.run_event(motor);

@@ -237,5 +237,11 @@ fn binary(op: u16, a: i16, b: i16) -> i16 {
         17 => i32::from(x != 0 && y != 0),
         _ => panic!("unknown binary op {op}"),
     };
-    r as i16
+    // The VM wraps; the programs tested here are designed never to need it, so an overflow of
+    // + - * is a bug worth a panic rather than a silently wrapped value.
+    if matches!(op, 2..=4) {
+        i16::try_from(r).unwrap_or_else(|_| panic!("16-bit overflow: {a} op{op} {b} = {r}"))
+    } else {
+        r as i16
+    }
 }

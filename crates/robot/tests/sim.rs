@@ -20,30 +20,11 @@ use hpl_robot::bytecode::{Assembler, BinaryOp, Instruction::*};
 use hpl_robot::sim::{Pose, Simulator, World};
 use hpl_robot::{Node, NodeDescription};
 
-const TIMEOUT: Duration = Duration::from_secs(5);
+mod playground;
+use playground::{connect, playground_pose, simulator};
 
 /// Speed 1 on a playground Thymio is 0.332 mm/s (README: 200 → 6.636 cm/s measured).
 const CM_PER_S_PER_UNIT: f64 = 0.0332;
-
-fn simulator() -> Simulator {
-    if std::env::var("HPL_SIM").as_deref() != Ok("1") {
-        panic!(
-            "the simulator tests need the Aseba playground inside a private network namespace: \
-             run `bash scripts/sim/run-tests.sh` (it sets HPL_SIM=1)"
-        );
-    }
-    Simulator::start(&World::default())
-        .unwrap_or_else(|e| panic!("cannot start the simulator: {e}"))
-}
-
-fn connect(sim: &Simulator) -> Node {
-    Node::connect(&sim.address(), TIMEOUT).unwrap_or_else(|e| {
-        panic!(
-            "cannot connect to the simulator: {e}\nplayground log:\n{}",
-            sim.log("asebaplayground").unwrap_or_default()
-        )
-    })
-}
 
 /// `onevent motor: ticks = ticks + 1`, plus, when `speed` is given,
 /// `motor.left.target = speed; motor.right.target = speed` on every tick. `ticks` is the first
@@ -80,15 +61,11 @@ fn ticks(node: &mut Node, at: u16) -> i16 {
     node.read_memory(at, 1).unwrap()[0]
 }
 
-fn pose(sim: &Simulator) -> Pose {
-    sim.pose().unwrap_or_else(|e| panic!("pose: {e}"))
-}
-
 /// Asserts that the robot does not move over `wait`, and returns how far it went.
 fn assert_still(sim: &Simulator, wait: Duration) -> f64 {
-    let before = pose(sim);
+    let before = playground_pose(sim);
     std::thread::sleep(wait);
-    let after = pose(sim);
+    let after = playground_pose(sim);
     let moved = before.distance(&after);
     let turned = (after.angle - before.angle).abs();
     assert!(
@@ -102,7 +79,7 @@ fn assert_still(sim: &Simulator, wait: Duration) -> f64 {
 #[ignore = "needs the Aseba playground in a private network namespace: run scripts/sim/run-tests.sh"]
 fn connects_and_reads_the_description() {
     let t = Instant::now();
-    let mut sim = simulator();
+    let mut sim = simulator(&World::default());
     let started = t.elapsed();
     let mut node = connect(&sim);
     let connected = t.elapsed();
@@ -134,7 +111,7 @@ fn connects_and_reads_the_description() {
     eprintln!("ground sensors on white: {ground:?}");
     assert!(ground.iter().all(|v| *v > 800), "{ground:?}");
 
-    let start = pose(&sim);
+    let start = playground_pose(&sim);
     eprintln!("start pose {start:?}");
     let expected = sim.world().robot;
     assert!(start.distance(&expected) < 0.01 && start.angle.abs() < 1e-6);
@@ -144,7 +121,7 @@ fn connects_and_reads_the_description() {
         angle: 0.5,
     };
     sim.set_pose(moved).unwrap();
-    let got = pose(&sim);
+    let got = playground_pose(&sim);
     assert!(
         got.distance(&moved) < 1e-6 && (got.angle - 0.5).abs() < 1e-6,
         "{got:?}"
@@ -156,14 +133,14 @@ fn connects_and_reads_the_description() {
 #[test]
 #[ignore = "needs the Aseba playground in a private network namespace: run scripts/sim/run-tests.sh"]
 fn drives_forward_for_one_second_then_stops() {
-    let mut sim = simulator();
+    let mut sim = simulator(&World::default());
     let mut node = connect(&sim);
     let (words, at) = program(node.description(), None);
     let state = node.upload_bytecode(&words).unwrap();
     assert!(state.flags.step_by_step());
     node.run().unwrap();
 
-    let p0 = pose(&sim);
+    let p0 = playground_pose(&sim);
     let t0 = ticks(&mut node, at);
     let wall = Instant::now();
     node.set_motors(200, 200).unwrap();
@@ -180,7 +157,7 @@ fn drives_forward_for_one_second_then_stops() {
     };
     node.stop_motors().unwrap();
     let wall = wall.elapsed();
-    let p1 = pose(&sim);
+    let p1 = playground_pose(&sim);
     let still = assert_still(&sim, Duration::from_millis(500));
     assert_eq!(node.get_variable("motor.left.speed").unwrap(), [0]);
     assert_eq!(node.get_variable("motor.right.speed").unwrap(), [0]);
@@ -212,10 +189,10 @@ fn drives_forward_for_one_second_then_stops() {
 #[test]
 #[ignore = "needs the Aseba playground in a private network namespace: run scripts/sim/run-tests.sh"]
 fn dropping_a_node_mid_motion_stops_the_robot() {
-    let mut sim = simulator();
+    let mut sim = simulator(&World::default());
 
     // 1. Motors set by the host.
-    let p0 = pose(&sim);
+    let p0 = playground_pose(&sim);
     let mut node = connect(&sim);
     node.set_motors(200, 200).unwrap();
     std::thread::sleep(Duration::from_millis(300));
@@ -225,7 +202,7 @@ fn dropping_a_node_mid_motion_stops_the_robot() {
     let mut node = connect(&sim);
     assert_eq!(node.get_variable("motor.left.target").unwrap(), [0]);
     assert_eq!(node.get_variable("motor.right.target").unwrap(), [0]);
-    let p1 = pose(&sim);
+    let p1 = playground_pose(&sim);
     assert!(p1.x - p0.x > 0.5, "it drove: {p0:?} → {p1:?}");
     assert_still(&sim, Duration::from_millis(500));
     eprintln!(
@@ -238,7 +215,7 @@ fn dropping_a_node_mid_motion_stops_the_robot() {
     node.upload_bytecode(&words).unwrap();
     node.run().unwrap();
     let wall = Instant::now();
-    while pose(&sim).x - p1.x < 1.0 {
+    while playground_pose(&sim).x - p1.x < 1.0 {
         assert!(
             wall.elapsed() < Duration::from_secs(5),
             "the program did not drive"
@@ -252,7 +229,7 @@ fn dropping_a_node_mid_motion_stops_the_robot() {
     assert_eq!(node.get_variable("motor.left.target").unwrap(), [0]);
     assert_eq!(node.get_variable("motor.right.target").unwrap(), [0]);
     let frozen = ticks(&mut node, at);
-    let p2 = pose(&sim);
+    let p2 = playground_pose(&sim);
     assert_still(&sim, Duration::from_millis(500));
     assert_eq!(ticks(&mut node, at), frozen, "the program was stopped");
     eprintln!(
@@ -266,7 +243,7 @@ fn dropping_a_node_mid_motion_stops_the_robot() {
 #[test]
 #[ignore = "needs the Aseba playground in a private network namespace: run scripts/sim/run-tests.sh"]
 fn uploaded_program_counts_robot_time_until_stopped() {
-    let mut sim = simulator();
+    let mut sim = simulator(&World::default());
     let mut node = connect(&sim);
     let (words, at) = program(node.description(), None);
     node.write_memory(at, &[0]).unwrap();
@@ -355,7 +332,7 @@ fn worked_example(d: &NodeDescription) -> (Vec<u16>, u16, u16) {
 #[test]
 #[ignore = "needs the Aseba playground in a private network namespace: run scripts/sim/run-tests.sh"]
 fn assembled_worked_example_drives_166_ticks() {
-    let mut sim = simulator();
+    let mut sim = simulator(&World::default());
     let mut node = connect(&sim);
     let (words, count, done) = worked_example(node.description());
     // The playground's description gives BYTECODE.md's exact 43 words.
@@ -367,7 +344,7 @@ fn assembled_worked_example_drives_166_ticks() {
             0x1000, 0x4247, 0x1247, 0x1020, 0x4248, 0x1248, 0x1000, 0x4249, 0x1249, 0xc023, 0x0000
         ]
     );
-    let p0 = pose(&sim);
+    let p0 = playground_pose(&sim);
     node.upload_bytecode(&words).unwrap();
     let wall = Instant::now();
     let state = node.run().unwrap();
@@ -381,7 +358,7 @@ fn assembled_worked_example_drives_166_ticks() {
     assert_eq!(node.get_variable("motor.left.target").unwrap(), [0]);
     assert_eq!(node.get_variable("motor.right.target").unwrap(), [0]);
     assert_still(&sim, Duration::from_millis(300));
-    let p1 = pose(&sim);
+    let p1 = playground_pose(&sim);
     let dx = p1.x - p0.x;
     eprintln!(
         "worked example: dx = {dx:.3} cm, dy = {:.3} cm in {wall:.2?} wall (BYTECODE.md: 11.14–11.16 cm)",

@@ -13,69 +13,14 @@ use std::process::Command;
 use std::time::{Duration, Instant};
 
 use hpl_aseba::Message;
-use hpl_core::{EnergyMeter, EnergyRule, Program, RobotProfile, Segment, Symbol, motion};
+use hpl_core::{EnergyRule, Program, RobotProfile, Symbol, motion};
 use hpl_robot::Node;
 use hpl_robot::aesl;
-use hpl_robot::sim::{Pose, Simulator, World};
+use hpl_robot::sim::Simulator;
 use hpl_robot::step_program::{self, RobotState, offset};
 
-const TIMEOUT: Duration = Duration::from_secs(5);
-
-fn simulator(world: &World) -> Simulator {
-    if std::env::var("HPL_SIM").as_deref() != Ok("1") {
-        panic!(
-            "the simulator tests need the Aseba playground inside a private network namespace: \
-             run `bash scripts/sim/run-tests.sh` (it sets HPL_SIM=1)"
-        );
-    }
-    Simulator::start(world).unwrap_or_else(|e| panic!("cannot start the simulator: {e}"))
-}
-
-fn connect(sim: &Simulator) -> Node {
-    Node::connect(&sim.address(), TIMEOUT).unwrap_or_else(|e| {
-        panic!(
-            "cannot connect to the simulator: {e}\nplayground log:\n{}",
-            sim.log("asebaplayground").unwrap_or_default()
-        )
-    })
-}
-
-fn pose(sim: &Simulator) -> motion::Pose {
-    let p = sim.pose().unwrap_or_else(|e| panic!("pose: {e}"));
-    motion::Pose {
-        x: p.x,
-        y: p.y,
-        theta: p.angle,
-    }
-}
-
-fn world(width: f64, height: f64, start: motion::Pose, ground_png: Option<Vec<u8>>) -> World {
-    World {
-        width,
-        height,
-        robot: Pose {
-            x: start.x,
-            y: start.y,
-            angle: start.theta,
-        },
-        ground_png,
-    }
-}
-
-/// A PNG of `width_cm × height_cm` at 5 px/cm, black where `dark(x_cm, y_cm)` (y up).
-fn ground(width_cm: u32, height_cm: u32, dark: impl Fn(f64, f64) -> bool) -> Vec<u8> {
-    const PX: u32 = 5;
-    let (w, h) = (width_cm * PX, height_cm * PX);
-    let img = image::GrayImage::from_fn(w, h, |x, y| {
-        let xc = (f64::from(x) + 0.5) / f64::from(PX);
-        let yc = f64::from(height_cm) - (f64::from(y) + 0.5) / f64::from(PX);
-        image::Luma([if dark(xc, yc) { 0 } else { 255 }])
-    });
-    let mut png = Vec::new();
-    img.write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
-        .unwrap();
-    png
-}
+mod playground;
+use playground::{connect, ground, pose, predicted_on_white, simulator, world};
 
 /// Writes the `.aesl` file into the simulator's folder and loads it with Aseba's own
 /// `asebamassloader`, through the switch. Returns the number of bytecode words it reports.
@@ -173,17 +118,6 @@ fn wait_until_still(
         );
         last = p;
     }
-}
-
-/// The energy the rule predicts for a whole table on white ground.
-fn predicted_on_white(rule: &EnergyRule, segments: &[Segment]) -> EnergyMeter {
-    let mut meter = EnergyMeter::new(rule.clone());
-    for s in segments {
-        for _ in 0..s.ticks {
-            meter.tick(s.left, s.right, [rule.white, rule.white]);
-        }
-    }
-    meter
 }
 
 #[test]

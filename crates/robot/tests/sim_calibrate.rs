@@ -12,7 +12,6 @@
 
 #![cfg(target_os = "linux")]
 
-use std::sync::atomic::AtomicBool;
 use std::time::Duration;
 
 use hpl_core::RobotProfile;
@@ -22,7 +21,9 @@ use hpl_robot::calibration::{
 };
 use hpl_robot::sim::{Pose, Simulator, World};
 
-const TIMEOUT: Duration = Duration::from_secs(5);
+mod playground;
+use playground::{connect, never, simulator};
+
 /// White ground around the strip, so that the arena's walls stay clear of the robot.
 const MARGIN_CM: f64 = 10.0;
 /// Texture resolution: 0.5 mm pixels, well below the sensors' 1 cm footprint.
@@ -34,25 +35,6 @@ const SIM_MM_PER_S_PER_UNIT: f64 = 0.332;
 const SIM_DEG_PER_S_PER_UNIT: f64 = 0.4047;
 /// Enki's Thymio: 9.4 cm between the wheels.
 const SIM_WHEEL_BASE_CM: f64 = 9.4;
-
-fn simulator(world: &World) -> Simulator {
-    if std::env::var("HPL_SIM").as_deref() != Ok("1") {
-        panic!(
-            "the simulator tests need the Aseba playground inside a private network namespace: \
-             run `bash scripts/sim/run-tests.sh` (it sets HPL_SIM=1)"
-        );
-    }
-    Simulator::start(world).unwrap_or_else(|e| panic!("cannot start the simulator: {e}"))
-}
-
-fn connect(sim: &Simulator) -> Node {
-    Node::connect(&sim.address(), TIMEOUT).unwrap_or_else(|e| {
-        panic!(
-            "cannot connect to the simulator: {e}\nplayground log:\n{}",
-            sim.log("asebaplayground").unwrap_or_default()
-        )
-    })
-}
 
 /// A world whose ground is the strip, with the robot `ahead_cm` past the start line, `left_cm`
 /// left of the centre line, turned `heading_deg` counter-clockwise.
@@ -73,10 +55,6 @@ fn strip_world(strip: &Strip, ahead_cm: f64, left_cm: f64, heading_deg: f64) -> 
                 .unwrap_or_else(|e| panic!("ground texture: {e}")),
         ),
     }
-}
-
-fn never() -> AtomicBool {
-    AtomicBool::new(false)
 }
 
 fn percent_off(got: f64, want: f64) -> f64 {

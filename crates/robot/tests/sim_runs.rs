@@ -1,6 +1,6 @@
 //! Step-table runs against the real Aseba playground: poses after multi-step programs, energy
-//! on white and black ground, the LEDs, stopping on request, the watchdog when the host goes
-//! silent, and calibration on a striped ground.
+//! on white and black ground, the LEDs, stopping on request, and the watchdog when the host goes
+//! silent (calibration is in `sim_calibrate.rs`).
 //!
 //! Like `tests/sim.rs`, these are `#[ignore]`d and run by `scripts/sim/run-tests.sh` inside a
 //! private network namespace. Measured figures are printed (`--nocapture`).
@@ -10,77 +10,12 @@
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
-use hpl_core::{EnergyMeter, EnergyRule, Program, RobotProfile, motion};
-use hpl_robot::Node;
+use hpl_core::{EnergyRule, Program, RobotProfile, motion};
 use hpl_robot::runner::{Outcome, RunOptions, StepRunner};
-use hpl_robot::sim::{Pose, Simulator, World};
 use hpl_robot::step_program::offset;
 
-const TIMEOUT: Duration = Duration::from_secs(5);
-
-fn simulator(world: &World) -> Simulator {
-    if std::env::var("HPL_SIM").as_deref() != Ok("1") {
-        panic!(
-            "the simulator tests need the Aseba playground inside a private network namespace: \
-             run `bash scripts/sim/run-tests.sh` (it sets HPL_SIM=1)"
-        );
-    }
-    Simulator::start(world).unwrap_or_else(|e| panic!("cannot start the simulator: {e}"))
-}
-
-fn connect(sim: &Simulator) -> Node {
-    Node::connect(&sim.address(), TIMEOUT).unwrap_or_else(|e| {
-        panic!(
-            "cannot connect to the simulator: {e}\nplayground log:\n{}",
-            sim.log("asebaplayground").unwrap_or_default()
-        )
-    })
-}
-
-fn pose(sim: &Simulator) -> motion::Pose {
-    let p = sim.pose().unwrap_or_else(|e| panic!("pose: {e}"));
-    motion::Pose {
-        x: p.x,
-        y: p.y,
-        theta: p.angle,
-    }
-}
-
-fn sim_pose(p: motion::Pose) -> Pose {
-    Pose {
-        x: p.x,
-        y: p.y,
-        angle: p.theta,
-    }
-}
-
-/// A PNG of `width_cm × height_cm` at 5 px/cm, black where `dark(x_cm, y_cm)` (y up).
-fn ground(width_cm: u32, height_cm: u32, dark: impl Fn(f64, f64) -> bool) -> Vec<u8> {
-    const PX: u32 = 5;
-    let (w, h) = (width_cm * PX, height_cm * PX);
-    let img = image::GrayImage::from_fn(w, h, |x, y| {
-        let xc = (f64::from(x) + 0.5) / f64::from(PX);
-        let yc = f64::from(height_cm) - (f64::from(y) + 0.5) / f64::from(PX);
-        image::Luma([if dark(xc, yc) { 0 } else { 255 }])
-    });
-    let mut png = Vec::new();
-    img.write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
-        .unwrap();
-    png
-}
-
-fn world(width: f64, height: f64, start: motion::Pose, ground_png: Option<Vec<u8>>) -> World {
-    World {
-        width,
-        height,
-        robot: sim_pose(start),
-        ground_png,
-    }
-}
-
-fn never() -> AtomicBool {
-    AtomicBool::new(false)
-}
+mod playground;
+use playground::{connect, ground, never, pose, predicted_on_white, sim_pose, simulator, world};
 
 #[test]
 #[ignore = "needs the Aseba playground in a private network namespace: run scripts/sim/run-tests.sh"]
@@ -153,12 +88,7 @@ fn dark_ground_costs_four_times_as_much_energy_and_the_leds_show_it() {
     let white = runner.run(&mut node, &segments, &never(), |_| {}).unwrap();
     assert_eq!(white.outcome, Outcome::Finished);
     // The robot's sensors (7.2 cm ahead) stay on white: 20 + 22 + 7.2 < 100.
-    let mut meter = EnergyMeter::new(rule.clone());
-    for s in &segments {
-        for _ in 0..s.ticks {
-            meter.tick(s.left, s.right, [938, 938]);
-        }
-    }
+    let meter = predicted_on_white(&rule, &segments);
     // The LED arguments the program passed to leds.top and leds.circle.
     let base = runner.layout().at(offset::TOP);
     let leds = node.read_memory(base, 11).unwrap();
@@ -284,7 +214,7 @@ fn a_silent_host_is_caught_by_the_watchdog_within_a_second() {
     let mut node = connect(&sim);
     let runner = StepRunner::upload(&mut node, RunOptions::default()).unwrap();
     let segments = motion::segments(&[hpl_core::Symbol::Up; 8], &profile);
-    // Start the run by hand, feed the watchdog once, then go silent with the link still open.
+    // Start the run by hand (the header sets the watchdog), then go silent with the link open.
     let l = runner.layout().clone();
     node.write_memory(
         l.at(offset::TABLE),
