@@ -698,6 +698,14 @@ fn read(
                     );
                 }
                 eprintln!("{}: {e}", path.display());
+                // A page without arrows still gets its picture: the marks that were seen and
+                // ignored show the child why.
+                if let (ReadError::NoArrows(reading), Some(base)) = (&e, overlay_out) {
+                    let out = overlay_path(base, path, photos.len() > 1);
+                    overlay::draw(reading)
+                        .save(&out)
+                        .with_context(|| format!("could not write overlay {}", out.display()))?;
+                }
             }
         }
     }

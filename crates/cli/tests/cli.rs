@@ -187,7 +187,12 @@ fn enormous_png() -> Vec<u8> {
 #[test]
 fn bad_inputs_get_clear_errors_and_the_good_photo_is_still_read() {
     let dir = tempfile::tempdir().unwrap();
-    let good = synth_pages(&dir.path().join("good"), 1, 5, "sheet").remove(0);
+    // The good photo is the committed example sheet (its program is known), so that this test
+    // is about bad inputs, not about how well one synthetic page happens to read.
+    let good = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../examples/sheet.jpg")
+        .canonicalize()
+        .unwrap();
     let jpeg = std::fs::read(&good).unwrap();
     let files: Vec<(&str, Vec<u8>, &str)> = vec![
         ("zero.jpg", vec![], "empty"),
@@ -256,6 +261,32 @@ fn bad_inputs_get_clear_errors_and_the_good_photo_is_still_read() {
         "good photo read: {good_line}"
     );
     assert!(lines[files.len() + 2]["error"].is_string());
+}
+
+#[test]
+fn a_page_without_arrows_still_gets_its_overlay() {
+    let dir = tempfile::tempdir().unwrap();
+    let blank = dir.path().join("blank.png");
+    let mut page = RgbImage::from_pixel(800, 600, Rgb([250, 250, 247]));
+    // One smudge, which is seen and ignored.
+    for y in 300..306 {
+        for x in 400..406 {
+            page.put_pixel(x, y, Rgb([60, 60, 60]));
+        }
+    }
+    page.save(&blank).unwrap();
+    let overlay = dir.path().join("read.png");
+    let o = hpl(&["read", path_str(&blank), "--overlay", path_str(&overlay)]);
+    assert!(!o.status.success(), "no arrows is a failure for that photo");
+    assert!(stderr(&o).contains("no arrows found"), "{}", stderr(&o));
+    let img = image::open(&overlay).expect("overlay written").to_rgb8();
+    assert_eq!(img.dimensions(), (800, 600));
+    // The banner (dark, top left) says so; the paper elsewhere is untouched.
+    assert!(
+        img.get_pixel(2, 2).0.iter().all(|&c| c < 80),
+        "banner drawn"
+    );
+    assert_eq!(img.get_pixel(700, 500).0, [250, 250, 247]);
 }
 
 #[test]

@@ -46,6 +46,11 @@ pub struct GroundTruth {
     pub height: u32,
     /// The symbols in program order.
     pub symbols: Vec<TruthSymbol>,
+    /// What the generator put in the scene (`ink:pencil`, `paper:squared`, `table:dark`,
+    /// `shadow`, `jpeg`…), so an evaluation can say which conditions fail. Empty for photos
+    /// that did not come from the generator.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub tags: Vec<String>,
 }
 
 impl GroundTruth {

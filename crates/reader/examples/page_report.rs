@@ -3,7 +3,9 @@
 //!
 //! Prints the exact-program rate, missed and extra symbols (boxes matched at IoU ≥ 0.5), layout
 //! mode, and the share of matched symbols classified right, overall and per mode. With
-//! `--verbose` it lists every photo that was not read exactly, with what went wrong.
+//! `--verbose` it lists every photo that was not read exactly, with what went wrong. Photos from
+//! `hpl synth sheets` carry scene tags (ink, paper, table, shadow…): the figures are repeated per
+//! tag, so the conditions that fail stand out.
 use hpl_core::{BBox, GroundTruth, LayoutMode};
 use hpl_reader::{Model, Reader};
 use rayon::prelude::*;
@@ -35,7 +37,7 @@ impl Tally {
 
     fn print(&self, label: &str) {
         println!(
-            "{label:6} photos {:3}  exact {:3} ({:.1} %)  mode ok {:3}  missed {:4}/{:4}  extra {:4}  classified {:.1} %  unreadable {}",
+            "{label:14} photos {:3}  exact {:3} ({:.1} %)  mode ok {:3}  missed {:4}/{:4}  extra {:4}  classified {:.1} %  unreadable {}",
             self.photos,
             self.exact,
             100.0 * self.exact as f64 / self.photos.max(1) as f64,
@@ -85,7 +87,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .filter(|p| p.extension().is_some_and(|e| e == "json"))
         .collect();
     truths.sort();
-    let rows: Vec<(LayoutMode, Tally, String)> = truths
+    let rows: Vec<(LayoutMode, Tally, String, Vec<String>)> = truths
         .par_iter()
         .map(|path| {
             let truth: GroundTruth =
@@ -101,7 +103,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 Ok(r) => r,
                 Err(e) => {
                     t.unreadable = 1;
-                    return (truth.mode, t, format!("{}: {e}", truth.image));
+                    return (truth.mode, t, format!("{}: {e}", truth.image), truth.tags);
                 }
             };
             t.mode_ok = usize::from(reading.mode == truth.mode);
@@ -144,14 +146,19 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 truth.mode,
                 t,
                 if t.exact == 1 { String::new() } else { line },
+                truth.tags,
             )
         })
         .collect();
     let mut all = Tally::default();
     let mut sheet = Tally::default();
     let mut cards = Tally::default();
-    for (mode, t, line) in &rows {
+    let mut by_tag: std::collections::BTreeMap<&str, Tally> = Default::default();
+    for (mode, t, line, tags) in &rows {
         all.add(t);
+        for tag in tags {
+            by_tag.entry(tag).or_default().add(t);
+        }
         match mode {
             LayoutMode::Sheet => sheet.add(t),
             LayoutMode::Cards => cards.add(t),
@@ -163,5 +170,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     all.print("all");
     sheet.print("sheet");
     cards.print("cards");
+    if !by_tag.is_empty() {
+        println!("by scene tag (a photo counts under each of its tags):");
+        for (tag, t) in &by_tag {
+            t.print(tag);
+        }
+    }
     Ok(())
 }

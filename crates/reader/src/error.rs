@@ -14,9 +14,11 @@ pub enum ReadError {
     /// Training failed.
     #[error("training failed: {0}")]
     Classify(#[from] hpl_classify::ClassifyError),
-    /// The photo was analysed but holds no arrows.
+    /// The photo was analysed but holds no arrows. The (empty) reading is kept, with the
+    /// marks that were seen and ignored, so that an overlay can still show the child what the
+    /// camera saw.
     #[error("no arrows found in the photo")]
-    NoArrows,
+    NoArrows(Box<crate::Reading>),
     /// A model file is unusable.
     #[error("model {path}: {reason}")]
     Model {

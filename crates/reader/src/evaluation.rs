@@ -112,7 +112,7 @@ pub fn evaluate_pages(
         let truth = &page.truth;
         let reading = match outcome {
             Ok(r) => r,
-            Err(ReadError::NoArrows) => {
+            Err(ReadError::NoArrows(_)) => {
                 eval.missed += truth.symbols.len();
                 if truth.symbols.is_empty() {
                     eval.exact += 1;

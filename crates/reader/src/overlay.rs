@@ -97,15 +97,19 @@ pub fn draw(reading: &Reading) -> RgbImage {
         };
         label(&mut image, b.x0 as i32, y, &text, scale, colour);
     }
-    let banner = format!(
-        "{} ({} symbols{})",
-        reading.program().to_arrows(),
-        reading.symbols.len(),
-        match reading.unsure_positions().len() {
-            0 => String::new(),
-            n => format!(", {n} to redraw"),
-        }
-    );
+    let banner = if reading.symbols.is_empty() {
+        "no arrows found: draw them darker or closer, then take the photo again".to_string()
+    } else {
+        format!(
+            "{} ({} symbols{})",
+            reading.program().to_arrows(),
+            reading.symbols.len(),
+            match reading.unsure_positions().len() {
+                0 => String::new(),
+                n => format!(", {n} to redraw"),
+            }
+        )
+    };
     label(&mut image, 0, 0, &banner, scale, Rgb([40, 40, 40]));
     image
 }

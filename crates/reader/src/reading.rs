@@ -126,9 +126,6 @@ impl Reader {
     }
 
     fn read_page(&self, photo: Photo, page: Page) -> Result<Reading, ReadError> {
-        if page.glyphs.is_empty() {
-            return Err(ReadError::NoArrows);
-        }
         let predictions: Vec<_> = page
             .glyphs
             .par_iter()
@@ -160,11 +157,15 @@ impl Reader {
             })
             .collect();
         let rejected = page.rejected.iter().map(to_photo).collect();
-        Ok(Reading {
+        let reading = Reading {
             mode: page.mode,
             symbols,
             rejected,
             photo,
-        })
+        };
+        if reading.symbols.is_empty() {
+            return Err(ReadError::NoArrows(Box::new(reading)));
+        }
+        Ok(reading)
     }
 }

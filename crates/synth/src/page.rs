@@ -32,7 +32,7 @@
 //! every seed yields valid ground truth.
 
 use crate::photo::{Effects, jpeg_roundtrip};
-use crate::render::{Canvas, Coverage, Ink, InkKind, Paper, composite, rasterize};
+use crate::render::{Canvas, Coverage, Ink, InkKind, Paper, Ruling, composite, rasterize};
 use crate::strokes::{self, Glyph, HeadInfo, HeadStyle, Point, Stroke};
 use crate::util::{Homography, Rng, chance, clamped_normal, fbm, hash2, int, mix, uni, weighted};
 use hpl_core::{BBox, GroundTruth, LayoutMode, Symbol, TruthSymbol};
@@ -447,12 +447,19 @@ fn attempt(seed: u64, mode: LayoutMode, w: u32, h: u32) -> Option<(RgbImage, Gro
             }
         }
     }
-    Effects::random(&mut rng, long / 1600.0).apply(&mut canvas);
+    let effects = Effects::random(&mut rng, long / 1600.0);
+    effects.apply(&mut canvas);
+    let mut tags = scene_tags(&scene, &inks, &effects);
+    if !marks.is_empty() {
+        tags.push("distractors".to_string());
+    }
     let mut img = canvas.to_image();
     if chance(&mut rng, 0.5) {
         let q = rng.random_range(55..=92u8);
         img = jpeg_roundtrip(&img, q).ok()?;
+        tags.push("jpeg".to_string());
     }
+    tags.sort();
     Some((
         img,
         GroundTruth {
@@ -461,8 +468,47 @@ fn attempt(seed: u64, mode: LayoutMode, w: u32, h: u32) -> Option<(RgbImage, Gro
             width: w,
             height: h,
             symbols,
+            tags,
         },
     ))
+}
+
+/// Tags naming the scene's conditions (see [`GroundTruth::tags`]), deduplicated.
+fn scene_tags(scene: &Scene, inks: &[Ink], effects: &Effects) -> Vec<String> {
+    let mut tags = Vec::new();
+    for ink in inks {
+        tags.push(
+            match ink.kind {
+                InkKind::Pencil => "ink:pencil",
+                InkKind::Ballpoint => "ink:ballpoint",
+                InkKind::FeltTip => "ink:felt-tip",
+            }
+            .to_string(),
+        );
+    }
+    for r in &scene.rects {
+        tags.push(
+            match r.paper.ruling {
+                Ruling::Plain => "paper:plain",
+                Ruling::Ruled { .. } => "paper:ruled",
+                Ruling::Squared { .. } => "paper:squared",
+            }
+            .to_string(),
+        );
+    }
+    if let Some(t) = &scene.table {
+        let kind = ["wood", "grey", "coloured", "dark", "patterned"];
+        tags.push(format!("table:{}", kind.get(t.kind).unwrap_or(&"other")));
+    }
+    if effects.shadow.is_some() {
+        tags.push("shadow".to_string());
+    }
+    if effects.noise > 0.02 {
+        tags.push("noisy".to_string());
+    }
+    tags.sort();
+    tags.dedup();
+    tags
 }
 
 fn random_symbol(rng: &mut Rng) -> Symbol {
@@ -897,6 +943,7 @@ pub(crate) fn render_page_sized(
             width: w,
             height: h,
             symbols: vec![],
+            tags: vec![],
         },
     )
 }

@@ -108,3 +108,39 @@ fn write_pages_writes_jpeg_and_truth() {
     let img = image::open(d.path().join("page_00000.jpg")).unwrap();
     assert_eq!((img.width(), img.height()), (truth.width, truth.height));
 }
+
+#[test]
+fn pages_name_their_scene_conditions() {
+    let mut seen = std::collections::BTreeSet::new();
+    for seed in 0..40u64 {
+        let (_, truth) = hpl_synth::render_page_sized(seed, None, 300, 400);
+        if truth.symbols.is_empty() {
+            continue; // the generator's blank fallback
+        }
+        assert!(
+            truth.tags.iter().any(|t| t.starts_with("ink:")),
+            "seed {seed}: {:?}",
+            truth.tags
+        );
+        assert!(truth.tags.iter().any(|t| t.starts_with("paper:")));
+        assert!(truth.tags.windows(2).all(|w| w[0] < w[1]), "sorted, unique");
+        seen.extend(truth.tags);
+    }
+    for tag in [
+        "ink:pencil",
+        "ink:ballpoint",
+        "ink:felt-tip",
+        "paper:plain",
+        "shadow",
+    ] {
+        assert!(
+            seen.contains(tag),
+            "{tag} never drawn in 40 pages: {seen:?}"
+        );
+    }
+    // The tags survive the JSON round trip the evaluation reads back.
+    let (_, truth) = hpl_synth::render_page_sized(3, None, 300, 400);
+    let back: hpl_core::GroundTruth =
+        serde_json::from_str(&serde_json::to_string(&truth).unwrap()).unwrap();
+    assert_eq!(back.tags, truth.tags);
+}

@@ -8,13 +8,19 @@
 //!    midpoint between the table level and the card level; the component of those overlapping
 //!    the region most, holes filled (the ink on the card is a hole of its bright paper), eroded
 //!    by `max(2, 2.5·u)` px so the card's anti-aliased edge and the table never count as ink.
+//!    A card less than 20 levels brighter than the table (a pastel card on a tablecloth's
+//!    white checks) is taken as its block region instead, which the layout has already cut
+//!    free of the table.
+//!    Bright table bits that join the card through the one-block ring (white checks of a
+//!    tablecloth) are cut off by an opening with a square of ¾ block radius.
 //! 2. **Per-card binarisation**: the hysteresis thresholds come from the histogram of the card's
 //!    own pixels (a gridded card next to a plain one no longer raises the plain card's
 //!    thresholds, and a faint pencil card keeps its strokes).
 //! 3. **Rulings** of a squared or lined card are removed: thin (≤ `max(3, 2.5·u)` px) lines
 //!    across ≥ 60 % of the card, and only where at least 3 parallel ones are found (a single
 //!    long straight line is the arrow's shaft).
-//! 4. Components: specks dropped; the rest grouped by gaps (as on crops), and the group with
+//! 4. Components: specks dropped, and ink lying mostly within one block of the card's outline
+//!    (its edge, or table showing at it) dropped; the rest grouped by gaps (as on crops), and the group with
 //!    the most ink is the card's glyph. No "long thin" rule: the pixel mask keeps the card's
 //!    edge out, and a pencil shaft is long and thin.
 
@@ -82,8 +88,10 @@ pub fn card_glyph(
     if cw < 4 || ch < 4 {
         return None;
     }
-    // 1. Card pixels.
+    // 1. Card pixels. A card hardly brighter than the table (a pastel card on white checks)
+    // cannot be told from it pixel by pixel: its block region stands for it.
     let t = card.table + 0.5 * (card.level - card.table);
+    let clear = card.level - card.table >= 20.0;
     let data = rgb.as_raw();
     let mut bright = vec![0u8; cw * ch];
     let mut core = vec![false; cw * ch];
@@ -97,7 +105,7 @@ pub fn card_glyph(
             }
             let p = &data[(gy * w + gx) * 3..(gy * w + gx) * 3 + 3];
             let l = (p[0] as f64 + 2.0 * p[1] as f64 + p[2] as f64) / 4.0;
-            if l >= t {
+            if (clear && l >= t) || (!clear && card.region[bi] != 0) {
                 bright[y * cw + x] = 1;
             }
             core[y * cw + x] = card.region[bi] != 0;
@@ -176,6 +184,11 @@ pub fn card_glyph(
         }
     }
     let mut mask: Vec<u8> = outside.iter().map(|&o| (!o) as u8).collect();
+    // Bright bits of the table just outside the card (white checks of a tablecloth) may join
+    // the card through the one-block ring; an opening of the filled card by a square wider
+    // than that ring cuts them off, and the largest piece left is the card.
+    open_square(&mut mask, cw, ch, (block * 3).div_ceil(4));
+    let mut mask = largest_component(&mask, cw, ch);
     let r = (2.5 * unit).round().max(2.0) as usize;
     for _ in 0..r {
         mask = preprocess::erode3(&mask, cw, ch);
@@ -238,9 +251,25 @@ pub fn card_glyph(
             b.y1 + y0 as u32,
         )
     };
+    // Ink hugging the card's outline (its edge or the table showing at it) is not the glyph:
+    // a component with most of its pixels within one block of the outline is dropped.
+    let inner = {
+        let e = window_pass(&mask, cw, ch, block, true, true);
+        window_pass(&e, cw, ch, block, false, true)
+    };
+    let mut inside = vec![0usize; labels.components.len() + 1];
+    for (l, &m) in labels.labels.iter().zip(&inner) {
+        if *l != 0 && m != 0 {
+            inside[*l as usize] += 1;
+        }
+    }
     let mut groups = Vec::new();
     for (k, c) in labels.components.iter().enumerate() {
         if (c.area as f64) < speck {
+            continue;
+        }
+        if 2 * inside[k + 1] < c.area as usize {
+            rejected.push(shift(&c.bbox));
             continue;
         }
         groups.push(segment::Group {
@@ -286,4 +315,146 @@ pub fn card_glyph(
         ink: kept,
         crop: BBox::new(x0 as u32, y0 as u32, x1 as u32, y1 as u32),
     })
+}
+
+/// Runs of a binary mask along one axis: out = 1 where the `(2r+1)` window around the pixel
+/// holds at least `need` ones (`need` = window size: erosion, outside counts as 0; 1: dilation).
+fn window_pass(src: &[u8], w: usize, h: usize, r: usize, horizontal: bool, erode: bool) -> Vec<u8> {
+    let (len, lines) = if horizontal { (w, h) } else { (h, w) };
+    let at = |line: usize, k: usize| {
+        if horizontal {
+            line * w + k
+        } else {
+            k * w + line
+        }
+    };
+    let mut out = vec![0u8; w * h];
+    let mut prefix = vec![0u32; len + 1];
+    for line in 0..lines {
+        for k in 0..len {
+            prefix[k + 1] = prefix[k] + u32::from(src[at(line, k)] != 0);
+        }
+        for k in 0..len {
+            let lo = k.saturating_sub(r);
+            let hi = (k + r + 1).min(len);
+            let ones = prefix[hi] - prefix[lo];
+            let v = if erode {
+                k >= r && k + r < len && ones as usize == 2 * r + 1
+            } else {
+                ones > 0
+            };
+            out[at(line, k)] = u8::from(v);
+        }
+    }
+    out
+}
+
+/// Morphological opening by a `(2r+1)²` square (separable, prefix sums).
+fn open_square(mask: &mut Vec<u8>, w: usize, h: usize, r: usize) {
+    if r == 0 || w == 0 || h == 0 {
+        return;
+    }
+    let e = window_pass(
+        &window_pass(mask, w, h, r, true, true),
+        w,
+        h,
+        r,
+        false,
+        true,
+    );
+    *mask = window_pass(
+        &window_pass(&e, w, h, r, true, false),
+        w,
+        h,
+        r,
+        false,
+        false,
+    );
+}
+
+/// The largest 4-connected component of a binary mask.
+fn largest_component(mask: &[u8], w: usize, h: usize) -> Vec<u8> {
+    let mut comp = vec![0u32; w * h];
+    let mut best = (0u32, 0usize);
+    let mut next = 1u32;
+    let mut stack = Vec::new();
+    for start in 0..w * h {
+        if mask[start] == 0 || comp[start] != 0 {
+            continue;
+        }
+        let id = next;
+        next += 1;
+        comp[start] = id;
+        stack.push(start);
+        let mut size = 0usize;
+        while let Some(i) = stack.pop() {
+            size += 1;
+            let (x, y) = (i % w, i / w);
+            let mut push = |j: usize| {
+                if mask[j] != 0 && comp[j] == 0 {
+                    comp[j] = id;
+                    stack.push(j);
+                }
+            };
+            if x > 0 {
+                push(i - 1);
+            }
+            if x + 1 < w {
+                push(i + 1);
+            }
+            if y > 0 {
+                push(i - w);
+            }
+            if y + 1 < h {
+                push(i + w);
+            }
+        }
+        if size > best.1 {
+            best = (id, size);
+        }
+    }
+    comp.iter()
+        .map(|&c| u8::from(c != 0 && c == best.0))
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn opening_cuts_a_thin_strip_off_a_square() {
+        let (w, h) = (40, 30);
+        let mut m = vec![0u8; w * h];
+        for y in 5..25 {
+            for x in 5..25 {
+                m[y * w + x] = 1;
+            }
+        }
+        // A 4-px strip leaving the square to the right.
+        for y in 12..16 {
+            for x in 25..38 {
+                m[y * w + x] = 1;
+            }
+        }
+        open_square(&mut m, w, h, 3);
+        assert_eq!(m[14 * w + 32], 0, "the strip is cut off");
+        assert_eq!(m[14 * w + 14], 1, "the square stays");
+        assert_eq!(m[5 * w + 5], 1, "square corners survive a square opening");
+        let kept = m.iter().filter(|&&v| v != 0).count();
+        assert_eq!(kept, 400);
+    }
+
+    #[test]
+    fn largest_component_keeps_only_the_biggest() {
+        let (w, h) = (10, 4);
+        let mut m = vec![0u8; w * h];
+        m[0] = 1;
+        for x in 4..9 {
+            m[2 * w + x] = 1;
+        }
+        let l = largest_component(&m, w, h);
+        assert_eq!(l[0], 0);
+        assert_eq!(l.iter().filter(|&&v| v != 0).count(), 5);
+    }
 }

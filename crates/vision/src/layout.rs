@@ -8,13 +8,21 @@
 //! holes (loops of thick ink, glyph interiors) are filled, and regions inside them are absorbed
 //! unless clearly brighter (a card on a table is a hole of the table, not part of it).
 //!
-//! * **Cards**: regions of 0.08–20 % of the frame (cards on a far-away table are ~8×6 blocks),
-//!   holding ink (≥ 15 pixels of strength ≥ 32 in the interior: blank checks of a tablecloth
-//!   are not cards, and only inked candidates define the typical card size), clearly brighter than the frame's median block
-//!   (the table: +30 levels), filling ≥ 75 % of their minimum-area rectangle (imageproc's
-//!   `min_area_rect`, so rotated cards count), and of similar size (within ×0.3…×3 of the median
-//!   card candidate). The card interior is its region eroded by one block, which keeps the
-//!   card's edge and shadow out.
+//! * **Cards**: regions of 0.08–20 % of the frame (cards on a far-away table are ~8×6 blocks)
+//!   that fill ≥ 75 % of their minimum-area rectangle (imageproc's `min_area_rect`, so rotated
+//!   cards count). A card touching an equally bright part of the table (the white checks of a
+//!   tablecloth) leaks into it and fills its rectangle badly: such a region (fill < 85 %) is
+//!   opened by a square a fifth (then three tenths) of its size wide, which cuts the leaks
+//!   off, and judged on its largest remaining piece if that fills ≥ 80 %. A card must be
+//!   clearly brighter than the frame's median block (the table: +30 levels), or, on a bright
+//!   patterned table whose median is paper-like, a clean rectangle (fill ≥ 85 %) at least as
+//!   bright as the median − 10. It must hold ink (≥ 15 pixels of strength ≥ 32 in its interior:
+//!   blank checks are not cards), but ink on under 30 % of its interior pixels (a coloured check
+//!   seen against white ones is "ink" all over). Candidates must be of similar size, within
+//!   ×0.3…×3 of the typical candidate, the median weighted by squared area (a crowd of small
+//!   bright patches cannot define it; on the 27 patterned-table photos of seed 4 the plain
+//!   median let 60 white checks outvote 5 cards). The card interior is its region eroded by one
+//!   block, which keeps the card's edge and shadow out.
 //! * **Sheet**: the brightest region covering ≥ 8 % of the frame (and at least as bright as the
 //!   median block minus 10 levels; a dark table can be larger than the sheet), holes filled, eroded by one block (paper edge,
 //!   shadow). When no such region exists (the sheet fills the frame, or the photo is a close
@@ -175,25 +183,59 @@ pub fn analyse_layout(
     let frame = n as f64;
     // Card candidates.
     let mut cands: Vec<(usize, f64)> = Vec::new();
+    let mut replacements = Vec::new();
     for (ri, r) in regions.iter().enumerate() {
         if !alive[ri] {
             continue;
         }
         let a = r.filled.len() as f64;
-        if a < 0.0008 * frame || a > 0.20 * frame || r.mean < median + 30.0 {
+        if a < 0.0008 * frame || a > 0.20 * frame || r.mean < median - 10.0 {
             continue;
         }
-        let pts: Vec<Point<i32>> = r
-            .filled
-            .iter()
-            .map(|&i| Point::new((i % bw) as i32, (i / bw) as i32))
-            .collect();
-        let rect = imageproc::geometry::min_area_rect(&pts);
-        let rect_area = quad_area(&rect) + perimeter(&rect) / 2.0 + 1.0;
-        if a / rect_area < 0.75 {
+        let mut fill = rect_fill(&r.filled, bw);
+        let mut mean = r.mean;
+        let mut repaired = None;
+        if fill < 0.85 {
+            // A card whose edge touches an equally bright part of the table (the white checks
+            // of a tablecloth) leaks into it: an opening as wide as a fifth of the card cuts
+            // the leaks off, and the card is judged on what remains.
+            for frac in [0.2, 0.3] {
+                let rad = (frac * a.sqrt()).ceil() as usize;
+                let opened = open_cells(&r.filled, bw, rad);
+                let oa = opened.len() as f64;
+                if oa < 0.0008 * frame {
+                    break;
+                }
+                let of = rect_fill(&opened, bw);
+                if of >= 0.8 && of > fill {
+                    fill = of;
+                    mean = opened.iter().map(|&i| luma[i] as f64).sum::<f64>() / oa;
+                    repaired = Some(opened);
+                    break;
+                }
+            }
+        }
+        if fill < 0.75 {
             continue;
         }
+        // Clearly brighter than the table, or, on a bright patterned table, a clean
+        // rectangle at least about as bright as it.
+        if mean < median + 30.0 && !(fill >= 0.85 && mean >= median - 10.0) {
+            continue;
+        }
+        let a = match repaired {
+            Some(cells) => {
+                let a = cells.len() as f64;
+                replacements.push((ri, cells, mean));
+                a
+            }
+            None => a,
+        };
         cands.push((ri, a));
+    }
+    for (ri, cells, mean) in replacements {
+        regions[ri].filled = cells;
+        regions[ri].mean = mean;
     }
     let mut cards = Vec::new();
     let mut card_means = Vec::new();
@@ -204,12 +246,29 @@ pub fn analyse_layout(
         for &i in &regions[ri].filled {
             mask[i] = 1;
         }
-        ink_in(&erode4(&mask, bw, bh), block_ink) >= MIN_CARD_INK
+        let interior = erode4(&mask, bw, bh);
+        let ink = ink_in(&interior, block_ink);
+        // A glyph's strokes cover a small share of its card; a patch that is "ink" all over
+        // is a coloured check of the tablecloth, seen against the white ones.
+        let cells = interior.iter().filter(|&&m| m != 0).count() as u64;
+        ink >= MIN_CARD_INK
+            && (ink as f64) < MAX_CARD_INK_SHARE * (cells * (block * block) as u64) as f64
     });
     if !cands.is_empty() {
+        // The typical card: the median candidate area weighted by its square, so that a crowd of
+        // small bright patches (checks of a tablecloth with a speck of grain) cannot define it.
         let mut areas: Vec<f64> = cands.iter().map(|c| c.1).collect();
         areas.sort_by(|a, b| a.total_cmp(b));
-        let med = areas[areas.len() / 2];
+        let total: f64 = areas.iter().map(|a| a * a).sum();
+        let mut acc = 0.0;
+        let mut med = areas[areas.len() - 1];
+        for &a in &areas {
+            acc += a * a;
+            if 2.0 * acc >= total {
+                med = a;
+                break;
+            }
+        }
         for &(ri, a) in &cands {
             if a < 0.3 * med || a > 3.0 * med {
                 continue;
@@ -290,6 +349,11 @@ pub fn analyse_layout(
 /// Evidence pixels a card interior must hold to count as a card with a glyph.
 const MIN_CARD_INK: u64 = 15;
 
+/// Largest share of a card interior's pixels that may be ink evidence: children's strokes
+/// cover well under a third of a card, and the grid of a squared card (ink evidence too) with
+/// them stays under a half.
+const MAX_CARD_INK_SHARE: f64 = 0.5;
+
 fn ink_in(mask: &[u8], block_ink: &[u16]) -> u64 {
     mask.iter()
         .zip(block_ink)
@@ -368,6 +432,106 @@ fn fill_holes(cells: &[usize], bw: usize, _bh: usize) -> Vec<usize> {
         .collect()
 }
 
+/// Share of the minimum-area rectangle (imageproc's `min_area_rect`, so rotated cards count)
+/// that the cells fill; the rectangle's area is taken from cell centres, plus half its
+/// perimeter and one cell for the cells' own extent.
+fn rect_fill(cells: &[usize], bw: usize) -> f64 {
+    let pts: Vec<Point<i32>> = cells
+        .iter()
+        .map(|&i| Point::new((i % bw) as i32, (i / bw) as i32))
+        .collect();
+    let rect = imageproc::geometry::min_area_rect(&pts);
+    let rect_area = quad_area(&rect) + perimeter(&rect) / 2.0 + 1.0;
+    cells.len() as f64 / rect_area
+}
+
+/// Morphological opening of a set of cells by a `(2·rad+1)²` square, then its largest
+/// 4-connected component: parts of the region narrower than the square are cut off.
+fn open_cells(cells: &[usize], bw: usize, rad: usize) -> Vec<usize> {
+    if cells.is_empty() {
+        return Vec::new();
+    }
+    let (mut x0, mut y0, mut x1, mut y1) = (usize::MAX, usize::MAX, 0, 0);
+    for &i in cells {
+        let (x, y) = (i % bw, i / bw);
+        x0 = x0.min(x);
+        y0 = y0.min(y);
+        x1 = x1.max(x);
+        y1 = y1.max(y);
+    }
+    let (w, h) = (x1 - x0 + 1, y1 - y0 + 1);
+    let mut m = vec![0u8; w * h];
+    for &i in cells {
+        m[(i / bw - y0) * w + (i % bw - x0)] = 1;
+    }
+    // Separable min (erosion; outside the box counts as empty) then max (dilation).
+    let pass = |src: &[u8], horizontal: bool, take_min: bool| -> Vec<u8> {
+        let mut out = vec![0u8; w * h];
+        for y in 0..h {
+            for x in 0..w {
+                let (c, len) = if horizontal { (x, w) } else { (y, h) };
+                let lo = c.saturating_sub(rad);
+                let hi = (c + rad).min(len - 1);
+                let at = |k: usize| {
+                    if horizontal {
+                        src[y * w + k]
+                    } else {
+                        src[k * w + x]
+                    }
+                };
+                out[y * w + x] = if take_min {
+                    u8::from(c >= rad && c + rad < len && (lo..=hi).all(|k| at(k) != 0))
+                } else {
+                    u8::from((lo..=hi).any(|k| at(k) != 0))
+                };
+            }
+        }
+        out
+    };
+    let eroded = pass(&pass(&m, true, true), false, true);
+    let opened = pass(&pass(&eroded, true, false), false, false);
+    // Largest 4-connected component of the opened cells.
+    let mut seen = vec![false; w * h];
+    let mut best: Vec<usize> = Vec::new();
+    let mut stack = Vec::new();
+    for s in 0..w * h {
+        if opened[s] == 0 || seen[s] {
+            continue;
+        }
+        let mut comp = Vec::new();
+        seen[s] = true;
+        stack.push(s);
+        while let Some(i) = stack.pop() {
+            comp.push(i);
+            let (x, y) = (i % w, i / w);
+            let mut visit = |j: usize| {
+                if opened[j] != 0 && !seen[j] {
+                    seen[j] = true;
+                    stack.push(j);
+                }
+            };
+            if x > 0 {
+                visit(i - 1);
+            }
+            if x + 1 < w {
+                visit(i + 1);
+            }
+            if y > 0 {
+                visit(i - w);
+            }
+            if y + 1 < h {
+                visit(i + w);
+            }
+        }
+        if comp.len() > best.len() {
+            best = comp;
+        }
+    }
+    best.into_iter()
+        .map(|i| (i / w + y0) * bw + (i % w + x0))
+        .collect()
+}
+
 fn erode4(mask: &[u8], bw: usize, bh: usize) -> Vec<u8> {
     let mut out = vec![0u8; bw * bh];
     for y in 1..bh.saturating_sub(1) {
@@ -399,4 +563,63 @@ fn mask_bbox(mask: &[u8], bw: usize, bh: usize, block: usize) -> Option<BBox> {
             (y1 * block) as u32,
         )
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn opening_cuts_a_leak_off_a_card_region() {
+        // A 20×28-cell card with a 6×6 check attached to its right side.
+        let bw = 60;
+        let mut cells = Vec::new();
+        for y in 10..38 {
+            for x in 10..30 {
+                cells.push(y * bw + x);
+            }
+        }
+        for y in 20..26 {
+            for x in 30..36 {
+                cells.push(y * bw + x);
+            }
+        }
+        let fill_before = rect_fill(&cells, bw);
+        let opened = open_cells(&cells, bw, 4);
+        assert_eq!(
+            opened.len(),
+            20 * 28,
+            "the card stays whole, the check goes"
+        );
+        assert!(opened.iter().all(|&i| i % bw < 30));
+        assert!(rect_fill(&opened, bw) > fill_before);
+        assert!(rect_fill(&opened, bw) > 0.9);
+    }
+
+    #[test]
+    fn a_check_that_is_ink_all_over_is_not_a_card() {
+        // Bright uniform map with two equal squares: one holding a thin stroke, one "inked"
+        // everywhere (a coloured check seen against white ones). Only the first is a card.
+        let (bw, bh) = (80, 40);
+        let mut luma = vec![60u8; bw * bh];
+        let mut ink = vec![0u16; bw * bh];
+        for y in 10..30 {
+            for x in 10..30 {
+                luma[y * bw + x] = 220;
+            }
+            for x in 45..65 {
+                luma[y * bw + x] = 220;
+                ink[y * bw + x] = 64;
+            }
+            ink[y * bw + 20] = 3;
+        }
+        let lay = analyse_layout(&luma, &ink, bw, bh, 8);
+        assert_eq!(
+            lay.cards.len(),
+            1,
+            "{:?}",
+            lay.cards.iter().map(|c| c.bbox).collect::<Vec<_>>()
+        );
+        assert!(lay.cards[0].bbox.x1 <= 30 * 8);
+    }
 }

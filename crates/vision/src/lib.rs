@@ -6,7 +6,8 @@
 //!    downscaling of JPEGs, EXIF orientation. See the `decode` module.
 //! 2. `preprocess` — flat-field (block-max closing for the layout and cards; for a sheet the
 //!    lower of that and a median of block quartiles), colour-aware ink strength, hysteresis
-//!    binarisation with a global contrast floor, 3×3 closing.
+//!    binarisation with a global contrast floor (thresholds measured tile by tile on a sheet),
+//!    3×3 closing, halos cut mark by mark.
 //! 3. `layout` — sheet vs cards from a low-resolution brightness map; sheet or card interiors.
 //!    Cards are then redone one by one at pixel resolution (`cards`: card pixels, per-card
 //!    thresholds, grid removal, the card's glyph).
@@ -190,8 +191,31 @@ pub fn analyse(photo: &Photo, mode: Option<LayoutMode>) -> Result<Page, VisionEr
         sheet_strength = preprocess::strength(rgb, preprocess::Params::SHEET).strength;
         let hist = preprocess::masked_hist(&sheet_strength, w, h, &lay.sheet, block, bw);
         let total = hist.iter().map(|&c| c as u64).sum::<u64>().max(1);
-        sheet_low = preprocess::thresholds(&hist, total, preprocess::FLOORS).0;
-        preprocess::binarise(&sheet_strength, w, h, &hist)
+        let (low, sheet_seed) = preprocess::thresholds(&hist, total, preprocess::FLOORS);
+        sheet_low = low;
+        let mut ink = preprocess::binarise_tiled(
+            &sheet_strength,
+            w,
+            h,
+            &lay.sheet,
+            block,
+            bw,
+            preprocess::THRESHOLD_TILES,
+        );
+        // Halos are judged mark by mark (see `preprocess::trim_halos`). This runs before the
+        // sheet mask, so the sheet's rulings, joined through its edge to the table's texture,
+        // form one network whose cut is the seed threshold: faint rulings below it go, which
+        // helps their removal (measured: 85 of 200 test photos exact against 81 when trimmed
+        // after masking).
+        preprocess::trim_halos(
+            &mut ink,
+            &sheet_strength,
+            w,
+            h,
+            preprocess::HALO_SHARE,
+            sheet_seed,
+        );
+        ink
     };
     let mask_with = |ink: &mut [u8], m: &[u8]| {
         for y in 0..h {

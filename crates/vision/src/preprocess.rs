@@ -39,6 +39,18 @@
 //!    stroke and its lighter grains join it; isolated JPEG noise and paper texture never reach
 //!    `high`. The absolute floors (16/255 ≈ 6 %, 34/255 ≈ 13 % darker than the paper) are the
 //!    global contrast floor that makes a blank page produce no ink at all.
+//!
+//!    On a sheet the thresholds are measured **tile by tile** ([`binarise_tiled`], 4×4 tiles,
+//!    blended bilinearly, never below the global ones): a broad shadow's edge or a grainy corner
+//!    binarised as noise with global thresholds; measured locally, that tile gets its own,
+//!    higher ones. (Letting clean tiles go *below* the global thresholds kept more faint pencil
+//!    but binarised the grid of squared paper.) Then [`trim_halos`] cuts, mark by mark, pixels
+//!    weaker than 20 % of the mark's own 90th-percentile strength (never above the seed
+//!    threshold): JPEG ringing and blur around bold felt-tip glued neighbouring arrows into one
+//!    blob. Measured on 3 × 200 synthetic photos (seeds 3, 4, 5), sheets read exactly: 49, 36, 46
+//!    before; 53, 44, 47 with the tiles alone; 54, 49, 48 with the trim at 20 % (at 30 %: 49,
+//!    50, 45, more symbols missed). Seeds 3–5 were all looked at while choosing these; seed 6
+//!    was kept aside for the figure in the README.
 //! 4. **Morphology**: a 3×3 closing fills pinholes and grain gaps in strokes and smooths edges;
 //!    no opening (it would erase 1–2 px ballpoint lines) — specks are removed later by size,
 //!    relative to the other marks on the page.
@@ -325,6 +337,163 @@ fn interp_index(x: usize, block: usize, n: usize) -> (usize, usize, f32) {
     (i0, i1, pos - i0 as f32)
 }
 
+/// Lowest share of the global thresholds a tile's thresholds may fall to. At 1 a tile can only
+/// raise them: letting clean tiles go down to ⅔ binarised the grid of squared paper in them
+/// (seed 3 sheets: 256 symbols missed against 220 at 1).
+pub const TILE_FLOOR: f32 = 1.0;
+
+/// Tiles per side of the sheet for [`binarise_tiled`].
+pub const THRESHOLD_TILES: usize = 4;
+
+/// Hysteresis with thresholds measured tile by tile: the sheet (`mask`, in blocks) is cut into
+/// `tiles × tiles` tiles, each tile's thresholds come from its own histogram (see
+/// [`thresholds`]; a tile with too little sheet in it takes the global ones), and every pixel
+/// uses the bilinear blend of the four nearest tile centres. A broad shadow's edge or a
+/// grainy corner binarises as noise under thresholds measured over the whole sheet; measured
+/// locally, that part gets higher ones. A tile's thresholds are never below [`TILE_FLOOR`] ×
+/// the global ones, so a clean tile does not binarise its grain or the grid of squared paper.
+/// Returns the ink (after the usual 3×3 closing).
+pub fn binarise_tiled(
+    strength: &[u8],
+    w: usize,
+    h: usize,
+    mask: &[u8],
+    block: usize,
+    bw: usize,
+    tiles: usize,
+) -> Vec<u8> {
+    let global_hist = masked_hist(strength, w, h, mask, block, bw);
+    let global_total = global_hist.iter().map(|&c| c as u64).sum::<u64>().max(1);
+    let global = thresholds(&global_hist, global_total, FLOORS);
+    let tiles = tiles.max(1);
+    let (tw, th) = (w.div_ceil(tiles).max(1), h.div_ceil(tiles).max(1));
+    let mut hists = vec![[0u32; 256]; tiles * tiles];
+    for y in 0..h {
+        let mrow = &mask[(y / block) * bw..];
+        let ty = (y / th).min(tiles - 1);
+        for (x, &v) in strength[y * w..(y + 1) * w].iter().enumerate() {
+            if mrow[x / block] != 0 {
+                hists[ty * tiles + (x / tw).min(tiles - 1)][v as usize] += 1;
+            }
+        }
+    }
+    let tile_area = (tw * th) as u64;
+    let per_tile: Vec<(f32, f32)> = hists
+        .iter()
+        .map(|hist| {
+            let total = hist.iter().map(|&c| c as u64).sum::<u64>();
+            if total * 4 < tile_area {
+                return (global.0 as f32, global.1 as f32);
+            }
+            let (lo, hi) = thresholds(hist, total, FLOORS);
+            let lo = (lo as f32).max(global.0 as f32 * TILE_FLOOR);
+            let hi = (hi as f32).max(global.1 as f32 * TILE_FLOOR);
+            (lo, hi)
+        })
+        .collect();
+    // Per-pixel thresholds by bilinear blending of the tile centres, computed only for pixels
+    // that pass the global ones (tiles never go below them, so no other pixel can be ink).
+    let axis = |c: usize, size: usize| -> (usize, usize, f32) {
+        let pos = (c as f32 + 0.5) / size as f32 - 0.5;
+        if pos <= 0.0 {
+            return (0, 0, 0.0);
+        }
+        let i0 = (pos.floor() as usize).min(tiles - 1);
+        let i1 = (i0 + 1).min(tiles - 1);
+        (i0, i1, pos - i0 as f32)
+    };
+    let xs: Vec<_> = (0..w).map(|x| axis(x, tw)).collect();
+    let ys: Vec<_> = (0..h).map(|y| axis(y, th)).collect();
+    let local = |i: usize| -> (f32, f32) {
+        let ((x0, x1, fx), (y0, y1, fy)) = (xs[i % w], ys[i / w]);
+        let (a, b) = (per_tile[y0 * tiles + x0], per_tile[y0 * tiles + x1]);
+        let (c, d) = (per_tile[y1 * tiles + x0], per_tile[y1 * tiles + x1]);
+        let mix = |a: f32, b: f32, c: f32, d: f32| {
+            let top = a + (b - a) * fx;
+            let bot = c + (d - c) * fx;
+            top + (bot - top) * fy
+        };
+        (mix(a.0, b.0, c.0, d.0), mix(a.1, b.1, c.1, d.1))
+    };
+    let (glow, ghigh) = (global.0, global.1);
+    let mut out = vec![0u8; w * h];
+    let mut stack: Vec<usize> = Vec::new();
+    for i in 0..w * h {
+        if strength[i] < ghigh || out[i] != 0 || (strength[i] as f32) < local(i).1.round() {
+            continue;
+        }
+        out[i] = 1;
+        stack.push(i);
+        while let Some(j) = stack.pop() {
+            let (x, y) = (j % w, j / w);
+            for yy in y.saturating_sub(1)..=(y + 1).min(h - 1) {
+                for xx in x.saturating_sub(1)..=(x + 1).min(w - 1) {
+                    let k = yy * w + xx;
+                    if out[k] == 0
+                        && strength[k] >= glow
+                        && strength[k] as f32 >= local(k).0.round()
+                    {
+                        out[k] = 1;
+                        stack.push(k);
+                    }
+                }
+            }
+        }
+    }
+    erode3(&dilate3(&out, w, h), w, h)
+}
+
+/// Share of a mark's own typical strength below which its pixels are a halo (JPEG ringing,
+/// blur) rather than the mark: see [`trim_halos`] and the module docs for how it was chosen.
+pub const HALO_SHARE: f64 = 0.2;
+
+/// Clears, in each connected mark of `ink`, the pixels weaker than `share` × that mark's own
+/// 90th-percentile strength. The hysteresis thresholds are set by the paper's noise, so around
+/// a bold felt-tip stroke JPEG ringing and blur pass them and glue neighbours together; judged
+/// against the stroke's own contrast they do not, while a faint pencil mark, judged against
+/// its own, keeps all its pixels (a sheet with both pens is handled mark by mark).
+///
+/// The cut never exceeds `max_cut` (the binarisation's seed threshold): rulings can tie a
+/// sheet's marks into one network whose 90th percentile is a dark title or shadow edge, and a
+/// pencil stroke on it, seeded on its own, must not be erased; its halo and the faint rulings
+/// still are.
+pub fn trim_halos(ink: &mut [u8], strength: &[u8], w: usize, h: usize, share: f64, max_cut: u8) {
+    let labels = crate::components::label(ink, w, h);
+    let n = labels.components.len();
+    let mut hist = vec![[0u32; 64]; n + 1];
+    for (&l, &s) in labels.labels.iter().zip(strength) {
+        if l != 0 {
+            hist[l as usize][(s >> 2) as usize] += 1;
+        }
+    }
+    let cut: Vec<u8> = hist
+        .iter()
+        .enumerate()
+        .map(|(k, hh)| {
+            if k == 0 {
+                return 0;
+            }
+            let total: u32 = hh.iter().sum();
+            let target = total - total / 10;
+            let mut acc = 0;
+            let mut p90 = 255u32;
+            for (b, &c) in hh.iter().enumerate() {
+                acc += c;
+                if acc >= target {
+                    p90 = (b as u32) * 4 + 2;
+                    break;
+                }
+            }
+            (p90 as f64 * share).min(max_cut as f64) as u8
+        })
+        .collect();
+    for ((v, &l), &s) in ink.iter_mut().zip(&labels.labels).zip(strength) {
+        if l != 0 && s < cut[l as usize] {
+            *v = 0;
+        }
+    }
+}
+
 /// Low and high hysteresis thresholds: see the module docs.
 pub fn thresholds(hist: &[u32; 256], total: u64, floors: (f64, f64)) -> (u8, u8) {
     let quantile = |q: f64| -> usize {
@@ -573,3 +742,95 @@ mod median_tests {
 /// the quartile estimate undercuts the closing (taking the bare quartile made faint pencil fall
 /// under the absolute contrast floors).
 const QUARTILE_SLACK: u8 = 6;
+
+#[cfg(test)]
+mod local_threshold_tests {
+    use super::{HALO_SHARE, THRESHOLD_TILES, binarise_tiled, trim_halos};
+
+    /// A bold stroke with a halo of ringing around it, and a faint stroke far away.
+    fn strokes() -> (Vec<u8>, usize, usize) {
+        let (w, h) = (60, 20);
+        let mut s = vec![0u8; w * h];
+        for y in 5..15 {
+            for x in 10..14 {
+                s[y * w + x] = 200; // bold felt-tip
+            }
+            s[y * w + 8] = 25; // halo pixels, weak next to the stroke
+            s[y * w + 9] = 35;
+            s[y * w + 14] = 35;
+            for x in 44..46 {
+                s[y * w + x] = 45; // faint pencil, on its own
+            }
+        }
+        (s, w, h)
+    }
+
+    #[test]
+    fn halos_are_cut_relative_to_their_own_mark() {
+        let (s, w, h) = strokes();
+        let mut ink: Vec<u8> = s.iter().map(|&v| u8::from(v >= 16)).collect();
+        trim_halos(&mut ink, &s, w, h, HALO_SHARE, 255);
+        for y in 5..15 {
+            assert_eq!(ink[y * w + 8], 0, "halo next to the bold stroke is cut");
+            assert_eq!(ink[y * w + 9], 0);
+            assert_eq!(ink[y * w + 11], 1, "the bold stroke stays");
+            assert_eq!(
+                ink[y * w + 44],
+                1,
+                "the faint stroke, judged on its own, stays"
+            );
+        }
+    }
+
+    #[test]
+    fn the_cut_never_exceeds_the_seed_threshold() {
+        let (s, w, h) = strokes();
+        let mut ink: Vec<u8> = s.iter().map(|&v| u8::from(v >= 16)).collect();
+        // With a cap of 30, pixels of 35 next to the stroke are kept.
+        trim_halos(&mut ink, &s, w, h, HALO_SHARE, 30);
+        assert_eq!(ink[7 * w + 9], 1);
+        assert_eq!(ink[7 * w + 8], 0);
+    }
+
+    #[test]
+    fn a_noisy_corner_gets_its_own_higher_thresholds() {
+        // Clean paper with one stroke, and one noisy corner tile (grain or a shadow's edge)
+        // whose noise reaches the global seed threshold.
+        let (w, h) = (160, 160);
+        let mut s = vec![0u8; w * h];
+        let mut state = 12345u32;
+        for y in 0..h {
+            for x in 0..w {
+                let v = if x >= 120 && y < 40 {
+                    state = state.wrapping_mul(1_103_515_245).wrapping_add(12345);
+                    ((state >> 16) % 50) as u8
+                } else {
+                    ((x * 7 + y * 3) % 3) as u8
+                };
+                s[y * w + x] = v;
+            }
+            if (60..140).contains(&y) {
+                s[y * w + 40] = 120;
+                s[y * w + 41] = 120;
+            }
+        }
+        let (bw, bh) = (w.div_ceil(8), h.div_ceil(8));
+        let mask = vec![1u8; bw * bh];
+        let noise_in = |ink: &[u8]| -> usize {
+            (0..40)
+                .flat_map(|y| (124..w).map(move |x| (y, x)))
+                .map(|(y, x)| ink[y * w + x] as usize)
+                .sum()
+        };
+        let hist = super::masked_hist(&s, w, h, &mask, 8, bw);
+        let global = super::binarise(&s, w, h, &hist);
+        assert!(
+            noise_in(&global) > 0,
+            "global thresholds binarise the noise"
+        );
+        let ink = binarise_tiled(&s, w, h, &mask, 8, bw, THRESHOLD_TILES);
+        assert_eq!(noise_in(&ink), 0, "the noisy tile gets its own thresholds");
+        let stroke: usize = (60..140).map(|y| ink[y * w + 40] as usize).sum();
+        assert_eq!(stroke, 80, "the stroke on clean paper is kept");
+    }
+}

@@ -15,7 +15,9 @@
 //!   the gap scaled by each piece's own size (`regroup_by_piece`), so the arrows it swallowed
 //!   come back instead of being rejected with it.
 //! * **Distractors** are judged against the typical glyph size `S`, the median of group sizes
-//!   weighted by box area (so many specks, dots or title letters cannot define `S`):
+//!   weighted by box area (so many specks, dots or title letters cannot define `S`), over
+//!   the groups no flatter than 3:1 (a printed title or a glyph chained to a ruling remnant is
+//!   wide and flat, and set `S` so high that every arrow was rejected as too small):
 //!   groups smaller than `0.35·S` (tiny marks, dots far from anything), larger than `3.5·S`
 //!   (blobs, hands, shadows), more elongated than 9:1 (lines), or a printed title — a wide, low
 //!   group (width ≥ 2.5 × height, height < 0.7·S) made of at least 3 separate marks, or a
@@ -123,9 +125,15 @@ pub const GIANT_FRAC: f64 = 0.35;
 /// grid-sized or shadow-sized group must not set the typical size (it weighs by box area and
 /// would get every real arrow rejected as too small). Falls back to all groups.
 pub fn typical_size_bounded(groups: &[Group], span: f64) -> f64 {
+    // Wide, flat groups (a printed title, a glyph chained to a ruling remnant) are not
+    // glyph-shaped and must not set the size either: a glyph's box is rarely flatter than 3:1
+    // (tall thin ↑ and ↓ are narrow, so they weigh little anyway).
     let kept: Vec<Group> = groups
         .iter()
-        .filter(|g| size(&g.bbox) <= GIANT_FRAC * span)
+        .filter(|g| {
+            let (w, h) = (g.bbox.width() as f64, g.bbox.height() as f64);
+            size(&g.bbox) <= GIANT_FRAC * span && w <= 3.0 * h
+        })
         .cloned()
         .collect();
     if kept.is_empty() {
