@@ -187,7 +187,7 @@ pub fn card_glyph(
     // Bright bits of the table just outside the card (white checks of a tablecloth) may join
     // the card through the one-block ring; an opening of the filled card by a square wider
     // than that ring cuts them off, and the largest piece left is the card.
-    open_square(&mut mask, cw, ch, (block * 3).div_ceil(4));
+    preprocess::open_square(&mut mask, cw, ch, (block * 3).div_ceil(4));
     let mut mask = largest_component(&mask, cw, ch);
     let r = (2.5 * unit).round().max(2.0) as usize;
     for _ in 0..r {
@@ -254,8 +254,8 @@ pub fn card_glyph(
     // Ink hugging the card's outline (its edge or the table showing at it) is not the glyph:
     // a component with most of its pixels within one block of the outline is dropped.
     let inner = {
-        let e = window_pass(&mask, cw, ch, block, true, true);
-        window_pass(&e, cw, ch, block, false, true)
+        let e = preprocess::window_pass(&mask, cw, ch, block, true, true);
+        preprocess::window_pass(&e, cw, ch, block, false, true)
     };
     let mut inside = vec![0usize; labels.components.len() + 1];
     for (l, &m) in labels.labels.iter().zip(&inner) {
@@ -317,105 +317,14 @@ pub fn card_glyph(
     })
 }
 
-/// Runs of a binary mask along one axis: out = 1 where the `(2r+1)` window around the pixel
-/// holds at least `need` ones (`need` = window size: erosion, outside counts as 0; 1: dilation).
-fn window_pass(src: &[u8], w: usize, h: usize, r: usize, horizontal: bool, erode: bool) -> Vec<u8> {
-    let (len, lines) = if horizontal { (w, h) } else { (h, w) };
-    let at = |line: usize, k: usize| {
-        if horizontal {
-            line * w + k
-        } else {
-            k * w + line
-        }
-    };
-    let mut out = vec![0u8; w * h];
-    let mut prefix = vec![0u32; len + 1];
-    for line in 0..lines {
-        for k in 0..len {
-            prefix[k + 1] = prefix[k] + u32::from(src[at(line, k)] != 0);
-        }
-        for k in 0..len {
-            let lo = k.saturating_sub(r);
-            let hi = (k + r + 1).min(len);
-            let ones = prefix[hi] - prefix[lo];
-            let v = if erode {
-                k >= r && k + r < len && ones as usize == 2 * r + 1
-            } else {
-                ones > 0
-            };
-            out[at(line, k)] = u8::from(v);
-        }
-    }
-    out
-}
-
-/// Morphological opening by a `(2r+1)²` square (separable, prefix sums).
-fn open_square(mask: &mut Vec<u8>, w: usize, h: usize, r: usize) {
-    if r == 0 || w == 0 || h == 0 {
-        return;
-    }
-    let e = window_pass(
-        &window_pass(mask, w, h, r, true, true),
-        w,
-        h,
-        r,
-        false,
-        true,
-    );
-    *mask = window_pass(
-        &window_pass(&e, w, h, r, true, false),
-        w,
-        h,
-        r,
-        false,
-        false,
-    );
-}
-
-/// The largest 4-connected component of a binary mask.
+/// The largest (8-connected) component of a binary mask.
 fn largest_component(mask: &[u8], w: usize, h: usize) -> Vec<u8> {
-    let mut comp = vec![0u32; w * h];
-    let mut best = (0u32, 0usize);
-    let mut next = 1u32;
-    let mut stack = Vec::new();
-    for start in 0..w * h {
-        if mask[start] == 0 || comp[start] != 0 {
-            continue;
-        }
-        let id = next;
-        next += 1;
-        comp[start] = id;
-        stack.push(start);
-        let mut size = 0usize;
-        while let Some(i) = stack.pop() {
-            size += 1;
-            let (x, y) = (i % w, i / w);
-            let mut push = |j: usize| {
-                if mask[j] != 0 && comp[j] == 0 {
-                    comp[j] = id;
-                    stack.push(j);
-                }
-            };
-            if x > 0 {
-                push(i - 1);
-            }
-            if x + 1 < w {
-                push(i + 1);
-            }
-            if y > 0 {
-                push(i - w);
-            }
-            if y + 1 < h {
-                push(i + w);
-            }
-        }
-        if size > best.1 {
-            best = (id, size);
-        }
-    }
-    comp.iter()
-        .map(|&c| u8::from(c != 0 && c == best.0))
-        .collect()
+    let labels = components::label(mask, w, h);
+    let Some(best) = (0..labels.components.len()).max_by_key(|&k| labels.components[k].area) else {
+        return vec![0; w * h];
+    };
+    let best = best as u32 + 1;
+    labels.labels.iter().map(|&l| u8::from(l == best)).collect()
 }
 
 #[cfg(test)]
@@ -437,7 +346,7 @@ mod tests {
                 m[y * w + x] = 1;
             }
         }
-        open_square(&mut m, w, h, 3);
+        preprocess::open_square(&mut m, w, h, 3);
         assert_eq!(m[14 * w + 32], 0, "the strip is cut off");
         assert_eq!(m[14 * w + 14], 1, "the square stays");
         assert_eq!(m[5 * w + 5], 1, "square corners survive a square opening");

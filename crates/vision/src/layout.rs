@@ -446,7 +446,7 @@ fn rect_fill(cells: &[usize], bw: usize) -> f64 {
 }
 
 /// Morphological opening of a set of cells by a `(2·rad+1)²` square, then its largest
-/// 4-connected component: parts of the region narrower than the square are cut off.
+/// component: parts of the region narrower than the square are cut off.
 fn open_cells(cells: &[usize], bw: usize, rad: usize) -> Vec<usize> {
     if cells.is_empty() {
         return Vec::new();
@@ -464,70 +464,16 @@ fn open_cells(cells: &[usize], bw: usize, rad: usize) -> Vec<usize> {
     for &i in cells {
         m[(i / bw - y0) * w + (i % bw - x0)] = 1;
     }
-    // Separable min (erosion; outside the box counts as empty) then max (dilation).
-    let pass = |src: &[u8], horizontal: bool, take_min: bool| -> Vec<u8> {
-        let mut out = vec![0u8; w * h];
-        for y in 0..h {
-            for x in 0..w {
-                let (c, len) = if horizontal { (x, w) } else { (y, h) };
-                let lo = c.saturating_sub(rad);
-                let hi = (c + rad).min(len - 1);
-                let at = |k: usize| {
-                    if horizontal {
-                        src[y * w + k]
-                    } else {
-                        src[k * w + x]
-                    }
-                };
-                out[y * w + x] = if take_min {
-                    u8::from(c >= rad && c + rad < len && (lo..=hi).all(|k| at(k) != 0))
-                } else {
-                    u8::from((lo..=hi).any(|k| at(k) != 0))
-                };
-            }
-        }
-        out
+    crate::preprocess::open_square(&mut m, w, h, rad);
+    let opened = m;
+    // Largest component of the opened cells.
+    let labels = crate::components::label(&opened, w, h);
+    let Some(best) = (0..labels.components.len()).max_by_key(|&k| labels.components[k].area) else {
+        return Vec::new();
     };
-    let eroded = pass(&pass(&m, true, true), false, true);
-    let opened = pass(&pass(&eroded, true, false), false, false);
-    // Largest 4-connected component of the opened cells.
-    let mut seen = vec![false; w * h];
-    let mut best: Vec<usize> = Vec::new();
-    let mut stack = Vec::new();
-    for s in 0..w * h {
-        if opened[s] == 0 || seen[s] {
-            continue;
-        }
-        let mut comp = Vec::new();
-        seen[s] = true;
-        stack.push(s);
-        while let Some(i) = stack.pop() {
-            comp.push(i);
-            let (x, y) = (i % w, i / w);
-            let mut visit = |j: usize| {
-                if opened[j] != 0 && !seen[j] {
-                    seen[j] = true;
-                    stack.push(j);
-                }
-            };
-            if x > 0 {
-                visit(i - 1);
-            }
-            if x + 1 < w {
-                visit(i + 1);
-            }
-            if y > 0 {
-                visit(i - w);
-            }
-            if y + 1 < h {
-                visit(i + w);
-            }
-        }
-        if comp.len() > best.len() {
-            best = comp;
-        }
-    }
-    best.into_iter()
+    let best = best as u32 + 1;
+    (0..w * h)
+        .filter(|&i| labels.labels[i] == best)
         .map(|i| (i / w + y0) * bw + (i % w + x0))
         .collect()
 }

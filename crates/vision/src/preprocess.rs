@@ -416,31 +416,75 @@ pub fn binarise_tiled(
         (mix(a.0, b.0, c.0, d.0), mix(a.1, b.1, c.1, d.1))
     };
     let (glow, ghigh) = (global.0, global.1);
-    let mut out = vec![0u8; w * h];
-    let mut stack: Vec<usize> = Vec::new();
-    for i in 0..w * h {
-        if strength[i] < ghigh || out[i] != 0 || (strength[i] as f32) < local(i).1.round() {
-            continue;
+    let out = hysteresis_by(
+        w,
+        h,
+        |i| strength[i] >= ghigh && strength[i] as f32 >= local(i).1.round(),
+        |k| strength[k] >= glow && strength[k] as f32 >= local(k).0.round(),
+    );
+    erode3(&dilate3(&out, w, h), w, h)
+}
+
+/// Runs of a binary mask along one axis: out = 1 where the `(2r+1)` window around the pixel
+/// holds at least `need` ones (`need` = window size: erosion, outside counts as 0; 1: dilation).
+pub(crate) fn window_pass(
+    src: &[u8],
+    w: usize,
+    h: usize,
+    r: usize,
+    horizontal: bool,
+    erode: bool,
+) -> Vec<u8> {
+    let (len, lines) = if horizontal { (w, h) } else { (h, w) };
+    let at = |line: usize, k: usize| {
+        if horizontal {
+            line * w + k
+        } else {
+            k * w + line
         }
-        out[i] = 1;
-        stack.push(i);
-        while let Some(j) = stack.pop() {
-            let (x, y) = (j % w, j / w);
-            for yy in y.saturating_sub(1)..=(y + 1).min(h - 1) {
-                for xx in x.saturating_sub(1)..=(x + 1).min(w - 1) {
-                    let k = yy * w + xx;
-                    if out[k] == 0
-                        && strength[k] >= glow
-                        && strength[k] as f32 >= local(k).0.round()
-                    {
-                        out[k] = 1;
-                        stack.push(k);
-                    }
-                }
-            }
+    };
+    let mut out = vec![0u8; w * h];
+    let mut prefix = vec![0u32; len + 1];
+    for line in 0..lines {
+        for k in 0..len {
+            prefix[k + 1] = prefix[k] + u32::from(src[at(line, k)] != 0);
+        }
+        for k in 0..len {
+            let lo = k.saturating_sub(r);
+            let hi = (k + r + 1).min(len);
+            let ones = prefix[hi] - prefix[lo];
+            let v = if erode {
+                k >= r && k + r < len && ones as usize == 2 * r + 1
+            } else {
+                ones > 0
+            };
+            out[at(line, k)] = u8::from(v);
         }
     }
-    erode3(&dilate3(&out, w, h), w, h)
+    out
+}
+
+/// Morphological opening by a `(2r+1)²` square (separable, prefix sums).
+pub(crate) fn open_square(mask: &mut Vec<u8>, w: usize, h: usize, r: usize) {
+    if r == 0 || w == 0 || h == 0 {
+        return;
+    }
+    let e = window_pass(
+        &window_pass(mask, w, h, r, true, true),
+        w,
+        h,
+        r,
+        false,
+        true,
+    );
+    *mask = window_pass(
+        &window_pass(&e, w, h, r, true, false),
+        w,
+        h,
+        r,
+        false,
+        false,
+    );
 }
 
 /// Share of a mark's own typical strength below which its pixels are a halo (JPEG ringing,
@@ -530,24 +574,31 @@ pub fn thresholds(hist: &[u32; 256], total: u64, floors: (f64, f64)) -> (u8, u8)
 
 /// Hysteresis: pixels ≥ `high` seed, growing through 8-connected pixels ≥ `low`.
 pub fn hysteresis(s: &[u8], w: usize, h: usize, low: u8, high: u8) -> Vec<u8> {
+    hysteresis_by(w, h, |i| s[i] >= high, |i| s[i] >= low)
+}
+
+/// Hysteresis with per-pixel tests: pixels where `seed` holds seed strokes, growing through
+/// 8-connected pixels where `grow` holds.
+fn hysteresis_by(
+    w: usize,
+    h: usize,
+    seed: impl Fn(usize) -> bool,
+    grow: impl Fn(usize) -> bool,
+) -> Vec<u8> {
     let mut out = vec![0u8; w * h];
     let mut stack: Vec<usize> = Vec::new();
     for i in 0..w * h {
-        if s[i] < high || out[i] != 0 {
+        if out[i] != 0 || !seed(i) {
             continue;
         }
         out[i] = 1;
         stack.push(i);
         while let Some(j) = stack.pop() {
             let (x, y) = (j % w, j / w);
-            let x0 = x.saturating_sub(1);
-            let x1 = (x + 1).min(w - 1);
-            let y0 = y.saturating_sub(1);
-            let y1 = (y + 1).min(h - 1);
-            for yy in y0..=y1 {
-                for xx in x0..=x1 {
+            for yy in y.saturating_sub(1)..=(y + 1).min(h - 1) {
+                for xx in x.saturating_sub(1)..=(x + 1).min(w - 1) {
                     let k = yy * w + xx;
-                    if out[k] == 0 && s[k] >= low {
+                    if out[k] == 0 && grow(k) {
                         out[k] = 1;
                         stack.push(k);
                     }
