@@ -205,8 +205,9 @@ pub fn analyse(photo: &Photo, mode: Option<LayoutMode>) -> Result<Page, VisionEr
         // Halos are judged mark by mark (see `preprocess::trim_halos`). This runs before the
         // sheet mask, so the sheet's rulings, joined through its edge to the table's texture,
         // form one network whose cut is the seed threshold: faint rulings below it go, which
-        // helps their removal (measured: 85 of 200 test photos exact against 81 when trimmed
-        // after masking).
+        // helps their removal (measured on seed 4 with an earlier setting — a 30 % share, tiles
+        // allowed down to ⅔ of the global thresholds: 85 of 200 photos exact against 81 when
+        // trimmed after masking).
         preprocess::trim_halos(
             &mut ink,
             &sheet_strength,
