@@ -201,6 +201,7 @@ pub fn analyse(photo: &Photo, mode: Option<LayoutMode>) -> Result<Page, VisionEr
             block,
             bw,
             preprocess::THRESHOLD_TILES,
+            (low, sheet_seed),
         );
         // Halos are judged mark by mark (see `preprocess::trim_halos`). This runs before the
         // sheet mask, so the sheet's rulings, joined through its edge to the table's texture,

@@ -345,7 +345,8 @@ pub const TILE_FLOOR: f32 = 1.0;
 /// Tiles per side of the sheet for [`binarise_tiled`].
 pub const THRESHOLD_TILES: usize = 4;
 
-/// Hysteresis with thresholds measured tile by tile: the sheet (`mask`, in blocks) is cut into
+/// Hysteresis with thresholds measured tile by tile (`global`: the sheet's own [`thresholds`]):
+/// the sheet (`mask`, in blocks) is cut into
 /// `tiles × tiles` tiles, each tile's thresholds come from its own histogram (see
 /// [`thresholds`]; a tile with too little sheet in it takes the global ones), and every pixel
 /// uses the bilinear blend of the four nearest tile centres. A broad shadow's edge or a
@@ -353,6 +354,7 @@ pub const THRESHOLD_TILES: usize = 4;
 /// locally, that part gets higher ones. A tile's thresholds are never below [`TILE_FLOOR`] ×
 /// the global ones, so a clean tile does not binarise its grain or the grid of squared paper.
 /// Returns the ink (after the usual 3×3 closing).
+#[allow(clippy::too_many_arguments)]
 pub fn binarise_tiled(
     strength: &[u8],
     w: usize,
@@ -361,10 +363,8 @@ pub fn binarise_tiled(
     block: usize,
     bw: usize,
     tiles: usize,
+    global: (u8, u8),
 ) -> Vec<u8> {
-    let global_hist = masked_hist(strength, w, h, mask, block, bw);
-    let global_total = global_hist.iter().map(|&c| c as u64).sum::<u64>().max(1);
-    let global = thresholds(&global_hist, global_total, FLOORS);
     let tiles = tiles.max(1);
     let (tw, th) = (w.div_ceil(tiles).max(1), h.div_ceil(tiles).max(1));
     let mut hists = vec![[0u32; 256]; tiles * tiles];
@@ -879,7 +879,9 @@ mod local_threshold_tests {
             noise_in(&global) > 0,
             "global thresholds binarise the noise"
         );
-        let ink = binarise_tiled(&s, w, h, &mask, 8, bw, THRESHOLD_TILES);
+        let total = hist.iter().map(|&c| c as u64).sum::<u64>();
+        let global_t = super::thresholds(&hist, total, super::FLOORS);
+        let ink = binarise_tiled(&s, w, h, &mask, 8, bw, THRESHOLD_TILES, global_t);
         assert_eq!(noise_in(&ink), 0, "the noisy tile gets its own thresholds");
         let stroke: usize = (60..140).map(|y| ink[y * w + 40] as usize).sum();
         assert_eq!(stroke, 80, "the stroke on clean paper is kept");
