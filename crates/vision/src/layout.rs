@@ -382,9 +382,8 @@ fn perimeter(p: &[Point<i32>; 4]) -> f64 {
         .sum()
 }
 
-/// Fills the holes of a block region: cells of its bbox not reachable from the bbox border
-/// through non-region cells.
-fn fill_holes(cells: &[usize], bw: usize, _bh: usize) -> Vec<usize> {
+/// The box of a set of cells: its top-left cell and its size.
+fn cells_box(cells: &[usize], bw: usize) -> (usize, usize, usize, usize) {
     let (mut x0, mut y0, mut x1, mut y1) = (usize::MAX, usize::MAX, 0, 0);
     for &i in cells {
         let (x, y) = (i % bw, i / bw);
@@ -393,7 +392,13 @@ fn fill_holes(cells: &[usize], bw: usize, _bh: usize) -> Vec<usize> {
         x1 = x1.max(x);
         y1 = y1.max(y);
     }
-    let (w, h) = (x1 - x0 + 1, y1 - y0 + 1);
+    (x0, y0, x1 - x0 + 1, y1 - y0 + 1)
+}
+
+/// Fills the holes of a block region: cells of its bbox not reachable from the bbox border
+/// through non-region cells.
+fn fill_holes(cells: &[usize], bw: usize, _bh: usize) -> Vec<usize> {
+    let (x0, y0, w, h) = cells_box(cells, bw);
     let mut m = vec![0u8; w * h]; // 1 region, 2 outside
     for &i in cells {
         m[(i / bw - y0) * w + (i % bw - x0)] = 1;
@@ -451,15 +456,7 @@ fn open_cells(cells: &[usize], bw: usize, rad: usize) -> Vec<usize> {
     if cells.is_empty() {
         return Vec::new();
     }
-    let (mut x0, mut y0, mut x1, mut y1) = (usize::MAX, usize::MAX, 0, 0);
-    for &i in cells {
-        let (x, y) = (i % bw, i / bw);
-        x0 = x0.min(x);
-        y0 = y0.min(y);
-        x1 = x1.max(x);
-        y1 = y1.max(y);
-    }
-    let (w, h) = (x1 - x0 + 1, y1 - y0 + 1);
+    let (x0, y0, w, h) = cells_box(cells, bw);
     let mut m = vec![0u8; w * h];
     for &i in cells {
         m[(i / bw - y0) * w + (i % bw - x0)] = 1;

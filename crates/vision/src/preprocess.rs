@@ -393,17 +393,8 @@ pub fn binarise_tiled(
         .collect();
     // Per-pixel thresholds by bilinear blending of the tile centres, computed only for pixels
     // that pass the global ones (tiles never go below them, so no other pixel can be ink).
-    let axis = |c: usize, size: usize| -> (usize, usize, f32) {
-        let pos = (c as f32 + 0.5) / size as f32 - 0.5;
-        if pos <= 0.0 {
-            return (0, 0, 0.0);
-        }
-        let i0 = (pos.floor() as usize).min(tiles - 1);
-        let i1 = (i0 + 1).min(tiles - 1);
-        (i0, i1, pos - i0 as f32)
-    };
-    let xs: Vec<_> = (0..w).map(|x| axis(x, tw)).collect();
-    let ys: Vec<_> = (0..h).map(|y| axis(y, th)).collect();
+    let xs: Vec<_> = (0..w).map(|x| interp_index(x, tw, tiles)).collect();
+    let ys: Vec<_> = (0..h).map(|y| interp_index(y, th, tiles)).collect();
     let local = |i: usize| -> (f32, f32) {
         let ((x0, x1, fx), (y0, y1, fy)) = (xs[i % w], ys[i / w]);
         let (a, b) = (per_tile[y0 * tiles + x0], per_tile[y0 * tiles + x1]);
