@@ -257,18 +257,13 @@ pub fn card_glyph(
         let e = preprocess::window_pass(&mask, cw, ch, block, true, true);
         preprocess::window_pass(&e, cw, ch, block, false, true)
     };
-    let mut inside = vec![0usize; labels.components.len() + 1];
-    for (l, &m) in labels.labels.iter().zip(&inner) {
-        if *l != 0 && m != 0 {
-            inside[*l as usize] += 1;
-        }
-    }
+    let hugging = segment::on_outline(&labels, &inner);
     let mut groups = Vec::new();
     for (k, c) in labels.components.iter().enumerate() {
         if (c.area as f64) < speck {
             continue;
         }
-        if 2 * inside[k + 1] < c.area as usize {
+        if hugging[k] {
             rejected.push(shift(&c.bbox));
             continue;
         }

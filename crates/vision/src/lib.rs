@@ -183,6 +183,16 @@ pub fn analyse(photo: &Photo, mode: Option<LayoutMode>) -> Result<Page, VisionEr
     let bw = pre.bw;
     // Cards are binarised one by one (the `cards` module); the sheet as a whole.
     // The sheet's ink threshold `low` also sets the permissive map rulings are found on.
+    let mask_with = |ink: &mut [u8], m: &[u8]| {
+        for y in 0..h {
+            let mrow = &m[(y / block) * bw..];
+            for x in 0..w {
+                if mrow[x / block] == 0 {
+                    ink[y * w + x] = 0;
+                }
+            }
+        }
+    };
     let mut sheet_low = 0u8;
     let mut sheet_strength = Vec::new();
     let mut ink = if cards_mode {
@@ -193,6 +203,17 @@ pub fn analyse(photo: &Photo, mode: Option<LayoutMode>) -> Result<Page, VisionEr
         let total = hist.iter().map(|&c| c as u64).sum::<u64>().max(1);
         let (low, sheet_seed) = preprocess::thresholds(&hist, total, preprocess::FLOORS);
         sheet_low = low;
+        // Rulings are found on a permissive map — every pixel above the ink's `low` threshold,
+        // seeded or not — where faint grid lines that binarise in dashes run on, and divided
+        // out of the strength as if they were paper (`rulings::flatten_rulings`) before the
+        // sheet is binarised. (Above 3/4 of `low`, noise made false lines: 533 sheet symbols
+        // found of 882 on the 200 JPEG test photos, against 629 at `low` and 583 with `ink`
+        // itself.)
+        let mut detect: Vec<u8> = sheet_strength.iter().map(|&v| u8::from(v > low)).collect();
+        mask_with(&mut detect, &lay.sheet);
+        let ext = mask_extent(&lay.sheet, pre.bw, pre.bh, block);
+        let span = (ext.0 as usize, ext.1 as usize);
+        rulings::flatten_rulings(&mut sheet_strength, &detect, w, h, span, 0.25);
         let mut ink = preprocess::binarise_tiled(
             &sheet_strength,
             w,
@@ -218,16 +239,6 @@ pub fn analyse(photo: &Photo, mode: Option<LayoutMode>) -> Result<Page, VisionEr
             sheet_seed,
         );
         ink
-    };
-    let mask_with = |ink: &mut [u8], m: &[u8]| {
-        for y in 0..h {
-            let mrow = &m[(y / block) * bw..];
-            for x in 0..w {
-                if mrow[x / block] == 0 {
-                    ink[y * w + x] = 0;
-                }
-            }
-        }
     };
     let mut glyphs = Vec::new();
     let mut rejected = Vec::new();
@@ -263,10 +274,11 @@ pub fn analyse(photo: &Photo, mode: Option<LayoutMode>) -> Result<Page, VisionEr
     } else {
         mask_with(&mut ink, &lay.sheet);
         let ext = mask_extent(&lay.sheet, pre.bw, pre.bh, block);
-        // Rulings are found on a permissive map — every pixel above the ink's `low` threshold,
-        // seeded or not — where faint grid lines that binarise in dashes run on, and cleared
-        // from `ink`. (Above 3/4 of `low`, noise made false lines: 533 sheet symbols found of
-        // 882 on the 200 JPEG test photos, against 629 at `low` and 583 with `ink` itself.)
+        // What the flattening left of rulings found only there (a line covered too little of
+        // the sheet on the first map, a dark remnant where the light changes along a line) is
+        // cleared from the binary map as before: found on the flattened strength above `low`,
+        // cleared by cross-run length. (Measured on 200 photos, seed 7: 122 symbols missed with
+        // this pass, 146 without it, most of the difference on ruled paper.)
         let mut detect: Vec<u8> = sheet_strength
             .iter()
             .map(|&v| u8::from(v > sheet_low))
@@ -281,7 +293,17 @@ pub fn analyse(photo: &Photo, mode: Option<LayoutMode>) -> Result<Page, VisionEr
             0.25,
         );
         let labels = components::label(&ink, w, h);
-        let seg = segment::segment_sheet(&labels, unit, ext, 0.15);
+        // Ink within one block of the sheet's outline is its edge or the table (as on cards).
+        let inner_blocks = preprocess::erode3(&lay.sheet, pre.bw, pre.bh);
+        let mut inner = vec![0u8; w * h];
+        for y in 0..h {
+            let mrow = &inner_blocks[(y / block) * bw..];
+            for x in 0..w {
+                inner[y * w + x] = mrow[x / block];
+            }
+        }
+        let hugging = segment::on_outline(&labels, &inner);
+        let seg = segment::segment_sheet(&labels, unit, ext, 0.15, &hugging);
         rejected.extend(seg.rejected);
         let boxes: Vec<BBox> = seg.glyphs.iter().map(|g| g.bbox).collect();
         for (idx, row) in reading_order(&boxes) {

@@ -1,30 +1,40 @@
-//! Removal of exercise-book rulings (long thin near-horizontal and near-vertical lines).
+//! Exercise-book rulings (long thin near-horizontal and near-vertical lines): found, then
+//! divided out of the ink strength (sheets) or cleared from the binary ink (cards, crops).
 //!
-//! Rulings are straight (perspective keeps lines straight), thin, and much longer than any
-//! glyph: they cross the whole sheet. They are found with a restricted Hough transform on a 2×
-//! downsampled ink map (an OR of 2×2 blocks), for line directions within ±15° of horizontal in
-//! 0.5° steps; the vertical family is handled by transposing the buffer. A line is a ruling
-//! when its accumulator cell (two adjacent ρ bins, to tolerate a line straddling them) collects
-//! at least `frac` of the extent in that direction (25 % on sheets, 90 % on crops, 60 % on cards) and is a local maximum over ±2 angle
-//! steps and ±3 ρ bins. A row of arrows cannot reach this: arrows are separated by gaps and
-//! their strokes are not aligned to within 2 px over the sheet.
+//! **Finding.** Rulings are straight (perspective keeps lines straight), thin, and much longer
+//! than any glyph: they cross the whole sheet. They are found with a restricted Hough transform
+//! on a 2× downsampled ink map (an OR of 2×2 blocks), for line directions within ±15° of
+//! horizontal in 0.5° steps; the vertical family is handled by transposing the buffer. A line
+//! is a ruling when its accumulator cell (two adjacent ρ bins, to tolerate a line straddling
+//! them) collects at least `frac` of the extent in that direction (25 % on sheets, 90 % on
+//! crops, 60 % on cards), is a local maximum over ±2 angle steps and ±3 ρ bins, and belongs to
+//! the page's one family of parallel lines ([`keep_one_family`]: on squared paper the
+//! accumulator peaks at every angle). A row of arrows cannot reach this: arrows are separated
+//! by gaps and their strokes are not aligned to within 2 px over the sheet. A line's coverage
+//! counts the columns where it meets ink, not the extent between its first and last hit (see
+//! `covered_length`: on squared paper, crossings alone spanned the sheet at any angle).
 //!
-//! On sheets the lines are *found* on a permissive binarisation (every pixel above the ink's
-//! low threshold) and *cleared* from the ink map ([`remove_rulings_detected_on`]); a line's
-//! coverage counts the columns where it meets ink, not the extent between its first and last
-//! hit (see `covered_length`: on squared paper, crossings alone spanned the sheet at any angle).
+//! **Sheets: dividing out** ([`flatten_rulings`]). The lines are found on a permissive
+//! binarisation (every pixel above the ink's low threshold), and each line's own strength is
+//! measured along it and divided out of the strength map before the sheet is binarised, as if
+//! the line were part of the paper: a stroke drawn along or across a ruling keeps its own
+//! contrast, and the ruling alone becomes paper. On squared paper, where pencil and ballpoint
+//! are the colour and width of the grid, binary removal cut them wherever they lay along a
+//! line. Measured on 2 × 200 synthetic photos against binary removal alone (everything else
+//! as now): sheet symbols missed 138 → 48 of 958 (seed 7) and 170 → 69 of 890 (seed 6);
+//! sheets read exactly 44 → 47 of 104 and 39 → 55 of 103.
 //!
-//! Removal is local and conservative: walking along each detected line at full resolution
-//! outwards from its middle, tracking a drift of up to ±5 px (0.5° angle steps leave up to
-//! 3 px of error at the ends of a long line; remnants there bridged whole rows of glyphs), an
-//! ink run *across* the line (vertical run for a horizontal ruling) that meets the line's ±2 px
-//! band is cleared only if it is short: below `max_thickness` (7 px) *and* at most 2 px
-//! thicker than the line's own median cross-run, measured by a first walk along it (a stroke
-//! lying along a ruling, like the arm of ↰ drawn on a line, is thicker than the ruling and
-//! survives). The sheet threshold is 25 % of its extent (rulings are often binarised only
-//! over part of the page, where the light is even). A stroke crossing
-//! the ruling has a long cross-run and is left whole; a stroke crossing obliquely loses a
-//! small gap, which the glyph grouping rejoins.
+//! **Binary removal** (cards, crops, and what flattening left on sheets). Walking along each
+//! detected line at full resolution outwards from its middle, tracking a drift of up to ±5 px
+//! (0.5° angle steps leave up to 3 px of error at the ends of a long line; remnants there
+//! bridged whole rows of glyphs), an ink run *across* the line (vertical run for a horizontal
+//! ruling) that meets the line's ±2 px band is cleared only if it is short: below
+//! `max_thickness` (7 px) *and* at most 2 px thicker than the line's own median cross-run,
+//! measured by a first walk along it (a stroke lying along a ruling, like the arm of ↰ drawn
+//! on a line, is thicker than the ruling and survives). A stroke crossing the ruling has a
+//! long cross-run and is left whole; a stroke crossing obliquely loses a small gap, which the
+//! glyph grouping rejoins. A stroke as thin as the ruling and lying along it is lost, which is
+//! why sheets divide the rulings out first.
 
 /// Removes rulings from `ink` in place. `span_x`/`span_y` are the sheet's extent in pixels;
 /// a ruling must collect votes from at least `frac` of that extent.
@@ -92,24 +102,30 @@ const MAX_GAP: usize = 20;
 
 const ANGLE_STEPS: usize = 61; // −15° … +15° in 0.5° steps.
 
-#[allow(clippy::too_many_arguments)]
-fn remove_horizontal(
-    ink: &mut [u8],
-    detect: Option<&[u8]>,
+/// The Hough stage: peaks of the line accumulator of `found_on` (half resolution) with at
+/// least `frac` of `span` in votes, local maxima over ±2 angle steps and ±3 offset bins, of
+/// one family ([`keep_one_family`]).
+struct Candidates {
+    /// Each line as `(angle step, offset bin)`.
+    lines: Vec<(usize, usize)>,
+    /// `(sin, cos)` per angle step.
+    angles: Vec<(f32, f32)>,
+    /// The shift that makes offsets non-negative.
+    off: f32,
+}
+
+/// Finds the [`Candidates`] on `found_on`.
+fn candidate_lines(
+    found_on: &[u8],
     w: usize,
     h: usize,
     span: usize,
     frac: f32,
-    max_thickness: usize,
-    min_lines: usize,
-) {
+) -> Option<Candidates> {
     let (hw, hh) = (w / 2, h / 2);
     if hw < 8 || hh < 8 {
-        return;
+        return None;
     }
-    // Lines are found (votes, covered length) on `detect` when given, else on `ink` as it is
-    // being cleared.
-    let found_on: &[u8] = detect.unwrap_or(ink);
     // Half-resolution points.
     let mut pts: Vec<(f32, f32)> = Vec::new();
     for y in 0..hh {
@@ -121,11 +137,11 @@ fn remove_horizontal(
         }
     }
     if pts.is_empty() {
-        return;
+        return None;
     }
     let min_votes = (frac * span as f32 / 2.0).max(20.0) as u32;
     if pts.len() < min_votes as usize {
-        return;
+        return None;
     }
     let angles: Vec<(f32, f32)> = (0..ANGLE_STEPS)
         .map(|k| {
@@ -170,6 +186,29 @@ fn remove_horizontal(
             }
         }
     }
+    let votes: Vec<u32> = lines.iter().map(|&(k, r)| pair(k, r)).collect();
+    keep_one_family(&mut lines, &votes);
+    Some(Candidates { lines, angles, off })
+}
+
+#[allow(clippy::too_many_arguments)]
+fn remove_horizontal(
+    ink: &mut [u8],
+    detect: Option<&[u8]>,
+    w: usize,
+    h: usize,
+    span: usize,
+    frac: f32,
+    max_thickness: usize,
+    min_lines: usize,
+) {
+    // Lines are found (votes, covered length) on `detect` when given, else on `ink` as it is
+    // being cleared.
+    let Some(Candidates { lines, angles, off }) =
+        candidate_lines(detect.unwrap_or(ink), w, h, span, frac)
+    else {
+        return;
+    };
     if min_lines > 1 {
         // Family check first, on the untouched ink: distinct passing lines, by their height at
         // the middle column (maxima of one stroke at neighbouring angles or offsets are one
@@ -204,29 +243,9 @@ fn remove_horizontal(
         }
     }
     for (k, r) in lines {
-        // Half-res line: y·c − x·s = r + 1 − off (centre of the two bins) ⇒ full res ×2.
-        let rho0 = 2.0 * (r as f32 + 1.0 - off) + 0.5;
-        // Refine angle (±1 step) and offset (±1.5 px) by the longest covered stretch: votes
-        // count pixels, so a short thick stroke can collect many; the line's *length* covered
-        // by ink must reach the threshold too.
-        let mut best_fit = (0usize, 0f32, 1f32, rho0);
-        for &(s, c) in &angles[k.saturating_sub(1)..=(k + 1).min(ANGLE_STEPS - 1)] {
-            for d in [-1.5f32, -0.75, 0.0, 0.75, 1.5] {
-                let len = covered_length(detect.unwrap_or(ink), w, h, s, c, rho0 + d);
-                if len > best_fit.0 {
-                    best_fit = (len, s, c, rho0 + d);
-                }
-            }
-        }
-        let (len, s, c, rho_full) = best_fit;
+        let (len, s, c, rho_full) = refine_line(detect.unwrap_or(ink), w, h, &angles, k, r, off);
         if (len as f32) < frac * span as f32 {
-            if std::env::var("HPL_DBG").is_ok() {
-                eprintln!("DBG reject line k {k} rho {rho_full:.0} len {len}");
-            }
             continue;
-        }
-        if std::env::var("HPL_DBG").is_ok() {
-            eprintln!("DBG keep line k {k} rho {rho_full:.0} len {len} span {span}");
         }
         // Walk along the line in both directions from its best-covered point, tracking a
         // small drift (angle quantisation, paper curl, lens distortion): the centre of the thin
@@ -291,6 +310,311 @@ fn remove_horizontal(
                         drift = (drift + 0.3 * pull).clamp(-5.0, 5.0);
                     }
                 }
+            }
+        }
+    }
+}
+
+/// Least votes, as a share of the strongest line's, of the lines the family's angle is fitted on.
+const FAMILY_FIT_SHARE: f32 = 0.6;
+
+/// Largest distance, in angle steps (0.5°), between a line and the family's fitted angle.
+const FAMILY_TOLERANCE: f32 = 3.0;
+
+/// Keeps only the lines of the one family of rulings: all of a sheet's lines in one direction
+/// are images of parallel lines, so their angle is a smooth (in a perspective view, linear)
+/// function of their offset. On squared paper the Hough accumulator also peaks at *every*
+/// angle: a line slanted by 15° meets a horizontal grid line every few millimetres over ~20
+/// columns and a vertical one every 18 px, so it finds ink in ~45 % of its columns, enough to
+/// pass the coverage test, and clearing 1100 such phantom lines cut every stroke on the page
+/// that was as thin as the grid. The angle is fitted (angle = a + b·offset, by least squares
+/// on the inliers of a Theil–Sen fit) on the strong lines, those with at least [`FAMILY_FIT_SHARE`]
+/// of the strongest line's votes — a real ruling is covered along its whole length, a phantom
+/// along under half — and a line more than [`FAMILY_TOLERANCE`] steps off the fit is dropped.
+/// Fewer than 4 strong lines make no family, and all lines are kept.
+fn keep_one_family(lines: &mut Vec<(usize, usize)>, votes: &[u32]) {
+    let Some(&vmax) = votes.iter().max() else {
+        return;
+    };
+    let mut fit_on: Vec<(f32, f32)> = lines
+        .iter()
+        .zip(votes)
+        .filter(|&(_, &v)| v as f32 >= FAMILY_FIT_SHARE * vmax as f32)
+        .map(|(&(k, r), _)| (r as f32, k as f32))
+        .collect();
+    if fit_on.len() < 4 {
+        return;
+    }
+    // Theil–Sen (median of the pairwise slopes, then the median intercept): robust to the
+    // phantoms that pass the vote share; then least squares on its inliers.
+    let (a, b) = theil_sen(&fit_on);
+    fit_on.retain(|&(r, k)| (k - (a + b * r)).abs() <= FAMILY_TOLERANCE);
+    let (a, b) = if fit_on.len() >= 4 {
+        least_squares(&fit_on)
+    } else {
+        (a, b)
+    };
+    lines.retain(|&(k, r)| (k as f32 - (a + b * r as f32)).abs() <= FAMILY_TOLERANCE);
+}
+
+/// The Theil–Sen line `y = a + b·x` through `pts`: the median slope over all pairs with
+/// distinct x, then the median of `y − b·x`.
+fn theil_sen(pts: &[(f32, f32)]) -> (f32, f32) {
+    let mut slopes: Vec<f32> = Vec::new();
+    for (i, p) in pts.iter().enumerate() {
+        for q in &pts[i + 1..] {
+            if (q.0 - p.0).abs() > 1e-6 {
+                slopes.push((q.1 - p.1) / (q.0 - p.0));
+            }
+        }
+    }
+    let median = |v: &mut Vec<f32>| -> f32 {
+        if v.is_empty() {
+            return 0.0;
+        }
+        let mid = v.len() / 2;
+        *v.select_nth_unstable_by(mid, |a, b| a.total_cmp(b)).1
+    };
+    let b = median(&mut slopes);
+    let mut intercepts: Vec<f32> = pts.iter().map(|p| p.1 - b * p.0).collect();
+    (median(&mut intercepts), b)
+}
+
+/// The least-squares line `y = a + b·x` through `pts` (a flat line through their mean when
+/// all share one x).
+fn least_squares(pts: &[(f32, f32)]) -> (f32, f32) {
+    let n = pts.len() as f32;
+    let mx = pts.iter().map(|p| p.0).sum::<f32>() / n;
+    let my = pts.iter().map(|p| p.1).sum::<f32>() / n;
+    let sxx: f32 = pts.iter().map(|p| (p.0 - mx) * (p.0 - mx)).sum();
+    let sxy: f32 = pts.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
+    let b = if sxx > 1e-6 { sxy / sxx } else { 0.0 };
+    (my - b * mx, b)
+}
+
+/// A Hough peak `(k, r)` refined at full resolution: the angle (±1 step) and offset (±1.5 px)
+/// with the longest covered stretch ([`covered_length`]) on `found_on`, as
+/// `(covered length, sin, cos, rho)` of the line `y·cos − x·sin = rho`. Votes count pixels,
+/// so a short thick stroke can collect many; the line's *length* covered by ink must reach the
+/// threshold too.
+fn refine_line(
+    found_on: &[u8],
+    w: usize,
+    h: usize,
+    angles: &[(f32, f32)],
+    k: usize,
+    r: usize,
+    off: f32,
+) -> (usize, f32, f32, f32) {
+    // Half-res line: y·c − x·s = r + 1 − off (centre of the two bins) ⇒ full res ×2.
+    let rho0 = 2.0 * (r as f32 + 1.0 - off) + 0.5;
+    let mut best_fit = (0usize, 0f32, 1f32, rho0);
+    for &(s, c) in &angles[k.saturating_sub(1)..=(k + 1).min(ANGLE_STEPS - 1)] {
+        for d in [-1.5f32, -0.75, 0.0, 0.75, 1.5] {
+            let len = covered_length(found_on, w, h, s, c, rho0 + d);
+            if len > best_fit.0 {
+                best_fit = (len, s, c, rho0 + d);
+            }
+        }
+    }
+    best_fit
+}
+
+/// Half-width, in pixels, of the band around a ruling's track that [`flatten_rulings`] corrects.
+const FLATTEN_BAND: i64 = 3;
+
+/// Length, in pixels, of the stretches along a ruling over which its darkness is measured;
+/// each stretch uses the median of the [`FLATTEN_WINDOW`] stretches around it.
+const FLATTEN_CHUNK: usize = 32;
+
+/// Number of stretches (odd) in the window whose median is a ruling's local darkness: 224 px,
+/// so a stroke lying along the ruling for less than 112 px does not count as ruling.
+const FLATTEN_WINDOW: usize = 7;
+
+/// Divides the rulings out of an ink-strength map, as if they were part of the paper: for each
+/// ruling found on `detect` (the same Hough search and coverage test as
+/// [`remove_rulings_detected_on`]), the ruling's own strength `e` is measured along its track,
+/// at each offset within ±[`FLATTEN_BAND`] px, as the median over 224 px stretches, and every
+/// pixel of the band becomes `1 − (1 − s)/(1 − e)` (strengths as fractions): ink *transmits*
+/// light, so a pencil stroke over a grid line darkens it by the stroke's own factor, and
+/// dividing the line's factor out leaves the stroke's strength, while the line alone becomes
+/// paper. Binary removal had to guess from run lengths which ink pixels were ruling, and on
+/// squared paper it cut every stroke as thin as the grid where it lay along a line; here a
+/// stroke keeps its contrast wherever it is, crossing or along.
+pub fn flatten_rulings(
+    strength: &mut [u8],
+    detect: &[u8],
+    w: usize,
+    h: usize,
+    span: (usize, usize),
+    frac: f32,
+) {
+    // The rulings' own strength per pixel, the higher of the two families' where they cross:
+    // a grid is printed in one pass, so a crossing is no darker than a line, and dividing both
+    // lines out there in turn erased the strokes' pixels on every crossing.
+    let mut level = vec![0u8; w * h];
+    ruling_levels(strength, detect, &mut level, w, h, span.0, frac);
+    let t = transpose(strength, w, h);
+    let td = transpose(detect, w, h);
+    let mut tl = transpose(&level, w, h);
+    ruling_levels(&t, &td, &mut tl, h, w, span.1, frac);
+    let level = transpose(&tl, h, w);
+    for (s, &e) in strength.iter_mut().zip(&level) {
+        if e > 0 {
+            let keep = 255 - *s as u32; // light let through, of 255
+            let through = (keep * 255 / (255 - (e as u32).min(254))).min(255);
+            *s = (255 - through) as u8;
+        }
+    }
+}
+
+/// Raises `level` to the strength of each horizontal-family ruling found on `detect`, over the
+/// band around its track.
+fn ruling_levels(
+    strength: &[u8],
+    detect: &[u8],
+    level: &mut [u8],
+    w: usize,
+    h: usize,
+    span: usize,
+    frac: f32,
+) {
+    let Some(Candidates { lines, angles, off }) = candidate_lines(detect, w, h, span, frac) else {
+        return;
+    };
+    for (k, r) in lines {
+        let (len, s, c, rho) = refine_line(detect, w, h, &angles, k, r, off);
+        if (len as f32) < frac * span as f32 {
+            continue;
+        }
+        let track = track_line(detect, w, h, s, c, rho);
+        level_along(strength, level, w, h, &track);
+    }
+}
+
+/// The height of a line's centre at each column (`None` off the picture), walking outwards from
+/// its best-covered point and following the thin ink near the prediction by up to ±5 px, as
+/// the binary removal does.
+fn track_line(ink: &[u8], w: usize, h: usize, s: f32, c: f32, rho: f32) -> Vec<Option<f32>> {
+    // The centre of the thin run nearest to height `yf` in column `x`, within 2 px of it (a
+    // mean over all runs within ±3 px let a stroke running beside the line pull the track
+    // off it).
+    let centre_near = |x: usize, yf: f32| -> Option<f32> {
+        let yc = yf.round() as i64;
+        let mut best: Option<f32> = None;
+        let mut y = (yc - 3).max(0);
+        while y <= (yc + 3).min(h as i64 - 1) {
+            let yu = y as usize;
+            if ink[yu * w + x] == 0 {
+                y += 1;
+                continue;
+            }
+            let (top, bot) = run_extent(ink, w, h, x, yu, 7);
+            let centre = (top + bot) as f32 / 2.0;
+            if bot - top < 7
+                && (centre - yf).abs() <= 2.0
+                && best.is_none_or(|b| (centre - yf).abs() < (b - yf).abs())
+            {
+                best = Some(centre);
+            }
+            y = bot as i64 + 1;
+        }
+        best
+    };
+    let predict = |x: usize| (rho + x as f32 * s) / c;
+    let mut track = vec![None; w];
+    let x_mid = best_anchor(ink, w, h, s, c, rho);
+    // The drift at the start is settled first, over the 32 columns after it, so both walks
+    // start on the line (each walk's first columns were otherwise off by up to the offset
+    // step, and their pixels fell in the paper's bins of the profile).
+    let mut start_drift = 0f32;
+    for _ in 0..2 {
+        for x in x_mid..(x_mid + 32).min(w) {
+            if let Some(centre) = centre_near(x, predict(x) + start_drift) {
+                start_drift =
+                    (start_drift + 0.3 * (centre - predict(x) - start_drift)).clamp(-5.0, 5.0);
+            }
+        }
+    }
+    for dir in [1i64, -1] {
+        let mut drift = start_drift;
+        let mut x = if dir == 1 {
+            x_mid as i64
+        } else {
+            x_mid as i64 - 1
+        };
+        while x >= 0 && (x as usize) < w {
+            let xu = x as usize;
+            x += dir;
+            let yf = predict(xu) + drift;
+            if yf < 0.0 || yf > (h - 1) as f32 {
+                continue;
+            }
+            track[xu] = Some(yf);
+            if let Some(centre) = centre_near(xu, yf) {
+                drift = (drift + 0.3 * (centre - yf)).clamp(-5.0, 5.0);
+            }
+        }
+    }
+    track
+}
+
+/// Resolution, in bins per pixel, of a ruling's cross-profile in [`flatten_along`].
+const PROFILE_BINS_PER_PX: f32 = 4.0;
+
+/// The ruling's strength along one track, raised into `level`. Its cross-profile is
+/// measured against the sub-pixel distance `t = y − centre` of each pixel from the track, in
+/// quarter-pixel bins: a slightly sloped line's rows meet it at every phase, and a profile by
+/// whole-pixel offsets mixed line and paper samples and left part of every line in place.
+fn level_along(strength: &[u8], level: &mut [u8], w: usize, h: usize, track: &[Option<f32>]) {
+    let reach = FLATTEN_BAND as f32 + 0.5;
+    let nbins = (2.0 * reach * PROFILE_BINS_PER_PX) as usize + 1;
+    let bin_of = |t: f32| ((t + reach) * PROFILE_BINS_PER_PX).round() as usize;
+    let nchunks = w.div_ceil(FLATTEN_CHUNK);
+    // The band's pixels of column x, with their bins.
+    let band = |x: usize| {
+        let yf = track[x];
+        let (lo, hi) = match yf {
+            Some(yf) => (
+                ((yf - reach).ceil().max(0.0)) as usize,
+                ((yf + reach).floor().min((h - 1) as f32)) as usize,
+            ),
+            None => (1, 0),
+        };
+        (lo..=hi).map(move |y| (y, bin_of(y as f32 - yf.unwrap_or(0.0))))
+    };
+    // Samples per stretch and bin.
+    let mut chunks: Vec<Vec<Vec<u8>>> = vec![vec![Vec::new(); nbins]; nchunks];
+    for x in 0..w {
+        for (y, b) in band(x) {
+            chunks[x / FLATTEN_CHUNK][b.min(nbins - 1)].push(strength[y * w + x]);
+        }
+    }
+    let half = FLATTEN_WINDOW / 2;
+    let mut samples: Vec<u8> = Vec::new();
+    let levels: Vec<Vec<Option<u8>>> = (0..nchunks)
+        .map(|j| {
+            (0..nbins)
+                .map(|b| {
+                    samples.clear();
+                    for chunk in &chunks[j.saturating_sub(half)..=(j + half).min(nchunks - 1)] {
+                        samples.extend_from_slice(&chunk[b]);
+                    }
+                    if samples.is_empty() {
+                        return None;
+                    }
+                    let mid = samples.len() / 2;
+                    Some(*samples.select_nth_unstable(mid).1)
+                })
+                .collect()
+        })
+        .collect();
+    for x in 0..w {
+        let line = &levels[x / FLATTEN_CHUNK];
+        for (y, b) in band(x) {
+            if let Some(e) = line[b.min(nbins - 1)] {
+                let l = &mut level[y * w + x];
+                *l = (*l).max(e);
             }
         }
     }
@@ -394,5 +718,73 @@ mod tests {
         assert_eq!(line_left, 0);
         let stroke: u32 = (60..140).map(|y| ink[y * w + 201] as u32).sum();
         assert_eq!(stroke, 80, "the crossing stroke must stay whole");
+    }
+
+    /// Strength of ink of strength `a` over ink of strength `b` (transmissions multiply).
+    fn over(a: u8, b: u8) -> u8 {
+        (255 - (255 - a as u32) * (255 - b as u32) / 255) as u8
+    }
+
+    #[test]
+    fn flattening_divides_a_grid_out_and_keeps_a_stroke_lying_along_it() {
+        // Squared paper: 2 px grid lines of strength 60 every 18 px, both ways, with a little
+        // grain, printed in one pass (a crossing is no darker than a line); a pencil stroke of
+        // strength 70 lying along one horizontal line for 60 px, and one crossing the grid
+        // vertically between two vertical lines.
+        let (w, h) = (600, 400);
+        let mut s = vec![0u8; w * h];
+        for y in 0..h {
+            for x in 0..w {
+                let grain = ((x * 7 + y * 13) % 5) as u8;
+                let on_grid = y % 18 < 2 || x % 18 < 2;
+                s[y * w + x] = if on_grid { 60 + grain } else { grain };
+            }
+        }
+        let along: Vec<usize> = (200..260)
+            .flat_map(|x| [180 * w + x, 181 * w + x])
+            .collect();
+        let across: Vec<usize> = (150..230)
+            .flat_map(|y| [y * w + 404, y * w + 405])
+            .collect();
+        for &i in along.iter().chain(&across) {
+            s[i] = over(s[i], 70);
+        }
+        let detect: Vec<u8> = s.iter().map(|&v| u8::from(v > 30)).collect();
+        flatten_rulings(&mut s, &detect, w, h, (w, h), 0.25);
+        let grid_left = (0..h)
+            .flat_map(|y| (0..w).map(move |x| (x, y)))
+            .filter(|&(x, y)| y % 18 < 2 || x % 18 < 2)
+            .filter(|&(x, y)| !((195..265).contains(&x) && (176..186).contains(&y)))
+            .filter(|&(x, y)| !((399..410).contains(&x) && (145..235).contains(&y)))
+            .map(|(x, y)| s[y * w + x])
+            .max()
+            .unwrap();
+        assert!(grid_left < 16, "grid strength left: {grid_left}");
+        for &i in along.iter().chain(&across) {
+            assert!((55..=90).contains(&s[i]), "stroke pixel {i}: {}", s[i]);
+        }
+    }
+
+    #[test]
+    fn squared_paper_yields_only_its_own_two_families_of_lines() {
+        // 2 px grid every 18 px: at 15° the accumulator also peaks (a slanted line meets the
+        // grid often enough to be covered), but those lines are not of the family.
+        let (w, h) = (600, 400);
+        let ink: Vec<u8> = (0..w * h)
+            .map(|i| u8::from((i / w) % 18 < 2 || (i % w) % 18 < 2))
+            .collect();
+        let lines = candidate_lines(&ink, w, h, w, 0.25).expect("lines").lines;
+        assert!(!lines.is_empty());
+        // Angle step 30 is 0°: every line kept lies within the fit's tolerance of it.
+        for &(k, _) in &lines {
+            assert!(
+                (k as f32 - 30.0).abs() <= FAMILY_TOLERANCE,
+                "line at step {k}"
+            );
+        }
+        let mut lines = vec![(30, 10), (30, 19), (31, 28), (30, 37), (60, 40), (0, 50)];
+        let votes = [300, 290, 295, 300, 200, 150];
+        keep_one_family(&mut lines, &votes);
+        assert_eq!(lines, vec![(30, 10), (30, 19), (31, 28), (30, 37)]);
     }
 }

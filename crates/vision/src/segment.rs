@@ -144,7 +144,13 @@ pub fn typical_size_bounded(groups: &[Group], span: f64) -> f64 {
 }
 
 /// Segments a sheet: components → groups → accepted glyphs and rejected distractors.
-pub fn segment_sheet(labels: &Labels, unit: f64, extent: (u32, u32), gap_factor: f64) -> Segmented {
+pub fn segment_sheet(
+    labels: &Labels,
+    unit: f64,
+    extent: (u32, u32),
+    gap_factor: f64,
+    on_outline: &[bool],
+) -> Segmented {
     let speck = (10.0 * unit * unit).max(3.0);
     let mut rejected = Vec::new();
     let mut groups = Vec::new();
@@ -154,7 +160,7 @@ pub fn segment_sheet(labels: &Labels, unit: f64, extent: (u32, u32), gap_factor:
         if (c.area as f64) < speck {
             continue;
         }
-        if is_line(c, unit, span) || grid[k] {
+        if is_line(c, unit, span) || grid[k] || on_outline.get(k).copied().unwrap_or(false) {
             rejected.push(c.bbox);
             continue;
         }
@@ -190,7 +196,7 @@ pub fn segment_sheet(labels: &Labels, unit: f64, extent: (u32, u32), gap_factor:
     for (gi, g) in groups.into_iter().enumerate() {
         let sz = size(&g.bbox);
         let (w, h) = (g.bbox.width() as f64, g.bbox.height() as f64);
-        let elongated = w.max(h) / w.min(h).max(1.0) > ELONGATED_RATIO;
+        let elongated = w.max(h) / w.min(h).max(1.0) > ELONGATED_RATIO || w > FLAT_RATIO * h;
         let title = (w >= 2.5 * h && h < 0.7 * s && g.members.len() >= 3) || text[gi];
         // A smudge or blot: a solid mass (strokes of an arrow fill far less of their box).
         let solid = g.area as f64 > 0.6 * g.bbox.area() as f64 && sz > 0.2 * s;
@@ -249,6 +255,24 @@ fn regroup_by_piece(labels: &Labels, g: &Group, k: f64, cap: f64) -> Vec<Group> 
             return parts.into_iter().map(|(g, _)| g).collect();
         }
     }
+}
+
+/// Per component of `labels`, whether most of its pixels lie outside `inner` (a pixel mask of
+/// the region shrunk by a margin): ink hugging a sheet's or card's outline is its edge, or the
+/// table showing at it, not a glyph.
+pub fn on_outline(labels: &Labels, inner: &[u8]) -> Vec<bool> {
+    let mut inside = vec![0u64; labels.components.len() + 1];
+    for (&l, &m) in labels.labels.iter().zip(inner) {
+        if l != 0 && m != 0 {
+            inside[l as usize] += 1;
+        }
+    }
+    labels
+        .components
+        .iter()
+        .enumerate()
+        .map(|(k, c)| 2 * inside[k + 1] < c.area as u64)
+        .collect()
 }
 
 /// Remnants of a grid or rulings that the Hough removal missed (lines binarised in pieces under
@@ -353,6 +377,12 @@ const GRID_MIN_SHARE_INV: usize = 3;
 /// and ↓ with narrow heads reach 7:1 (the stroke model draws such heads too); a ruler-straight
 /// stray stroke is thinner still.
 const ELONGATED_RATIO: f64 = 9.0;
+
+/// A group wider than this many times its height is not an arrow either: none of the six is
+/// drawn flat (↱ and ↰ stand on a shaft; the generator's flattest ↱ is 2.9:1), while the
+/// marks that are — a sheet's edge against a white table, an underline, a word of a title —
+/// are.
+const FLAT_RATIO: f64 = 4.5;
 
 /// See [`grid_fragments`].
 const GRID_MIN_FRAGMENTS: usize = 12;
@@ -476,7 +506,7 @@ mod tests {
             1,
             "the union rule chains the row"
         );
-        let seg = segment_sheet(&labels, 1.0, (w as u32, h as u32), 0.15);
+        let seg = segment_sheet(&labels, 1.0, (w as u32, h as u32), 0.15, &[]);
         let mut xs: Vec<u32> = seg.glyphs.iter().map(|g| g.bbox.x0).collect();
         xs.sort_unstable();
         assert_eq!(xs.len(), 2, "two glyphs, found at x {xs:?}");
