@@ -154,8 +154,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut sheet = Tally::default();
     let mut cards = Tally::default();
     let mut by_tag: std::collections::BTreeMap<&str, Tally> = Default::default();
+    // Photos taken in easy conditions: none of the hard tags.
+    const HARD: [&str; 5] = ["shadow", "noisy", "distractors", "jpeg", "table:patterned"];
+    let mut easy = Tally::default();
     for (mode, t, line, tags) in &rows {
         all.add(t);
+        if !tags.is_empty() && !tags.iter().any(|g| HARD.contains(&g.as_str())) {
+            easy.add(t);
+        }
         for tag in tags {
             by_tag.entry(tag).or_default().add(t);
         }
@@ -175,6 +181,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         for (tag, t) in &by_tag {
             t.print(tag);
         }
+        println!("photos with none of {}:", HARD.join(", "));
+        easy.print("easy");
     }
     Ok(())
 }

@@ -51,6 +51,11 @@
 //!    before; 53, 44, 47 with the tiles alone; 54, 49, 48 with the trim at 20 % (at 30 %: 49,
 //!    50, 45, more symbols missed). Seeds 3–5 were all looked at while choosing these; seed 6
 //!    was kept aside for the figure in the README.
+//!
+//!    Cards binarise the strength blurred over 3×3 ([`blur121`], binomial weights that keep
+//!    half of a 1 px line): pixel by pixel, paper grain and JPEG noise broke faint pencil into
+//!    specks. (On sheets the same blur read more photos exactly, 47 → 55 of 104 on seed 7, but
+//!    left remnants of aliased rulings that joined a glyph in the ruled-paper test; not yet.)
 //! 4. **Morphology**: a 3×3 closing fills pinholes and grain gaps in strokes and smooths edges;
 //!    no opening (it would erase 1–2 px ballpoint lines) — specks are removed later by size,
 //!    relative to the other marks on the page.
@@ -634,20 +639,58 @@ pub fn min_filter(src: &[u8], w: usize, h: usize, r: usize) -> Vec<u8> {
         .collect()
 }
 
-/// 3×3 box mean (edges clamped).
+/// 3×3 box mean (edges clamped: the mean of the neighbours inside the picture), separably: a
+/// row pass of 3-sums, then a column pass over them (it also runs on whole photos).
 pub fn box3(src: &[u8], w: usize, h: usize) -> Vec<u8> {
+    if w == 0 || h == 0 {
+        return Vec::new();
+    }
+    let mut rows = vec![0u16; w * h];
+    for y in 0..h {
+        let r = &src[y * w..(y + 1) * w];
+        for (x, o) in rows[y * w..(y + 1) * w].iter_mut().enumerate() {
+            let lo = x.saturating_sub(1);
+            let hi = (x + 1).min(w - 1);
+            *o = r[lo..=hi].iter().map(|&v| v as u16).sum();
+        }
+    }
+    let count = |i: usize, n: usize| -> u32 { 1 + u32::from(i > 0) + u32::from(i + 1 < n) };
     let mut out = vec![0u8; w * h];
     for y in 0..h {
+        let lo = y.saturating_sub(1);
+        let hi = (y + 1).min(h - 1);
+        let ny = count(y, h);
         for x in 0..w {
             let mut s = 0u32;
-            let mut n = 0u32;
-            for yy in y.saturating_sub(1)..=(y + 1).min(h - 1) {
-                for xx in x.saturating_sub(1)..=(x + 1).min(w - 1) {
-                    s += src[yy * w + xx] as u32;
-                    n += 1;
-                }
+            for yy in lo..=hi {
+                s += rows[yy * w + x] as u32;
             }
-            out[y * w + x] = (s / n) as u8;
+            out[y * w + x] = (s / (ny * count(x, w))) as u8;
+        }
+    }
+    out
+}
+
+/// 3×3 binomial blur (`[1 2 1] ⊗ [1 2 1] / 16`, border pixels repeated), separably. Gentler on
+/// thin lines than [`box3`]: a 1 px stroke keeps half its strength instead of a third.
+pub fn blur121(src: &[u8], w: usize, h: usize) -> Vec<u8> {
+    if w == 0 || h == 0 {
+        return Vec::new();
+    }
+    let mut rows = vec![0u16; w * h];
+    for y in 0..h {
+        let r = &src[y * w..(y + 1) * w];
+        for x in 0..w {
+            let (a, b) = (r[x.saturating_sub(1)], r[(x + 1).min(w - 1)]);
+            rows[y * w + x] = a as u16 + 2 * r[x] as u16 + b as u16;
+        }
+    }
+    let mut out = vec![0u8; w * h];
+    for y in 0..h {
+        let (ya, yb) = (y.saturating_sub(1), (y + 1).min(h - 1));
+        for x in 0..w {
+            let s = rows[ya * w + x] as u32 + 2 * rows[y * w + x] as u32 + rows[yb * w + x] as u32;
+            out[y * w + x] = ((s + 8) / 16) as u8;
         }
     }
     out
@@ -805,6 +848,53 @@ mod local_threshold_tests {
             }
         }
         (s, w, h)
+    }
+
+    #[test]
+    fn blur121_matches_its_weights_and_keeps_half_a_thin_line() {
+        let (w, h) = (31, 17);
+        let src: Vec<u8> = (0..w * h).map(|i| ((i * 7919) % 251) as u8).collect();
+        let out = super::blur121(&src, w, h);
+        let at = |x: i64, y: i64| {
+            let (x, y) = (x.clamp(0, w as i64 - 1), y.clamp(0, h as i64 - 1));
+            src[y as usize * w + x as usize] as u32
+        };
+        for y in 0..h as i64 {
+            for x in 0..w as i64 {
+                let mut s = 0u32;
+                for (dy, wy) in [(-1, 1u32), (0, 2), (1, 1)] {
+                    for (dx, wx) in [(-1, 1u32), (0, 2), (1, 1)] {
+                        s += wy * wx * at(x + dx, y + dy);
+                    }
+                }
+                assert_eq!(out[y as usize * w + x as usize] as u32, (s + 8) / 16);
+            }
+        }
+        // A 1 px vertical line of strength 80 keeps 40.
+        let mut line = vec![0u8; w * h];
+        for y in 0..h {
+            line[y * w + 10] = 80;
+        }
+        assert_eq!(super::blur121(&line, w, h)[5 * w + 10], 40);
+    }
+
+    #[test]
+    fn box3_is_the_mean_of_each_pixels_neighbours_in_the_picture() {
+        let (w, h) = (37, 23);
+        let src: Vec<u8> = (0..w * h).map(|i| ((i * 7919) % 251) as u8).collect();
+        let out = super::box3(&src, w, h);
+        for y in 0..h {
+            for x in 0..w {
+                let (mut s, mut n) = (0u32, 0u32);
+                for yy in y.saturating_sub(1)..=(y + 1).min(h - 1) {
+                    for xx in x.saturating_sub(1)..=(x + 1).min(w - 1) {
+                        s += src[yy * w + xx] as u32;
+                        n += 1;
+                    }
+                }
+                assert_eq!(out[y * w + x] as u32, s / n, "at ({x}, {y})");
+            }
+        }
     }
 
     #[test]

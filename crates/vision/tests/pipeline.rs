@@ -153,7 +153,9 @@ fn ruled_paper_and_uneven_light() {
 
 #[test]
 fn pencil_and_colours() {
-    let mut img = paper(1200, 500);
+    // A sheet's proportions: the shafts are a sixth of its height. (On a page only 3.5 shafts
+    // high, five aligned shafts pass for a family of rulings and are divided out.)
+    let mut img = paper(1200, 800);
     let colours = [
         Rgb([150, 150, 150]),
         Rgb([220, 40, 40]),
