@@ -203,6 +203,10 @@ pub fn strength(rgb: &image::RgbImage, params: Params) -> Strength {
         .map(|i| ((bmax[0][i] as u32 + 2 * bmax[1][i] as u32 + bmax[2][i] as u32) / 4) as u8)
         .collect();
     let radius = ((long as f64 * params.window_frac) / (2.0 * block as f64)).ceil() as usize;
+    let quartiles = match params.background {
+        Background::Median => block_upper_quartiles(data, w, h, block, bw, bh),
+        Background::Closing => Default::default(),
+    };
     let bg: Vec<Vec<f32>> = (0..3)
         .map(|c| {
             let f = match params.background {
@@ -215,8 +219,7 @@ pub fn strength(rgb: &image::RgbImage, params: Params) -> Strength {
                 }
                 // Each block's upper quartile, then the median over the window.
                 Background::Median => {
-                    let med = block_upper_quartiles(data, w, h, block, bw, bh, c);
-                    let med = median_filter(&med, bw, bh, radius.max(1));
+                    let med = median_filter(&quartiles[c], bw, bh, radius.max(1));
                     let f = max_filter(&bmax[c], bw, bh, radius.max(1));
                     let closing = min_filter(&f, bw, bh, radius.max(1));
                     // The closing sits a few levels above the quartile on clean paper (it follows
@@ -246,18 +249,27 @@ pub fn strength(rgb: &image::RgbImage, params: Params) -> Strength {
     let mut strength = vec![0u8; w * h];
     let mut hist = [0u32; 256];
     let mut block_ink = vec![0u16; bw * bh];
+    // The grid is interpolated between block rows once per pixel row (`col`), then along it.
+    let mut col = [vec![0f32; bw], vec![0f32; bw], vec![0f32; bw]];
     for y in 0..h {
         let (y0, y1, fy) = interp_index(y, block, bh);
+        for (c, col) in col.iter_mut().enumerate() {
+            let (top, bot) = (
+                &bg[c][y0 * bw..(y0 + 1) * bw],
+                &bg[c][y1 * bw..(y1 + 1) * bw],
+            );
+            for ((v, &t), &b) in col.iter_mut().zip(top).zip(bot) {
+                *v = t + (b - t) * fy;
+            }
+        }
         let row = &data[y * w * 3..(y + 1) * w * 3];
         let out = &mut strength[y * w..(y + 1) * w];
         for (x, p) in row.chunks_exact(3).enumerate() {
             let (x0, x1, fx) = xs[x];
             let mut s = 0f32;
             for c in 0..3 {
-                let g = &bg[c];
-                let top = g[y0 * bw + x0] + (g[y0 * bw + x1] - g[y0 * bw + x0]) * fx;
-                let bot = g[y1 * bw + x0] + (g[y1 * bw + x1] - g[y1 * bw + x0]) * fx;
-                let b = top + (bot - top) * fy;
+                let g = &col[c];
+                let b = g[x0] + (g[x1] - g[x0]) * fx;
                 let d = (b - p[c] as f32) / b;
                 if d > s {
                     s = d;
@@ -284,7 +296,7 @@ pub fn strength(rgb: &image::RgbImage, params: Params) -> Strength {
     }
 }
 
-/// Per block of `block`² pixels, the upper quartile of channel `c`.
+/// Per block of `block`² pixels, the upper quartile of each channel (one pass over the pixels).
 fn block_upper_quartiles(
     data: &[u8],
     w: usize,
@@ -292,19 +304,26 @@ fn block_upper_quartiles(
     block: usize,
     bw: usize,
     bh: usize,
-    c: usize,
-) -> Vec<u8> {
-    let mut out = vec![0u8; bw * bh];
-    let mut buf: Vec<u8> = Vec::with_capacity(block * block);
+) -> [Vec<u8>; 3] {
+    let mut out = [vec![0u8; bw * bh], vec![0u8; bw * bh], vec![0u8; bw * bh]];
+    let mut bufs: [Vec<u8>; 3] = Default::default();
     for by in 0..bh {
         for bx in 0..bw {
-            buf.clear();
+            for b in &mut bufs {
+                b.clear();
+            }
             for y in by * block..((by + 1) * block).min(h) {
                 let row = &data[(y * w + bx * block) * 3..(y * w + ((bx + 1) * block).min(w)) * 3];
-                buf.extend(row.chunks_exact(3).map(|p| p[c]));
+                for p in row.chunks_exact(3) {
+                    for (b, &v) in bufs.iter_mut().zip(p) {
+                        b.push(v);
+                    }
+                }
             }
-            let mid = buf.len() * 3 / 4;
-            out[by * bw + bx] = *buf.select_nth_unstable(mid).1;
+            for (o, b) in out.iter_mut().zip(&mut bufs) {
+                let mid = b.len() * 3 / 4;
+                o[by * bw + bx] = *b.select_nth_unstable(mid).1;
+            }
         }
     }
     out
