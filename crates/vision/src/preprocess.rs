@@ -60,6 +60,8 @@
 //!    no opening (it would erase 1–2 px ballpoint lines) — specks are removed later by size,
 //!    relative to the other marks on the page.
 
+use rayon::prelude::*;
+
 /// Parameters that differ between whole photos and single-glyph crops.
 #[derive(Debug, Clone, Copy)]
 pub struct Params {
@@ -207,7 +209,9 @@ pub fn strength(rgb: &image::RgbImage, params: Params) -> Strength {
         Background::Median => block_upper_quartiles(data, w, h, block, bw, bh),
         Background::Closing => Default::default(),
     };
+    // The three channels' paper estimates are independent: one per thread.
     let bg: Vec<Vec<f32>> = (0..3)
+        .into_par_iter()
         .map(|c| {
             let f = match params.background {
                 // Grey closing (max then min): removes ink narrower than the window but keeps

@@ -452,14 +452,24 @@ pub fn flatten_rulings(
     // The rulings' own strength per pixel, the higher of the two families' where they cross:
     // a grid is printed in one pass, so a crossing is no darker than a line, and dividing both
     // lines out there in turn erased the strokes' pixels on every crossing.
-    let mut level = vec![0u8; w * h];
-    ruling_levels(strength, detect, &mut level, w, h, span.0, frac);
-    let t = transpose(strength, w, h);
-    let td = transpose(detect, w, h);
-    let mut tl = transpose(&level, w, h);
-    ruling_levels(&t, &td, &mut tl, h, w, span.1, frac);
-    let level = transpose(&tl, h, w);
-    for (s, &e) in strength.iter_mut().zip(&level) {
+    // The two families are measured independently (on the picture and on its transpose, one
+    // per thread) and combined by the higher level.
+    let (rows, cols) = rayon::join(
+        || {
+            let mut level = vec![0u8; w * h];
+            ruling_levels(strength, detect, &mut level, w, h, span.0, frac);
+            level
+        },
+        || {
+            let t = transpose(strength, w, h);
+            let td = transpose(detect, w, h);
+            let mut tl = vec![0u8; w * h];
+            ruling_levels(&t, &td, &mut tl, h, w, span.1, frac);
+            transpose(&tl, h, w)
+        },
+    );
+    for ((s, &a), &b) in strength.iter_mut().zip(&rows).zip(&cols) {
+        let e = a.max(b);
         if e > 0 {
             let keep = 255 - *s as u32; // light let through, of 255
             let through = (keep * 255 / (255 - (e as u32).min(254))).min(255);
