@@ -387,9 +387,12 @@ const FLAT_RATIO: f64 = 4.5;
 /// See [`grid_fragments`].
 const GRID_MIN_FRAGMENTS: usize = 12;
 
-/// Printed text: at least 3 small marks (height < 0.6·S, size < S) whose tops *and* bottoms
-/// align to within 20 % of their height, each within 2.5 heights of the next — letters of a
-/// title line. Hand-drawn arrows in a row neither share exact tops and bottoms nor are all
+/// Largest slope of a title line ([`text_line_members`]): tan 10°, a sheet turned on the table.
+const TITLE_SLOPE: f64 = 0.18;
+
+/// Printed text: at least 3 small marks (height < 0.6·S, size < S) of equal height (within
+/// 20 %) whose centres lie on a line of at most 10° ([`TITLE_SLOPE`], to within 20 % of their
+/// height), each within 2.5 heights of the next — letters of a title line. Hand-drawn arrows in a row neither share exact tops and bottoms nor are all
 /// that small.
 fn text_line_members(groups: &[Group], s: f64) -> Vec<bool> {
     let n = groups.len();
@@ -416,8 +419,11 @@ fn text_line_members(groups: &[Group], s: f64) -> Vec<bool> {
             let (a, b) = (&groups[i].bbox, &groups[j].bbox);
             let hm = a.height().max(b.height()) as f64;
             let tol = (0.2 * hm).max(2.0);
-            let aligned = (a.y0 as f64 - b.y0 as f64).abs() <= tol
-                && (a.y1 as f64 - b.y1 as f64).abs() <= tol;
+            // Same height, and centres on a line of at most 10° (a sheet photographed turned
+            // tilts its title line as a whole).
+            let (ca, cb) = (a.center(), b.center());
+            let aligned = (a.height() as f64 - b.height() as f64).abs() <= tol
+                && (ca.1 - cb.1).abs() <= tol + TITLE_SLOPE * (ca.0 - cb.0).abs();
             if aligned && (a.gap(b).0 as f64) <= 2.5 * hm {
                 let (ra, rb) = (root(&mut parent, i), root(&mut parent, j));
                 parent[ra] = rb;
@@ -461,6 +467,37 @@ pub fn group_mask(labels: &Labels, g: &Group) -> GrayImage {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_title_turned_by_8_degrees_is_still_a_line_of_text() {
+        // Five 30 × 20 words 10 px apart on a line rising 8°, and three small marks as far
+        // apart at heights that no line of 10° joins: the words are text, the marks are not.
+        let group = |x0: f64, y0: f64, w: f64, h: f64| Group {
+            bbox: BBox::new(x0 as u32, y0 as u32, (x0 + w) as u32, (y0 + h) as u32),
+            area: 100,
+            members: vec![1],
+        };
+        let slope = 8f64.to_radians().tan();
+        let mut groups: Vec<Group> = (0..5)
+            .map(|k| {
+                let x = 100.0 + 40.0 * k as f64;
+                group(x, 300.0 - slope * x, 30.0, 20.0)
+            })
+            .collect();
+        for (k, y) in [500.0, 540.0, 470.0].into_iter().enumerate() {
+            groups.push(group(100.0 + 40.0 * k as f64, y, 30.0, 20.0));
+        }
+        let text = text_line_members(&groups, 100.0);
+        assert_eq!(
+            text,
+            vec![true, true, true, true, true, false, false, false]
+        );
+        // Level words are text too, and so they stay.
+        let level: Vec<Group> = (0..4)
+            .map(|k| group(100.0 + 40.0 * k as f64, 50.0, 30.0, 20.0))
+            .collect();
+        assert!(text_line_members(&level, 100.0).iter().all(|&t| t));
+    }
 
     #[test]
     fn a_chain_of_dashes_does_not_swallow_two_glyphs() {
