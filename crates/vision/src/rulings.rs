@@ -20,8 +20,8 @@
 //! the line were part of the paper: a stroke drawn along or across a ruling keeps its own
 //! contrast, and the ruling alone becomes paper. On squared paper, where pencil and ballpoint
 //! are the colour and width of the grid, binary removal cut them wherever they lay along a
-//! line. Measured on 2 × 200 synthetic photos against binary removal alone (everything else
-//! as now): sheet symbols missed 138 → 48 of 958 (seed 7) and 170 → 69 of 890 (seed 6);
+//! line. Measured on 2 × 200 synthetic photos against binary removal alone, when this was
+//! added (2026-12-16): sheet symbols missed 138 → 48 of 958 (seed 7) and 170 → 69 of 890 (seed 6);
 //! sheets read exactly 44 → 47 of 104 and 39 → 55 of 103.
 //!
 //! **Binary removal** (cards, crops, and what flattening left on sheets). Walking along each
