@@ -14,8 +14,9 @@
 //!    Bright table bits that join the card through the one-block ring (white checks of a
 //!    tablecloth) are cut off by an opening with a square of ¾ block radius.
 //! 2. **Per-card binarisation** of the strength blurred over 3×3 (`preprocess::blur121`): the
-//!    hysteresis thresholds come from the histogram of the card's own pixels (a gridded card next to a plain one no longer raises the plain card's
-//!    thresholds, and a faint pencil card keeps its strokes).
+//!    hysteresis thresholds come from the histogram of the card's own pixels (a gridded card
+//!    next to a plain one no longer raises the plain card's thresholds, and a faint pencil card
+//!    keeps its strokes).
 //! 3. **Rulings** of a squared or lined card are removed: thin (≤ `max(3, 2.5·u)` px) lines
 //!    across ≥ 60 % of the card, and only where at least 3 parallel ones are found (a single
 //!    long straight line is the arrow's shaft).
@@ -206,9 +207,9 @@ pub fn card_glyph(
     for y in 0..ch {
         st[y * cw..(y + 1) * cw].copy_from_slice(&strength[(y0 + y) * w + x0..][..cw]);
     }
-    // The strength is blurred over 3×3 before binarising (grain and JPEG noise
-    // broke faint strokes; on 2 × 200 synthetic photos, seeds 7 and 6, cards read exactly
-    // 52 → 52 of 96 and 40 → 47 of 97).
+    // The strength is blurred over 3×3 before binarising (grain and JPEG noise broke faint
+    // strokes; on 2 × 200 synthetic photos, seeds 7 and 6, cards read exactly 52 → 52 of 96
+    // and 40 → 47 of 97).
     let st = preprocess::blur121(&st, cw, ch);
     let mut hist = [0u32; 256];
     for (v, &m) in st.iter().zip(&mask) {

@@ -193,6 +193,8 @@ pub fn analyse(photo: &Photo, mode: Option<LayoutMode>) -> Result<Page, VisionEr
             }
         }
     };
+    let sheet_ext = mask_extent(&lay.sheet, pre.bw, pre.bh, block);
+    let span = (sheet_ext.0 as usize, sheet_ext.1 as usize);
     let mut sheet_low = 0u8;
     let mut sheet_strength = Vec::new();
     let mut ink = if cards_mode {
@@ -211,8 +213,6 @@ pub fn analyse(photo: &Photo, mode: Option<LayoutMode>) -> Result<Page, VisionEr
         // itself.)
         let mut detect: Vec<u8> = sheet_strength.iter().map(|&v| u8::from(v > low)).collect();
         mask_with(&mut detect, &lay.sheet);
-        let ext = mask_extent(&lay.sheet, pre.bw, pre.bh, block);
-        let span = (ext.0 as usize, ext.1 as usize);
         rulings::flatten_rulings(&mut sheet_strength, &detect, w, h, span, 0.25);
         let mut ink = preprocess::binarise_tiled(
             &sheet_strength,
@@ -273,7 +273,6 @@ pub fn analyse(photo: &Photo, mode: Option<LayoutMode>) -> Result<Page, VisionEr
         }
     } else {
         mask_with(&mut ink, &lay.sheet);
-        let ext = mask_extent(&lay.sheet, pre.bw, pre.bh, block);
         // What the flattening left of rulings found only there (a line covered too little of
         // the sheet on the first map, a dark remnant where the light changes along a line) is
         // cleared from the binary map as before: found on the flattened strength above `low`,
@@ -284,14 +283,7 @@ pub fn analyse(photo: &Photo, mode: Option<LayoutMode>) -> Result<Page, VisionEr
             .map(|&v| u8::from(v > sheet_low))
             .collect();
         mask_with(&mut detect, &lay.sheet);
-        rulings::remove_rulings_detected_on(
-            &mut ink,
-            &detect,
-            w,
-            h,
-            (ext.0 as usize, ext.1 as usize),
-            0.25,
-        );
+        rulings::remove_rulings_detected_on(&mut ink, &detect, w, h, span, 0.25);
         let labels = components::label(&ink, w, h);
         // Ink within one block of the sheet's outline is its edge or the table (as on cards).
         let inner_blocks = preprocess::erode3(&lay.sheet, pre.bw, pre.bh);
@@ -303,7 +295,7 @@ pub fn analyse(photo: &Photo, mode: Option<LayoutMode>) -> Result<Page, VisionEr
             }
         }
         let hugging = segment::on_outline(&labels, &inner);
-        let seg = segment::segment_sheet(&labels, unit, ext, 0.15, &hugging);
+        let seg = segment::segment_sheet(&labels, unit, sheet_ext, 0.15, &hugging);
         rejected.extend(seg.rejected);
         let boxes: Vec<BBox> = seg.glyphs.iter().map(|g| g.bbox).collect();
         for (idx, row) in reading_order(&boxes) {
