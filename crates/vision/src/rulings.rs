@@ -449,11 +449,10 @@ pub fn flatten_rulings(
     span: (usize, usize),
     frac: f32,
 ) {
-    // The rulings' own strength per pixel, the higher of the two families' where they cross:
-    // a grid is printed in one pass, so a crossing is no darker than a line, and dividing both
-    // lines out there in turn erased the strokes' pixels on every crossing.
-    // The two families are measured independently (on the picture and on its transpose, one
-    // per thread) and combined by the higher level.
+    // The rulings' own strength per pixel. The two families are measured independently (on the
+    // picture and on its transpose, one per thread) and, where they cross, the higher level is
+    // divided out: a grid is printed in one pass, so a crossing is no darker than a line, and
+    // dividing both lines out there in turn erased the strokes' pixels on every crossing.
     let (rows, cols) = rayon::join(
         || {
             let mut level = vec![0u8; w * h];
