@@ -73,7 +73,10 @@ fn matches(truth: &[BBox], found: &[BBox]) -> Vec<Option<usize>> {
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().skip(1).collect();
-    let dir = PathBuf::from(args.first().ok_or("usage: DIR [--verbose] [--model M]")?);
+    let dir = PathBuf::from(
+        args.first()
+            .ok_or("usage: DIR [--verbose] [--model M] [--working PX]")?,
+    );
     let verbose = args.iter().any(|a| a == "--verbose");
     let model = match args.iter().position(|a| a == "--model") {
         Some(i) => Model::load(std::path::Path::new(
@@ -81,7 +84,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         ))?,
         None => Model::shipped()?,
     };
-    let reader = Reader::new(model);
+    let mut reader = Reader::new(model);
+    if let Some(i) = args.iter().position(|a| a == "--working") {
+        reader.load_options.working_long_side = args
+            .get(i + 1)
+            .and_then(|v| v.parse().ok())
+            .ok_or("--working needs a long side in pixels")?;
+    }
     let mut truths: Vec<PathBuf> = std::fs::read_dir(&dir)?
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter(|p| p.extension().is_some_and(|e| e == "json"))

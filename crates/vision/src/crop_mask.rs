@@ -30,6 +30,7 @@
 //!    that would leave nothing.
 
 use crate::VisionError;
+use crate::extrema::{Extreme, running_extreme};
 use hpl_core::BBox;
 use image::{GrayImage, Luma, RgbImage};
 
@@ -40,31 +41,6 @@ pub const MIN_LOW: f32 = 0.07;
 /// A ruling runs across at least this share of the crop.
 pub const RULING_SPAN: f32 = 0.6;
 
-/// Separable running max (`max = true`) or min over a window of `2r + 1`, per channel plane.
-fn running_filter(plane: &[f32], w: usize, h: usize, r: usize, max: bool) -> Vec<f32> {
-    let pick = |a: f32, b: f32| if max { a.max(b) } else { a.min(b) };
-    let mut tmp = vec![0.0; w * h];
-    for y in 0..h {
-        let row = &plane[y * w..(y + 1) * w];
-        for x in 0..w {
-            let (a, b) = (x.saturating_sub(r), (x + r).min(w - 1));
-            tmp[y * w + x] = row[a..=b].iter().copied().fold(row[a], pick);
-        }
-    }
-    let mut out = vec![0.0; w * h];
-    for x in 0..w {
-        for y in 0..h {
-            let (a, b) = (y.saturating_sub(r), (y + r).min(h - 1));
-            let mut v = tmp[a * w + x];
-            for yy in a..=b {
-                v = pick(v, tmp[yy * w + x]);
-            }
-            out[y * w + x] = v;
-        }
-    }
-    out
-}
-
 /// Relative darkening per pixel, in `[0, 1]`.
 pub fn ink_strength(rgb: &RgbImage) -> Vec<f32> {
     let (w, h) = (rgb.width() as usize, rgb.height() as usize);
@@ -72,7 +48,8 @@ pub fn ink_strength(rgb: &RgbImage) -> Vec<f32> {
     let mut strength = vec![0.0f32; w * h];
     for c in 0..3 {
         let plane: Vec<f32> = rgb.pixels().map(|p| p.0[c] as f32).collect();
-        let closed = running_filter(&running_filter(&plane, w, h, r, true), w, h, r, false);
+        let dilated = running_extreme(&plane, w, h, r, Extreme::Max);
+        let closed = running_extreme(&dilated, w, h, r, Extreme::Min);
         for i in 0..w * h {
             let bg = closed[i].max(24.0);
             let s = ((bg - plane[i]) / bg).clamp(0.0, 1.0);

@@ -26,6 +26,7 @@ mod cards;
 mod components;
 mod crop_mask;
 mod decode;
+mod extrema;
 mod layout;
 mod order;
 mod preprocess;

@@ -60,6 +60,7 @@
 //!    no opening (it would erase 1–2 px ballpoint lines) — specks are removed later by size,
 //!    relative to the other marks on the page.
 
+use crate::extrema::{Extreme, running_extreme};
 use rayon::prelude::*;
 
 /// Parameters that differ between whole photos and single-glyph crops.
@@ -628,38 +629,14 @@ fn hysteresis_by(
     out
 }
 
-/// Max filter of radius `r` (square window), separable, O(n·r) with small r.
+/// Max filter of radius `r` (square window).
 pub fn max_filter(src: &[u8], w: usize, h: usize, r: usize) -> Vec<u8> {
-    let mut tmp = vec![0u8; w * h];
-    for y in 0..h {
-        for x in 0..w {
-            let a = x.saturating_sub(r);
-            let b = (x + r).min(w - 1);
-            tmp[y * w + x] = *src[y * w + a..=y * w + b].iter().max().unwrap_or(&0);
-        }
-    }
-    let mut out = vec![0u8; w * h];
-    for y in 0..h {
-        let a = y.saturating_sub(r);
-        let b = (y + r).min(h - 1);
-        for x in 0..w {
-            let mut m = 0u8;
-            for yy in a..=b {
-                m = m.max(tmp[yy * w + x]);
-            }
-            out[y * w + x] = m;
-        }
-    }
-    out
+    running_extreme(src, w, h, r, Extreme::Max)
 }
 
-/// Min filter of radius `r` (square window), by inversion of the max filter.
+/// Min filter of radius `r` (square window).
 pub fn min_filter(src: &[u8], w: usize, h: usize, r: usize) -> Vec<u8> {
-    let inv: Vec<u8> = src.iter().map(|&v| 255 - v).collect();
-    max_filter(&inv, w, h, r)
-        .into_iter()
-        .map(|v| 255 - v)
-        .collect()
+    running_extreme(src, w, h, r, Extreme::Min)
 }
 
 /// 3×3 box mean (edges clamped: the mean of the neighbours inside the picture), separably: a

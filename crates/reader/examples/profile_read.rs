@@ -1,0 +1,53 @@
+//! Reads the benchmark photo many times, for a profiler: `perf record ./profile_read 30`.
+use hpl_core::LayoutMode;
+use hpl_reader::{Model, Reader};
+use image::codecs::jpeg::JpegEncoder;
+
+fn main() {
+    let n: usize = std::env::args()
+        .nth(1)
+        .and_then(|a| a.parse().ok())
+        .unwrap_or(20);
+    // The benchmark's photo, cached so that a profile shows only the reading.
+    let cache = std::env::temp_dir().join("hpl-bench-photo.jpg");
+    let jpeg = std::fs::read(&cache).unwrap_or_else(|_| {
+        let (image, _truth) = hpl_synth::render_page_sized(7, Some(LayoutMode::Sheet), 4032, 3024);
+        let mut jpeg = Vec::new();
+        JpegEncoder::new_with_quality(&mut jpeg, 90)
+            .encode_image(&image)
+            .expect("encode");
+        std::fs::write(&cache, &jpeg).expect("cache the photo");
+        jpeg
+    });
+    let reader = Reader::new(Model::shipped().expect("model"));
+    let t = std::time::Instant::now();
+    for _ in 0..n {
+        let r = reader.read_bytes(&jpeg, None).expect("read");
+        std::hint::black_box(r.symbols.len());
+    }
+    eprintln!(
+        "{:.1} ms per read",
+        t.elapsed().as_secs_f64() * 1000.0 / n as f64
+    );
+    // Stage by stage, one after the other.
+    let ms = |t: std::time::Instant| t.elapsed().as_secs_f64() * 1000.0 / n as f64;
+    let t = std::time::Instant::now();
+    for _ in 0..n {
+        std::hint::black_box(hpl_vision::load_photo(&jpeg, &reader.load_options).expect("load"));
+    }
+    eprintln!("load {:.1} ms", ms(t));
+    let photo = hpl_vision::load_photo(&jpeg, &reader.load_options).expect("load");
+    let t = std::time::Instant::now();
+    for _ in 0..n {
+        std::hint::black_box(hpl_vision::analyse(&photo, None).expect("analyse"));
+    }
+    eprintln!("analyse {:.1} ms", ms(t));
+    let page = hpl_vision::analyse(&photo, None).expect("analyse");
+    let t = std::time::Instant::now();
+    for _ in 0..n {
+        for g in &page.glyphs {
+            std::hint::black_box(reader.classify_glyph(&photo.rgb, g).expect("classify"));
+        }
+    }
+    eprintln!("{} glyphs, one by one {:.1} ms", page.glyphs.len(), ms(t));
+}
