@@ -8,6 +8,10 @@
 //!    midpoint between the table level and the card level; the component of those overlapping
 //!    the region most, holes filled (the ink on the card is a hole of its bright paper), eroded
 //!    by `max(2, 2.5·u)` px so the card's anti-aliased edge and the table never count as ink.
+//!    Before that, the bright pixels are closed (a square of `max(2, 1.5·u)` px radius): the
+//!    grid of a squared card, when darker than the midpoint, cut the card into cells, one of
+//!    which was taken for the card, and the glyph was lost (seeds 6 and 7: card symbols missed
+//!    124 → 111 and 70 → 64, cards read exactly 47 → 49 and 52 → 53 of 97 and 96).
 //!    A card less than 20 levels brighter than the table (a pastel card on a tablecloth's
 //!    white checks) is taken as its block region instead, which the layout has already cut
 //!    free of the table.
@@ -25,6 +29,7 @@
 //!    the most ink is the card's glyph. No "long thin" rule: the pixel mask keeps the card's
 //!    edge out, and a pencil shaft is long and thin.
 
+use crate::extrema::{Extreme, running_extreme};
 use crate::layout::Card;
 use crate::{components, preprocess, rulings, segment};
 use hpl_core::BBox;
@@ -110,6 +115,19 @@ pub fn card_glyph(
                 bright[y * cw + x] = 1;
             }
             core[y * cw + x] = card.region[bi] != 0;
+        }
+    }
+    // Rulings and grid lines printed on the card, and its ink, are darker than the midpoint and
+    // would cut the bright area into cells (on a squared card the component below was one
+    // square of the grid, and the glyph was lost). A closing bridges dark lines up to
+    // `2·bridge` px wide without moving the card's outline.
+    if clear {
+        let bridge = (1.5 * unit).round().max(2.0) as usize;
+        let grown = running_extreme(&bright, cw, ch, bridge, Extreme::Max);
+        let closed = running_extreme(&grown, cw, ch, bridge, Extreme::Min);
+        for (i, (b, c)) in bright.iter_mut().zip(closed).enumerate() {
+            let (gx, gy) = (x0 + i % cw, y0 + i / cw);
+            *b = c & dil[(gy / block) * bw + gx / block];
         }
     }
     // The bright 4-component overlapping the region most.

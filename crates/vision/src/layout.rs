@@ -18,7 +18,11 @@
 //!   patterned table whose median is paper-like, a clean rectangle (fill ≥ 85 %) at least as
 //!   bright as the median − 10. It must hold ink (≥ 15 pixels of strength ≥ 32 in its interior:
 //!   blank checks are not cards), but ink on under 30 % of its interior pixels (a coloured check
-//!   seen against white ones is "ink" all over). Candidates must be of similar size, within
+//!   seen against white ones is "ink" all over). A clean rectangle (fill ≥ 85 %) clearly
+//!   brighter than the table (+30) is kept even with less ink evidence: faint pencil on a small
+//!   card gives less than that (seed 6, page 105: 5 of its 9 cards), and the card's own
+//!   binarisation (`cards`) then decides whether it holds a glyph. (Seeds 6 and 7, 193 card
+//!   photos: card symbols missed 111 → 105 and 64 → 61, no more extra ones.) Candidates must be of similar size, within
 //!   ×0.3…×3 of the typical candidate, the median weighted by squared area (a crowd of small
 //!   bright patches cannot define it; on the 27 patterned-table photos of seed 4 the plain
 //!   median let 60 white checks outvote 5 cards). The card interior is its region eroded by one
@@ -182,7 +186,8 @@ pub fn analyse_layout(
 
     let frame = n as f64;
     // Card candidates.
-    let mut cands: Vec<(usize, f64)> = Vec::new();
+    // (region, area, clean): clean = a well-filled rectangle clearly brighter than the table.
+    let mut cands: Vec<(usize, f64, bool)> = Vec::new();
     let mut replacements = Vec::new();
     for (ri, r) in regions.iter().enumerate() {
         if !alive[ri] {
@@ -231,7 +236,8 @@ pub fn analyse_layout(
             }
             None => a,
         };
-        cands.push((ri, a));
+        let clean = fill >= 0.85 && mean >= median + 30.0;
+        cands.push((ri, a, clean));
     }
     for (ri, cells, mean) in replacements {
         regions[ri].filled = cells;
@@ -241,7 +247,7 @@ pub fn analyse_layout(
     let mut card_means = Vec::new();
     let mut card_ink = 0u64;
     // Only inked candidates define the typical card size.
-    cands.retain(|&(ri, _)| {
+    cands.retain(|&(ri, _, clean)| {
         let mut mask = vec![0u8; n];
         for &i in &regions[ri].filled {
             mask[i] = 1;
@@ -251,7 +257,7 @@ pub fn analyse_layout(
         // A glyph's strokes cover a small share of its card; a patch that is "ink" all over
         // is a coloured check of the tablecloth, seen against the white ones.
         let cells = interior.iter().filter(|&&m| m != 0).count() as u64;
-        ink >= MIN_CARD_INK
+        (ink >= MIN_CARD_INK || clean)
             && (ink as f64) < MAX_CARD_INK_SHARE * (cells * (block * block) as u64) as f64
     });
     if !cands.is_empty() {
@@ -269,7 +275,7 @@ pub fn analyse_layout(
                 break;
             }
         }
-        for &(ri, a) in &cands {
+        for &(ri, a, clean) in &cands {
             if a < 0.3 * med || a > 3.0 * med {
                 continue;
             }
@@ -283,7 +289,7 @@ pub fn analyse_layout(
                 continue;
             };
             let ink = ink_in(&mask, block_ink);
-            if ink < MIN_CARD_INK {
+            if ink < MIN_CARD_INK && !clean {
                 continue; // a blank patch (a check of the tablecloth, a blank card)
             }
             card_ink += ink;

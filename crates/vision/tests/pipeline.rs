@@ -290,3 +290,60 @@ fn glyph_mask_from_crop() {
         Err(VisionError::NoInk)
     ));
 }
+
+/// Four cards on a dark table: a plain one, two squared ones whose grid is darker than the
+/// midpoint between card and table (it used to cut the card into cells, one of which was taken
+/// for the card), and one with a faint pencil arrow, too faint to count as ink evidence in the
+/// layout (it used to be taken for a blank patch).
+#[test]
+fn squared_and_faintly_drawn_cards() {
+    let mut img = RgbImage::from_pixel(1600, 1200, Rgb([70, 70, 75])); // grey table
+    let mut truth = Vec::new();
+    for c in 0..4u32 {
+        let (x, y) = (120 + c as i32 * 360, 400);
+        draw_filled_rect_mut(
+            &mut img,
+            Rect::at(x, y).of_size(280, 390),
+            Rgb([248, 248, 244]),
+        );
+        if c == 1 || c == 2 {
+            for k in 1..14 {
+                let gx = (x + k * 20) as f32;
+                draw_line_segment_mut(
+                    &mut img,
+                    (gx, y as f32),
+                    (gx, (y + 389) as f32),
+                    Rgb([120, 140, 190]),
+                );
+            }
+            for k in 1..19 {
+                let gy = (y + k * 20) as f32;
+                draw_line_segment_mut(
+                    &mut img,
+                    (x as f32, gy),
+                    ((x + 279) as f32, gy),
+                    Rgb([120, 140, 190]),
+                );
+            }
+        }
+        let (ink, t) = if c == 3 {
+            (Rgb([222, 222, 222]), 2) // about 10 % darker than the card
+        } else {
+            (Rgb([30, 30, 160]), 6)
+        };
+        up_arrow(&mut img, x as f32 + 60.0, y as f32 + 90.0, 160.0, t, ink);
+        truth.push(BBox::new(
+            x as u32 + 88,
+            y as u32 + 86,
+            x as u32 + 192,
+            y as u32 + 254,
+        ));
+    }
+    let page = analyse(&photo(img), None).unwrap();
+    assert_eq!(page.mode, LayoutMode::Cards);
+    let boxes: Vec<BBox> = page.glyphs.iter().map(|g| g.bbox).collect();
+    assert_eq!(boxes.len(), 4, "{boxes:?}");
+    for (k, (b, t)) in boxes.iter().zip(&truth).enumerate() {
+        assert!(b.iou(t) > 0.6, "card {k}: {b:?} vs {t:?}");
+    }
+}
