@@ -18,11 +18,15 @@
 //!   patterned table whose median is paper-like, a clean rectangle (fill ≥ 85 %) at least as
 //!   bright as the median − 10. It must hold ink (≥ 15 pixels of strength ≥ 32 in its interior:
 //!   blank checks are not cards), but ink on under 30 % of its interior pixels (a coloured check
-//!   seen against white ones is "ink" all over). A clean rectangle (fill ≥ 85 %) clearly
-//!   brighter than the table (+30) is kept even with less ink evidence: faint pencil on a small
-//!   card gives less than that (seed 6, page 105: 5 of its 9 cards), and the card's own
-//!   binarisation (`cards`) then decides whether it holds a glyph. (Seeds 6 and 7, 193 card
-//!   photos: card symbols missed 111 → 105 and 64 → 61, no more extra ones.) Candidates must be of similar size, within
+//!   seen against white ones is "ink" all over). A *clean* candidate — a rectangle (fill ≥ 85 %)
+//!   clearly brighter than the table (+30) — is kept whatever its ink evidence, and the card's
+//!   own binarisation (`cards`, thresholds from the card's own pixels) decides whether it holds
+//!   a glyph: faint pencil on a small card gives less evidence than 15 pixels (seed 6, page 105:
+//!   5 of its 9 cards), and a grey card beside brighter ones is "inked" all over, because the
+//!   page's paper estimate spreads their level over it (seed 6, page 107: 4 cards in a
+//!   shadow). On seeds 6 and 7 (193 card photos) card symbols missed went 111 → 97 and
+//!   64 → 56, cards read exactly 49 → 52 and 53 → 56, with as many extra symbols as before
+//!   and no change on the 54 patterned-table photos. Candidates must be of similar size, within
 //!   ×0.3…×3 of the typical candidate, the median weighted by squared area (a crowd of small
 //!   bright patches cannot define it; on the 27 patterned-table photos of seed 4 the plain
 //!   median let 60 white checks outvote 5 cards). The card interior is its region eroded by one
@@ -255,10 +259,13 @@ pub fn analyse_layout(
         let interior = erode4(&mask, bw, bh);
         let ink = ink_in(&interior, block_ink);
         // A glyph's strokes cover a small share of its card; a patch that is "ink" all over
-        // is a coloured check of the tablecloth, seen against the white ones.
+        // is a coloured check of the tablecloth, seen against the white ones, unless it is a
+        // clean bright rectangle: a grey card next to brighter ones (whose level the page's
+        // paper estimate spreads over it) looks inked all over too.
         let cells = interior.iter().filter(|&&m| m != 0).count() as u64;
-        (ink >= MIN_CARD_INK || clean)
-            && (ink as f64) < MAX_CARD_INK_SHARE * (cells * (block * block) as u64) as f64
+        let inked_all_over =
+            (ink as f64) >= MAX_CARD_INK_SHARE * (cells * (block * block) as u64) as f64;
+        clean || (ink >= MIN_CARD_INK && !inked_all_over)
     });
     if !cands.is_empty() {
         // The typical card: the median candidate area weighted by its square, so that a crowd of
@@ -545,24 +552,30 @@ mod tests {
         assert!(rect_fill(&opened, bw) > 0.9);
     }
 
-    #[test]
-    fn a_check_that_is_ink_all_over_is_not_a_card() {
-        // Bright uniform map with two equal squares: one holding a thin stroke, one "inked"
-        // everywhere (a coloured check seen against white ones). Only the first is a card.
+    /// Two equal squares on a map whose median is `table`, at `level`: the left one holds a
+    /// thin stroke, the right one is "inked" everywhere.
+    fn two_squares(table: u8, level: u8) -> Layout {
         let (bw, bh) = (80, 40);
-        let mut luma = vec![60u8; bw * bh];
+        let mut luma = vec![table; bw * bh];
         let mut ink = vec![0u16; bw * bh];
         for y in 10..30 {
             for x in 10..30 {
-                luma[y * bw + x] = 220;
+                luma[y * bw + x] = level;
             }
             for x in 45..65 {
-                luma[y * bw + x] = 220;
+                luma[y * bw + x] = level;
                 ink[y * bw + x] = 64;
             }
             ink[y * bw + 20] = 3;
         }
-        let lay = analyse_layout(&luma, &ink, bw, bh, 8);
+        analyse_layout(&luma, &ink, bw, bh, 8)
+    }
+
+    #[test]
+    fn a_check_that_is_ink_all_over_is_not_a_card() {
+        // A bright patterned tablecloth: squares only 25 levels above its median are cards
+        // only as clean rectangles, and the one inked all over is a coloured check.
+        let lay = two_squares(200, 225);
         assert_eq!(
             lay.cards.len(),
             1,
@@ -570,5 +583,13 @@ mod tests {
             lay.cards.iter().map(|c| c.bbox).collect::<Vec<_>>()
         );
         assert!(lay.cards[0].bbox.x1 <= 30 * 8);
+    }
+
+    #[test]
+    fn a_clean_bright_card_inked_all_over_stays_a_card() {
+        // Far brighter than a dark table: a grey card beside brighter ones is "inked" all over
+        // by the page's paper estimate, and is still a card (its own binarisation decides).
+        let lay = two_squares(60, 220);
+        assert_eq!(lay.cards.len(), 2);
     }
 }
