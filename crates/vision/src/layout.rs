@@ -4,7 +4,15 @@
 //! a block maximum ignores ink and thin rulings as long as some paper shows in the block, so a
 //! sheet or card appears as a flat bright area. Paper and card edges are *steps* in this map,
 //! whereas uneven light is a slow gradient; blocks next to a step of ≥ 16 grey levels are edge
-//! blocks, and the 4-connected components of the other blocks are uniform regions. Each region's
+//! blocks, and the 4-connected components of the other blocks are uniform regions. A step of
+//! ≥ 16 in one colour channel's block maximum counts too when it persists one block further on
+//! each side: a pastel card's soft edge on a grey table can step less than 16 in luma per
+//! block and more in its strongest channel, while a pale coloured stroke one block wide is a
+//! dip, not a step (without that condition a pink loop cut its card in two). On seeds 6 and 7
+//! (400 photos) this took the photos read exactly from 109 to 110 and 103 to 104, symbols
+//! missed 166 → 153 and 104 → 99, extra ones 97 → 85 and 71 → 67, sheet-or-cards right
+//! 191 → 195 and 194 → 196; without the persistence the exact counts were 109 and 106 with
+//! more photos lost to split cards. Each region's
 //! holes (loops of thick ink, glyph interiors) are filled, and regions inside them are absorbed
 //! unless clearly brighter (a card on a table is a hole of the table, not part of it).
 //!
@@ -82,9 +90,11 @@ struct Region {
 
 const EDGE_STEP: i32 = 16;
 
-/// Analyses the block brightness map.
+/// Analyses the block brightness map (`luma`) with the block maxima of each colour channel
+/// (`rgb`, for colour edges) and each block's ink evidence.
 pub fn analyse_layout(
     luma: &[u8],
+    rgb: &[Vec<u8>; 3],
     block_ink: &[u16],
     bw: usize,
     bh: usize,
@@ -93,15 +103,29 @@ pub fn analyse_layout(
     let n = bw * bh;
     // Edge blocks.
     let mut edge = vec![false; n];
+    // A step in one colour channel counts too (a pastel card on a grey table of the same
+    // brightness), when it persists one block further on each side: a coloured stroke one
+    // block wide is a dip in some channels, not a step, and it cut its card in two.
+    let step = |i: usize, j: usize, d: usize, before: bool, after: bool| -> bool {
+        if (luma[j] as i32 - luma[i] as i32).abs() >= EDGE_STEP {
+            return true;
+        }
+        rgb.iter().any(|ch| {
+            let v = |k: usize| ch[k] as i32;
+            (v(j) - v(i)).abs() >= EDGE_STEP
+                && (!after || (v(j + d) - v(i)).abs() >= EDGE_STEP)
+                && (!before || (v(j) - v(i - d)).abs() >= EDGE_STEP)
+        })
+    };
     for y in 0..bh {
         for x in 0..bw {
-            let v = luma[y * bw + x] as i32;
+            let i = y * bw + x;
             let mut e = false;
-            if x + 1 < bw && (luma[y * bw + x + 1] as i32 - v).abs() >= EDGE_STEP {
+            if x + 1 < bw && step(i, i + 1, 1, x > 0, x + 2 < bw) {
                 e = true;
                 edge[y * bw + x + 1] = true;
             }
-            if y + 1 < bh && (luma[(y + 1) * bw + x] as i32 - v).abs() >= EDGE_STEP {
+            if y + 1 < bh && step(i, i + bw, bw, y > 0, y + 2 < bh) {
                 e = true;
                 edge[(y + 1) * bw + x] = true;
             }
@@ -568,7 +592,8 @@ mod tests {
             }
             ink[y * bw + 20] = 3;
         }
-        analyse_layout(&luma, &ink, bw, bh, 8)
+        let grey = [luma.clone(), luma.clone(), luma.clone()];
+        analyse_layout(&luma, &grey, &ink, bw, bh, 8)
     }
 
     #[test]
@@ -591,5 +616,68 @@ mod tests {
         // by the page's paper estimate, and is still a card (its own binarisation decides).
         let lay = two_squares(60, 220);
         assert_eq!(lay.cards.len(), 2);
+    }
+
+    /// A map of 60 × 40 blocks of colour `table`, with a 20 × 28-block card of colour `card`
+    /// at (10, 6) holding a thin stroke's ink evidence. With `ramp`, the card's edge is soft:
+    /// it fades into the table over four steps. `column` paints one block column of the card.
+    fn card_on_table(table: [u8; 3], card: [u8; 3], ramp: bool, column: Option<[u8; 3]>) -> Layout {
+        let (bw, bh) = (60, 40);
+        let mut rgb = [vec![0u8; bw * bh], vec![0u8; bw * bh], vec![0u8; bw * bh]];
+        let mut ink = vec![0u16; bw * bh];
+        for y in 0..bh {
+            for x in 0..bw {
+                let dx = 10usize.saturating_sub(x).max(x.saturating_sub(29));
+                let dy = 6usize.saturating_sub(y).max(y.saturating_sub(33));
+                let outside = dx.max(dy);
+                let t = if outside == 0 {
+                    1.0
+                } else if ramp {
+                    (1.0 - outside as f64 / 4.0).max(0.0)
+                } else {
+                    0.0
+                };
+                for c in 0..3 {
+                    let v = table[c] as f64 + t * (card[c] as f64 - table[c] as f64);
+                    rgb[c][y * bw + x] = match column {
+                        Some(col) if outside == 0 && x == 20 => col[c],
+                        _ => v.round() as u8,
+                    };
+                }
+                if outside == 0 && x == 15 && (12..28).contains(&y) {
+                    ink[y * bw + x] = 3;
+                }
+            }
+        }
+        let luma: Vec<u8> = (0..bw * bh)
+            .map(|i| ((rgb[0][i] as u32 + 2 * rgb[1][i] as u32 + rgb[2][i] as u32) / 4) as u8)
+            .collect();
+        analyse_layout(&luma, &rgb, &ink, bw, bh, 8)
+    }
+
+    #[test]
+    fn a_pastel_card_with_a_soft_edge_is_found_by_its_colour() {
+        // Green card on a grey table: 37 levels brighter, but over a soft edge whose luma
+        // steps are 9 levels per block; green steps by 17.
+        let lay = card_on_table([180, 180, 180], [185, 250, 185], true, None);
+        assert_eq!(lay.cards.len(), 1);
+        let b = lay.cards[0].bbox;
+        assert!(
+            b.x0 >= 10 * 8 && b.x1 <= 30 * 8 && b.y0 >= 6 * 8 && b.y1 <= 34 * 8,
+            "{b:?}"
+        );
+        // The same card and edge in grey have nothing to step on.
+        let lay = card_on_table([180, 180, 180], [218, 218, 218], true, None);
+        assert!(lay.cards.is_empty());
+    }
+
+    #[test]
+    fn a_pale_coloured_stroke_does_not_cut_its_card() {
+        // A pink stroke one block wide across the card: 18 levels down in green and blue,
+        // 13.5 in luma.
+        let lay = card_on_table([60, 60, 60], [250, 250, 250], false, Some([250, 232, 232]));
+        assert_eq!(lay.cards.len(), 1);
+        let b = lay.cards[0].bbox;
+        assert!(b.x0 <= 12 * 8 && b.x1 >= 28 * 8, "the whole card: {b:?}");
     }
 }

@@ -165,7 +165,14 @@ pub fn analyse(photo: &Photo, mode: Option<LayoutMode>) -> Result<Page, VisionEr
     }
     let unit = w.max(h) as f64 / 1600.0;
     let pre = preprocess::strength(rgb, preprocess::Params::PHOTO);
-    let lay = layout::analyse_layout(&pre.block_luma, &pre.block_ink, pre.bw, pre.bh, pre.block);
+    let lay = layout::analyse_layout(
+        &pre.block_luma,
+        &pre.block_rgb,
+        &pre.block_ink,
+        pre.bw,
+        pre.bh,
+        pre.block,
+    );
     let cards_mode = match mode {
         Some(LayoutMode::Cards) => !lay.cards.is_empty(),
         Some(LayoutMode::Sheet) => false,

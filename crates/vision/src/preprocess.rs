@@ -120,6 +120,8 @@ pub struct Strength {
     pub block_luma: Vec<u8>,
     /// Per block, the number of pixels with a clear ink strength (≥ [`INK_EVIDENCE`]).
     pub block_ink: Vec<u16>,
+    /// Block maximum of each colour channel.
+    pub block_rgb: [Vec<u8>; 3],
 }
 
 /// Strength that counts as evidence of ink in [`Strength::block_ink`] (≈ 12 % darker than the
@@ -298,6 +300,7 @@ pub fn strength(rgb: &image::RgbImage, params: Params) -> Strength {
         bh,
         block_luma,
         block_ink,
+        block_rgb: bmax,
     }
 }
 
