@@ -5,14 +5,15 @@
 //! sheet or card appears as a flat bright area. Paper and card edges are *steps* in this map,
 //! whereas uneven light is a slow gradient; blocks next to a step of ≥ 16 grey levels are edge
 //! blocks, and the 4-connected components of the other blocks are uniform regions. A step of
-//! ≥ 16 in one colour channel's block maximum counts too when it persists one block further on
+//! ≥ 16 in one colour channel's block maximum counts too when it persists two blocks further on
 //! each side: a pastel card's soft edge on a grey table can step less than 16 in luma per
-//! block and more in its strongest channel, while a pale coloured stroke one block wide is a
-//! dip, not a step (without that condition a pink loop cut its card in two). On seeds 6 and 7
-//! (400 photos) this took the photos read exactly from 109 to 110 and 103 to 104, symbols
-//! missed 166 → 153 and 104 → 99, extra ones 97 → 85 and 71 → 67, sheet-or-cards right
-//! 191 → 195 and 194 → 196; without the persistence the exact counts were 109 and 106 with
-//! more photos lost to split cards. Each region's
+//! block and more in its strongest channel, while a pale coloured stroke is a dip, not a step
+//! (without that condition a pink loop cut its card in two; with one block of persistence an
+//! orange felt-tip loop, two blocks wide with its colour bleed, still did). On seeds 6 and 7
+//! (400 photos) this took the photos read exactly from 109 to 111 and 103 to 104 (with the
+//! mirrored second look of the reader: 112 and 106), symbols missed 166 → 151 and 104 → 99,
+//! extra ones 97 → 85 and 71 → 68, sheet-or-cards right 191 → 195 and 194 → 196; without the
+//! persistence the exact counts were 109 and 106 with more photos lost to split cards. Each region's
 //! holes (loops of thick ink, glyph interiors) are filled, and regions inside them are absorbed
 //! unless clearly brighter (a card on a table is a hole of the table, not part of it).
 //!
@@ -90,6 +91,10 @@ struct Region {
 
 const EDGE_STEP: i32 = 16;
 
+/// Blocks on each side over which a colour step must persist to be an edge (see the module
+/// docs): a felt-tip stroke with its JPEG colour bleed spans two blocks.
+const COLOUR_STEP_REACH: usize = 2;
+
 /// Analyses the block brightness map (`luma`) with the block maxima of each colour channel
 /// (`rgb`, for colour edges) and each block's ink evidence.
 pub fn analyse_layout(
@@ -104,28 +109,30 @@ pub fn analyse_layout(
     // Edge blocks.
     let mut edge = vec![false; n];
     // A step in one colour channel counts too (a pastel card on a grey table of the same
-    // brightness), when it persists one block further on each side: a coloured stroke one
-    // block wide is a dip in some channels, not a step, and it cut its card in two.
-    let step = |i: usize, j: usize, d: usize, before: bool, after: bool| -> bool {
+    // brightness), when it persists [`COLOUR_STEP_REACH`] blocks further on each side: a
+    // coloured stroke is a dip in some channels, not a step, and it cut its card in two.
+    let reach = COLOUR_STEP_REACH;
+    // `before` and `after`: how many blocks the map has before i and after j in direction d.
+    let step = |i: usize, j: usize, d: usize, before: usize, after: usize| -> bool {
         if (luma[j] as i32 - luma[i] as i32).abs() >= EDGE_STEP {
             return true;
         }
         rgb.iter().any(|ch| {
             let v = |k: usize| ch[k] as i32;
             (v(j) - v(i)).abs() >= EDGE_STEP
-                && (!after || (v(j + d) - v(i)).abs() >= EDGE_STEP)
-                && (!before || (v(j) - v(i - d)).abs() >= EDGE_STEP)
+                && (1..=reach.min(after)).all(|k| (v(j + k * d) - v(i)).abs() >= EDGE_STEP)
+                && (1..=reach.min(before)).all(|k| (v(j) - v(i - k * d)).abs() >= EDGE_STEP)
         })
     };
     for y in 0..bh {
         for x in 0..bw {
             let i = y * bw + x;
             let mut e = false;
-            if x + 1 < bw && step(i, i + 1, 1, x > 0, x + 2 < bw) {
+            if x + 1 < bw && step(i, i + 1, 1, x, bw - x - 2) {
                 e = true;
                 edge[y * bw + x + 1] = true;
             }
-            if y + 1 < bh && step(i, i + bw, bw, y > 0, y + 2 < bh) {
+            if y + 1 < bh && step(i, i + bw, bw, y, bh - y - 2) {
                 e = true;
                 edge[(y + 1) * bw + x] = true;
             }
@@ -620,7 +627,7 @@ mod tests {
 
     /// A map of 60 × 40 blocks of colour `table`, with a 20 × 28-block card of colour `card`
     /// at (10, 6) holding a thin stroke's ink evidence. With `ramp`, the card's edge is soft:
-    /// it fades into the table over four steps. `column` paints one block column of the card.
+    /// it fades into the table over four steps. `column` paints two block columns of the card.
     fn card_on_table(table: [u8; 3], card: [u8; 3], ramp: bool, column: Option<[u8; 3]>) -> Layout {
         let (bw, bh) = (60, 40);
         let mut rgb = [vec![0u8; bw * bh], vec![0u8; bw * bh], vec![0u8; bw * bh]];
@@ -640,7 +647,7 @@ mod tests {
                 for c in 0..3 {
                     let v = table[c] as f64 + t * (card[c] as f64 - table[c] as f64);
                     rgb[c][y * bw + x] = match column {
-                        Some(col) if outside == 0 && x == 20 => col[c],
+                        Some(col) if outside == 0 && (x == 20 || x == 21) => col[c],
                         _ => v.round() as u8,
                     };
                 }
@@ -673,7 +680,7 @@ mod tests {
 
     #[test]
     fn a_pale_coloured_stroke_does_not_cut_its_card() {
-        // A pink stroke one block wide across the card: 18 levels down in green and blue,
+        // A pink stroke two blocks wide across the card: 18 levels down in green and blue,
         // 13.5 in luma.
         let lay = card_on_table([60, 60, 60], [250, 250, 250], false, Some([250, 232, 232]));
         assert_eq!(lay.cards.len(), 1);
