@@ -11,11 +11,12 @@ fn samples(count: usize, seed_base: u64) -> Vec<GlyphSample> {
             let symbol = Symbol::ALL[i % 6];
             let crop = hpl_synth::render_glyph(symbol, seed_base + i as u64);
             let mask = hpl_vision::glyph_mask_in_crop(&crop, None).ok()?;
-            let features = hpl_features::describe(&mask).ok()?;
+            let views = hpl_reader::GlyphViews::of_mask(&mask).ok()?;
             Some(GlyphSample {
                 path: format!("{i}").into(),
                 symbol,
-                features,
+                features: views.direct,
+                mirrored: views.mirrored,
             })
         })
         .collect()

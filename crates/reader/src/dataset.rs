@@ -11,6 +11,7 @@
 //! and the rest are kept.
 
 use crate::ReadError;
+use crate::model::GlyphViews;
 use hpl_core::{GroundTruth, Symbol};
 use hpl_features::GlyphFeatures;
 use rayon::prelude::*;
@@ -26,6 +27,18 @@ pub struct GlyphSample {
     pub symbol: Symbol,
     /// Its features.
     pub features: GlyphFeatures,
+    /// The features of its left–right mirror image (see [`crate::model::GlyphViews`]).
+    pub mirrored: GlyphFeatures,
+}
+
+impl GlyphSample {
+    /// Both views of the glyph, for [`crate::Model::predict_views`].
+    pub fn views(&self) -> GlyphViews {
+        GlyphViews {
+            direct: self.features.clone(),
+            mirrored: self.mirrored.clone(),
+        }
+    }
 }
 
 /// A loaded glyph folder.
@@ -98,13 +111,13 @@ pub fn list_glyph_files(dir: &Path) -> Result<GlyphFiles, ReadError> {
     })
 }
 
-/// Decodes, binarises and describes one glyph image.
-pub fn describe_glyph_file(path: &Path) -> Result<GlyphFeatures, ReadError> {
+/// Decodes, binarises and describes one glyph image, as drawn and mirrored.
+pub fn describe_glyph_file(path: &Path) -> Result<GlyphViews, ReadError> {
     let bytes = std::fs::read(path).map_err(|e| ReadError::io(path, e))?;
     let options = hpl_vision::LoadOptions::default();
     let photo = hpl_vision::load_photo(&bytes, &options)?;
     let mask = hpl_vision::glyph_mask_in_crop(&photo.rgb, None)?;
-    Ok(hpl_features::describe(&mask)?)
+    GlyphViews::of_mask(&mask)
 }
 
 /// Loads and describes every glyph of a folder; `progress(done, total)` is called as files finish.
@@ -140,10 +153,11 @@ pub fn load_glyphs(
     };
     for (path, symbol, result) in results {
         match result {
-            Ok(features) => set.samples.push(GlyphSample {
+            Ok(views) => set.samples.push(GlyphSample {
                 path,
                 symbol,
-                features,
+                features: views.direct,
+                mirrored: views.mirrored,
             }),
             Err(e) => set.failures.push((path, e.to_string())),
         }

@@ -29,5 +29,5 @@ mod reading;
 pub mod training;
 
 pub use error::ReadError;
-pub use model::{Model, Prediction, TrainingSummary};
+pub use model::{GlyphViews, Model, Prediction, TrainingSummary};
 pub use reading::{ReadSymbol, Reader, Reading};

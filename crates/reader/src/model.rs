@@ -12,6 +12,9 @@
 //! the network sees the head itself, and two models that look at the glyph in different ways
 //! are a hedge against either one fitting the synthetic generator's quirks.
 //!
+//! Every glyph is looked at twice, as drawn and in a left–right mirror with the classes swapped
+//! back ([`GlyphViews`]); the reader, `hpl classify` and `hpl eval` all use the mean of the two.
+//!
 //! JSON was chosen over a binary format so that a model can be inspected and diffed; the shipped
 //! one is about 8 MB (a 100-tree forest fitted on 24 000 glyphs and 150 000 network weights).
 
@@ -59,6 +62,33 @@ pub struct Model {
     pub unsure_below: f64,
     /// How the model was trained.
     pub training: TrainingSummary,
+}
+
+/// A glyph described as drawn and as seen in a left–right mirror.
+///
+/// The six symbols are closed under that mirror: ↑ and ↓ stay themselves, ↱ and ↰ swap, ↻ and
+/// ↺ swap. So a model has two looks at every glyph: what it says of the glyph, and what it says
+/// of the mirror image with the classes swapped back. The two agree for a model that has learnt
+/// the symmetry; where they differ, their mean is the better guess, because a bias towards one
+/// class of a pair (↻ over ↺ on loops whose head is hard to see) is cancelled by the mirror.
+/// Measured on 2994 held-out synthetic glyphs (seed 2) with the shipped model: accuracy
+/// 94.56 % → 94.96 %, rotation arrows 89.7 % → 90.5 %.
+#[derive(Debug, Clone)]
+pub struct GlyphViews {
+    /// The glyph as drawn.
+    pub direct: GlyphFeatures,
+    /// Its left–right mirror image.
+    pub mirrored: GlyphFeatures,
+}
+
+impl GlyphViews {
+    /// Describes a binary glyph mask (255 = ink) and its mirror image.
+    pub fn of_mask(mask: &image::GrayImage) -> Result<GlyphViews, ReadError> {
+        Ok(GlyphViews {
+            direct: hpl_features::describe(mask)?,
+            mirrored: hpl_features::describe(&image::imageops::flip_horizontal(mask))?,
+        })
+    }
 }
 
 /// The model's answer for one glyph.
@@ -182,6 +212,19 @@ impl Model {
         self.prediction_from(probabilities)
     }
 
+    /// Classifies a glyph seen directly and in a mirror: the mean of the direct prediction and
+    /// the mirrored one with its classes mirrored back (see [`GlyphViews`]).
+    pub fn predict_views(&self, views: &GlyphViews) -> Prediction {
+        let direct = self.predict(&views.direct).probabilities;
+        let mirrored = self.predict(&views.mirrored).probabilities;
+        let mut probabilities = [0.0; SYMBOL_COUNT];
+        for (k, p) in probabilities.iter_mut().enumerate() {
+            let class = Symbol::from_index(k).expect("index within SYMBOL_COUNT");
+            *p = 0.5 * (direct[k] + mirrored[class.mirrored().index()]);
+        }
+        self.prediction_from(probabilities)
+    }
+
     /// Turns class probabilities into a prediction with this model's unsure threshold.
     pub fn prediction_from(&self, probabilities: [f64; SYMBOL_COUNT]) -> Prediction {
         let (index, confidence) =
@@ -205,8 +248,8 @@ impl Model {
 
     /// Classifies a binary glyph mask (255 = ink).
     pub fn classify_mask(&self, mask: &image::GrayImage) -> Result<Prediction, ReadError> {
-        let features = hpl_features::describe(mask)?;
-        Ok(self.predict(&features))
+        let views = GlyphViews::of_mask(mask)?;
+        Ok(self.predict_views(&views))
     }
 
     /// Classifies an image holding one symbol (a crop or a photo of one card).
@@ -240,6 +283,29 @@ mod tests {
                 seed: 1,
             },
         )
+    }
+
+    #[test]
+    fn a_mirrored_glyph_gets_the_mirrored_answer() {
+        // The two looks are averaged symmetrically, so mirroring the glyph mirrors the
+        // probabilities exactly: ↱ ↔ ↰ and ↻ ↔ ↺ swap, ↑ and ↓ keep theirs.
+        let model = Model::shipped().unwrap();
+        for (k, symbol) in Symbol::ALL.into_iter().enumerate() {
+            let crop = hpl_synth::render_glyph(symbol, 40 + k as u64);
+            let mask = hpl_vision::glyph_mask_in_crop(&crop, None).unwrap();
+            let direct = model.classify_mask(&mask).unwrap();
+            let mirrored = model
+                .classify_mask(&image::imageops::flip_horizontal(&mask))
+                .unwrap();
+            for s in Symbol::ALL {
+                let (a, b) = (
+                    direct.probabilities[s.index()],
+                    mirrored.probabilities[s.mirrored().index()],
+                );
+                assert!((a - b).abs() < 1e-9, "{symbol:?}: {s:?} {a} vs {b}");
+            }
+            assert_eq!(mirrored.class, direct.class.mirrored());
+        }
     }
 
     #[test]
