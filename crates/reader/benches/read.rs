@@ -38,6 +38,17 @@ fn decode_full_size() -> image::DynamicImage {
     image::load_from_memory(divan::black_box(&fixture().jpeg)).expect("decode")
 }
 
+/// Entropy decoding alone sets a floor under any reduced-scale decode: at 1/8 scale
+/// `jpeg-decoder` still reads every Huffman-coded coefficient and only skips most of the IDCT.
+/// This is that decode at 1/8 (504×378), with nothing else.
+#[divan::bench(sample_count = 10)]
+fn decode_eighth_scale() -> usize {
+    let mut decoder = jpeg_decoder::Decoder::new(divan::black_box(&fixture().jpeg[..]));
+    decoder.read_info().expect("header");
+    decoder.scale(504, 378).expect("scale");
+    decoder.decode().expect("decode").len()
+}
+
 /// Stage 1: decoding at reduced scale, EXIF orientation, downscaling to the working size.
 #[divan::bench(sample_count = 10)]
 fn load_photo() -> hpl_vision::Photo {

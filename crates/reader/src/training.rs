@@ -39,14 +39,20 @@ pub fn train(
     ))
 }
 
-/// Fits the convolutional network on the samples' glyph images ([`hpl_features::pixels`]);
-/// `progress` gets the epoch (from 1) and its mean loss.
+/// Fits the convolutional network on the samples' glyph images ([`hpl_features::pixels`]) and
+/// on their left–right mirror images, labelled with the mirrored symbol (↱ ↔ ↰, ↻ ↔ ↺). A
+/// mirrored child's drawing is as plausible a drawing as the original, so this doubles the
+/// variety the network sees without inventing a label, and it teaches the one symmetry the six
+/// symbols have: a loop's direction is in its head, not in which side it bulges. `progress`
+/// gets the epoch (from 1) and its mean loss.
 pub fn train_cnn(
     samples: &[&GlyphSample],
     params: CnnParams,
     progress: &dyn Fn(usize, f64),
 ) -> Result<CnnModel, ReadError> {
-    let images: Vec<Vec<f32>> = samples.iter().map(|s| s.features.pixels.clone()).collect();
-    let labels: Vec<usize> = samples.iter().map(|s| s.symbol.index()).collect();
+    let mut images: Vec<Vec<f32>> = samples.iter().map(|s| s.features.pixels.clone()).collect();
+    let mut labels: Vec<usize> = samples.iter().map(|s| s.symbol.index()).collect();
+    images.extend(samples.iter().map(|s| s.mirrored.pixels.clone()));
+    labels.extend(samples.iter().map(|s| s.symbol.mirrored().index()));
     Ok(CnnModel::fit(&images, &labels, params, progress)?)
 }

@@ -75,12 +75,12 @@ fn synthetic_pages_match_ground_truth() {
          recall {recall:.3}, precision {precision:.3}, extra {}",
         found_total - matched
     );
-    // Floors just below the measured figures (recall 0.918, exact 30/40, order 24/40,
-    // mode 38/40 at the time of writing), so regressions fail.
-    assert!(recall >= 0.90, "recall {recall:.3}");
-    assert!(exact >= 29, "exact-count {exact}/{pages}");
-    assert!(order_ok >= 23, "order {order_ok}/{pages}");
-    assert!(mode_ok >= 37, "mode {mode_ok}/{pages}");
+    // Floors just below the measured figures (recall 0.964, exact 34/40, order 33/40,
+    // mode 40/40 on 2026-12-16), so regressions fail.
+    assert!(recall >= 0.95, "recall {recall:.3}");
+    assert!(exact >= 32, "exact-count {exact}/{pages}");
+    assert!(order_ok >= 31, "order {order_ok}/{pages}");
+    assert!(mode_ok >= 39, "mode {mode_ok}/{pages}");
 }
 
 /// A forced Cards analysis of a sheet photo must not panic and must report the mode used.
