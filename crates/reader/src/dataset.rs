@@ -31,16 +31,6 @@ pub struct GlyphSample {
     pub mirrored: GlyphFeatures,
 }
 
-impl GlyphSample {
-    /// Both views of the glyph, for [`crate::Model::predict_views`].
-    pub fn views(&self) -> GlyphViews {
-        GlyphViews {
-            direct: self.features.clone(),
-            mirrored: self.mirrored.clone(),
-        }
-    }
-}
-
 /// A loaded glyph folder.
 #[derive(Debug, Default)]
 pub struct GlyphSet {

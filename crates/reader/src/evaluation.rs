@@ -21,7 +21,12 @@ pub const MATCH_IOU: f64 = 0.5;
 pub fn evaluate_glyphs(model: &Model, samples: &[&GlyphSample]) -> GlyphEvaluation {
     let predictions: Vec<_> = samples
         .par_iter()
-        .map(|s| (s.symbol.index(), model.predict_views(&s.views())))
+        .map(|s| {
+            (
+                s.symbol.index(),
+                model.predict_views(&s.features, &s.mirrored),
+            )
+        })
         .collect();
     let mut matrix = ConfusionMatrix::new();
     let mut unsure = 0;

@@ -212,11 +212,12 @@ impl Model {
         self.prediction_from(probabilities)
     }
 
-    /// Classifies a glyph seen directly and in a mirror: the mean of the direct prediction and
-    /// the mirrored one with its classes mirrored back (see [`GlyphViews`]).
-    pub fn predict_views(&self, views: &GlyphViews) -> Prediction {
-        let direct = self.predict(&views.direct).probabilities;
-        let mirrored = self.predict(&views.mirrored).probabilities;
+    /// Classifies a glyph from its features as drawn and those of its mirror image: the mean of
+    /// the direct prediction and the mirrored one with its classes mirrored back (see
+    /// [`GlyphViews`]).
+    pub fn predict_views(&self, direct: &GlyphFeatures, mirrored: &GlyphFeatures) -> Prediction {
+        let direct = self.predict(direct).probabilities;
+        let mirrored = self.predict(mirrored).probabilities;
         let mut probabilities = [0.0; SYMBOL_COUNT];
         for (k, p) in probabilities.iter_mut().enumerate() {
             let class = Symbol::from_index(k).expect("index within SYMBOL_COUNT");
@@ -249,7 +250,7 @@ impl Model {
     /// Classifies a binary glyph mask (255 = ink).
     pub fn classify_mask(&self, mask: &image::GrayImage) -> Result<Prediction, ReadError> {
         let views = GlyphViews::of_mask(mask)?;
-        Ok(self.predict_views(&views))
+        Ok(self.predict_views(&views.direct, &views.mirrored))
     }
 
     /// Classifies an image holding one symbol (a crop or a photo of one card).

@@ -111,7 +111,6 @@ pub fn analyse_layout(
     // A step in one colour channel counts too (a pastel card on a grey table of the same
     // brightness), when it persists [`COLOUR_STEP_REACH`] blocks further on each side: a
     // coloured stroke is a dip in some channels, not a step, and it cut its card in two.
-    let reach = COLOUR_STEP_REACH;
     // `before` and `after`: how many blocks the map has before i and after j in direction d.
     let step = |i: usize, j: usize, d: usize, before: usize, after: usize| -> bool {
         if (luma[j] as i32 - luma[i] as i32).abs() >= EDGE_STEP {
@@ -120,8 +119,10 @@ pub fn analyse_layout(
         rgb.iter().any(|ch| {
             let v = |k: usize| ch[k] as i32;
             (v(j) - v(i)).abs() >= EDGE_STEP
-                && (1..=reach.min(after)).all(|k| (v(j + k * d) - v(i)).abs() >= EDGE_STEP)
-                && (1..=reach.min(before)).all(|k| (v(j) - v(i - k * d)).abs() >= EDGE_STEP)
+                && (1..=COLOUR_STEP_REACH.min(after))
+                    .all(|k| (v(j + k * d) - v(i)).abs() >= EDGE_STEP)
+                && (1..=COLOUR_STEP_REACH.min(before))
+                    .all(|k| (v(j) - v(i - k * d)).abs() >= EDGE_STEP)
         })
     };
     for y in 0..bh {
