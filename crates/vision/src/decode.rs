@@ -250,6 +250,10 @@ fn finish(
 
 /// Area-average downscale (each output pixel = mean of the source pixels it covers, with
 /// fractional edge weights done per axis on integer bounds). Fast and alias-free enough.
+///
+/// The mean is rounded as `(sum + n / 2) / n`, with the division done as a multiplication by
+/// a reciprocal from a table (one per pixel count `n`; exact while `n < 4096`, see
+/// [`Reciprocal`]): three integer divisions per output pixel were most of this step's time.
 pub(crate) fn downscale(src: &RgbImage, nw: u32, nh: u32) -> RgbImage {
     let (sw, sh) = (src.width() as usize, src.height() as usize);
     let (nw_u, nh_u) = (nw as usize, nh as usize);
@@ -260,35 +264,125 @@ pub(crate) fn downscale(src: &RgbImage, nw: u32, nh: u32) -> RgbImage {
             (a, b)
         })
         .collect();
+    let widest = sx.iter().map(|&(a, b)| b - a).max().unwrap_or(1);
+    let tallest = sh.div_ceil(nh_u.max(1)) + 1;
+    let recip: Vec<Reciprocal> = (0..=widest * tallest).map(Reciprocal::new).collect();
     let data = src.as_raw();
     let mut out = vec![0u8; nw_u * nh_u * 3];
     let mut acc = vec![0u32; nw_u * 3];
     for y in 0..nh_u {
         let y0 = y * sh / nh_u;
         let y1 = ((y + 1) * sh / nh_u).max(y0 + 1).min(sh);
-        acc.iter_mut().for_each(|v| *v = 0);
+        acc.fill(0);
         for yy in y0..y1 {
             let row = &data[yy * sw * 3..(yy + 1) * sw * 3];
-            for (x, &(a, b)) in sx.iter().enumerate() {
-                let (mut r, mut g, mut bl) = (0u32, 0u32, 0u32);
+            for (sum, &(a, b)) in acc.chunks_exact_mut(3).zip(&sx) {
                 for p in row[a * 3..b * 3].chunks_exact(3) {
-                    r += p[0] as u32;
-                    g += p[1] as u32;
-                    bl += p[2] as u32;
+                    sum[0] += p[0] as u32;
+                    sum[1] += p[1] as u32;
+                    sum[2] += p[2] as u32;
                 }
-                acc[x * 3] += r;
-                acc[x * 3 + 1] += g;
-                acc[x * 3 + 2] += bl;
             }
         }
-        let rows = (y1 - y0) as u32;
+        let rows = y1 - y0;
         let orow = &mut out[y * nw_u * 3..(y + 1) * nw_u * 3];
-        for (x, &(a, b)) in sx.iter().enumerate() {
-            let n = rows * (b - a) as u32;
+        for ((o, sum), &(a, b)) in orow.chunks_exact_mut(3).zip(acc.chunks_exact(3)).zip(&sx) {
+            let r = &recip[rows * (b - a)];
             for c in 0..3 {
-                orow[x * 3 + c] = ((acc[x * 3 + c] + n / 2) / n) as u8;
+                o[c] = r.rounded_mean(sum[c]) as u8;
             }
         }
     }
     RgbImage::from_raw(nw, nh, out).expect("buffer size matches")
+}
+
+/// `(sum + n / 2) / n` by a multiplication: with `m = ⌊2³² / n⌋ + 1`, `(s · m) >> 32` is
+/// `⌊s / n + ε⌋` with `0 < ε ≤ s / 2³²`, which is `⌊s / n⌋` as long as `ε < 1 / n`; for sums
+/// of `n` bytes that holds while `n < 4096`. Larger counts divide.
+#[derive(Debug, Clone, Copy)]
+struct Reciprocal {
+    n: u32,
+    m: u64,
+}
+
+impl Reciprocal {
+    fn new(n: usize) -> Reciprocal {
+        let n = n.max(1) as u32;
+        Reciprocal {
+            n,
+            m: (1u64 << 32) / n as u64 + 1,
+        }
+    }
+
+    fn rounded_mean(&self, sum: u32) -> u32 {
+        let s = sum + self.n / 2;
+        if self.n < 4096 {
+            ((s as u64 * self.m) >> 32) as u32
+        } else {
+            s / self.n
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{Reciprocal, downscale};
+    use image::RgbImage;
+    use proptest::prelude::*;
+
+    /// Naive reference: each output pixel's source rectangle summed and divided.
+    fn naive(src: &RgbImage, nw: usize, nh: usize) -> Vec<u8> {
+        let (sw, sh) = (src.width() as usize, src.height() as usize);
+        let mut out = Vec::new();
+        for y in 0..nh {
+            let y0 = y * sh / nh;
+            let y1 = ((y + 1) * sh / nh).max(y0 + 1).min(sh);
+            for x in 0..nw {
+                let x0 = x * sw / nw;
+                let x1 = ((x + 1) * sw / nw).max(x0 + 1).min(sw);
+                let n = ((y1 - y0) * (x1 - x0)) as u32;
+                for c in 0..3 {
+                    let mut sum = 0u32;
+                    for yy in y0..y1 {
+                        for xx in x0..x1 {
+                            sum += src.get_pixel(xx as u32, yy as u32)[c] as u32;
+                        }
+                    }
+                    out.push(((sum + n / 2) / n) as u8);
+                }
+            }
+        }
+        out
+    }
+
+    proptest! {
+        #[test]
+        fn matches_the_naive_area_mean(
+            sw in 1u32..40, sh in 1u32..40, nw in 1u32..40, nh in 1u32..40,
+            data in proptest::collection::vec(any::<u8>(), 40 * 40 * 3)
+        ) {
+            let (nw, nh) = (nw.min(sw), nh.min(sh));
+            let src = RgbImage::from_raw(sw, sh, data[..(sw * sh * 3) as usize].to_vec()).unwrap();
+            let got = downscale(&src, nw, nh);
+            prop_assert_eq!(got.as_raw(), &naive(&src, nw as usize, nh as usize));
+        }
+    }
+
+    #[test]
+    fn reciprocal_is_exact_up_to_its_limit() {
+        for n in (1..4096).step_by(7).chain([4095, 4096, 5000]) {
+            let r = Reciprocal::new(n);
+            for sum in [
+                0,
+                1,
+                n as u32 - 1,
+                n as u32,
+                255 * n as u32 / 2,
+                255 * n as u32,
+            ] {
+                let s = sum + n as u32 / 2;
+                assert_eq!(r.rounded_mean(sum), s / n as u32, "n {n}, sum {sum}");
+            }
+        }
+    }
 }

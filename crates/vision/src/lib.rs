@@ -30,6 +30,7 @@ mod extrema;
 mod layout;
 mod order;
 mod preprocess;
+mod rank;
 mod rulings;
 mod segment;
 
@@ -164,7 +165,18 @@ pub fn analyse(photo: &Photo, mode: Option<LayoutMode>) -> Result<Page, VisionEr
         return Err(VisionError::Decode("the picture has no pixels".to_string()));
     }
     let unit = w.max(h) as f64 / 1600.0;
-    let pre = preprocess::strength(rgb, preprocess::Params::PHOTO);
+    // The sheet's strength map (a different paper estimate, see `preprocess`) is needed unless
+    // the photo turns out to show cards; it is worked out beside the first map, on the other
+    // core, rather than after the layout.
+    let (pre, sheet_map) = if mode == Some(LayoutMode::Cards) {
+        (preprocess::strength(rgb, preprocess::Params::PHOTO), None)
+    } else {
+        let (pre, sheet) = rayon::join(
+            || preprocess::strength(rgb, preprocess::Params::PHOTO),
+            || preprocess::strength(rgb, preprocess::Params::SHEET).strength,
+        );
+        (pre, Some(sheet))
+    };
     let lay = layout::analyse_layout(
         &pre.block_luma,
         &pre.block_rgb,
@@ -192,11 +204,11 @@ pub fn analyse(photo: &Photo, mode: Option<LayoutMode>) -> Result<Page, VisionEr
     // Cards are binarised one by one (the `cards` module); the sheet as a whole.
     // The sheet's ink threshold `low` also sets the permissive map rulings are found on.
     let mask_with = |ink: &mut [u8], m: &[u8]| {
-        for y in 0..h {
+        for (y, row) in ink.chunks_exact_mut(w).enumerate() {
             let mrow = &m[(y / block) * bw..];
-            for x in 0..w {
-                if mrow[x / block] == 0 {
-                    ink[y * w + x] = 0;
+            for (run, &keep) in row.chunks_mut(block).zip(mrow) {
+                if keep == 0 {
+                    run.fill(0);
                 }
             }
         }
@@ -208,7 +220,8 @@ pub fn analyse(photo: &Photo, mode: Option<LayoutMode>) -> Result<Page, VisionEr
     let mut ink = if cards_mode {
         vec![0u8; w * h]
     } else {
-        sheet_strength = preprocess::strength(rgb, preprocess::Params::SHEET).strength;
+        sheet_strength = sheet_map
+            .unwrap_or_else(|| preprocess::strength(rgb, preprocess::Params::SHEET).strength);
         let hist = preprocess::masked_hist(&sheet_strength, w, h, &lay.sheet, block, bw);
         let total = hist.iter().map(|&c| c as u64).sum::<u64>().max(1);
         let (low, sheet_seed) = preprocess::thresholds(&hist, total, preprocess::FLOORS);
@@ -296,10 +309,10 @@ pub fn analyse(photo: &Photo, mode: Option<LayoutMode>) -> Result<Page, VisionEr
         // Ink within one block of the sheet's outline is its edge or the table (as on cards).
         let inner_blocks = preprocess::erode3(&lay.sheet, pre.bw, pre.bh);
         let mut inner = vec![0u8; w * h];
-        for y in 0..h {
+        for (y, row) in inner.chunks_exact_mut(w).enumerate() {
             let mrow = &inner_blocks[(y / block) * bw..];
-            for x in 0..w {
-                inner[y * w + x] = mrow[x / block];
+            for (run, &v) in row.chunks_mut(block).zip(mrow) {
+                run.fill(v);
             }
         }
         let hugging = segment::on_outline(&labels, &inner);

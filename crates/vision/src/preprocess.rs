@@ -61,6 +61,7 @@
 //!    relative to the other marks on the page.
 
 use crate::extrema::{Extreme, running_extreme};
+use crate::rank::kth_smallest;
 use rayon::prelude::*;
 
 /// Parameters that differ between whole photos and single-glyph crops.
@@ -170,11 +171,13 @@ pub fn masked_hist(
     bw: usize,
 ) -> [u32; 256] {
     let mut hist = [0u32; 256];
-    for y in 0..h {
+    for (y, row) in strength.chunks_exact(w).take(h).enumerate() {
         let mrow = &mask[(y / block) * bw..];
-        for (x, &v) in strength[y * w..(y + 1) * w].iter().enumerate() {
-            if mrow[x / block] != 0 {
-                hist[v as usize] += 1;
+        for (run, &inside) in row.chunks(block).zip(mrow) {
+            if inside != 0 {
+                for &v in run {
+                    hist[v as usize] += 1;
+                }
             }
         }
     }
@@ -195,12 +198,16 @@ pub fn strength(rgb: &image::RgbImage, params: Params) -> Strength {
     for y in 0..h {
         let by = y / block;
         let row = &data[y * w * 3..(y + 1) * w * 3];
-        for (x, p) in row.chunks_exact(3).enumerate() {
-            let bi = by * bw + x / block;
-            for c in 0..3 {
-                if p[c] > bmax[c][bi] {
-                    bmax[c][bi] = p[c];
+        for (bx, run) in row.chunks(block * 3).enumerate() {
+            let bi = by * bw + bx;
+            let mut m = [bmax[0][bi], bmax[1][bi], bmax[2][bi]];
+            for p in run.chunks_exact(3) {
+                for c in 0..3 {
+                    m[c] = m[c].max(p[c]);
                 }
+            }
+            for c in 0..3 {
+                bmax[c][bi] = m[c];
             }
         }
     }
@@ -232,13 +239,12 @@ pub fn strength(rgb: &image::RgbImage, params: Params) -> Strength {
                     // The closing sits a few levels above the quartile on clean paper (it follows
                     // the brightest grain); that typical offset, measured on this photo, is added
                     // back so that only the halos' local excess is cut.
-                    let mut diff: Vec<u8> = closing
+                    let diff: Vec<u8> = closing
                         .iter()
                         .zip(&med)
                         .map(|(&k, &m)| k.saturating_sub(m))
                         .collect();
-                    let mid = diff.len() / 2;
-                    let offset = *diff.select_nth_unstable(mid).1;
+                    let offset = kth_smallest(&diff, diff.len() / 2);
                     let slack = offset.saturating_add(QUARTILE_SLACK);
                     med.iter()
                         .zip(&closing)
@@ -253,6 +259,8 @@ pub fn strength(rgb: &image::RgbImage, params: Params) -> Strength {
 
     // 2. Ink strength with bilinear interpolation of the background grid (block centres).
     let xs: Vec<(usize, usize, f32)> = (0..w).map(|x| interp_index(x, block, bw)).collect();
+    // Each column's block, looked up rather than divided per pixel.
+    let xs_block: Vec<u32> = (0..w).map(|x| (x / block) as u32).collect();
     let mut strength = vec![0u8; w * h];
     let mut hist = [0u32; 256];
     let mut block_ink = vec![0u16; bw * bh];
@@ -271,6 +279,7 @@ pub fn strength(rgb: &image::RgbImage, params: Params) -> Strength {
         }
         let row = &data[y * w * 3..(y + 1) * w * 3];
         let out = &mut strength[y * w..(y + 1) * w];
+        let block_row = (y / block) * bw;
         for (x, p) in row.chunks_exact(3).enumerate() {
             let (x0, x1, fx) = xs[x];
             let mut s = 0f32;
@@ -286,7 +295,7 @@ pub fn strength(rgb: &image::RgbImage, params: Params) -> Strength {
             out[x] = v;
             hist[v as usize] += 1;
             if v >= INK_EVIDENCE {
-                let bi = (y / block) * bw + x / block;
+                let bi = block_row + xs_block[x] as usize;
                 block_ink[bi] = block_ink[bi].saturating_add(1);
             }
         }
@@ -304,7 +313,10 @@ pub fn strength(rgb: &image::RgbImage, params: Params) -> Strength {
     }
 }
 
-/// Per block of `block`² pixels, the upper quartile of each channel (one pass over the pixels).
+/// Per block of `block`² pixels, the upper quartile of each channel: the value of rank
+/// `n · 3 / 4` among the block's `n` pixels, as [`kth_smallest`] would give it, counted here
+/// straight from the pixel rows (two passes over each row of blocks, coarse then fine, with
+/// no copying of the pixels).
 fn block_upper_quartiles(
     data: &[u8],
     w: usize,
@@ -314,23 +326,66 @@ fn block_upper_quartiles(
     bh: usize,
 ) -> [Vec<u8>; 3] {
     let mut out = [vec![0u8; bw * bh], vec![0u8; bw * bh], vec![0u8; bw * bh]];
-    let mut bufs: [Vec<u8>; 3] = Default::default();
+    // Per block of the row and channel: 16 counters, coarse (high nibble), then fine.
+    let mut counts = vec![[0u16; 16]; bw * 3];
+    let mut bins = vec![0u8; bw * 3];
+    let mut below = vec![0usize; bw * 3];
     for by in 0..bh {
-        for bx in 0..bw {
-            for b in &mut bufs {
-                b.clear();
-            }
-            for y in by * block..((by + 1) * block).min(h) {
-                let row = &data[(y * w + bx * block) * 3..(y * w + ((bx + 1) * block).min(w)) * 3];
-                for p in row.chunks_exact(3) {
-                    for (b, &v) in bufs.iter_mut().zip(p) {
-                        b.push(v);
+        let rows = by * block..((by + 1) * block).min(h);
+        counts.fill([0; 16]);
+        for y in rows.clone() {
+            let row = &data[y * w * 3..(y + 1) * w * 3];
+            for (bx, run) in row.chunks(block * 3).enumerate() {
+                let cell = &mut counts[bx * 3..bx * 3 + 3];
+                for p in run.chunks_exact(3) {
+                    for c in 0..3 {
+                        cell[c][(p[c] >> 4) as usize] += 1;
                     }
                 }
             }
-            for (o, b) in out.iter_mut().zip(&mut bufs) {
-                let mid = b.len() * 3 / 4;
-                o[by * bw + bx] = *b.select_nth_unstable(mid).1;
+        }
+        for bx in 0..bw {
+            let n = rows.len() * (((bx + 1) * block).min(w) - bx * block);
+            let k = n * 3 / 4;
+            for c in 0..3 {
+                let i = bx * 3 + c;
+                let mut acc = 0usize;
+                for (bin, &cnt) in counts[i].iter().enumerate() {
+                    if acc + cnt as usize > k {
+                        bins[i] = bin as u8;
+                        break;
+                    }
+                    acc += cnt as usize;
+                }
+                below[i] = k - acc;
+            }
+        }
+        counts.fill([0; 16]);
+        for y in rows.clone() {
+            let row = &data[y * w * 3..(y + 1) * w * 3];
+            for (bx, run) in row.chunks(block * 3).enumerate() {
+                let cell = &mut counts[bx * 3..bx * 3 + 3];
+                let bin = &bins[bx * 3..bx * 3 + 3];
+                for p in run.chunks_exact(3) {
+                    for c in 0..3 {
+                        if p[c] >> 4 == bin[c] {
+                            cell[c][(p[c] & 15) as usize] += 1;
+                        }
+                    }
+                }
+            }
+        }
+        for bx in 0..bw {
+            for (c, o) in out.iter_mut().enumerate() {
+                let i = bx * 3 + c;
+                let mut rest = below[i];
+                for (j, &cnt) in counts[i].iter().enumerate() {
+                    if rest < cnt as usize {
+                        o[by * bw + bx] = bins[i] << 4 | j as u8;
+                        break;
+                    }
+                    rest -= cnt as usize;
+                }
             }
         }
     }
@@ -352,8 +407,7 @@ pub fn median_filter(src: &[u8], w: usize, h: usize, r: usize) -> Vec<u8> {
             for yy in (y0..=y1).step_by(step) {
                 buf.extend(src[yy * w + x0..=yy * w + x1].iter().step_by(step));
             }
-            let mid = buf.len() / 2;
-            out[y * w + x] = *buf.select_nth_unstable(mid).1;
+            out[y * w + x] = kth_smallest(&buf, buf.len() / 2);
         }
     }
     out
@@ -400,12 +454,17 @@ pub fn binarise_tiled(
     let tiles = tiles.max(1);
     let (tw, th) = (w.div_ceil(tiles).max(1), h.div_ceil(tiles).max(1));
     let mut hists = vec![[0u32; 256]; tiles * tiles];
+    // Each column's tile, looked up rather than divided per pixel.
+    let tile_of_x: Vec<usize> = (0..w).map(|x| (x / tw).min(tiles - 1)).collect();
     for y in 0..h {
         let mrow = &mask[(y / block) * bw..];
-        let ty = (y / th).min(tiles - 1);
-        for (x, &v) in strength[y * w..(y + 1) * w].iter().enumerate() {
-            if mrow[x / block] != 0 {
-                hists[ty * tiles + (x / tw).min(tiles - 1)][v as usize] += 1;
+        let tile_row = &mut hists[(y / th).min(tiles - 1) * tiles..];
+        let row = &strength[y * w..(y + 1) * w];
+        for (bx, (run, &inside)) in row.chunks(block).zip(mrow).enumerate() {
+            if inside != 0 {
+                for (i, &v) in run.iter().enumerate() {
+                    tile_row[tile_of_x[bx * block + i]][v as usize] += 1;
+                }
             }
         }
     }
@@ -425,26 +484,35 @@ pub fn binarise_tiled(
         .collect();
     // Per-pixel thresholds by bilinear blending of the tile centres, computed only for pixels
     // that pass the global ones (tiles never go below them, so no other pixel can be ink).
+    // They are worked out once per pixel, row by row, into a map of seeds (2) and pixels that
+    // may grow a stroke (1): the flood fill asks about a pixel once per inked neighbour.
     let xs: Vec<_> = (0..w).map(|x| interp_index(x, tw, tiles)).collect();
-    let ys: Vec<_> = (0..h).map(|y| interp_index(y, th, tiles)).collect();
-    let local = |i: usize| -> (f32, f32) {
-        let ((x0, x1, fx), (y0, y1, fy)) = (xs[i % w], ys[i / w]);
-        let (a, b) = (per_tile[y0 * tiles + x0], per_tile[y0 * tiles + x1]);
-        let (c, d) = (per_tile[y1 * tiles + x0], per_tile[y1 * tiles + x1]);
-        let mix = |a: f32, b: f32, c: f32, d: f32| {
-            let top = a + (b - a) * fx;
-            let bot = c + (d - c) * fx;
-            top + (bot - top) * fy
-        };
-        (mix(a.0, b.0, c.0, d.0), mix(a.1, b.1, c.1, d.1))
-    };
     let (glow, ghigh) = (global.0, global.1);
-    let out = hysteresis_by(
-        w,
-        h,
-        |i| strength[i] >= ghigh && strength[i] as f32 >= local(i).1.round(),
-        |k| strength[k] >= glow && strength[k] as f32 >= local(k).0.round(),
-    );
+    let mut class = vec![0u8; w * h];
+    for y in 0..h {
+        let (y0, y1, fy) = interp_index(y, th, tiles);
+        let row = &strength[y * w..(y + 1) * w];
+        for (x, (&v, cls)) in row.iter().zip(&mut class[y * w..(y + 1) * w]).enumerate() {
+            if v < glow {
+                continue;
+            }
+            let (x0, x1, fx) = xs[x];
+            let (a, b) = (per_tile[y0 * tiles + x0], per_tile[y0 * tiles + x1]);
+            let (c, d) = (per_tile[y1 * tiles + x0], per_tile[y1 * tiles + x1]);
+            let mix = |a: f32, b: f32, c: f32, d: f32| {
+                let top = a + (b - a) * fx;
+                let bot = c + (d - c) * fx;
+                top + (bot - top) * fy
+            };
+            let (lo, hi) = (mix(a.0, b.0, c.0, d.0), mix(a.1, b.1, c.1, d.1));
+            let grows = v as f32 >= lo.round();
+            let seeds = v >= ghigh && v as f32 >= hi.round();
+            *cls = if seeds { 2 } else { u8::from(grows) };
+        }
+    }
+    // A seed that is below its own low threshold still joins a stroke: it is ink either way,
+    // and the strokes through it are flooded from it when the scan reaches it.
+    let out = hysteresis_by(w, h, |i| class[i] == 2, |k| class[k] != 0);
     erode3(&dilate3(&out, w, h), w, h)
 }
 
@@ -609,21 +677,26 @@ fn hysteresis_by(
     grow: impl Fn(usize) -> bool,
 ) -> Vec<u8> {
     let mut out = vec![0u8; w * h];
-    let mut stack: Vec<usize> = Vec::new();
+    // Coordinates ride on the stack, so that no pixel's position is divided out of its index
+    // (on a wooden table a third of the photo binarises, and is flooded, before the sheet's
+    // mask clears it).
+    let mut stack: Vec<(u32, u32)> = Vec::new();
     for i in 0..w * h {
         if out[i] != 0 || !seed(i) {
             continue;
         }
         out[i] = 1;
-        stack.push(i);
-        while let Some(j) = stack.pop() {
-            let (x, y) = (j % w, j / w);
+        stack.push(((i % w) as u32, (i / w) as u32));
+        while let Some((x, y)) = stack.pop() {
+            let (x, y) = (x as usize, y as usize);
+            let (x0, x1) = (x.saturating_sub(1), (x + 1).min(w - 1));
             for yy in y.saturating_sub(1)..=(y + 1).min(h - 1) {
-                for xx in x.saturating_sub(1)..=(x + 1).min(w - 1) {
-                    let k = yy * w + xx;
+                let row = yy * w;
+                for xx in x0..=x1 {
+                    let k = row + xx;
                     if out[k] == 0 && grow(k) {
                         out[k] = 1;
-                        stack.push(k);
+                        stack.push((xx as u32, yy as u32));
                     }
                 }
             }
@@ -700,33 +773,43 @@ pub fn blur121(src: &[u8], w: usize, h: usize) -> Vec<u8> {
 }
 
 fn morph3(src: &[u8], w: usize, h: usize, dilate: bool) -> Vec<u8> {
-    let op = |a: u8, b: u8| if dilate { a.max(b) } else { a.min(b) };
+    if dilate {
+        morph3_by(src, w, h, u8::max)
+    } else {
+        morph3_by(src, w, h, u8::min)
+    }
+}
+
+/// The separable 3×3 pick of [`morph3`]: each row, then each column, with the window clipped
+/// at the borders. Written over whole rows (shifted slices, no per-pixel tests) so that the
+/// compiler vectorises it; it runs four times on every sheet photo.
+fn morph3_by(src: &[u8], w: usize, h: usize, op: impl Fn(u8, u8) -> u8 + Copy) -> Vec<u8> {
+    if w == 0 || h == 0 {
+        return Vec::new();
+    }
     let mut tmp = vec![0u8; w * h];
-    for y in 0..h {
-        let row = &src[y * w..(y + 1) * w];
-        let t = &mut tmp[y * w..(y + 1) * w];
-        for x in 0..w {
-            let mut v = row[x];
-            if x > 0 {
-                v = op(v, row[x - 1]);
+    for (row, t) in src.chunks_exact(w).zip(tmp.chunks_exact_mut(w)) {
+        t.copy_from_slice(row);
+        if w > 1 {
+            for ((o, &l), &r) in t[1..w - 1].iter_mut().zip(&row[..w - 2]).zip(&row[2..]) {
+                *o = op(op(*o, l), r);
             }
-            if x + 1 < w {
-                v = op(v, row[x + 1]);
-            }
-            t[x] = v;
+            t[0] = op(row[0], row[1]);
+            t[w - 1] = op(row[w - 1], row[w - 2]);
         }
     }
-    let mut out = vec![0u8; w * h];
+    let mut out = tmp.clone();
     for y in 0..h {
-        for x in 0..w {
-            let mut v = tmp[y * w + x];
-            if y > 0 {
-                v = op(v, tmp[(y - 1) * w + x]);
+        let o = &mut out[y * w..(y + 1) * w];
+        if y > 0 {
+            for (v, &a) in o.iter_mut().zip(&tmp[(y - 1) * w..y * w]) {
+                *v = op(*v, a);
             }
-            if y + 1 < h {
-                v = op(v, tmp[(y + 1) * w + x]);
+        }
+        if y + 1 < h {
+            for (v, &b) in o.iter_mut().zip(&tmp[(y + 1) * w..(y + 2) * w]) {
+                *v = op(*v, b);
             }
-            out[y * w + x] = v;
         }
     }
     out
@@ -740,6 +823,42 @@ pub fn dilate3(src: &[u8], w: usize, h: usize) -> Vec<u8> {
 /// 3×3 binary erosion (outside the image counts as neither: edges use the clamped window).
 pub fn erode3(src: &[u8], w: usize, h: usize) -> Vec<u8> {
     morph3(src, w, h, false)
+}
+
+#[cfg(test)]
+mod morph_tests {
+    use super::{dilate3, erode3};
+    use proptest::prelude::*;
+
+    /// Naive reference: the pick over the 3×3 window clipped to the picture.
+    fn naive(src: &[u8], w: usize, h: usize, dilate: bool) -> Vec<u8> {
+        let mut out = vec![0; w * h];
+        for y in 0..h {
+            for x in 0..w {
+                let mut v = src[y * w + x];
+                for yy in y.saturating_sub(1)..=(y + 1).min(h - 1) {
+                    for xx in x.saturating_sub(1)..=(x + 1).min(w - 1) {
+                        let s = src[yy * w + xx];
+                        v = if dilate { v.max(s) } else { v.min(s) };
+                    }
+                }
+                out[y * w + x] = v;
+            }
+        }
+        out
+    }
+
+    proptest! {
+        #[test]
+        fn dilation_and_erosion_match_the_window(
+            w in 1usize..14, h in 1usize..14,
+            src in proptest::collection::vec(any::<u8>(), 14 * 14)
+        ) {
+            let src = &src[..w * h];
+            prop_assert_eq!(dilate3(src, w, h), naive(src, w, h, true));
+            prop_assert_eq!(erode3(src, w, h), naive(src, w, h, false));
+        }
+    }
 }
 
 #[cfg(test)]
@@ -776,7 +895,7 @@ mod probe {
 
 #[cfg(test)]
 mod median_tests {
-    use super::median_filter;
+    use super::{block_upper_quartiles, median_filter};
     use proptest::prelude::*;
 
     /// Naive reference: the full window, sorted.
@@ -797,7 +916,41 @@ mod median_tests {
         out
     }
 
+    /// Naive reference for the block quartiles: each block's pixels gathered and sorted.
+    fn naive_quartiles(data: &[u8], w: usize, h: usize, block: usize) -> [Vec<u8>; 3] {
+        let (bw, bh) = (w.div_ceil(block), h.div_ceil(block));
+        let mut out: [Vec<u8>; 3] = Default::default();
+        for (c, o) in out.iter_mut().enumerate() {
+            for by in 0..bh {
+                for bx in 0..bw {
+                    let mut v = Vec::new();
+                    for y in by * block..((by + 1) * block).min(h) {
+                        for x in bx * block..((bx + 1) * block).min(w) {
+                            v.push(data[(y * w + x) * 3 + c]);
+                        }
+                    }
+                    v.sort_unstable();
+                    o.push(v[v.len() * 3 / 4]);
+                }
+            }
+        }
+        out
+    }
+
     proptest! {
+        #[test]
+        fn block_quartiles_match_sorting(
+            w in 1usize..30, h in 1usize..30, block in 1usize..9,
+            data in proptest::collection::vec(any::<u8>(), 30 * 30 * 3)
+        ) {
+            let data = &data[..w * h * 3];
+            let (bw, bh) = (w.div_ceil(block), h.div_ceil(block));
+            prop_assert_eq!(
+                block_upper_quartiles(data, w, h, block, bw, bh),
+                naive_quartiles(data, w, h, block)
+            );
+        }
+
         #[test]
         fn small_windows_match_the_naive_median(
             w in 1usize..12, h in 1usize..12, r in 1usize..=3,
