@@ -16,7 +16,10 @@
 //!    white checks) is taken as its block region instead, which the layout has already cut
 //!    free of the table.
 //!    Bright table bits that join the card through the one-block ring (white checks of a
-//!    tablecloth) are cut off by an opening with a square of ¾ block radius.
+//!    tablecloth) are cut off by an opening with a square of ¾ block radius. Then the card is
+//!    its convex hull: a stroke running into the card's edge opened the glyph to the outside,
+//!    and the hole filling took the glyph and the paper inside a loop for table (seeds 6 and 7:
+//!    cards read exactly 53 → 56 and 57 → 64, card symbols missed 83 → 77 and 51 → 40).
 //! 2. **Per-card binarisation** of the strength blurred over 3×3 (`preprocess::blur121`): the
 //!    hysteresis thresholds come from the histogram of the card's own pixels (a gridded card
 //!    next to a plain one no longer raises the plain card's thresholds, and a faint pencil card
@@ -34,6 +37,9 @@ use crate::layout::Card;
 use crate::{components, preprocess, rulings, segment};
 use hpl_core::BBox;
 use image::{GrayImage, RgbImage};
+use imageproc::drawing::draw_polygon_mut;
+use imageproc::geometry::convex_hull;
+use imageproc::point::Point;
 
 /// The glyph of one card.
 pub struct CardGlyph {
@@ -208,6 +214,11 @@ pub fn card_glyph(
     // than that ring cuts them off, and the largest piece left is the card.
     preprocess::open_square(&mut mask, cw, ch, (block * 3).div_ceil(4));
     let mut mask = largest_component(&mask, cw, ch);
+    // A card is a (rotated) rectangle. A stroke that runs into the card's edge opens the glyph
+    // to the outside, and the hole filling above then takes the glyph, and the paper it
+    // encloses, for table (seed 6, page 179: a felt-tip loop whose tail touches the edge kept 81
+    // ink pixels). The card's convex hull puts them back.
+    fill_convex_hull(&mut mask, cw, ch);
     let r = (2.5 * unit).round().max(2.0) as usize;
     for _ in 0..r {
         mask = preprocess::erode3(&mask, cw, ch);
@@ -332,6 +343,30 @@ pub fn card_glyph(
         ink: kept,
         crop: BBox::new(x0 as u32, y0 as u32, x1 as u32, y1 as u32),
     })
+}
+
+/// Sets every pixel inside the convex hull of the mask's pixels (the hull of each row's first
+/// and last pixel, drawn filled).
+fn fill_convex_hull(mask: &mut [u8], w: usize, h: usize) {
+    let mut ends = Vec::new();
+    for (y, row) in mask.chunks_exact(w).enumerate().take(h) {
+        if let (Some(a), Some(b)) = (
+            row.iter().position(|&m| m != 0),
+            row.iter().rposition(|&m| m != 0),
+        ) {
+            ends.push(Point::new(a as i32, y as i32));
+            ends.push(Point::new(b as i32, y as i32));
+        }
+    }
+    let hull = convex_hull(ends);
+    if hull.len() < 3 {
+        return;
+    }
+    let mut canvas = GrayImage::new(w as u32, h as u32);
+    draw_polygon_mut(&mut canvas, &hull, image::Luma([1]));
+    for (m, &c) in mask.iter_mut().zip(canvas.as_raw()) {
+        *m |= c;
+    }
 }
 
 /// The largest (8-connected) component of a binary mask.

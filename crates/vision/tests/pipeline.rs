@@ -347,3 +347,45 @@ fn squared_and_faintly_drawn_cards() {
         assert!(b.iou(t) > 0.6, "card {k}: {b:?} vs {t:?}");
     }
 }
+
+/// Three cards whose loop has a tail running into the card's left edge: the stroke opened the
+/// loop to the table, and the card's outline (its bright pixels with their holes filled) lost
+/// the loop and the paper inside it, so that the glyph was cut to a few specks.
+#[test]
+fn a_stroke_that_runs_into_the_card_edge_keeps_its_glyph() {
+    let mut img = RgbImage::from_pixel(1600, 1200, Rgb([70, 70, 75])); // grey table
+    let mut truth = Vec::new();
+    for c in 0..3u32 {
+        let (x, y) = (150 + c as i32 * 460, 400);
+        draw_filled_rect_mut(
+            &mut img,
+            Rect::at(x, y).of_size(300, 380),
+            Rgb([248, 248, 244]),
+        );
+        let (cx, cy, r) = (x + 160, y + 190, 100);
+        for k in -3..=3 {
+            draw_hollow_circle_mut(&mut img, (cx, cy), r + k, Rgb([40, 150, 40]));
+        }
+        // The tail: from the loop's left side out past the card's left edge.
+        thick_line(
+            &mut img,
+            ((cx - r) as f32, cy as f32),
+            ((x - 3) as f32, (cy + 20) as f32),
+            7,
+            Rgb([40, 150, 40]),
+        );
+        truth.push(BBox::new(
+            x as u32,
+            (cy - r - 3) as u32,
+            (cx + r + 4) as u32,
+            (cy + r + 4) as u32,
+        ));
+    }
+    let page = analyse(&photo(img), None).unwrap();
+    assert_eq!(page.mode, LayoutMode::Cards);
+    let boxes: Vec<BBox> = page.glyphs.iter().map(|g| g.bbox).collect();
+    assert_eq!(boxes.len(), 3, "{boxes:?}");
+    for (k, (b, t)) in boxes.iter().zip(&truth).enumerate() {
+        assert!(b.iou(t) > 0.8, "card {k}: {b:?} vs {t:?}");
+    }
+}
