@@ -103,6 +103,17 @@ pub fn write_glyphs(
     })
 }
 
+/// The seed [`render_page`] is given for page `index` of the set that [`write_pages`] writes
+/// for `set_seed`: a page can be remade alone, to study or test it.
+pub fn page_seed(set_seed: u64, index: usize) -> u64 {
+    util::mix(set_seed ^ 0x5eed_9a9e, index as u64)
+}
+
+/// The JPEG quality (75–92) [`write_pages`] encodes the page of `page_seed` with.
+pub fn page_quality(page_seed: u64) -> u8 {
+    75 + (util::mix(page_seed, 77) % 18) as u8
+}
+
 /// Writes `out/page_NNNNN.jpg` and `out/page_NNNNN.json` (the [`GroundTruth`]) for `count`
 /// pages, JPEG quality 75–92, reproducible for a seed.
 pub fn write_pages(
@@ -115,11 +126,11 @@ pub fn write_pages(
     std::fs::create_dir_all(out)?;
     let done = AtomicUsize::new(0);
     (0..count).into_par_iter().try_for_each(|i| {
-        let page_seed = util::mix(seed ^ 0x5eed_9a9e, i as u64);
+        let page_seed = page_seed(seed, i);
         let (img, mut truth) = render_page(page_seed, mode);
         let name = format!("page_{i:05}.jpg");
         truth.image = name.clone();
-        let quality = 75 + (util::mix(page_seed, 77) % 18) as u8;
+        let quality = page_quality(page_seed);
         let file = std::io::BufWriter::new(std::fs::File::create(out.join(&name))?);
         image::codecs::jpeg::JpegEncoder::new_with_quality(file, quality).encode_image(&img)?;
         let json = std::io::BufWriter::new(std::fs::File::create(

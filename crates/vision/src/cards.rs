@@ -249,13 +249,7 @@ pub fn card_glyph(
     if hist.iter().all(|&c| c == 0) {
         return None;
     }
-    let mut ink = preprocess::binarise_with_floors(&st, cw, ch, &hist, preprocess::RELAXED_FLOORS);
-    for (v, &m) in ink.iter_mut().zip(&mask) {
-        if m == 0 {
-            *v = 0;
-        }
-    }
-    // 3. Rulings of a squared or lined card.
+    // 3. Rulings of a squared or lined card (after binarising, below).
     let (mut mx0, mut my0, mut mx1, mut my1) = (cw, ch, 0, 0);
     for y in 0..ch {
         for x in 0..cw {
@@ -271,10 +265,34 @@ pub fn card_glyph(
         return None;
     }
     let thin = (5.0 * unit).round().max(5.0) as usize;
-    rulings::remove_rulings_with(&mut ink, cw, ch, (mx1 - mx0, my1 - my0), 0.6, thin, 3);
+    let binarise = |(low, high): (u8, u8)| -> Vec<u8> {
+        let ink = preprocess::hysteresis(&st, cw, ch, low, high);
+        let mut ink = preprocess::erode3(&preprocess::dilate3(&ink, cw, ch), cw, ch);
+        for (v, &m) in ink.iter_mut().zip(&mask) {
+            if m == 0 {
+                *v = 0;
+            }
+        }
+        rulings::remove_rulings_with(&mut ink, cw, ch, (mx1 - mx0, my1 - my0), 0.6, thin, 3);
+        ink
+    };
+    let speck = (10.0 * unit * unit).max(3.0);
+    let total = hist.iter().map(|&c| c as u64).sum::<u64>();
+    let first = preprocess::thresholds(&hist, total, preprocess::RELAXED_FLOORS);
+    let mut ink = binarise(first);
+    // Nothing but specks left: on a squared card the grid can raise the thresholds above a
+    // pencil glyph (seed 7, page 158: 47/83 and 65/112, with no ink found on two cards). The
+    // card is binarised again with the paper's noise measured on its clean side. Doing so on
+    // every card binarised more of the grid and lost more glyphs than it found (seeds 6 and 7:
+    // card symbols missed 77 → 90 and 40 → 55).
+    if (ink.iter().filter(|&&v| v != 0).count() as f64) < speck {
+        let clean = preprocess::thresholds_clean_side(&hist, total, preprocess::RELAXED_FLOORS);
+        if clean < first {
+            ink = binarise(clean);
+        }
+    }
     // 4. Components.
     let labels = components::label(&ink, cw, ch);
-    let speck = (10.0 * unit * unit).max(3.0);
     let mut rejected = Vec::new();
     let shift = |b: &BBox| {
         BBox::new(

@@ -631,6 +631,18 @@ pub fn trim_halos(ink: &mut [u8], strength: &[u8], w: usize, h: usize, share: f6
 
 /// Low and high hysteresis thresholds: see the module docs.
 pub fn thresholds(hist: &[u32; 256], total: u64, floors: (f64, f64)) -> (u8, u8) {
+    thresholds_by(hist, total, floors, false)
+}
+
+/// [`thresholds`] with the paper's noise measured on its clean side only: the smaller of the
+/// MAD's estimate and `(m − q₂₅) / 0.674`, the spread of the half of the pixels below the
+/// median. On a squared card the grid is a broad upper tail of the histogram that doubled the
+/// MAD, and the thresholds (47/83 and 65/112 on seed 7, page 158) lay above the pencil.
+pub fn thresholds_clean_side(hist: &[u32; 256], total: u64, floors: (f64, f64)) -> (u8, u8) {
+    thresholds_by(hist, total, floors, true)
+}
+
+fn thresholds_by(hist: &[u32; 256], total: u64, floors: (f64, f64), clean_side: bool) -> (u8, u8) {
     let quantile = |q: f64| -> usize {
         let target = (total as f64 * q) as u64;
         let mut acc = 0u64;
@@ -657,7 +669,11 @@ pub fn thresholds(hist: &[u32; 256], total: u64, floors: (f64, f64)) -> (u8, u8)
             break;
         }
     }
-    let sigma = 1.4826 * mad.max(0.5);
+    let mut sigma = 1.4826 * mad.max(0.5);
+    if clean_side {
+        let lower = (m - quantile(0.25) as f64).max(0.5) / 0.6745;
+        sigma = sigma.min(lower);
+    }
     let low = (m + 3.5 * sigma).clamp(floors.0, 100.0);
     let high = (m + 7.0 * sigma).max(1.6 * low).clamp(floors.1, 160.0);
     (low as u8, high as u8)

@@ -233,3 +233,33 @@ fn dump_glyphs() {
         both.save(format!("{dir}/glyph{seed}.png")).unwrap();
     }
 }
+
+/// Page 158 of the seed-7 set (`hpl synth sheets --seed 7`): two of its four cards are squared
+/// and drawn in pencil, and their grid raised the cards' thresholds above the pencil, so both
+/// came out blank. Remade from its seed and JPEG-encoded as the set was.
+#[test]
+fn pencil_on_squared_cards_of_seed_7_page_158() {
+    let seed = hpl_synth::page_seed(7, 158);
+    let (img, gt) = hpl_synth::render_page(seed, None);
+    let mut jpeg = Vec::new();
+    image::codecs::jpeg::JpegEncoder::new_with_quality(&mut jpeg, hpl_synth::page_quality(seed))
+        .encode_image(&img)
+        .unwrap();
+    let photo = load_photo(&jpeg, &LoadOptions::default()).unwrap();
+    let page = analyse(&photo, None).unwrap();
+    assert_eq!(page.mode, LayoutMode::Cards);
+    assert_eq!(gt.symbols.len(), 4);
+    let boxes: Vec<BBox> = page
+        .glyphs
+        .iter()
+        .map(|g| g.bbox.scaled(photo.scale))
+        .collect();
+    // The first two cards are the squared pencil ones.
+    for t in &gt.symbols[..2] {
+        assert!(
+            boxes.iter().any(|b| b.iou(&t.bbox) >= 0.4),
+            "{:?} not found in {boxes:?}",
+            t.bbox
+        );
+    }
+}
