@@ -9,13 +9,17 @@
 //!    binarisation with a global contrast floor (thresholds measured tile by tile on a sheet),
 //!    3×3 closing, halos cut mark by mark.
 //! 3. `layout` — sheet vs cards from a low-resolution brightness map; sheet or card interiors.
-//!    Cards are then redone one by one at pixel resolution (`cards`: card pixels, per-card
-//!    thresholds, grid removal, the card's glyph).
+//!    Cards are then redone one by one at pixel resolution (`cards`: card pixels and their
+//!    convex hull, per-card thresholds, grid removal, the card's glyph).
 //! 4. `rulings` — removal of exercise-book rulings (restricted Hough, cross-runs no thicker
 //!    than the line's own median thickness + 2 px, so strokes lying along a ruling survive).
 //! 5. `components` + `segment` — connected components, stroke grouping, distractor rejection
 //!    (printed title lines and solid smudges included).
 //! 6. `order` — reading order by row chaining.
+//!
+//! Shared building blocks: `extrema` (running maximum and minimum over a window, constant work
+//! per pixel) and `rank` (order statistics of bytes by counting), each tested against the naive
+//! loop it replaces.
 //!
 //! Everything runs on the *working image* (long side ≤ 1600 px by default); all boxes are in its
 //! coordinates, and [`Photo::scale`] maps them back to the original photo.
