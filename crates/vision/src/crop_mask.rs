@@ -27,7 +27,12 @@
 //!    then, when an inner box is given (a glyph found on a page), components touching it are kept;
 //!    otherwise components touching the crop's border are dropped (a training crop has a margin
 //!    around its glyph, so what reaches the border is a shadow, a ruling end or the table) unless
-//!    that would leave nothing.
+//!    that would leave nothing — but only when at least a quarter of the component's pixels lie
+//!    in the border band (a twelfth of the short side): a loop on squared paper stays joined to
+//!    the border by a grid line's remnant or its own tail, and was dropped whole, leaving a
+//!    fragment or nothing. Measured with the shipped model on 3000 synthetic glyphs of a
+//!    development seed (5): 93.96 % → 95.06 % (a tenth: 95.03 %, a sixth: 94.93 %, a third:
+//!    95.13 %; the held-out seed 2 was not used to choose).
 
 use crate::VisionError;
 use crate::extrema::{Extreme, running_extreme};
@@ -38,6 +43,9 @@ use image::{GrayImage, Luma, RgbImage};
 pub const MIN_HIGH: f32 = 0.16;
 /// Smallest `low` threshold.
 pub const MIN_LOW: f32 = 0.07;
+/// A component touching the crop's border is border junk when at least this share
+/// (numerator, denominator) of its pixels lies in the border band (see the module docs).
+pub const BORDER_JUNK_SHARE: (usize, usize) = (1, 4);
 /// A ruling runs across at least this share of the crop.
 pub const RULING_SPAN: f32 = 0.6;
 
@@ -228,6 +236,10 @@ pub fn glyph_mask_in_crop(rgb: &RgbImage, inner: Option<BBox>) -> Result<GrayIma
     let n = n as usize;
     let mut area = vec![0usize; n + 1];
     let mut touches_border = vec![false; n + 1];
+    // Pixels within the border band (a twelfth of the short side): a component that touches
+    // the border with only a stub is not border junk.
+    let band = (w.min(h) / 12).max(2);
+    let mut in_band = vec![0usize; n + 1];
     let mut touches_inner = vec![false; n + 1];
     let inner = inner.map(|b| {
         let pad = (b.width().max(b.height()) / 20) as i64;
@@ -248,6 +260,10 @@ pub fn glyph_mask_in_crop(rgb: &RgbImage, inner: Option<BBox>) -> Result<GrayIma
         if x == 0 || y == 0 || x == w as i64 - 1 || y == h as i64 - 1 {
             touches_border[l] = true;
         }
+        let b = band as i64;
+        if x < b || y < b || x >= w as i64 - b || y >= h as i64 - b {
+            in_band[l] += 1;
+        }
         if let Some((x0, y0, x1, y1)) = inner
             && x >= x0
             && x < x1
@@ -265,7 +281,12 @@ pub fn glyph_mask_in_crop(rgb: &RgbImage, inner: Option<BBox>) -> Result<GrayIma
                     && area[l] >= speck
                     && match inner {
                         Some(_) => touches_inner[l],
-                        None => !(skip_border && touches_border[l]),
+                        None => {
+                            !(skip_border
+                                && touches_border[l]
+                                && in_band[l] * BORDER_JUNK_SHARE.1
+                                    >= area[l] * BORDER_JUNK_SHARE.0)
+                        }
                     }
             })
             .collect()
@@ -366,6 +387,32 @@ mod tests {
             mask.width() < 15,
             "only the first stroke: width {}",
             mask.width()
+        );
+    }
+
+    /// A loop joined to the crop's border by a stroke (a grid line's remnant, a long tail) is
+    /// the glyph; a dark strip along the border (a shadow's edge, the table) is not.
+    #[test]
+    fn a_glyph_reaching_the_border_by_a_stub_is_kept_and_border_junk_is_not() {
+        let mut img = paper(200, 200);
+        let ink = Rgb([40, 40, 45]);
+        for r in 55..59 {
+            imageproc::drawing::draw_hollow_circle_mut(&mut img, (100, 100), r, ink);
+        }
+        thick_line(&mut img, (100.0, 158.0), (100.0, 199.0), 1, ink); // the stub
+        // A smudge at the right-hand border (or the table showing there).
+        draw_filled_circle_mut(&mut img, (194, 30), 10, Rgb([90, 85, 80]));
+        let mask = glyph_mask_in_crop(&img, None).unwrap();
+        // The loop (≈ 118 px across) and its stub down to the border, without the smudge.
+        assert!(
+            (110..=125).contains(&mask.width()),
+            "width {}",
+            mask.width()
+        );
+        assert!(
+            (150..=160).contains(&mask.height()),
+            "height {}",
+            mask.height()
         );
     }
 
