@@ -32,7 +32,8 @@
 //!    the border by a grid line's remnant or its own tail, and was dropped whole, leaving a
 //!    fragment or nothing. Measured with the shipped model on 3000 synthetic glyphs of a
 //!    development seed (5): 93.96 % → 95.06 % (a tenth: 95.03 %, a sixth: 94.93 %, a third:
-//!    95.13 %; the held-out seed 2 was not used to choose).
+//!    95.13 %). The held-out seed 2 had been looked at for three of these shares before the
+//!    development set was made (within 0.1 % of each other there).
 
 use crate::VisionError;
 use crate::extrema::{Extreme, running_extreme};
@@ -391,7 +392,7 @@ mod tests {
     }
 
     /// A loop joined to the crop's border by a stroke (a grid line's remnant, a long tail) is
-    /// the glyph; a dark strip along the border (a shadow's edge, the table) is not.
+    /// the glyph; a smudge at the border (or the table showing there) is not.
     #[test]
     fn a_glyph_reaching_the_border_by_a_stub_is_kept_and_border_junk_is_not() {
         let mut img = paper(200, 200);
