@@ -842,26 +842,47 @@ pub fn erode3(src: &[u8], w: usize, h: usize) -> Vec<u8> {
 }
 
 #[cfg(test)]
+mod window_tests {
+    /// Naive reference for window filters: `pick` over the `(2r + 1)²` window of each pixel,
+    /// clipped to the picture.
+    pub fn naive_window(
+        src: &[u8],
+        w: usize,
+        h: usize,
+        r: usize,
+        pick: impl Fn(&mut Vec<u8>) -> u8,
+    ) -> Vec<u8> {
+        let mut out = vec![0; w * h];
+        let mut v = Vec::new();
+        for y in 0..h {
+            for x in 0..w {
+                v.clear();
+                for yy in y.saturating_sub(r)..=(y + r).min(h - 1) {
+                    v.extend_from_slice(
+                        &src[yy * w + x.saturating_sub(r)..=yy * w + (x + r).min(w - 1)],
+                    );
+                }
+                out[y * w + x] = pick(&mut v);
+            }
+        }
+        out
+    }
+}
+
+#[cfg(test)]
 mod morph_tests {
     use super::{dilate3, erode3};
     use proptest::prelude::*;
 
     /// Naive reference: the pick over the 3×3 window clipped to the picture.
     fn naive(src: &[u8], w: usize, h: usize, dilate: bool) -> Vec<u8> {
-        let mut out = vec![0; w * h];
-        for y in 0..h {
-            for x in 0..w {
-                let mut v = src[y * w + x];
-                for yy in y.saturating_sub(1)..=(y + 1).min(h - 1) {
-                    for xx in x.saturating_sub(1)..=(x + 1).min(w - 1) {
-                        let s = src[yy * w + xx];
-                        v = if dilate { v.max(s) } else { v.min(s) };
-                    }
-                }
-                out[y * w + x] = v;
+        super::window_tests::naive_window(src, w, h, 1, |v| {
+            if dilate {
+                *v.iter().max().unwrap()
+            } else {
+                *v.iter().min().unwrap()
             }
-        }
-        out
+        })
     }
 
     proptest! {
@@ -916,20 +937,10 @@ mod median_tests {
 
     /// Naive reference: the full window, sorted.
     fn naive(src: &[u8], w: usize, h: usize, r: usize) -> Vec<u8> {
-        let mut out = vec![0; w * h];
-        for y in 0..h {
-            for x in 0..w {
-                let mut v = Vec::new();
-                for yy in y.saturating_sub(r)..=(y + r).min(h - 1) {
-                    for xx in x.saturating_sub(r)..=(x + r).min(w - 1) {
-                        v.push(src[yy * w + xx]);
-                    }
-                }
-                v.sort_unstable();
-                out[y * w + x] = v[v.len() / 2];
-            }
-        }
-        out
+        super::window_tests::naive_window(src, w, h, r, |v| {
+            v.sort_unstable();
+            v[v.len() / 2]
+        })
     }
 
     /// Naive reference for the block quartiles: each block's pixels gathered and sorted.
