@@ -49,6 +49,23 @@ fn contains(outer: &BBox, inner: &BBox, slack: u32) -> bool {
         && outer.y1 + slack >= inner.y1
 }
 
+/// An empty 1600×1200 grey table to lay cards on.
+fn grey_table() -> RgbImage {
+    RgbImage::from_pixel(1600, 1200, Rgb([70, 70, 75]))
+}
+
+/// The photo is read as cards, one glyph per card in `truth`'s order, each overlapping its
+/// true box by more than `min_iou`.
+fn assert_cards_read(img: RgbImage, truth: &[BBox], min_iou: f64) {
+    let page = analyse(&photo(img), None).unwrap();
+    assert_eq!(page.mode, LayoutMode::Cards);
+    let boxes: Vec<BBox> = page.glyphs.iter().map(|g| g.bbox).collect();
+    assert_eq!(boxes.len(), truth.len(), "{boxes:?}");
+    for (k, (b, t)) in boxes.iter().zip(truth).enumerate() {
+        assert!(b.iou(t) > min_iou, "card {k}: {b:?} vs {t:?}");
+    }
+}
+
 #[test]
 fn blank_page_has_no_glyphs() {
     let mut img = paper(1200, 900);
@@ -297,7 +314,7 @@ fn glyph_mask_from_crop() {
 /// layout (it used to be taken for a blank patch).
 #[test]
 fn squared_and_faintly_drawn_cards() {
-    let mut img = RgbImage::from_pixel(1600, 1200, Rgb([70, 70, 75])); // grey table
+    let mut img = grey_table();
     let mut truth = Vec::new();
     for c in 0..4u32 {
         let (x, y) = (120 + c as i32 * 360, 400);
@@ -339,13 +356,7 @@ fn squared_and_faintly_drawn_cards() {
             y as u32 + 254,
         ));
     }
-    let page = analyse(&photo(img), None).unwrap();
-    assert_eq!(page.mode, LayoutMode::Cards);
-    let boxes: Vec<BBox> = page.glyphs.iter().map(|g| g.bbox).collect();
-    assert_eq!(boxes.len(), 4, "{boxes:?}");
-    for (k, (b, t)) in boxes.iter().zip(&truth).enumerate() {
-        assert!(b.iou(t) > 0.6, "card {k}: {b:?} vs {t:?}");
-    }
+    assert_cards_read(img, &truth, 0.6);
 }
 
 /// Three cards whose loop has a tail running into the card's left edge: the stroke opened the
@@ -353,7 +364,7 @@ fn squared_and_faintly_drawn_cards() {
 /// the loop and the paper inside it, so that the glyph was cut to a few specks.
 #[test]
 fn a_stroke_that_runs_into_the_card_edge_keeps_its_glyph() {
-    let mut img = RgbImage::from_pixel(1600, 1200, Rgb([70, 70, 75])); // grey table
+    let mut img = grey_table();
     let mut truth = Vec::new();
     for c in 0..3u32 {
         let (x, y) = (150 + c as i32 * 460, 400);
@@ -381,11 +392,5 @@ fn a_stroke_that_runs_into_the_card_edge_keeps_its_glyph() {
             (cy + r + 4) as u32,
         ));
     }
-    let page = analyse(&photo(img), None).unwrap();
-    assert_eq!(page.mode, LayoutMode::Cards);
-    let boxes: Vec<BBox> = page.glyphs.iter().map(|g| g.bbox).collect();
-    assert_eq!(boxes.len(), 3, "{boxes:?}");
-    for (k, (b, t)) in boxes.iter().zip(&truth).enumerate() {
-        assert!(b.iou(t) > 0.8, "card {k}: {b:?} vs {t:?}");
-    }
+    assert_cards_read(img, &truth, 0.8);
 }
