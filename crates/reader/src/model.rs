@@ -226,6 +226,16 @@ impl Model {
         self.prediction_from(probabilities)
     }
 
+    /// The mean of two predictions of the same glyph (two masks of it), with this model's unsure
+    /// threshold.
+    pub fn mean_prediction(&self, a: &Prediction, b: &Prediction) -> Prediction {
+        let mut probabilities = [0.0; SYMBOL_COUNT];
+        for (k, p) in probabilities.iter_mut().enumerate() {
+            *p = 0.5 * (a.probabilities[k] + b.probabilities[k]);
+        }
+        self.prediction_from(probabilities)
+    }
+
     /// Turns class probabilities into a prediction with this model's unsure threshold.
     pub fn prediction_from(&self, probabilities: [f64; SYMBOL_COUNT]) -> Prediction {
         let (index, confidence) =

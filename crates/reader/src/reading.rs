@@ -59,9 +59,14 @@ impl Reading {
 /// Share of a glyph's size added around its box when it is cropped for masking.
 const CROP_MARGIN: f64 = 0.2;
 
+/// Confidence, read from the page's own mask of a glyph, below which the glyph is looked at a
+/// second time, through a mask made from a crop of the photo (see [`Reader::classify_glyph`]).
+/// At 0.9 and at 0.75 the readings of the tuning seeds 6 and 7 were the same as when every
+/// glyph gets both looks.
+pub const SECOND_LOOK_BELOW: f64 = 0.9;
+
 /// The glyph's mask made the way training masks are: from a colour crop of the photo around it
-/// (see `hpl_vision::glyph_mask_in_crop`), so that the model sees the same kind of mask it was
-/// trained on. `None` when that finds no ink (the segmentation's own mask is used then).
+/// (see `hpl_vision::glyph_mask_in_crop`). `None` when that finds no ink.
 fn glyph_mask(rgb: &image::RgbImage, glyph: &hpl_vision::Glyph) -> Option<image::GrayImage> {
     let b = glyph.bbox;
     let margin = (b.width().max(b.height()) as f64 * CROP_MARGIN).ceil() as u32;
@@ -114,26 +119,50 @@ impl Reader {
         self.read_page(photo, page)
     }
 
-    /// Masks one glyph found on the photo the way training glyphs are masked, and classifies it.
+    /// Classifies one glyph found on the photo.
+    ///
+    /// The glyph is read first through the page's own mask of it (`glyph.mask`: the page was
+    /// binarised as a whole or card by card, with rulings divided out, card edges and the table
+    /// cut away, and strokes grouped). When the model is less than [`SECOND_LOOK_BELOW`] sure of
+    /// it, the glyph is masked again from a colour crop of the photo around it, as training
+    /// glyphs are, and the two predictions are averaged.
+    ///
+    /// Why both, and in this order: the crop's mask knows nothing of the page, and on a contact
+    /// sheet of the glyphs read wrong on seed 6 most of the mistakes were masks that kept grid
+    /// lines or a card's edge, or lost a faint loop to its filled head; the page's mask is cleaner
+    /// there, while the crop's sometimes keeps a faint stroke the page lost. Measured on the 400
+    /// tuning photos of seeds 6 and 7 (exact programs; symbols named right): crop mask alone
+    /// 116 + 120 (96.7 %, 96.6 %); page mask alone 134 + 128 (98.4 %, 97.9 %); both averaged
+    /// for every glyph 135 + 134 (98.7 %, 98.4 %), the same as this order.
     pub fn classify_glyph(
         &self,
         rgb: &image::RgbImage,
         glyph: &hpl_vision::Glyph,
     ) -> Result<crate::Prediction, ReadError> {
-        let mask = glyph_mask(rgb, glyph);
-        self.model
-            .classify_mask(mask.as_ref().unwrap_or(&glyph.mask))
+        let first = match self.model.classify_mask(&glyph.mask) {
+            Ok(p) => p,
+            // The page's mask could not be described (too little ink): the crop's decides.
+            Err(e) => {
+                return glyph_mask(rgb, glyph).map_or(Err(e), |m| self.model.classify_mask(&m));
+            }
+        };
+        if first.confidence >= SECOND_LOOK_BELOW {
+            return Ok(first);
+        }
+        let Some(mask) = glyph_mask(rgb, glyph) else {
+            return Ok(first);
+        };
+        match self.model.classify_mask(&mask) {
+            Ok(second) => Ok(self.model.mean_prediction(&first, &second)),
+            Err(_) => Ok(first),
+        }
     }
 
     fn read_page(&self, photo: Photo, page: Page) -> Result<Reading, ReadError> {
         let predictions: Vec<_> = page
             .glyphs
             .par_iter()
-            .map(|glyph| {
-                let mask = glyph_mask(&photo.rgb, glyph);
-                self.model
-                    .classify_mask(mask.as_ref().unwrap_or(&glyph.mask))
-            })
+            .map(|glyph| self.classify_glyph(&photo.rgb, glyph))
             .collect::<Result<_, _>>()?;
         let to_photo = |b: &BBox| {
             let scaled = b.scaled(photo.scale);
@@ -167,5 +196,70 @@ impl Reader {
             return Err(ReadError::NoArrows(Box::new(reading)));
         }
         Ok(reading)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use hpl_vision::Glyph;
+    use image::{GrayImage, Luma, RgbImage};
+
+    /// A glyph found on `photo` (its box: the middle two thirds) whose page mask is `mask`.
+    fn glyph_on(photo: &RgbImage, mask: GrayImage) -> Glyph {
+        let (w, h) = photo.dimensions();
+        Glyph {
+            bbox: BBox::new(w / 6, h / 6, w * 5 / 6, h * 5 / 6),
+            mask,
+            row: 0,
+        }
+    }
+
+    fn mask_of(symbol: Symbol, seed: u64) -> GrayImage {
+        hpl_vision::glyph_mask_in_crop(&hpl_synth::render_glyph(symbol, seed), None).unwrap()
+    }
+
+    #[test]
+    fn a_confident_page_mask_is_not_second_guessed_by_the_crop() {
+        // The photo shows ↓ but the page's mask of the glyph is a ↑ the model is sure of: the
+        // page's reading stands, untouched by the crop (which would say ↓).
+        let reader = Reader::new(Model::shipped().unwrap());
+        let (up, first) = (0..40)
+            .map(|seed| mask_of(Symbol::Up, seed))
+            .find_map(|m| {
+                let p = reader.model.classify_mask(&m).unwrap();
+                (p.class == Symbol::Up && p.confidence >= SECOND_LOOK_BELOW).then_some((m, p))
+            })
+            .expect("some synthetic ↑ is read with confidence");
+        let photo = hpl_synth::render_glyph(Symbol::Down, 3);
+        let crop_says = reader.model.classify_image(&photo).unwrap();
+        assert_eq!(crop_says.class, Symbol::Down);
+        let p = reader
+            .classify_glyph(&photo, &glyph_on(&photo, up))
+            .unwrap();
+        assert_eq!(p, first);
+    }
+
+    #[test]
+    fn an_unsure_page_mask_is_averaged_with_the_crop() {
+        // A ring with no head is a loop either way round: the model cannot be sure of it, so
+        // the photo's crop (a ↻) is looked at too and the two predictions are averaged.
+        let reader = Reader::new(Model::shipped().unwrap());
+        let ring = GrayImage::from_fn(90, 90, |x, y| {
+            let r = ((x as f64 - 45.0).powi(2) + (y as f64 - 45.0).powi(2)).sqrt();
+            Luma([if (34.0..40.0).contains(&r) { 255 } else { 0 }])
+        });
+        let first = reader.model.classify_mask(&ring).unwrap();
+        assert!(first.confidence < SECOND_LOOK_BELOW, "{first:?}");
+        let photo = hpl_synth::render_glyph(Symbol::RotateRight, 5);
+        let glyph = glyph_on(&photo, ring);
+        let crop = glyph_mask(&photo, &glyph).expect("the crop has ink");
+        let second = reader.model.classify_mask(&crop).unwrap();
+        let p = reader.classify_glyph(&photo, &glyph).unwrap();
+        for k in 0..p.probabilities.len() {
+            let mean = 0.5 * (first.probabilities[k] + second.probabilities[k]);
+            assert!((p.probabilities[k] - mean).abs() < 1e-12, "{p:?}");
+        }
+        assert_eq!(p, reader.model.prediction_from(p.probabilities));
     }
 }
