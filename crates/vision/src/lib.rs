@@ -228,18 +228,12 @@ pub fn analyse(photo: &Photo, mode: Option<LayoutMode>) -> Result<Page, VisionEr
             .unwrap_or_else(|| preprocess::strength(rgb, preprocess::Params::SHEET).strength);
         let hist = preprocess::masked_hist(&sheet_strength, w, h, &lay.sheet, block, bw);
         let total = hist.iter().map(|&c| c as u64).sum::<u64>().max(1);
-        let (low, sheet_seed) = preprocess::thresholds(&hist, total, preprocess::FLOORS);
+        // The paper's noise is measured on the clean side of its histogram: the grid of
+        // squared paper is a broad upper tail that doubled the MAD's estimate and put the seed
+        // threshold above faint pencil (seed 6, page 172: 81/133 against 71/114; the pencil
+        // there is 80–110). Sheets of seeds 6 and 7 read exactly: 69 → 71 and 57 → 63.
+        let (low, sheet_seed) = preprocess::thresholds_clean_side(&hist, total, preprocess::FLOORS);
         sheet_low = low;
-        if let Some(path) = std::env::var_os("HPL_DUMP0") {
-            image::GrayImage::from_raw(w as u32, h as u32, sheet_strength.clone())
-                .unwrap()
-                .save(path)
-                .unwrap();
-        }
-        if std::env::var_os("HPL_DEBUG").is_some() {
-            let cs = preprocess::thresholds_clean_side(&hist, total, preprocess::FLOORS);
-            eprintln!("sheet thresholds {low}/{sheet_seed} clean-side {:?}", cs);
-        }
         // Rulings are found on a permissive map — every pixel above the ink's `low` threshold,
         // seeded or not — where faint grid lines that binarise in dashes run on, and divided
         // out of the strength as if they were paper (`rulings::flatten_rulings`) before the
@@ -249,12 +243,6 @@ pub fn analyse(photo: &Photo, mode: Option<LayoutMode>) -> Result<Page, VisionEr
         let mut detect: Vec<u8> = sheet_strength.iter().map(|&v| u8::from(v > low)).collect();
         mask_with(&mut detect, &lay.sheet);
         rulings::flatten_rulings(&mut sheet_strength, &detect, w, h, span, 0.25);
-        if let Some(path) = std::env::var_os("HPL_DUMP") {
-            image::GrayImage::from_raw(w as u32, h as u32, sheet_strength.clone())
-                .unwrap()
-                .save(path)
-                .unwrap();
-        }
         let mut ink = preprocess::binarise_tiled(
             &sheet_strength,
             w,

@@ -637,7 +637,9 @@ pub fn thresholds(hist: &[u32; 256], total: u64, floors: (f64, f64)) -> (u8, u8)
 /// [`thresholds`] with the paper's noise measured on its clean side only: the smaller of the
 /// MAD's estimate and `(m − q₂₅) / 0.674`, the spread of the half of the pixels below the
 /// median. On a squared card the grid is a broad upper tail of the histogram that doubled the
-/// MAD, and the thresholds (47/83 and 65/112 on seed 7, page 158) lay above the pencil.
+/// MAD, and the thresholds (47/83 and 65/112 on seed 7, page 158) lay above the pencil. Sheets
+/// are always binarised with it; cards only when their first binarisation left them blank
+/// (see `cards`).
 pub fn thresholds_clean_side(hist: &[u32; 256], total: u64, floors: (f64, f64)) -> (u8, u8) {
     thresholds_by(hist, total, floors, true)
 }

@@ -19,7 +19,7 @@
 //!   the groups no flatter than 3:1 (a printed title or a glyph chained to a ruling remnant is
 //!   wide and flat, and set `S` so high that every arrow was rejected as too small):
 //!   groups smaller than `0.35·S` (tiny marks, dots far from anything), larger than `3.5·S`
-//!   (blobs, hands, shadows), more elongated than 9:1 (lines), or a printed title — a wide, low
+//!   (blobs, hands, shadows), more elongated than 12:1 (lines), or a printed title — a wide, low
 //!   group (width ≥ 2.5 × height, height < 0.7·S) made of at least 3 separate marks, or a
 //!   line of ≥ 3 small marks with aligned tops and bottoms (title letters grouped one by one)
 //!   — and solid masses filling > 60 % of their box (smudges, blots) are rejected.
@@ -373,10 +373,13 @@ fn grid_fragments(labels: &Labels, unit: f64) -> Vec<bool> {
 /// and is no grid.
 const GRID_MIN_SHARE_INV: usize = 3;
 
-/// A group longer than this many times its width is a stray line, not an arrow. Children's ↑
-/// and ↓ with narrow heads reach 7:1 (the stroke model draws such heads too); a ruler-straight
-/// stray stroke is thinner still.
-const ELONGATED_RATIO: f64 = 9.0;
+/// A group longer than this many times its width is a stray line, not an arrow. A ↑ or ↓ with
+/// a narrow head, or whose barbs binarise faintly, is long and thin: of the 986 straight arrows
+/// drawn on the photos of seeds 6 and 7, the median box is 3.2:1, 1 in 100 is beyond 9.5:1 and
+/// 2 are beyond 12:1. At 9:1 (before) such shafts were thrown away as lines; at 12:1 the sheets
+/// of seed 6 read 69 times exactly instead of 66 (seed 7: 57 either way, 2 fewer missed). A
+/// ruler-straight stray stroke is thinner still.
+const ELONGATED_RATIO: f64 = 12.0;
 
 /// A group wider than this many times its height is not an arrow either: none of the six is
 /// drawn flat (↱ and ↰ stand on a shaft; the generator's flattest ↱ is 2.9:1), while the
@@ -548,6 +551,63 @@ mod tests {
         xs.sort_unstable();
         assert_eq!(xs.len(), 2, "two glyphs, found at x {xs:?}");
         assert!(xs[0] <= 20 && xs[1] >= 240, "{xs:?}");
+    }
+
+    #[test]
+    fn a_long_thin_down_arrow_is_kept_and_a_stray_line_is_not() {
+        // Three outlined 40 × 60 glyphs set the typical size; beside them a ↓ 110 px long whose
+        // narrow head makes its box 11:1 (children's narrow heads and faint barbs do that), and
+        // a bare 3 px line as long, 37:1.
+        let (w, h) = (600, 300);
+        let mut ink = vec![0u8; w * h];
+        let mut put = |x: usize, y: usize| ink[y * w + x] = 1;
+        for x0 in [40, 120, 200] {
+            for t in 0..40 {
+                for d in 0..3 {
+                    put(x0 + t, 100 + d);
+                    put(x0 + t, 157 + d);
+                }
+            }
+            for t in 0..60 {
+                for d in 0..3 {
+                    put(x0 + d, 100 + t);
+                    put(x0 + 37 + d, 100 + t);
+                }
+            }
+        }
+        let (ax, ay) = (320usize, 80usize);
+        for t in 0..110 {
+            for d in 0..3 {
+                put(ax + 4 + d, ay + t);
+            }
+        }
+        // The head: two barbs from the tip back up and out, 5 px to each side.
+        for t in 0..14 {
+            let (dx, y) = (t * 5 / 14, ay + 109 - t);
+            for d in 0..2 {
+                put(ax + 4 - dx + d, y);
+                put(ax + 6 + dx - d, y);
+            }
+        }
+        for t in 0..110 {
+            for d in 0..3 {
+                put(450 + d, 80 + t);
+            }
+        }
+        let labels = crate::components::label(&ink, w, h);
+        let seg = segment_sheet(&labels, 1.0, (w as u32, h as u32), 0.15, &[]);
+        let arrow = seg
+            .glyphs
+            .iter()
+            .find(|g| g.bbox.x0 >= 300 && g.bbox.x1 < 400);
+        let arrow = arrow.expect("the thin ↓ is a glyph");
+        assert!(arrow.bbox.height() as f64 / arrow.bbox.width() as f64 > 9.0);
+        assert!(
+            seg.glyphs.iter().all(|g| g.bbox.x0 < 440),
+            "the line is not a glyph"
+        );
+        assert!(seg.rejected.iter().any(|b| b.x0 >= 440));
+        assert_eq!(seg.glyphs.len(), 4);
     }
 
     fn g(x0: u32, y0: u32, x1: u32, y1: u32, area: u64) -> Group {

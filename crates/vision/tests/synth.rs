@@ -263,3 +263,34 @@ fn pencil_on_squared_cards_of_seed_7_page_158() {
         );
     }
 }
+
+/// Page 172 of the seed-6 set: pencil on squared paper in a dim photo. The grid is a fifth of
+/// the sheet's pixels and widened the paper's measured noise until the seed threshold (133)
+/// lay above the pencil (80–110): of the five arrows only fragments were found. With the noise
+/// measured on the clean side of the histogram the two loops are found whole.
+#[test]
+fn pencil_on_squared_sheet_of_seed_6_page_172() {
+    let seed = hpl_synth::page_seed(6, 172);
+    let (img, gt) = hpl_synth::render_page(seed, None);
+    let mut jpeg = Vec::new();
+    image::codecs::jpeg::JpegEncoder::new_with_quality(&mut jpeg, hpl_synth::page_quality(seed))
+        .encode_image(&img)
+        .unwrap();
+    let photo = load_photo(&jpeg, &LoadOptions::default()).unwrap();
+    let page = analyse(&photo, None).unwrap();
+    assert_eq!(page.mode, LayoutMode::Sheet);
+    assert_eq!(gt.symbols.len(), 5);
+    let boxes: Vec<BBox> = page
+        .glyphs
+        .iter()
+        .map(|g| g.bbox.scaled(photo.scale))
+        .collect();
+    // Symbols 2 and 3 are the ↺ and the ↻.
+    for t in &gt.symbols[2..4] {
+        assert!(
+            boxes.iter().any(|b| b.iou(&t.bbox) >= 0.5),
+            "{:?} not found in {boxes:?}",
+            t.bbox
+        );
+    }
+}
