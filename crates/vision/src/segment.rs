@@ -4,6 +4,11 @@
 //!   silently (they would flood the overlay).
 //! * **Lines**: a component longer than 25 % of the sheet's extent and thinner than `5·u` px on
 //!   average (area / length) is a ruling fragment, margin line or paper edge: rejected.
+//! * **Giant marks**: a single component longer than `GIANT_FRAC` (35 %) of the sheet's extent
+//!   is never a glyph (the table showing along the frame when the sheet fills it, a hand): it
+//!   is rejected before grouping, because a mark that big reaches every arrow with its own
+//!   gap. On seed 6, page 93 it chained all 13 arrows into one rejected group; seeds 6–9:
+//!   sheet symbols missed 61 → 48 on seed 6, the other three unchanged.
 //! * **Grouping**: an arrow is often several strokes (a head that does not touch its shaft, a
 //!   loop with a separate head). Groups are merged, repeatedly until stable, when the Euclidean
 //!   gap between their boxes is at most `0.15 × max(size)` (+1 px), where size is the longer box
@@ -160,7 +165,11 @@ pub fn segment_sheet(
         if (c.area as f64) < speck {
             continue;
         }
-        if is_line(c, unit, span) || grid[k] || on_outline.get(k).copied().unwrap_or(false) {
+        // One mark bigger than any glyph (the table along the frame, when the sheet fills it)
+        // is set aside before grouping: its own size made its gap reach every arrow.
+        let giant = size(&c.bbox) > GIANT_FRAC * span;
+        if giant || is_line(c, unit, span) || grid[k] || on_outline.get(k).copied().unwrap_or(false)
+        {
             rejected.push(c.bbox);
             continue;
         }
@@ -608,6 +617,44 @@ mod tests {
         );
         assert!(seg.rejected.iter().any(|b| b.x0 >= 440));
         assert_eq!(seg.glyphs.len(), 4);
+    }
+
+    #[test]
+    fn the_table_along_the_frame_does_not_swallow_the_arrows() {
+        // A sheet that fills the frame leaves the table as thick bands along its edges (seed 6,
+        // page 93). A band is far bigger than any glyph, so its own gap reached the arrows and
+        // chained all of them into one group the size of the page, which was rejected whole.
+        let (w, h) = (600, 400);
+        let mut ink = vec![0u8; w * h];
+        for y in 0..h {
+            for x in 0..14 {
+                ink[y * w + x] = 1;
+            }
+        }
+        for y in h - 14..h {
+            for x in 0..w {
+                ink[y * w + x] = 1;
+            }
+        }
+        for x0 in [34, 114, 194] {
+            for t in 0..40 {
+                for d in 0..3 {
+                    ink[(300 + d) * w + x0 + t] = 1;
+                    ink[(357 + d) * w + x0 + t] = 1;
+                }
+            }
+            for t in 0..60 {
+                for d in 0..3 {
+                    ink[(300 + t) * w + x0 + d] = 1;
+                    ink[(300 + t) * w + x0 + 37 + d] = 1;
+                }
+            }
+        }
+        let labels = crate::components::label(&ink, w, h);
+        let seg = segment_sheet(&labels, 1.0, (w as u32, h as u32), 0.15, &[]);
+        let mut xs: Vec<u32> = seg.glyphs.iter().map(|g| g.bbox.x0).collect();
+        xs.sort_unstable();
+        assert_eq!(xs, vec![34, 114, 194]);
     }
 
     fn g(x0: u32, y0: u32, x1: u32, y1: u32, area: u64) -> Group {
