@@ -162,7 +162,26 @@ pub fn load_photo_file(
 
 /// Analyses a photo. `mode` `None` detects sheet vs cards by itself. A page without arrows is
 /// `Ok` with no glyphs.
+///
+/// When the layout chosen by itself gives no glyph at all, the photo is read the other way
+/// before saying so: a sheet half in a shadow can look like a card (its lit part) on the table,
+/// and the "card" then holds no glyph (seed 7, page 135: four arrows in plain view were "no
+/// arrows found"). The other reading is kept if it finds anything.
 pub fn analyse(photo: &Photo, mode: Option<LayoutMode>) -> Result<Page, VisionError> {
+    let page = analyse_as(photo, mode)?;
+    if mode.is_some() || !page.glyphs.is_empty() {
+        return Ok(page);
+    }
+    let other = match page.mode {
+        LayoutMode::Cards => LayoutMode::Sheet,
+        LayoutMode::Sheet => LayoutMode::Cards,
+    };
+    let retry = analyse_as(photo, Some(other))?;
+    Ok(if retry.glyphs.is_empty() { page } else { retry })
+}
+
+/// [`analyse`] without the second try.
+fn analyse_as(photo: &Photo, mode: Option<LayoutMode>) -> Result<Page, VisionError> {
     let rgb = &photo.rgb;
     let (w, h) = (rgb.width() as usize, rgb.height() as usize);
     if w == 0 || h == 0 {

@@ -294,3 +294,31 @@ fn pencil_on_squared_sheet_of_seed_6_page_172() {
         );
     }
 }
+
+/// Page 135 of the seed-7 set: a squared sheet on a blue table, its top half
+/// in a shadow. The lit part looked like a card, and the "card" held no glyph, so the photo
+/// came out as "no arrows found"; the second reading, as a sheet, finds its four arrows.
+#[test]
+fn a_sheet_half_in_shadow_is_not_left_unread_as_an_empty_card() {
+    let seed = hpl_synth::page_seed(7, 135);
+    let (img, gt) = hpl_synth::render_page(seed, None);
+    let mut jpeg = Vec::new();
+    image::codecs::jpeg::JpegEncoder::new_with_quality(&mut jpeg, hpl_synth::page_quality(seed))
+        .encode_image(&img)
+        .unwrap();
+    let photo = load_photo(&jpeg, &LoadOptions::default()).unwrap();
+    let page = analyse(&photo, None).unwrap();
+    assert_eq!(page.mode, LayoutMode::Sheet);
+    assert_eq!(gt.symbols.len(), 4);
+    let boxes: Vec<BBox> = page
+        .glyphs
+        .iter()
+        .map(|g| g.bbox.scaled(photo.scale))
+        .collect();
+    let found = gt
+        .symbols
+        .iter()
+        .filter(|t| boxes.iter().any(|b| b.iou(&t.bbox) >= 0.5))
+        .count();
+    assert!(found >= 3, "{found} of 4 found: {boxes:?}");
+}
