@@ -402,15 +402,22 @@ const GRID_MIN_FRAGMENTS: usize = 12;
 /// Largest slope of a title line ([`text_line_members`]): tan 10°, a sheet turned on the table.
 const TITLE_SLOPE: f64 = 0.18;
 
-/// Printed text: at least 3 small marks (height < 0.6·S, size < S) of equal height (within
-/// 20 %) whose centres lie on a line of at most 10° ([`TITLE_SLOPE`], to within 20 % of their
-/// height), each within 2.5 heights of the next — letters of a title line. Hand-drawn arrows in a row neither share exact tops and bottoms nor are all
-/// that small.
+/// Printed text: at least 3 small marks (height < 0.6·S, and either size < S or a whole word:
+/// width ≥ 2.5 × height) of equal height (within 20 %) whose centres lie on a line of at most
+/// 10° ([`TITLE_SLOPE`], to within 20 % of their height), each within 2.5 heights of the next —
+/// letters or words of a title line. Hand-drawn arrows in a row neither share exact tops and
+/// bottoms nor are all that small. (Letters that blur into words made marks wider than S, and
+/// a title's long words were read as arrows: seed 6, page 101. Counting words, the sheets of
+/// seeds 6–9 read exactly 71/64/66/69 → 73/67/68/70 times, extra symbols 63/53/42/46 →
+/// 51/46/37/42, none more missed.)
 fn text_line_members(groups: &[Group], s: f64) -> Vec<bool> {
     let n = groups.len();
     let small: Vec<bool> = groups
         .iter()
-        .map(|g| (g.bbox.height() as f64) < 0.6 * s && size(&g.bbox) < s)
+        .map(|g| {
+            let (w, h) = (g.bbox.width() as f64, g.bbox.height() as f64);
+            h < 0.6 * s && (size(&g.bbox) < s || w >= 2.5 * h)
+        })
         .collect();
     let mut parent: Vec<usize> = (0..n).collect();
     fn root(p: &mut [usize], mut x: usize) -> usize {
@@ -509,6 +516,16 @@ mod tests {
             .map(|k| group(100.0 + 40.0 * k as f64, 50.0, 30.0, 20.0))
             .collect();
         assert!(text_line_members(&level, 100.0).iter().all(|&t| t));
+        // Words whose letters ran together are wider than a glyph and still text.
+        let words: Vec<Group> = [90.0, 86.0, 37.0, 76.0]
+            .into_iter()
+            .scan(100.0, |x, width| {
+                let g = group(*x, 300.0 - slope * *x, width, 24.0);
+                *x += width + 14.0;
+                Some(g)
+            })
+            .collect();
+        assert!(text_line_members(&words, 80.0).iter().all(|&t| t));
     }
 
     #[test]
