@@ -234,12 +234,11 @@ fn dump_glyphs() {
     }
 }
 
-/// Page 158 of the seed-7 set (`hpl synth sheets --seed 7`): two of its four cards are squared
-/// and drawn in pencil, and their grid raised the cards' thresholds above the pencil, so both
-/// came out blank. Remade from its seed and JPEG-encoded as the set was.
-#[test]
-fn pencil_on_squared_cards_of_seed_7_page_158() {
-    let seed = hpl_synth::page_seed(7, 158);
+/// Page `index` of the set `hpl synth sheets --seed SET` writes, remade from its seed and
+/// JPEG-encoded as the set was, and analysed: the page, its glyph boxes in the photo's pixels,
+/// and the ground truth.
+fn remade_page(set: u64, index: usize) -> (Page, Vec<BBox>, hpl_core::GroundTruth) {
+    let seed = hpl_synth::page_seed(set, index);
     let (img, gt) = hpl_synth::render_page(seed, None);
     let mut jpeg = Vec::new();
     image::codecs::jpeg::JpegEncoder::new_with_quality(&mut jpeg, hpl_synth::page_quality(seed))
@@ -247,21 +246,33 @@ fn pencil_on_squared_cards_of_seed_7_page_158() {
         .unwrap();
     let photo = load_photo(&jpeg, &LoadOptions::default()).unwrap();
     let page = analyse(&photo, None).unwrap();
-    assert_eq!(page.mode, LayoutMode::Cards);
-    assert_eq!(gt.symbols.len(), 4);
-    let boxes: Vec<BBox> = page
+    let boxes = page
         .glyphs
         .iter()
         .map(|g| g.bbox.scaled(photo.scale))
         .collect();
-    // The first two cards are the squared pencil ones.
-    for t in &gt.symbols[..2] {
+    (page, boxes, gt)
+}
+
+fn assert_found(truth: &[hpl_core::TruthSymbol], boxes: &[BBox], iou: f64) {
+    for t in truth {
         assert!(
-            boxes.iter().any(|b| b.iou(&t.bbox) >= 0.4),
+            boxes.iter().any(|b| b.iou(&t.bbox) >= iou),
             "{:?} not found in {boxes:?}",
             t.bbox
         );
     }
+}
+
+/// Page 158 of the seed-7 set: two of its four cards are squared and drawn in pencil, and
+/// their grid raised the cards' thresholds above the pencil, so both came out blank.
+#[test]
+fn pencil_on_squared_cards_of_seed_7_page_158() {
+    let (page, boxes, gt) = remade_page(7, 158);
+    assert_eq!(page.mode, LayoutMode::Cards);
+    assert_eq!(gt.symbols.len(), 4);
+    // The first two cards are the squared pencil ones.
+    assert_found(&gt.symbols[..2], &boxes, 0.4);
 }
 
 /// Page 172 of the seed-6 set: pencil on squared paper in a dim photo. The grid is a fifth of
@@ -270,51 +281,21 @@ fn pencil_on_squared_cards_of_seed_7_page_158() {
 /// measured on the clean side of the histogram the two loops are found whole.
 #[test]
 fn pencil_on_squared_sheet_of_seed_6_page_172() {
-    let seed = hpl_synth::page_seed(6, 172);
-    let (img, gt) = hpl_synth::render_page(seed, None);
-    let mut jpeg = Vec::new();
-    image::codecs::jpeg::JpegEncoder::new_with_quality(&mut jpeg, hpl_synth::page_quality(seed))
-        .encode_image(&img)
-        .unwrap();
-    let photo = load_photo(&jpeg, &LoadOptions::default()).unwrap();
-    let page = analyse(&photo, None).unwrap();
+    let (page, boxes, gt) = remade_page(6, 172);
     assert_eq!(page.mode, LayoutMode::Sheet);
     assert_eq!(gt.symbols.len(), 5);
-    let boxes: Vec<BBox> = page
-        .glyphs
-        .iter()
-        .map(|g| g.bbox.scaled(photo.scale))
-        .collect();
     // Symbols 2 and 3 are the ↺ and the ↻.
-    for t in &gt.symbols[2..4] {
-        assert!(
-            boxes.iter().any(|b| b.iou(&t.bbox) >= 0.5),
-            "{:?} not found in {boxes:?}",
-            t.bbox
-        );
-    }
+    assert_found(&gt.symbols[2..4], &boxes, 0.5);
 }
 
-/// Page 135 of the seed-7 set: a squared sheet on a blue table, its top half
-/// in a shadow. The lit part looked like a card, and the "card" held no glyph, so the photo
-/// came out as "no arrows found"; the second reading, as a sheet, finds its four arrows.
+/// Page 135 of the seed-7 set: a squared sheet on a blue table, its top half in a shadow. The
+/// lit part looked like a card, and the "card" held no glyph, so the photo came out as "no
+/// arrows found"; the second reading, as a sheet, finds its arrows.
 #[test]
 fn a_sheet_half_in_shadow_is_not_left_unread_as_an_empty_card() {
-    let seed = hpl_synth::page_seed(7, 135);
-    let (img, gt) = hpl_synth::render_page(seed, None);
-    let mut jpeg = Vec::new();
-    image::codecs::jpeg::JpegEncoder::new_with_quality(&mut jpeg, hpl_synth::page_quality(seed))
-        .encode_image(&img)
-        .unwrap();
-    let photo = load_photo(&jpeg, &LoadOptions::default()).unwrap();
-    let page = analyse(&photo, None).unwrap();
+    let (page, boxes, gt) = remade_page(7, 135);
     assert_eq!(page.mode, LayoutMode::Sheet);
     assert_eq!(gt.symbols.len(), 4);
-    let boxes: Vec<BBox> = page
-        .glyphs
-        .iter()
-        .map(|g| g.bbox.scaled(photo.scale))
-        .collect();
     let found = gt
         .symbols
         .iter()
