@@ -90,6 +90,34 @@ impl BBox {
         }
     }
 
+    /// Pairs `truth[i]` with `found[j]` one to one, best overlap first, keeping pairs whose
+    /// intersection over union is at least `min_iou`; returns `(i, j)` pairs in no set order.
+    /// Greedy rather than optimal: on photos the boxes of one symbol overlap far more than those
+    /// of neighbours, so the greedy and the optimal assignment agree.
+    pub fn match_pairs(truth: &[BBox], found: &[BBox], min_iou: f64) -> Vec<(usize, usize)> {
+        let mut pairs: Vec<(f64, usize, usize)> = Vec::new();
+        for (i, t) in truth.iter().enumerate() {
+            for (j, f) in found.iter().enumerate() {
+                let iou = t.iou(f);
+                if iou >= min_iou {
+                    pairs.push((iou, i, j));
+                }
+            }
+        }
+        pairs.sort_by(|a, b| b.0.total_cmp(&a.0));
+        let mut truth_used = vec![false; truth.len()];
+        let mut found_used = vec![false; found.len()];
+        let mut out = Vec::new();
+        for (_, i, j) in pairs {
+            if !truth_used[i] && !found_used[j] {
+                truth_used[i] = true;
+                found_used[j] = true;
+                out.push((i, j));
+            }
+        }
+        out
+    }
+
     /// Gap between the boxes along x and y (0 where they overlap on that axis).
     pub fn gap(&self, other: &BBox) -> (u32, u32) {
         let gx = self.x0.max(other.x0).saturating_sub(self.x1.min(other.x1));
@@ -122,6 +150,25 @@ mod tests {
         assert_eq!(a.gap(&BBox::new(13, 2, 20, 4)), (3, 0));
         assert_eq!(BBox::new(10, 10, 0, 0), a);
         assert_eq!(a.scaled(2.0), BBox::new(0, 0, 20, 20));
+    }
+
+    #[test]
+    fn matching_is_one_to_one_best_overlap_first() {
+        let truth = [BBox::new(0, 0, 10, 10), BBox::new(20, 0, 30, 10)];
+        // Found 0 overlaps truth 0 a little and truth 1 not at all; found 1 is truth 0 exactly;
+        // found 2 is far from both.
+        let found = [
+            BBox::new(4, 0, 14, 10),
+            BBox::new(0, 0, 10, 10),
+            BBox::new(50, 50, 60, 60),
+        ];
+        let mut pairs = BBox::match_pairs(&truth, &found, 0.3);
+        pairs.sort();
+        assert_eq!(pairs, vec![(0, 1)]);
+        assert_eq!(BBox::match_pairs(&truth, &found, 1.1), vec![]);
+        let mut loose = BBox::match_pairs(&truth, &found[..1], 0.3);
+        loose.sort();
+        assert_eq!(loose, vec![(0, 0)]);
     }
 
     #[test]

@@ -10,6 +10,7 @@
 use crate::dataset::{GlyphSample, PageSample};
 use crate::{Model, ReadError, Reader};
 use hpl_classify::{ClassifierKind, ConfusionMatrix};
+use hpl_core::BBox;
 use rayon::prelude::*;
 use serde::Serialize;
 use std::time::Instant;
@@ -135,22 +136,11 @@ pub fn evaluate_pages(
         eval.right_mode += (reading.mode == truth.mode) as usize;
         eval.exact += (reading.program() == truth.program()) as usize;
         eval.right_count += (reading.symbols.len() == truth.symbols.len()) as usize;
-        let mut pairs: Vec<(f64, usize, usize)> = Vec::new();
-        for (ti, t) in truth.symbols.iter().enumerate() {
-            for (ri, r) in reading.symbols.iter().enumerate() {
-                let iou = t.bbox.iou(&r.bbox);
-                if iou >= MATCH_IOU {
-                    pairs.push((iou, ti, ri));
-                }
-            }
-        }
-        pairs.sort_by(|a, b| b.0.total_cmp(&a.0));
+        let truth_boxes: Vec<BBox> = truth.symbols.iter().map(|s| s.bbox).collect();
+        let read_boxes: Vec<BBox> = reading.symbols.iter().map(|s| s.bbox).collect();
         let mut truth_used = vec![false; truth.symbols.len()];
         let mut read_used = vec![false; reading.symbols.len()];
-        for (_, ti, ri) in pairs {
-            if truth_used[ti] || read_used[ri] {
-                continue;
-            }
+        for (ti, ri) in BBox::match_pairs(&truth_boxes, &read_boxes, MATCH_IOU) {
             truth_used[ti] = true;
             read_used[ri] = true;
             eval.matrix.add(
