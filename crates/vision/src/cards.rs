@@ -23,7 +23,10 @@
 //! 2. **Per-card binarisation** of the strength blurred over 3×3 (`preprocess::blur121`): the
 //!    hysteresis thresholds come from the histogram of the card's own pixels (a gridded card
 //!    next to a plain one no longer raises the plain card's thresholds, and a faint pencil card
-//!    keeps its strokes).
+//!    keeps its strokes). A card that gives only specks is binarised again with the paper's
+//!    noise measured on the clean side of its histogram, and if still blank, once more at
+//!    [`LAST_TRY_SHARE`] of its first thresholds: the grid of a densely squared card can hold
+//!    both thresholds above a pencil glyph.
 //! 3. **Rulings** of a squared or lined card are removed: thin (≤ `max(3, 2.5·u)` px) lines
 //!    across ≥ 60 % of the card, and only where at least 3 parallel ones are found (a single
 //!    long straight line is the arrow's shaft).
@@ -291,6 +294,20 @@ pub fn card_glyph(
             ink = binarise(clean);
         }
     }
+    // Still nothing: a last try at [`LAST_TRY_SHARE`] of the first thresholds. On a squared
+    // card whose grid covers more than half of the paper, even the clean side of the histogram
+    // is grid, and both thresholds lie above a faint glyph; lowered, the grid binarises too, but
+    // as lines the ruling removal clears, and the glyph is what stays. Only cards that would
+    // otherwise be dropped as blank are affected.
+    if (ink.iter().filter(|&&v| v != 0).count() as f64) < speck {
+        let lowered = (
+            lowered_threshold(first.0, preprocess::RELAXED_FLOORS.0),
+            lowered_threshold(first.1, preprocess::RELAXED_FLOORS.1),
+        );
+        if lowered < first {
+            ink = binarise(lowered);
+        }
+    }
     // 4. Components.
     let labels = components::label(&ink, cw, ch);
     let mut rejected = Vec::new();
@@ -361,6 +378,17 @@ pub fn card_glyph(
         ink: kept,
         crop: BBox::new(x0 as u32, y0 as u32, x1 as u32, y1 as u32),
     })
+}
+
+/// Share of a card's first thresholds used for the last binarisation of a card that gave no
+/// glyph. Chosen on seeds 6 and 7 among 0.5–0.8 (cards read exactly 69/77 before; 73/78 at 0.5,
+/// 75/78 at 0.6 and 0.7, 74/78 at 0.8; card symbols missed 77/37 → 69/33 at 0.6, extra marks
+/// 17/12 → 19/13); checked on seeds 8 and 9 (photos read exactly 130 → 132 and 135 → 136).
+pub const LAST_TRY_SHARE: f64 = 0.6;
+
+/// `threshold` × [`LAST_TRY_SHARE`], never below `floor`.
+fn lowered_threshold(threshold: u8, floor: f64) -> u8 {
+    (threshold as f64 * LAST_TRY_SHARE).max(floor) as u8
 }
 
 /// Sets every pixel inside the convex hull of the mask's pixels (the hull of each row's first

@@ -275,6 +275,17 @@ fn pencil_on_squared_cards_of_seed_7_page_158() {
     assert_found(&gt.symbols[..2], &boxes, 0.4);
 }
 
+/// Page 41 of the seed-6 set: a pencil ↰ on a squared card came out blank, its thresholds
+/// above the pencil both as first measured and as measured on the clean side of the card's
+/// histogram. The last, lowered binarisation finds it.
+#[test]
+fn pencil_on_a_squared_card_of_seed_6_page_41_is_found() {
+    let (page, boxes, gt) = remade_page(6, 41);
+    assert_eq!(page.mode, LayoutMode::Cards);
+    assert_eq!(gt.symbols.len(), 8);
+    assert_found(&gt.symbols, &boxes, 0.5);
+}
+
 /// Page 172 of the seed-6 set: pencil on squared paper in a dim photo. The grid is a fifth of
 /// the sheet's pixels and widened the paper's measured noise until the seed threshold (133)
 /// lay above the pencil (80–110): of the five arrows only fragments were found. With the noise
