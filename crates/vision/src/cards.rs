@@ -298,14 +298,21 @@ pub fn card_glyph(
     // card whose grid covers more than half of the paper, even the clean side of the histogram
     // is grid, and both thresholds lie above a faint glyph; lowered, the grid binarises too, but
     // as lines the ruling removal clears, and the glyph is what stays. Only cards that would
-    // otherwise be dropped as blank are affected.
+    // otherwise be dropped as blank are affected, and the try is kept only when it inks at most
+    // [`LAST_TRY_MAX_INK`] of the card: on a blank card it is the paper's grain that binarises,
+    // nearly all over.
     if (ink.iter().filter(|&&v| v != 0).count() as f64) < speck {
         let lowered = (
             lowered_threshold(first.0, preprocess::RELAXED_FLOORS.0),
             lowered_threshold(first.1, preprocess::RELAXED_FLOORS.1),
         );
         if lowered < first {
-            ink = binarise(lowered);
+            let retry = binarise(lowered);
+            let inked = retry.iter().filter(|&&v| v != 0).count() as f64;
+            let card_px = mask.iter().filter(|&&v| v != 0).count() as f64;
+            if inked <= LAST_TRY_MAX_INK * card_px {
+                ink = retry;
+            }
         }
     }
     // 4. Components.
@@ -385,6 +392,11 @@ pub fn card_glyph(
 /// 75/78 at 0.6 and 0.7, 74/78 at 0.8; card symbols missed 77/37 → 69/33 at 0.6, extra marks
 /// 17/12 → 19/13); checked on seeds 8 and 9 (photos read exactly 130 → 132 and 135 → 136).
 pub const LAST_TRY_SHARE: f64 = 0.6;
+
+/// Largest share of a card's pixels the last try may ink. On seeds 6 and 7 the tries that found
+/// a glyph inked 3–16 % of their card (one squared card 42 %), the one that made a false glyph
+/// 78 %, and a blank card with paper grain and JPEG noise 82 %.
+pub const LAST_TRY_MAX_INK: f64 = 0.5;
 
 /// `threshold` × [`LAST_TRY_SHARE`], never below `floor`.
 fn lowered_threshold(threshold: u8, floor: f64) -> u8 {

@@ -394,3 +394,44 @@ fn a_stroke_that_runs_into_the_card_edge_keeps_its_glyph() {
     }
     assert_cards_read(img, &truth, 0.8);
 }
+
+/// A blank card among drawn ones gives no glyph, even with paper grain and JPEG noise on it:
+/// a card that comes out blank is binarised again at lower thresholds (`cards`), and that
+/// last try must not turn the grain of an empty card into a symbol.
+#[test]
+fn a_blank_card_among_drawn_ones_gives_no_glyph() {
+    let mut img = grey_table();
+    let mut truth = Vec::new();
+    for c in 0..3u32 {
+        let (x, y) = (200 + c * 420, 400);
+        draw_filled_rect_mut(
+            &mut img,
+            Rect::at(x as i32, y as i32).of_size(280, 390),
+            Rgb([238, 236, 228]),
+        );
+        if c != 1 {
+            up_arrow(
+                &mut img,
+                x as f32 + 60.0,
+                y as f32 + 90.0,
+                160.0,
+                6,
+                Rgb([60, 60, 70]),
+            );
+            truth.push(BBox::new(x + 88, y + 86, x + 192, y + 254));
+        }
+    }
+    // Paper grain: a deterministic ±8 level texture over the whole photo, then JPEG.
+    for (i, p) in img.pixels_mut().enumerate() {
+        let n = ((i as u64).wrapping_mul(2654435761) >> 13) % 17;
+        for v in p.0.iter_mut() {
+            *v = (*v as i32 + n as i32 - 8).clamp(0, 255) as u8;
+        }
+    }
+    let mut jpeg = Vec::new();
+    image::codecs::jpeg::JpegEncoder::new_with_quality(&mut jpeg, 75)
+        .encode_image(&img)
+        .unwrap();
+    let img = image::load_from_memory(&jpeg).unwrap().to_rgb8();
+    assert_cards_read(img, &truth, 0.5);
+}
