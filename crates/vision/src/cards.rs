@@ -294,10 +294,10 @@ pub fn card_glyph(
             ink = binarise(clean);
         }
     }
-    // Still nothing: a last try at [`LAST_TRY_SHARE`] of the first thresholds. On a squared
-    // card whose grid covers more than half of the paper, even the clean side of the histogram
-    // is grid, and both thresholds lie above a faint glyph; lowered, the grid binarises too, but
-    // as lines the ruling removal clears, and the glyph is what stays. Only cards that would
+    // Still nothing: a last try at [`LAST_TRY_SHARE`] of the first thresholds. On a densely
+    // squared card the grid widens even the clean side of the histogram, and both thresholds
+    // can lie above a faint glyph; lowered, the grid binarises too, but as lines the ruling
+    // removal clears, and the glyph is what stays. Only cards that would
     // otherwise be dropped as blank are affected, and the try is kept only when it inks at most
     // [`LAST_TRY_MAX_INK`] of the card: on a blank card it is the paper's grain that binarises,
     // nearly all over.
@@ -388,14 +388,17 @@ pub fn card_glyph(
 }
 
 /// Share of a card's first thresholds used for the last binarisation of a card that gave no
-/// glyph. Chosen on seeds 6 and 7 among 0.5–0.8 (cards read exactly 69/77 before; 73/78 at 0.5,
-/// 75/78 at 0.6 and 0.7, 74/78 at 0.8; card symbols missed 77/37 → 69/33 at 0.6, extra marks
-/// 17/12 → 19/13); checked on seeds 8 and 9 (photos read exactly 130 → 132 and 135 → 136).
+/// glyph. Chosen on seeds 6 and 7 among 0.5–0.8, before the ink limit below was added (cards
+/// read exactly 69/77 before; 73/78 at 0.5, 75/78 at 0.6 and 0.7, 74/78 at 0.8; card symbols
+/// missed 77/37 → 69/33 at 0.6, extra marks 17/12 → 19/13, 19/12 with the limit); checked on
+/// seeds 8 and 9 (photos read exactly 130 → 132 and 135 → 136, with or without the limit).
+/// A second try at 0.4 after this one changed nothing on seeds 6 and 7.
 pub const LAST_TRY_SHARE: f64 = 0.6;
 
-/// Largest share of a card's pixels the last try may ink. On seeds 6 and 7 the tries that found
-/// a glyph inked 3–16 % of their card (one squared card 42 %), the one that made a false glyph
-/// 78 %, and a blank card with paper grain and JPEG noise 82 %.
+/// Largest share of a card's pixels the last try may ink. Of the 15 last tries on seeds 6 and 7,
+/// 13 inked 3–16 % of their card and one 42 % (seed 6, page 159, read right with it); the 15th
+/// inked 78 % and made a false glyph (seed 7, page 51); a blank card with paper grain and JPEG
+/// noise (a test) gives 82 %.
 pub const LAST_TRY_MAX_INK: f64 = 0.5;
 
 /// `threshold` × [`LAST_TRY_SHARE`], never below `floor`.
