@@ -288,7 +288,7 @@ pub fn card_glyph(
     // card is binarised again with the paper's noise measured on its clean side. Doing so on
     // every card binarised more of the grid and lost more glyphs than it found (seeds 6 and 7:
     // card symbols missed 77 → 90 and 40 → 55).
-    if (ink.iter().filter(|&&v| v != 0).count() as f64) < speck {
+    if set_pixels(&ink) < speck {
         let clean = preprocess::thresholds_clean_side(&hist, total, preprocess::RELAXED_FLOORS);
         if clean < first {
             ink = binarise(clean);
@@ -301,16 +301,14 @@ pub fn card_glyph(
     // otherwise be dropped as blank are affected, and the try is kept only when it inks at most
     // [`LAST_TRY_MAX_INK`] of the card: on a blank card it is the paper's grain that binarises,
     // nearly all over.
-    if (ink.iter().filter(|&&v| v != 0).count() as f64) < speck {
+    if set_pixels(&ink) < speck {
         let lowered = (
             lowered_threshold(first.0, preprocess::RELAXED_FLOORS.0),
             lowered_threshold(first.1, preprocess::RELAXED_FLOORS.1),
         );
         if lowered < first {
             let retry = binarise(lowered);
-            let inked = retry.iter().filter(|&&v| v != 0).count() as f64;
-            let card_px = mask.iter().filter(|&&v| v != 0).count() as f64;
-            if inked <= LAST_TRY_MAX_INK * card_px {
+            if set_pixels(&retry) <= LAST_TRY_MAX_INK * set_pixels(&mask) {
                 ink = retry;
             }
         }
@@ -400,6 +398,11 @@ pub const LAST_TRY_SHARE: f64 = 0.6;
 /// inked 78 % and made a false glyph (seed 7, page 51); a blank card with paper grain and JPEG
 /// noise (a test) gives 82 %.
 pub const LAST_TRY_MAX_INK: f64 = 0.5;
+
+/// The number of set pixels of a binary map.
+fn set_pixels(map: &[u8]) -> f64 {
+    map.iter().filter(|&&v| v != 0).count() as f64
+}
 
 /// `threshold` × [`LAST_TRY_SHARE`], never below `floor`.
 fn lowered_threshold(threshold: u8, floor: f64) -> u8 {
