@@ -5,6 +5,13 @@
 //! get a thin grey box so a teacher can see that the smudge was seen and skipped. A banner at the
 //! top spells the whole program in arrows. The picture is drawn on the working copy of the photo
 //! (long side about 1600 px), which is plenty for a phone screen.
+//!
+//! Labels are placed, in program order, at the first of a few spots around their box (above,
+//! below, then the same with the right edges aligned, then beside) that stays on the picture
+//! and covers no earlier label, no other glyph and not the banner; when every spot covers
+//! something, the one covering least wins (a label covering a label counts ten times as much as
+//! one covering a glyph). Arrows drawn close together would otherwise get labels on top of each
+//! other, and a child must be able to read every one.
 
 use crate::Reading;
 use crate::font::font;
@@ -37,10 +44,16 @@ fn thick_box(image: &mut RgbImage, b: &BBox, thickness: u32, colour: Rgb<u8>) {
     }
 }
 
-fn label(image: &mut RgbImage, x: i32, y: i32, text: &str, scale: f32, colour: Rgb<u8>) {
+/// Size of a label's filled rectangle and the padding around its text.
+fn label_size(text: &str, scale: f32) -> (u32, u32, u32) {
     let (w, h) = text_size(scale, font(), text);
     let pad = (scale / 6.0).ceil() as u32;
-    let y = y.max(0);
+    (w + 2 * pad, h + 2 * pad, pad)
+}
+
+fn label(image: &mut RgbImage, x: i32, y: i32, text: &str, scale: f32, colour: Rgb<u8>) {
+    let (w, h, pad) = label_size(text, scale);
+    let (w, h) = (w - 2 * pad, h - 2 * pad);
     draw_filled_rect_mut(
         image,
         Rect::at(x, y).of_size(w + 2 * pad, h + 2 * pad),
@@ -55,6 +68,87 @@ fn label(image: &mut RgbImage, x: i32, y: i32, text: &str, scale: f32, colour: R
         font(),
         text,
     );
+}
+
+/// Overlap of two boxes given as `(x, y, width, height)`, in pixels.
+fn overlap(a: (i64, i64, i64, i64), b: (i64, i64, i64, i64)) -> i64 {
+    let w = (a.0 + a.2).min(b.0 + b.2) - a.0.max(b.0);
+    let h = (a.1 + a.3).min(b.1 + b.3) - a.1.max(b.1);
+    w.max(0) * h.max(0)
+}
+
+/// Top-left corners for labels of `sizes` (width, height) next to `boxes`, in order, on a
+/// picture of `width` × `height` whose area `reserved` (x, y, w, h) is taken; see the module
+/// docs. Each corner keeps its label inside the picture where the label fits.
+fn place_labels(
+    boxes: &[BBox],
+    sizes: &[(u32, u32)],
+    (width, height): (u32, u32),
+    reserved: (u32, u32, u32, u32),
+    gap: u32,
+) -> Vec<(i32, i32)> {
+    let as_rect = |b: &BBox| {
+        (
+            b.x0 as i64,
+            b.y0 as i64,
+            b.width() as i64,
+            b.height() as i64,
+        )
+    };
+    let reserved = (
+        reserved.0 as i64,
+        reserved.1 as i64,
+        reserved.2 as i64,
+        reserved.3 as i64,
+    );
+    let (width, height, gap) = (width as i64, height as i64, gap as i64);
+    let mut placed: Vec<(i64, i64, i64, i64)> = Vec::new();
+    for (i, (b, &(w, h))) in boxes.iter().zip(sizes).enumerate() {
+        let (w, h) = (w as i64, h as i64);
+        let (x0, y0, x1, y1) = (b.x0 as i64, b.y0 as i64, b.x1 as i64, b.y1 as i64);
+        let above = y0 - h - gap;
+        let below = y1 + gap;
+        let middle = (y0 + y1 - h) / 2;
+        let candidates = [
+            (x0, above),
+            (x0, below),
+            (x1 - w, above),
+            (x1 - w, below),
+            (x1 + gap, middle),
+            (x0 - w - gap, middle),
+        ];
+        let clamp = |(x, y): (i64, i64)| (x.min(width - w).max(0), y.min(height - h).max(0));
+        let cost = |(x, y): (i64, i64)| {
+            let rect = (x, y, w, h);
+            let on_labels: i64 =
+                placed.iter().map(|&p| overlap(rect, p)).sum::<i64>() + overlap(rect, reserved);
+            let on_glyphs: i64 = boxes
+                .iter()
+                .enumerate()
+                .filter(|&(j, _)| j != i)
+                .map(|(_, o)| overlap(rect, as_rect(o)))
+                .sum();
+            10 * on_labels + on_glyphs
+        };
+        let mut best = clamp(candidates[0]);
+        let mut best_cost = cost(best);
+        for c in candidates.into_iter().skip(1) {
+            if best_cost == 0 {
+                break;
+            }
+            let c = clamp(c);
+            let c_cost = cost(c);
+            if c_cost < best_cost {
+                best = c;
+                best_cost = c_cost;
+            }
+        }
+        placed.push((best.0, best.1, w, h));
+    }
+    placed
+        .iter()
+        .map(|&(x, y, _, _)| (x as i32, y as i32))
+        .collect()
 }
 
 /// Draws the reading on a copy of its photo.
@@ -77,25 +171,29 @@ pub fn draw(reading: &Reading) -> RgbImage {
     for b in &reading.rejected {
         thick_box(&mut image, &to_working(b), 1, IGNORED);
     }
-    for (i, s) in reading.symbols.iter().enumerate() {
-        let b = to_working(&s.bbox);
+    let boxes: Vec<BBox> = reading
+        .symbols
+        .iter()
+        .map(|s| to_working(&s.bbox))
+        .collect();
+    let texts: Vec<String> = reading
+        .symbols
+        .iter()
+        .enumerate()
+        .map(|(i, s)| {
+            let flag = if s.unsure { "?" } else { "" };
+            format!(
+                "{} {}{} {:.0}%",
+                i + 1,
+                s.class.arrow(),
+                flag,
+                s.confidence * 100.0
+            )
+        })
+        .collect();
+    for (s, b) in reading.symbols.iter().zip(&boxes) {
         let colour = if s.unsure { UNSURE } else { SURE };
-        thick_box(&mut image, &b, thickness, colour);
-        let flag = if s.unsure { "?" } else { "" };
-        let text = format!(
-            "{} {}{} {:.0}%",
-            i + 1,
-            s.class.arrow(),
-            flag,
-            s.confidence * 100.0
-        );
-        let y = b.y0 as i32 - (scale * 1.4) as i32 - thickness as i32;
-        let y = if y < 0 {
-            b.y1 as i32 + thickness as i32
-        } else {
-            y
-        };
-        label(&mut image, b.x0 as i32, y, &text, scale, colour);
+        thick_box(&mut image, b, thickness, colour);
     }
     let banner = if reading.symbols.is_empty() {
         "no arrows found: draw them darker or closer, then take the photo again".to_string()
@@ -110,6 +208,80 @@ pub fn draw(reading: &Reading) -> RgbImage {
             }
         )
     };
+    let (banner_w, banner_h, _) = label_size(&banner, scale);
+    let sizes: Vec<(u32, u32)> = texts
+        .iter()
+        .map(|t| {
+            let (w, h, _) = label_size(t, scale);
+            (w, h)
+        })
+        .collect();
+    let corners = place_labels(
+        &boxes,
+        &sizes,
+        (width, height),
+        (0, 0, banner_w, banner_h),
+        thickness,
+    );
+    for ((s, text), (x, y)) in reading.symbols.iter().zip(&texts).zip(corners) {
+        let colour = if s.unsure { UNSURE } else { SURE };
+        label(&mut image, x, y, text, scale, colour);
+    }
     label(&mut image, 0, 0, &banner, scale, Rgb([40, 40, 40]));
     image
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn rect(corner: (i32, i32), (w, h): (u32, u32)) -> (i64, i64, i64, i64) {
+        (corner.0 as i64, corner.1 as i64, w as i64, h as i64)
+    }
+
+    #[test]
+    fn labels_of_arrows_drawn_side_by_side_do_not_cover_each_other() {
+        // Two glyphs 10 px apart: labels of 120 px, placed above each box's left edge,
+        // would overlap by 70 px.
+        let boxes = [BBox::new(100, 300, 160, 400), BBox::new(170, 300, 230, 400)];
+        let sizes = [(120, 30), (120, 30)];
+        let corners = place_labels(&boxes, &sizes, (1000, 800), (0, 0, 0, 0), 3);
+        assert_eq!(
+            corners[0],
+            (100, 267),
+            "the first label stays above its box"
+        );
+        let (a, b) = (rect(corners[0], sizes[0]), rect(corners[1], sizes[1]));
+        assert_eq!(overlap(a, b), 0, "labels at {corners:?} overlap");
+        for (corner, (w, h)) in corners.iter().zip(sizes) {
+            let r = rect(*corner, (w, h));
+            for other in &boxes {
+                assert_eq!(
+                    overlap(
+                        r,
+                        rect(
+                            (other.x0 as i32, other.y0 as i32),
+                            (other.width(), other.height())
+                        )
+                    ),
+                    0
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn labels_stay_on_the_picture_and_off_the_banner() {
+        // A glyph in the top-right corner, under the banner's row.
+        let boxes = [BBox::new(950, 5, 995, 60)];
+        let sizes = [(120, 30)];
+        let corners = place_labels(&boxes, &sizes, (1000, 800), (0, 0, 1000, 30), 3);
+        let (x, y) = corners[0];
+        assert!(
+            x >= 0 && x + 120 <= 1000 && y >= 0 && y + 30 <= 800,
+            "{corners:?}"
+        );
+        assert_eq!(overlap(rect(corners[0], sizes[0]), (0, 0, 1000, 30)), 0);
+        assert_eq!(overlap(rect(corners[0], sizes[0]), (950, 5, 45, 55)), 0);
+    }
 }
