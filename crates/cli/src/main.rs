@@ -118,6 +118,25 @@ enum Command {
         #[arg(long, default_value_t = hpl_classify::cnn::CNN_EPOCHS)]
         cnn_epochs: usize,
     },
+    /// Save the arrows of photos as labelled training glyphs and pages, with the program each
+    /// photo's author meant
+    Collect {
+        /// Photos (JPEG or PNG), all of the same program
+        #[arg(required = true)]
+        photos: Vec<PathBuf>,
+        /// The program the photos show (ids or arrows, e.g. "up up rotate_left" or "↑ ↑ ↺")
+        #[arg(long)]
+        program: String,
+        /// Folder to add to: OUT/glyphs (for `hpl train`) and OUT/pages (for `hpl eval`)
+        #[arg(long, value_name = "DIR")]
+        out: PathBuf,
+        /// Model file (default: the shipped model), to report the arrows it reads otherwise
+        #[arg(long, value_name = "M")]
+        model: Option<PathBuf>,
+        /// Layout of the photos
+        #[arg(long, value_enum, default_value = "auto")]
+        mode: ModeArg,
+    },
     /// Evaluate a model on a glyph folder or a folder of photos with JSON ground truth
     Eval {
         /// Glyph folder (DATA/<id>/*.png) or page folder (*.json + photos)
@@ -422,6 +441,13 @@ fn main() -> ExitCode {
             json,
             model,
         } => classify(&images, json, model.as_deref()),
+        Command::Collect {
+            photos,
+            program,
+            out,
+            model,
+            mode,
+        } => collect(&photos, &program, &out, model.as_deref(), mode.layout()),
         Command::Synth {
             kind,
             out,
@@ -706,6 +732,54 @@ fn read(
                         .save(&out)
                         .with_context(|| format!("could not write overlay {}", out.display()))?;
                 }
+            }
+        }
+    }
+    Ok(if failed > 0 {
+        ExitCode::FAILURE
+    } else {
+        ExitCode::SUCCESS
+    })
+}
+
+fn collect(
+    photos: &[PathBuf],
+    program: &str,
+    out: &Path,
+    model: Option<&Path>,
+    mode: Option<LayoutMode>,
+) -> Result<ExitCode> {
+    let program = hpl_core::Program::parse(program).context("--program")?;
+    if program.is_empty() {
+        bail!("--program is empty: give the arrows the photos show, e.g. \"↑ ↑ ↻\"");
+    }
+    let reader = Reader::new(Model::load_or_shipped(model)?);
+    let mut failed = 0;
+    for path in photos {
+        match hpl_reader::collect::collect(&reader, path, &program, mode, out) {
+            Ok(collected) => {
+                let read_otherwise = match collected.disagreements.as_slice() {
+                    [] => String::new(),
+                    positions => format!(
+                        " (the model read {} otherwise: symbol {})",
+                        positions.len(),
+                        positions
+                            .iter()
+                            .map(|i| (i + 1).to_string())
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    ),
+                };
+                println!(
+                    "{}: saved {} glyphs and the page {}{read_otherwise}",
+                    path.display(),
+                    collected.glyphs.len(),
+                    collected.page.display()
+                );
+            }
+            Err(e) => {
+                failed += 1;
+                eprintln!("{}: {e}", path.display());
             }
         }
     }

@@ -744,3 +744,150 @@ fn export_aesl_writes_a_studio_file() {
     assert_eq!(o.status.code(), Some(1));
     assert!(stderr(&o).contains("128"), "{}", stderr(&o));
 }
+
+/// Every file under `dir`, sorted, with its bytes.
+fn files_under(dir: &Path) -> Vec<(PathBuf, Vec<u8>)> {
+    let mut files = Vec::new();
+    let mut todo = vec![dir.to_path_buf()];
+    while let Some(d) = todo.pop() {
+        let Ok(entries) = std::fs::read_dir(&d) else {
+            continue;
+        };
+        for e in entries {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                todo.push(p);
+            } else {
+                let bytes = std::fs::read(&p).unwrap();
+                files.push((p, bytes));
+            }
+        }
+    }
+    files.sort();
+    files
+}
+
+#[test]
+fn collect_files_a_photos_glyphs_under_its_program_and_loses_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("collected");
+    let example = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/sheet.jpg");
+    let truth = truth_program(&example);
+    let program = truth.join(" ");
+
+    // The wrong number of symbols: nothing is written, and the message says what to do.
+    let short = truth[1..].join(" ");
+    let o = hpl(&[
+        "collect",
+        path_str(&example),
+        "--program",
+        &short,
+        "--out",
+        path_str(&out),
+    ]);
+    assert!(!o.status.success());
+    assert!(
+        stderr(&o).contains(&format!(
+            "found {} arrows but the program has {}",
+            truth.len(),
+            truth.len() - 1
+        )),
+        "{}",
+        stderr(&o)
+    );
+    assert!(files_under(&out).is_empty(), "nothing saved on a mismatch");
+
+    let o = hpl(&[
+        "collect",
+        path_str(&example),
+        "--program",
+        &program,
+        "--out",
+        path_str(&out),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stdout(&o).contains(&format!("saved {} glyphs", truth.len())));
+    let first = files_under(&out);
+    // One glyph per symbol, filed under the program's symbol, plus the photo and its truth.
+    for (k, id) in truth.iter().enumerate() {
+        let glyph = out
+            .join("glyphs")
+            .join(id)
+            .join(format!("sheet_{k:02}.png"));
+        assert!(glyph.exists(), "{} missing", glyph.display());
+        let o = hpl(&["classify", path_str(&glyph)]);
+        assert!(o.status.success(), "{}", stderr(&o));
+    }
+    assert_eq!(first.len(), truth.len() + 2);
+    let page: Value = serde_json::from_str(
+        &std::fs::read_to_string(out.join("pages").join("sheet.json")).unwrap(),
+    )
+    .unwrap();
+    let classes: Vec<&str> = page["symbols"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| s["class"].as_str().unwrap())
+        .collect();
+    assert_eq!(
+        classes,
+        truth.iter().map(String::as_str).collect::<Vec<_>>()
+    );
+
+    // A second collection of the same photo adds files and overwrites none.
+    let o = hpl(&[
+        "collect",
+        path_str(&example),
+        "--program",
+        &program,
+        "--out",
+        path_str(&out),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let second = files_under(&out);
+    assert_eq!(second.len(), 2 * first.len());
+    for file in &first {
+        assert!(second.contains(file), "{} changed", file.0.display());
+    }
+
+    // A damaged photo is refused; the good one beside it is still collected.
+    let empty = dir.path().join("empty.jpg");
+    std::fs::write(&empty, b"").unwrap();
+    let o = hpl(&[
+        "collect",
+        path_str(&empty),
+        path_str(&example),
+        "--program",
+        &program,
+        "--out",
+        path_str(&out),
+    ]);
+    assert!(!o.status.success());
+    assert!(
+        stderr(&o).contains("empty.jpg: the file is empty"),
+        "{}",
+        stderr(&o)
+    );
+    assert_eq!(files_under(&out).len(), 3 * first.len());
+
+    // The pages are a ground-truth folder for `hpl eval`, the glyphs a training folder.
+    let o = hpl(&["eval", path_str(&out.join("pages")), "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let report = &json_lines(&o)[0];
+    assert_eq!(report["kind"], "pages");
+    assert_eq!(
+        report["exact"], 3,
+        "the shipped model reads the example exactly"
+    );
+    let model = dir.path().join("model.json");
+    let o = hpl(&[
+        "train",
+        path_str(&out.join("glyphs")),
+        "--out",
+        path_str(&model),
+        "--cnn-epochs",
+        "0",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(model.exists());
+}

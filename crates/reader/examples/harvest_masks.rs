@@ -10,26 +10,9 @@
 //! table cut away, strokes grouped), black ink on white with a margin, the way a glyph crop
 //! looks. Glyphs that match no symbol (distractors, split pieces) are not written.
 use hpl_core::{BBox, GroundTruth};
-use image::{GrayImage, Luma};
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
-
-/// The mask inverted (ink black) inside a white margin of a fifth of its long side.
-fn as_crop(mask: &GrayImage) -> GrayImage {
-    let margin = (mask.width().max(mask.height()) / 5).max(4);
-    let mut out = GrayImage::from_pixel(
-        mask.width() + 2 * margin,
-        mask.height() + 2 * margin,
-        Luma([255]),
-    );
-    for (x, y, p) in mask.enumerate_pixels() {
-        if p[0] > 127 {
-            out.put_pixel(x + margin, y + margin, Luma([0]));
-        }
-    }
-    out
-}
 
 fn harvest_page(truth_path: &Path, out: &Path, prefix: &str) -> Result<usize, String> {
     let text = std::fs::read_to_string(truth_path).map_err(|e| e.to_string())?;
@@ -53,7 +36,7 @@ fn harvest_page(truth_path: &Path, out: &Path, prefix: &str) -> Result<usize, St
     for &(ti, gi) in &pairs {
         let dir = out.join(truth.symbols[ti].class.id());
         let path = dir.join(format!("{prefix}_{stem}_{ti:02}.png"));
-        as_crop(&page.glyphs[gi].mask)
+        hpl_reader::collect::mask_as_crop(&page.glyphs[gi].mask)
             .save(&path)
             .map_err(|e| format!("{}: {e}", path.display()))?;
     }

@@ -19,6 +19,17 @@ pub enum ReadError {
     /// camera saw.
     #[error("no arrows found in the photo")]
     NoArrows(Box<crate::Reading>),
+    /// A photo being collected holds another number of arrows than its program.
+    #[error(
+        "found {found} arrows but the program has {expected}: nothing was saved from this photo \
+         (check what was read with `hpl read --overlay`, then fix the program or take the photo again)"
+    )]
+    ProgramMismatch {
+        /// Glyphs found on the photo.
+        found: usize,
+        /// Symbols in the program.
+        expected: usize,
+    },
     /// A model file is unusable.
     #[error("model {path}: {reason}")]
     Model {

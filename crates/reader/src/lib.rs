@@ -13,11 +13,14 @@
 //! * [`dataset`]: loading `DIR/<id>/*.png` glyph folders and `*.json` ground-truth page folders.
 //! * [`training`] and [`evaluation`]: fit a model, confusion matrices, exact-sequence rate on
 //!   pages, and the seven-classifier comparison.
+//! * [`collect`]: a photo plus the program its author meant → labelled training glyphs and a
+//!   labelled page, so that real drawings can be trained and evaluated on.
 //! * [`overlay`] and [`plot`]: pictures for people — what was read, drawn on the photo, and the
 //!   confusion matrix as an image.
 
 #![deny(missing_docs)]
 
+pub mod collect;
 pub mod dataset;
 mod error;
 pub mod evaluation;

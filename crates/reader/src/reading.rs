@@ -116,7 +116,7 @@ impl Reader {
     /// Reads a decoded photo.
     pub fn read_photo(&self, photo: Photo, mode: Option<LayoutMode>) -> Result<Reading, ReadError> {
         let page = hpl_vision::analyse(&photo, mode)?;
-        self.read_page(photo, page)
+        self.read_analysed(photo, page)
     }
 
     /// Classifies one glyph found on the photo.
@@ -158,7 +158,8 @@ impl Reader {
         }
     }
 
-    fn read_page(&self, photo: Photo, page: Page) -> Result<Reading, ReadError> {
+    /// Classifies the glyphs of an analysed photo.
+    pub(crate) fn read_analysed(&self, photo: Photo, page: Page) -> Result<Reading, ReadError> {
         let predictions: Vec<_> = page
             .glyphs
             .par_iter()
