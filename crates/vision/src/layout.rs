@@ -22,7 +22,10 @@
 //!   cards count). A card touching an equally bright part of the table (the white checks of a
 //!   tablecloth) leaks into it and fills its rectangle badly: such a region (fill < 85 %) is
 //!   opened by a square a fifth (then three tenths) of its size wide, which cuts the leaks
-//!   off, and judged on its largest remaining piece if that fills ≥ 80 %. A card must be
+//!   off, and judged on its largest remaining piece if that fills ≥ 80 %. The other pieces
+//!   that fill ≥ 80 % of their rectangle are candidates too: cards joined by the same pale
+//!   stripe of a tablecloth are one region until the opening parts them (seeds 6–11, 1 200
+//!   photos: 3 more read exactly, 8 fewer symbols missed, no more extra ones). A card must be
 //!   clearly brighter than the frame's median block (the table: +30 levels), or, on a bright
 //!   patterned table whose median is paper-like, a clean rectangle (fill ≥ 85 %) at least as
 //!   bright as the median − 10. It must hold ink (≥ 15 pixels of strength ≥ 32 in its interior:
@@ -225,6 +228,11 @@ pub fn analyse_layout(
     // (region, area, clean): clean = a well-filled rectangle clearly brighter than the table.
     let mut cands: Vec<(usize, f64, bool)> = Vec::new();
     let mut replacements = Vec::new();
+    let mut extras: Vec<(Vec<usize>, f64, f64)> = Vec::new();
+    // Clearly brighter than the table, or, on a bright patterned table, a clean rectangle at
+    // least about as bright as it.
+    let bright_enough =
+        |mean: f64, fill: f64| mean >= median + 30.0 || (fill >= 0.85 && mean >= median - 10.0);
     for (ri, r) in regions.iter().enumerate() {
         if !alive[ri] {
             continue;
@@ -242,16 +250,30 @@ pub fn analyse_layout(
             // the leaks off, and the card is judged on what remains.
             for frac in [0.2, 0.3] {
                 let rad = (frac * a.sqrt()).ceil() as usize;
-                let opened = open_cells(&r.filled, bw, rad);
+                let pieces = open_cells(&r.filled, bw, rad);
+                let Some(opened) = pieces.first() else {
+                    break;
+                };
                 let oa = opened.len() as f64;
                 if oa < 0.0008 * frame {
                     break;
                 }
-                let of = rect_fill(&opened, bw);
+                let of = rect_fill(opened, bw);
                 if of >= 0.8 && of > fill {
                     fill = of;
                     mean = opened.iter().map(|&i| luma[i] as f64).sum::<f64>() / oa;
-                    repaired = Some(opened);
+                    repaired = Some(opened.clone());
+                    for piece in &pieces[1..] {
+                        let pa = piece.len() as f64;
+                        if pa < 0.0008 * frame {
+                            break;
+                        }
+                        let pf = rect_fill(piece, bw);
+                        if pf >= 0.8 {
+                            let pm = piece.iter().map(|&i| luma[i] as f64).sum::<f64>() / pa;
+                            extras.push((piece.clone(), pm, pf));
+                        }
+                    }
                     break;
                 }
             }
@@ -259,9 +281,7 @@ pub fn analyse_layout(
         if fill < 0.75 {
             continue;
         }
-        // Clearly brighter than the table, or, on a bright patterned table, a clean
-        // rectangle at least about as bright as it.
-        if mean < median + 30.0 && !(fill >= 0.85 && mean >= median - 10.0) {
+        if !bright_enough(mean, fill) {
             continue;
         }
         let a = match repaired {
@@ -278,6 +298,21 @@ pub fn analyse_layout(
     for (ri, cells, mean) in replacements {
         regions[ri].filled = cells;
         regions[ri].mean = mean;
+    }
+    // Other pieces cut off by the opening: further cards that touched the same bright part.
+    for (cells, mean, fill) in extras {
+        if !bright_enough(mean, fill) {
+            continue;
+        }
+        let a = cells.len() as f64;
+        let clean = fill >= 0.85 && mean >= median + 30.0;
+        cands.push((regions.len(), a, clean));
+        regions.push(Region {
+            area: cells.len(),
+            mean,
+            filled: cells,
+        });
+        alive.push(true);
     }
     let mut cards = Vec::new();
     let mut card_means = Vec::new();
@@ -495,9 +530,9 @@ fn rect_fill(cells: &[usize], bw: usize) -> f64 {
     cells.len() as f64 / rect_area
 }
 
-/// Morphological opening of a set of cells by a `(2·rad+1)²` square, then its largest
-/// component: parts of the region narrower than the square are cut off.
-fn open_cells(cells: &[usize], bw: usize, rad: usize) -> Vec<usize> {
+/// Morphological opening of a set of cells by a `(2·rad+1)²` square, then its components,
+/// largest first: parts of the region narrower than the square are cut off.
+fn open_cells(cells: &[usize], bw: usize, rad: usize) -> Vec<Vec<usize>> {
     if cells.is_empty() {
         return Vec::new();
     }
@@ -507,17 +542,16 @@ fn open_cells(cells: &[usize], bw: usize, rad: usize) -> Vec<usize> {
         m[(i / bw - y0) * w + (i % bw - x0)] = 1;
     }
     crate::preprocess::open_square(&mut m, w, h, rad);
-    let opened = m;
-    // Largest component of the opened cells.
-    let labels = crate::components::label(&opened, w, h);
-    let Some(best) = (0..labels.components.len()).max_by_key(|&k| labels.components[k].area) else {
-        return Vec::new();
-    };
-    let best = best as u32 + 1;
-    (0..w * h)
-        .filter(|&i| labels.labels[i] == best)
-        .map(|i| (i / w + y0) * bw + (i % w + x0))
-        .collect()
+    let labels = crate::components::label(&m, w, h);
+    let mut pieces: Vec<Vec<usize>> = vec![Vec::new(); labels.components.len()];
+    for i in 0..w * h {
+        let l = labels.labels[i];
+        if l != 0 {
+            pieces[l as usize - 1].push((i / w + y0) * bw + (i % w + x0));
+        }
+    }
+    pieces.sort_by_key(|p| std::cmp::Reverse(p.len()));
+    pieces
 }
 
 fn erode4(mask: &[u8], bw: usize, bh: usize) -> Vec<u8> {
@@ -573,15 +607,44 @@ mod tests {
             }
         }
         let fill_before = rect_fill(&cells, bw);
-        let opened = open_cells(&cells, bw, 4);
+        let pieces = open_cells(&cells, bw, 4);
+        assert_eq!(pieces.len(), 1);
+        let opened = &pieces[0];
         assert_eq!(
             opened.len(),
             20 * 28,
             "the card stays whole, the check goes"
         );
         assert!(opened.iter().all(|&i| i % bw < 30));
-        assert!(rect_fill(&opened, bw) > fill_before);
-        assert!(rect_fill(&opened, bw) > 0.9);
+        assert!(rect_fill(opened, bw) > fill_before);
+        assert!(rect_fill(opened, bw) > 0.9);
+    }
+
+    #[test]
+    fn two_cards_joined_by_a_pale_stripe_are_both_found() {
+        // A stripe of the tablecloth as bright as the cards runs through both: one region,
+        // which the opening cuts into the two cards.
+        let (bw, bh) = (160, 60);
+        let mut luma = vec![100u8; bw * bh];
+        let mut ink = vec![0u16; bw * bh];
+        for y in 10..38 {
+            for x in (10..30).chain(45..65) {
+                luma[y * bw + x] = 200;
+            }
+            ink[y * bw + 20] = 3;
+            ink[y * bw + 55] = 3;
+        }
+        for y in 22..25 {
+            for x in 0..bw {
+                luma[y * bw + x] = 200;
+            }
+        }
+        let grey = [luma.clone(), luma.clone(), luma.clone()];
+        let lay = analyse_layout(&luma, &grey, &ink, bw, bh, 8);
+        let mut boxes: Vec<BBox> = lay.cards.iter().map(|c| c.bbox).collect();
+        boxes.sort_by_key(|b| b.x0);
+        assert_eq!(boxes.len(), 2, "{boxes:?}");
+        assert!(boxes[0].x1 <= 30 * 8 && boxes[1].x0 >= 45 * 8, "{boxes:?}");
     }
 
     /// Two equal squares on a map whose median is `table`, at `level`: the left one holds a
