@@ -760,12 +760,11 @@ fn collect(
             Ok(collected) => {
                 let read_otherwise = match collected.disagreements.as_slice() {
                     [] => String::new(),
-                    positions => format!(
-                        " (the model read {} otherwise: symbol {})",
-                        positions.len(),
-                        positions
+                    misread => format!(
+                        " (the model read otherwise: {})",
+                        misread
                             .iter()
-                            .map(|i| (i + 1).to_string())
+                            .map(|(i, s)| format!("symbol {} as {} {}", i + 1, s.arrow(), s.id()))
                             .collect::<Vec<_>>()
                             .join(", ")
                     ),

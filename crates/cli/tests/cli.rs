@@ -797,6 +797,17 @@ fn collect_files_a_photos_glyphs_under_its_program_and_loses_nothing() {
     );
     assert!(files_under(&out).is_empty(), "nothing saved on a mismatch");
 
+    // Files already there under the photo's name are left alone: the photo is saved as
+    // `sheet-2`.
+    let unrelated = [
+        out.join("pages").join("sheet.jpg"),
+        out.join("glyphs").join(&truth[2]).join("sheet_02.png"),
+    ];
+    for file in &unrelated {
+        std::fs::create_dir_all(file.parent().unwrap()).unwrap();
+        std::fs::write(file, b"somebody else's file").unwrap();
+    }
+
     let o = hpl(&[
         "collect",
         path_str(&example),
@@ -813,14 +824,17 @@ fn collect_files_a_photos_glyphs_under_its_program_and_loses_nothing() {
         let glyph = out
             .join("glyphs")
             .join(id)
-            .join(format!("sheet_{k:02}.png"));
+            .join(format!("sheet-2_{k:02}.png"));
         assert!(glyph.exists(), "{} missing", glyph.display());
         let o = hpl(&["classify", path_str(&glyph)]);
         assert!(o.status.success(), "{}", stderr(&o));
     }
-    assert_eq!(first.len(), truth.len() + 2);
+    assert_eq!(first.len(), truth.len() + 2 + unrelated.len());
+    for file in &unrelated {
+        assert_eq!(std::fs::read(file).unwrap(), b"somebody else's file");
+    }
     let page: Value = serde_json::from_str(
-        &std::fs::read_to_string(out.join("pages").join("sheet.json")).unwrap(),
+        &std::fs::read_to_string(out.join("pages").join("sheet-2.json")).unwrap(),
     )
     .unwrap();
     let classes: Vec<&str> = page["symbols"]
@@ -845,7 +859,8 @@ fn collect_files_a_photos_glyphs_under_its_program_and_loses_nothing() {
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let second = files_under(&out);
-    assert_eq!(second.len(), 2 * first.len());
+    let per_photo = truth.len() + 2;
+    assert_eq!(second.len(), first.len() + per_photo);
     for file in &first {
         assert!(second.contains(file), "{} changed", file.0.display());
     }
@@ -868,7 +883,7 @@ fn collect_files_a_photos_glyphs_under_its_program_and_loses_nothing() {
         "{}",
         stderr(&o)
     );
-    assert_eq!(files_under(&out).len(), 3 * first.len());
+    assert_eq!(files_under(&out).len(), first.len() + 2 * per_photo);
 
     // The pages are a ground-truth folder for `hpl eval`, the glyphs a training folder.
     let o = hpl(&["eval", path_str(&out.join("pages")), "--json"]);

@@ -213,6 +213,7 @@ fn own(seed: u64, count: usize, out: &Path) -> Result<[usize; 6], Box<dyn std::e
                 .fills
                 .iter()
                 .map(|f| f.iter().map(|&(x, y)| (x as f64, y as f64)).collect())
+                .filter(|f: &Vec<(f64, f64)>| !f.is_empty())
                 .collect();
             write(out, symbol, &format!("own_{k:05}.png"), &strokes, &fills)?;
             written[index(symbol)] += 1;

@@ -18,11 +18,14 @@
 //!   the ones worth training on, and [`Collected::disagreements`] lists them.
 //! - A count mismatch (a glyph split in two, an arrow missed) makes the pairing of glyphs and
 //!   symbols a guess, so nothing is written for that photo and the error says why.
-//! - Nothing is overwritten: a name already taken gets `-2`, `-3`, … The glyph files are
-//!   written before the page, so an interrupted run leaves no page whose glyphs are missing.
+//! - Nothing is overwritten: when any file a photo would write (a glyph, the photo's copy, its
+//!   JSON) already exists, the photo's name gets `-2`, `-3`, …, and every file is created with
+//!   "create new", never truncated. When a write fails half-way the files already written for
+//!   that photo are removed, so a photo is saved whole or not at all.
 use crate::{ReadError, Reader};
-use hpl_core::{GroundTruth, LayoutMode, Program, TruthSymbol};
+use hpl_core::{GroundTruth, LayoutMode, Program, Symbol, TruthSymbol};
 use image::{GrayImage, Luma};
+use std::io::Write;
 use std::path::{Path, PathBuf};
 
 /// What [`collect`] wrote for one photo.
@@ -32,8 +35,9 @@ pub struct Collected {
     pub glyphs: Vec<PathBuf>,
     /// The page's JSON ground truth (the photo's copy lies beside it).
     pub page: PathBuf,
-    /// Positions (0-based) where the model read another symbol than the program's.
-    pub disagreements: Vec<usize>,
+    /// Positions (0-based) where the model read another symbol than the program's, with what
+    /// it read there.
+    pub disagreements: Vec<(usize, Symbol)>,
 }
 
 /// The mask inverted (ink black) inside a white margin of a fifth of its long side, the way a
@@ -53,21 +57,14 @@ pub fn mask_as_crop(mask: &GrayImage) -> GrayImage {
     out
 }
 
-/// A file stem not yet used in `pages` (no `<stem>.json` there and no glyph of that stem).
-fn free_stem(pages: &Path, glyphs: &Path, stem: &str) -> String {
-    let taken = |s: &str| {
-        pages.join(format!("{s}.json")).exists()
-            || hpl_core::Symbol::ALL
-                .iter()
-                .any(|sym| glyphs.join(sym.id()).join(format!("{s}_00.png")).exists())
-    };
-    if !taken(stem) {
-        return stem.to_string();
-    }
-    (2..)
-        .map(|k| format!("{stem}-{k}"))
-        .find(|s| !taken(s))
-        .expect("some suffix is free")
+/// Creates `path` (which must not exist yet) holding `bytes`.
+fn write_new(path: &Path, bytes: &[u8]) -> Result<(), ReadError> {
+    std::fs::OpenOptions::new()
+        .write(true)
+        .create_new(true)
+        .open(path)
+        .and_then(|mut f| f.write_all(bytes))
+        .map_err(|e| ReadError::io(path, e))
 }
 
 /// Reads the photo at `path`, pairs its glyphs with `program` in reading order and writes them
@@ -97,25 +94,33 @@ pub fn collect(
     {
         std::fs::create_dir_all(&dir).map_err(|e| ReadError::io(&dir, e))?;
     }
-    let stem = path.file_stem().and_then(|s| s.to_str()).unwrap_or("photo");
-    let stem = free_stem(&pages, &glyphs, stem);
-    let mut written = Vec::new();
-    for (k, (symbol, mask)) in program.symbols.iter().zip(&masks).enumerate() {
-        let file = glyphs.join(symbol.id()).join(format!("{stem}_{k:02}.png"));
-        mask_as_crop(mask)
-            .save(&file)
-            .map_err(|e| ReadError::ImageWrite {
-                path: file.clone(),
-                reason: e.to_string(),
-            })?;
-        written.push(file);
-    }
     let extension = path.extension().and_then(|e| e.to_str()).unwrap_or("jpg");
-    let image_name = format!("{stem}.{extension}");
-    let image_path = pages.join(&image_name);
-    std::fs::write(&image_path, &bytes).map_err(|e| ReadError::io(&image_path, e))?;
+    let stem = path.file_stem().and_then(|s| s.to_str()).unwrap_or("photo");
+    // Every file this photo writes, for a stem; the first stem none of whose files exists.
+    let targets = |stem: &str| -> (Vec<PathBuf>, PathBuf, PathBuf) {
+        let glyph_files = program
+            .symbols
+            .iter()
+            .enumerate()
+            .map(|(k, symbol)| glyphs.join(symbol.id()).join(format!("{stem}_{k:02}.png")))
+            .collect();
+        (
+            glyph_files,
+            pages.join(format!("{stem}.{extension}")),
+            pages.join(format!("{stem}.json")),
+        )
+    };
+    let free = |stem: &str| {
+        let (g, image, json) = targets(stem);
+        !g.iter().chain([&image, &json]).any(|p| p.exists())
+    };
+    let stem = std::iter::once(stem.to_string())
+        .chain((2..).map(|k| format!("{stem}-{k}")))
+        .find(|s| free(s))
+        .unwrap_or_default();
+    let (glyph_files, image_path, page_path) = targets(&stem);
     let truth = GroundTruth {
-        image: image_name,
+        image: format!("{stem}.{extension}"),
         mode: reading.mode,
         width: reading.photo.original_width,
         height: reading.photo.original_height,
@@ -130,19 +135,42 @@ pub fn collect(
             .collect(),
         tags: vec!["collected".to_string()],
     };
-    let page_path = pages.join(format!("{stem}.json"));
-    let text = serde_json::to_string_pretty(&truth).expect("ground truth serialises");
-    std::fs::write(&page_path, text).map_err(|e| ReadError::io(&page_path, e))?;
+    let text = serde_json::to_string_pretty(&truth)
+        .map_err(|e| ReadError::io(&page_path, std::io::Error::other(e)))?;
+    let mut written: Vec<PathBuf> = Vec::new();
+    let mut save_all = || -> Result<(), ReadError> {
+        for (file, mask) in glyph_files.iter().zip(&masks) {
+            let mut png = Vec::new();
+            mask_as_crop(mask)
+                .write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
+                .map_err(|e| ReadError::ImageWrite {
+                    path: file.clone(),
+                    reason: e.to_string(),
+                })?;
+            write_new(file, &png)?;
+            written.push(file.clone());
+        }
+        write_new(&image_path, &bytes)?;
+        written.push(image_path.clone());
+        write_new(&page_path, text.as_bytes())?;
+        Ok(())
+    };
+    if let Err(e) = save_all() {
+        for file in &written {
+            let _ = std::fs::remove_file(file);
+        }
+        return Err(e);
+    }
     let disagreements = program
         .symbols
         .iter()
         .zip(&reading.symbols)
         .enumerate()
         .filter(|(_, (truth, read))| **truth != read.class)
-        .map(|(i, _)| i)
+        .map(|(i, (_, read))| (i, read.class))
         .collect();
     Ok(Collected {
-        glyphs: written,
+        glyphs: glyph_files,
         page: page_path,
         disagreements,
     })

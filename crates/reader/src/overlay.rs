@@ -8,7 +8,7 @@
 //!
 //! Labels are placed, in program order, at the first of a few spots around their box (above,
 //! below, then the same with the right edges aligned, then beside) that stays on the picture
-//! and covers no earlier label, no other glyph and not the banner; when every spot covers
+//! and covers no earlier label, no glyph (its own included) and not the banner; when every spot covers
 //! something, the one covering least wins (a label covering a label counts ten times as much as
 //! one covering a glyph). Arrows drawn close together would otherwise get labels on top of each
 //! other, and a child must be able to read every one.
@@ -103,7 +103,7 @@ fn place_labels(
     );
     let (width, height, gap) = (width as i64, height as i64, gap as i64);
     let mut placed: Vec<(i64, i64, i64, i64)> = Vec::new();
-    for (i, (b, &(w, h))) in boxes.iter().zip(sizes).enumerate() {
+    for (b, &(w, h)) in boxes.iter().zip(sizes) {
         let (w, h) = (w as i64, h as i64);
         let (x0, y0, x1, y1) = (b.x0 as i64, b.y0 as i64, b.x1 as i64, b.y1 as i64);
         let above = y0 - h - gap;
@@ -122,12 +122,8 @@ fn place_labels(
             let rect = (x, y, w, h);
             let on_labels: i64 =
                 placed.iter().map(|&p| overlap(rect, p)).sum::<i64>() + overlap(rect, reserved);
-            let on_glyphs: i64 = boxes
-                .iter()
-                .enumerate()
-                .filter(|&(j, _)| j != i)
-                .map(|(_, o)| overlap(rect, as_rect(o)))
-                .sum();
+            // Its own glyph included: a spot pushed onto the picture can cover it.
+            let on_glyphs: i64 = boxes.iter().map(|o| overlap(rect, as_rect(o))).sum();
             10 * on_labels + on_glyphs
         };
         let mut best = clamp(candidates[0]);
@@ -268,6 +264,20 @@ mod tests {
                 );
             }
         }
+    }
+
+    #[test]
+    fn a_label_pushed_onto_the_picture_does_not_cover_its_own_glyph() {
+        // A glyph at the top edge, clear of the banner: the spot above it is pushed down onto
+        // the glyph, so the label goes below.
+        let boxes = [BBox::new(900, 10, 960, 80)];
+        let sizes = [(100, 30)];
+        let corners = place_labels(&boxes, &sizes, (1000, 800), (0, 0, 300, 30), 3);
+        assert_eq!(
+            overlap(rect(corners[0], sizes[0]), (900, 10, 60, 70)),
+            0,
+            "{corners:?}"
+        );
     }
 
     #[test]

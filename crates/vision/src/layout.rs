@@ -300,6 +300,8 @@ pub fn analyse_layout(
         regions[ri].mean = mean;
     }
     // Other pieces cut off by the opening: further cards that touched the same bright part.
+    // They are card candidates only, not regions the sheet is looked for among.
+    let whole_regions = regions.len();
     for (cells, mean, fill) in extras {
         if !bright_enough(mean, fill) {
             continue;
@@ -379,7 +381,7 @@ pub fn analyse_layout(
     }
     // Sheet.
     let mut best: Option<usize> = None;
-    for (ri, r) in regions.iter().enumerate() {
+    for (ri, r) in regions.iter().enumerate().take(whole_regions) {
         if !alive[ri] || r.mean < median - 10.0 || (r.filled.len() as f64) < 0.08 * frame {
             continue;
         }
