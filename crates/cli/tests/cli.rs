@@ -767,6 +767,14 @@ fn files_under(dir: &Path) -> Vec<(PathBuf, Vec<u8>)> {
     files
 }
 
+/// `hpl collect PHOTOS --program PROGRAM --out OUT`.
+fn collect(photos: &[&Path], program: &str, out: &Path) -> Output {
+    let mut args = vec!["collect"];
+    args.extend(photos.iter().map(|p| path_str(p)));
+    args.extend(["--program", program, "--out", path_str(out)]);
+    hpl(&args)
+}
+
 #[test]
 fn collect_files_a_photos_glyphs_under_its_program_and_loses_nothing() {
     let dir = tempfile::tempdir().unwrap();
@@ -777,14 +785,7 @@ fn collect_files_a_photos_glyphs_under_its_program_and_loses_nothing() {
 
     // The wrong number of symbols: nothing is written, and the message says what to do.
     let short = truth[1..].join(" ");
-    let o = hpl(&[
-        "collect",
-        path_str(&example),
-        "--program",
-        &short,
-        "--out",
-        path_str(&out),
-    ]);
+    let o = collect(&[&example], &short, &out);
     assert!(!o.status.success());
     assert!(
         stderr(&o).contains(&format!(
@@ -808,14 +809,7 @@ fn collect_files_a_photos_glyphs_under_its_program_and_loses_nothing() {
         std::fs::write(file, b"somebody else's file").unwrap();
     }
 
-    let o = hpl(&[
-        "collect",
-        path_str(&example),
-        "--program",
-        &program,
-        "--out",
-        path_str(&out),
-    ]);
+    let o = collect(&[&example], &program, &out);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(stdout(&o).contains(&format!("saved {} glyphs", truth.len())));
     let first = files_under(&out);
@@ -849,14 +843,7 @@ fn collect_files_a_photos_glyphs_under_its_program_and_loses_nothing() {
     );
 
     // A second collection of the same photo adds files and overwrites none.
-    let o = hpl(&[
-        "collect",
-        path_str(&example),
-        "--program",
-        &program,
-        "--out",
-        path_str(&out),
-    ]);
+    let o = collect(&[&example], &program, &out);
     assert!(o.status.success(), "{}", stderr(&o));
     let second = files_under(&out);
     let per_photo = truth.len() + 2;
@@ -868,15 +855,7 @@ fn collect_files_a_photos_glyphs_under_its_program_and_loses_nothing() {
     // A damaged photo is refused; the good one beside it is still collected.
     let empty = dir.path().join("empty.jpg");
     std::fs::write(&empty, b"").unwrap();
-    let o = hpl(&[
-        "collect",
-        path_str(&empty),
-        path_str(&example),
-        "--program",
-        &program,
-        "--out",
-        path_str(&out),
-    ]);
+    let o = collect(&[&empty, &example], &program, &out);
     assert!(!o.status.success());
     assert!(
         stderr(&o).contains("empty.jpg: the file is empty"),
