@@ -8,9 +8,9 @@
 //!
 //! Labels are placed, in program order, at the first of a few spots around their box (above,
 //! below, then the same with the right edges aligned, then beside) that stays on the picture
-//! and covers no earlier label, no glyph (its own included) and not the banner; when every spot covers
-//! something, the one covering least wins (a label covering a label counts ten times as much as
-//! one covering a glyph). Arrows drawn close together would otherwise get labels on top of each
+//! and covers no earlier label, no glyph (its own included) and not the banner; when every
+//! spot covers something, the one covering least wins (a label covering a label counts ten
+//! times as much as one covering a glyph). Arrows drawn close together would otherwise get labels on top of each
 //! other, and a child must be able to read every one.
 
 use crate::Reading;
@@ -70,81 +70,62 @@ fn label(image: &mut RgbImage, x: i32, y: i32, text: &str, scale: f32, colour: R
     );
 }
 
-/// Overlap of two boxes given as `(x, y, width, height)`, in pixels.
-fn overlap(a: (i64, i64, i64, i64), b: (i64, i64, i64, i64)) -> i64 {
-    let w = (a.0 + a.2).min(b.0 + b.2) - a.0.max(b.0);
-    let h = (a.1 + a.3).min(b.1 + b.3) - a.1.max(b.1);
-    w.max(0) * h.max(0)
-}
-
-/// Top-left corners for labels of `sizes` (width, height) next to `boxes`, in order, on a
-/// picture of `width` × `height` whose area `reserved` (x, y, w, h) is taken; see the module
-/// docs. Each corner keeps its label inside the picture where the label fits.
+/// Where the labels of `sizes` (width, height) go next to `boxes`, in order, on a picture of
+/// `width` × `height` whose area `reserved` is taken (see the module docs). Each label stays
+/// inside the picture where it fits.
 fn place_labels(
     boxes: &[BBox],
     sizes: &[(u32, u32)],
     (width, height): (u32, u32),
-    reserved: (u32, u32, u32, u32),
+    reserved: BBox,
     gap: u32,
-) -> Vec<(i32, i32)> {
-    let as_rect = |b: &BBox| {
-        (
-            b.x0 as i64,
-            b.y0 as i64,
-            b.width() as i64,
-            b.height() as i64,
-        )
-    };
-    let reserved = (
-        reserved.0 as i64,
-        reserved.1 as i64,
-        reserved.2 as i64,
-        reserved.3 as i64,
-    );
-    let (width, height, gap) = (width as i64, height as i64, gap as i64);
-    let mut placed: Vec<(i64, i64, i64, i64)> = Vec::new();
+) -> Vec<BBox> {
+    let mut placed: Vec<BBox> = Vec::new();
     for (b, &(w, h)) in boxes.iter().zip(sizes) {
-        let (w, h) = (w as i64, h as i64);
         let (x0, y0, x1, y1) = (b.x0 as i64, b.y0 as i64, b.x1 as i64, b.y1 as i64);
-        let above = y0 - h - gap;
+        let (wi, hi, gap) = (w as i64, h as i64, gap as i64);
+        let above = y0 - hi - gap;
         let below = y1 + gap;
-        let middle = (y0 + y1 - h) / 2;
+        let middle = (y0 + y1 - hi) / 2;
         let candidates = [
             (x0, above),
             (x0, below),
-            (x1 - w, above),
-            (x1 - w, below),
+            (x1 - wi, above),
+            (x1 - wi, below),
             (x1 + gap, middle),
-            (x0 - w - gap, middle),
+            (x0 - wi - gap, middle),
         ];
-        let clamp = |(x, y): (i64, i64)| (x.min(width - w).max(0), y.min(height - h).max(0));
-        let cost = |(x, y): (i64, i64)| {
-            let rect = (x, y, w, h);
-            let on_labels: i64 =
-                placed.iter().map(|&p| overlap(rect, p)).sum::<i64>() + overlap(rect, reserved);
+        let at = |(x, y): (i64, i64)| {
+            let x = x.min(width as i64 - wi).max(0) as u32;
+            let y = y.min(height as i64 - hi).max(0) as u32;
+            BBox::new(x, y, x + w, y + h)
+        };
+        let cost = |rect: &BBox| {
+            let on_labels: u64 = placed
+                .iter()
+                .map(|p| rect.intersection_area(p))
+                .sum::<u64>()
+                + rect.intersection_area(&reserved);
             // Its own glyph included: a spot pushed onto the picture can cover it.
-            let on_glyphs: i64 = boxes.iter().map(|o| overlap(rect, as_rect(o))).sum();
+            let on_glyphs: u64 = boxes.iter().map(|o| rect.intersection_area(o)).sum();
             10 * on_labels + on_glyphs
         };
-        let mut best = clamp(candidates[0]);
-        let mut best_cost = cost(best);
+        let mut best = at(candidates[0]);
+        let mut best_cost = cost(&best);
         for c in candidates.into_iter().skip(1) {
             if best_cost == 0 {
                 break;
             }
-            let c = clamp(c);
-            let c_cost = cost(c);
+            let c = at(c);
+            let c_cost = cost(&c);
             if c_cost < best_cost {
                 best = c;
                 best_cost = c_cost;
             }
         }
-        placed.push((best.0, best.1, w, h));
+        placed.push(best);
     }
     placed
-        .iter()
-        .map(|&(x, y, _, _)| (x as i32, y as i32))
-        .collect()
 }
 
 /// Draws the reading on a copy of its photo.
@@ -212,16 +193,23 @@ pub fn draw(reading: &Reading) -> RgbImage {
             (w, h)
         })
         .collect();
-    let corners = place_labels(
+    let spots = place_labels(
         &boxes,
         &sizes,
         (width, height),
-        (0, 0, banner_w, banner_h),
+        BBox::new(0, 0, banner_w, banner_h),
         thickness,
     );
-    for ((s, text), (x, y)) in reading.symbols.iter().zip(&texts).zip(corners) {
+    for ((s, text), spot) in reading.symbols.iter().zip(&texts).zip(spots) {
         let colour = if s.unsure { UNSURE } else { SURE };
-        label(&mut image, x, y, text, scale, colour);
+        label(
+            &mut image,
+            spot.x0 as i32,
+            spot.y0 as i32,
+            text,
+            scale,
+            colour,
+        );
     }
     label(&mut image, 0, 0, &banner, scale, Rgb([40, 40, 40]));
     image
@@ -231,37 +219,26 @@ pub fn draw(reading: &Reading) -> RgbImage {
 mod tests {
     use super::*;
 
-    fn rect(corner: (i32, i32), (w, h): (u32, u32)) -> (i64, i64, i64, i64) {
-        (corner.0 as i64, corner.1 as i64, w as i64, h as i64)
-    }
-
     #[test]
     fn labels_of_arrows_drawn_side_by_side_do_not_cover_each_other() {
         // Two glyphs 10 px apart: labels of 120 px, placed above each box's left edge,
         // would overlap by 70 px.
         let boxes = [BBox::new(100, 300, 160, 400), BBox::new(170, 300, 230, 400)];
         let sizes = [(120, 30), (120, 30)];
-        let corners = place_labels(&boxes, &sizes, (1000, 800), (0, 0, 0, 0), 3);
+        let spots = place_labels(&boxes, &sizes, (1000, 800), BBox::new(0, 0, 0, 0), 3);
         assert_eq!(
-            corners[0],
-            (100, 267),
+            spots[0],
+            BBox::new(100, 267, 220, 297),
             "the first label stays above its box"
         );
-        let (a, b) = (rect(corners[0], sizes[0]), rect(corners[1], sizes[1]));
-        assert_eq!(overlap(a, b), 0, "labels at {corners:?} overlap");
-        for (corner, (w, h)) in corners.iter().zip(sizes) {
-            let r = rect(*corner, (w, h));
-            for other in &boxes {
-                assert_eq!(
-                    overlap(
-                        r,
-                        rect(
-                            (other.x0 as i32, other.y0 as i32),
-                            (other.width(), other.height())
-                        )
-                    ),
-                    0
-                );
+        assert_eq!(
+            spots[0].intersection_area(&spots[1]),
+            0,
+            "labels at {spots:?} overlap"
+        );
+        for spot in &spots {
+            for glyph in &boxes {
+                assert_eq!(spot.intersection_area(glyph), 0, "{spots:?}");
             }
         }
     }
@@ -271,27 +248,26 @@ mod tests {
         // A glyph at the top edge, clear of the banner: the spot above it is pushed down onto
         // the glyph, so the label goes below.
         let boxes = [BBox::new(900, 10, 960, 80)];
-        let sizes = [(100, 30)];
-        let corners = place_labels(&boxes, &sizes, (1000, 800), (0, 0, 300, 30), 3);
-        assert_eq!(
-            overlap(rect(corners[0], sizes[0]), (900, 10, 60, 70)),
-            0,
-            "{corners:?}"
+        let spots = place_labels(
+            &boxes,
+            &[(100, 30)],
+            (1000, 800),
+            BBox::new(0, 0, 300, 30),
+            3,
         );
+        assert_eq!(spots[0].intersection_area(&boxes[0]), 0, "{spots:?}");
     }
 
     #[test]
     fn labels_stay_on_the_picture_and_off_the_banner() {
         // A glyph in the top-right corner, under the banner's row.
         let boxes = [BBox::new(950, 5, 995, 60)];
-        let sizes = [(120, 30)];
-        let corners = place_labels(&boxes, &sizes, (1000, 800), (0, 0, 1000, 30), 3);
-        let (x, y) = corners[0];
-        assert!(
-            x >= 0 && x + 120 <= 1000 && y >= 0 && y + 30 <= 800,
-            "{corners:?}"
-        );
-        assert_eq!(overlap(rect(corners[0], sizes[0]), (0, 0, 1000, 30)), 0);
-        assert_eq!(overlap(rect(corners[0], sizes[0]), (950, 5, 45, 55)), 0);
+        let banner = BBox::new(0, 0, 1000, 30);
+        let spots = place_labels(&boxes, &[(120, 30)], (1000, 800), banner, 3);
+        let spot = spots[0];
+        assert!(spot.x1 <= 1000 && spot.y1 <= 800, "{spots:?}");
+        assert_eq!((spot.width(), spot.height()), (120, 30));
+        assert_eq!(spot.intersection_area(&banner), 0);
+        assert_eq!(spot.intersection_area(&boxes[0]), 0);
     }
 }
