@@ -1,9 +1,10 @@
 //! Connected components of a binary buffer (8-connectivity), with per-component statistics.
 //!
-//! A classic two-pass labelling with a union-find over provisional labels: one pass over the
-//! pixels, one over the labels, no recursion and no per-pixel allocation. imageproc's
-//! `connected_components` would do the same job but returns an image we would have to scan again
-//! for statistics; here the bounding boxes and areas come out of the second pass directly.
+//! The pieces are found on runs of inked pixels (`crate::runs`), and the labels, boxes and areas
+//! are filled in run by run. Components are numbered in the raster order of their first pixel,
+//! as a classic pixel-by-pixel two-pass labelling numbers them (a property test checks the two
+//! agree). imageproc's `connected_components` would label pixel by pixel and return an image we
+//! would have to scan again for statistics.
 
 use hpl_core::BBox;
 
@@ -26,100 +27,37 @@ pub struct Labels {
     pub components: Vec<Component>,
 }
 
-fn find(parent: &mut [u32], mut x: u32) -> u32 {
-    while parent[x as usize] != x {
-        let p = parent[parent[x as usize] as usize];
-        parent[x as usize] = p;
-        x = p;
-    }
-    x
-}
-
-fn union(parent: &mut [u32], a: u32, b: u32) -> u32 {
-    let ra = find(parent, a);
-    let rb = find(parent, b);
-    let (lo, hi) = if ra < rb { (ra, rb) } else { (rb, ra) };
-    parent[hi as usize] = lo;
-    lo
-}
-
 /// Labels the non-zero pixels of `ink` (`width × height`, row-major).
 pub fn label(ink: &[u8], width: usize, height: usize) -> Labels {
+    let pieces = crate::runs::pieces(width, height, |i| ink[i] != 0);
     let mut labels = vec![0u32; width * height];
-    let mut parent: Vec<u32> = vec![0];
-    for y in 0..height {
-        for x in 0..width {
-            let i = y * width + x;
-            if ink[i] == 0 {
-                continue;
-            }
-            let mut l = 0u32;
-            let consider = |n: u32, l: &mut u32, parent: &mut Vec<u32>| {
-                if n != 0 {
-                    *l = if *l == 0 { n } else { union(parent, *l, n) };
-                }
-            };
-            if x > 0 {
-                consider(labels[i - 1], &mut l, &mut parent);
-            }
-            if y > 0 {
-                let up = i - width;
-                if x > 0 {
-                    consider(labels[up - 1], &mut l, &mut parent);
-                }
-                consider(labels[up], &mut l, &mut parent);
-                if x + 1 < width {
-                    consider(labels[up + 1], &mut l, &mut parent);
-                }
-            }
-            if l == 0 {
-                l = parent.len() as u32;
-                parent.push(l);
-            }
-            labels[i] = l;
-        }
-    }
-    // Resolve to compact labels.
-    let mut compact = vec![0u32; parent.len()];
-    let mut next = 0u32;
-    for p in 1..parent.len() as u32 {
-        let r = find(&mut parent, p);
-        if r == p {
-            next += 1;
-            compact[p as usize] = next;
+    // Components are numbered by their first run, in raster order (see `crate::runs`).
+    let mut number = vec![0u32; pieces.runs.len()];
+    let mut comps: Vec<Component> = Vec::new();
+    for (r, (run, &first)) in pieces.runs.iter().zip(&pieces.first).enumerate() {
+        if first as usize == r {
+            comps.push(Component {
+                bbox: BBox {
+                    x0: run.x0,
+                    y0: run.y,
+                    x1: run.x1,
+                    y1: run.y + 1,
+                },
+                area: 0,
+            });
+            number[r] = comps.len() as u32;
         } else {
-            compact[p as usize] = compact[r as usize];
+            number[r] = number[first as usize];
         }
-    }
-    let mut comps = vec![
-        Component {
-            bbox: BBox {
-                x0: u32::MAX,
-                y0: u32::MAX,
-                x1: 0,
-                y1: 0
-            },
-            area: 0
-        };
-        next as usize
-    ];
-    for y in 0..height {
-        for x in 0..width {
-            let i = y * width + x;
-            let l = labels[i];
-            if l == 0 {
-                continue;
-            }
-            let c = compact[l as usize];
-            labels[i] = c;
-            let comp = &mut comps[c as usize - 1];
-            comp.area += 1;
-            let b = &mut comp.bbox;
-            b.x0 = b.x0.min(x as u32);
-            b.y0 = b.y0.min(y as u32);
-            b.x1 = b.x1.max(x as u32 + 1);
-            b.y1 = b.y1.max(y as u32 + 1);
-        }
+        let l = number[r];
+        let comp = &mut comps[l as usize - 1];
+        comp.area += run.x1 - run.x0;
+        let b = &mut comp.bbox;
+        b.x0 = b.x0.min(run.x0);
+        b.x1 = b.x1.max(run.x1);
+        b.y1 = run.y + 1;
+        let row = run.y as usize * width;
+        labels[row + run.x0 as usize..row + run.x1 as usize].fill(l);
     }
     Labels {
         width,
@@ -131,6 +69,106 @@ pub fn label(ink: &[u8], width: usize, height: usize) -> Labels {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use proptest::prelude::*;
+
+    /// Reference: the classic pixel-by-pixel two-pass labelling with union–find over
+    /// provisional labels.
+    fn two_pass(ink: &[u8], width: usize, height: usize) -> (Vec<u32>, Vec<(BBox, u32)>) {
+        fn find(parent: &mut [u32], mut x: u32) -> u32 {
+            while parent[x as usize] != x {
+                x = parent[x as usize];
+            }
+            x
+        }
+        let mut labels = vec![0u32; width * height];
+        let mut parent: Vec<u32> = vec![0];
+        for y in 0..height {
+            for x in 0..width {
+                let i = y * width + x;
+                if ink[i] == 0 {
+                    continue;
+                }
+                let mut near = Vec::new();
+                if x > 0 {
+                    near.push(labels[i - 1]);
+                }
+                if y > 0 {
+                    let up = i - width;
+                    if x > 0 {
+                        near.push(labels[up - 1]);
+                    }
+                    near.push(labels[up]);
+                    if x + 1 < width {
+                        near.push(labels[up + 1]);
+                    }
+                }
+                let mut l = 0u32;
+                for n in near.into_iter().filter(|&n| n != 0) {
+                    if l == 0 {
+                        l = find(&mut parent, n);
+                    } else {
+                        let (a, b) = (find(&mut parent, l), find(&mut parent, n));
+                        parent[a.max(b) as usize] = a.min(b);
+                        l = a.min(b);
+                    }
+                }
+                if l == 0 {
+                    l = parent.len() as u32;
+                    parent.push(l);
+                }
+                labels[i] = l;
+            }
+        }
+        let mut compact = vec![0u32; parent.len()];
+        let mut next = 0;
+        for p in 1..parent.len() as u32 {
+            let r = find(&mut parent, p);
+            if r == p {
+                next += 1;
+                compact[p as usize] = next;
+            } else {
+                compact[p as usize] = compact[r as usize];
+            }
+        }
+        let empty = BBox {
+            x0: u32::MAX,
+            y0: u32::MAX,
+            x1: 0,
+            y1: 0,
+        };
+        let mut comps = vec![(empty, 0u32); next as usize];
+        for y in 0..height {
+            for x in 0..width {
+                let i = y * width + x;
+                if labels[i] == 0 {
+                    continue;
+                }
+                labels[i] = compact[labels[i] as usize];
+                let (b, area) = &mut comps[labels[i] as usize - 1];
+                *area += 1;
+                b.x0 = b.x0.min(x as u32);
+                b.y0 = b.y0.min(y as u32);
+                b.x1 = b.x1.max(x as u32 + 1);
+                b.y1 = b.y1.max(y as u32 + 1);
+            }
+        }
+        (labels, comps)
+    }
+
+    proptest! {
+        #[test]
+        fn runs_label_as_the_two_pass_labelling_does(
+            w in 1usize..40, h in 1usize..30, density in 0.1f64..0.7,
+            noise in proptest::collection::vec(0.0f64..1.0, 40 * 30)
+        ) {
+            let ink: Vec<u8> = noise[..w * h].iter().map(|&v| u8::from(v < density)).collect();
+            let got = label(&ink, w, h);
+            let (labels, comps) = two_pass(&ink, w, h);
+            prop_assert_eq!(&got.labels, &labels);
+            let got: Vec<(BBox, u32)> = got.components.iter().map(|c| (c.bbox, c.area)).collect();
+            prop_assert_eq!(got, comps);
+        }
+    }
 
     #[test]
     fn labels_u_shape_as_one() {

@@ -36,6 +36,7 @@ mod order;
 mod preprocess;
 mod rank;
 mod rulings;
+mod runs;
 mod segment;
 
 use hpl_core::{BBox, LayoutMode};

@@ -316,7 +316,9 @@ pub fn strength(rgb: &image::RgbImage, params: Params) -> Strength {
 /// Per block of `block`² pixels, the upper quartile of each channel: the value of rank
 /// `n · 3 / 4` among the block's `n` pixels, as [`kth_smallest`] would give it, counted here
 /// straight from the pixel rows (two passes over each row of blocks, coarse then fine, with
-/// no copying of the pixels).
+/// no copying of the pixels). Rows of blocks are independent and shared out between threads:
+/// this runs beside the other strength map, which is three times quicker, so the second core
+/// would otherwise wait.
 fn block_upper_quartiles(
     data: &[u8],
     w: usize,
@@ -325,92 +327,158 @@ fn block_upper_quartiles(
     bw: usize,
     bh: usize,
 ) -> [Vec<u8>; 3] {
-    let mut out = [vec![0u8; bw * bh], vec![0u8; bw * bh], vec![0u8; bw * bh]];
+    let mut cells = vec![[0u8; 3]; bw * bh];
+    cells
+        .par_chunks_mut(bw)
+        .enumerate()
+        .for_each(|(by, out)| quartile_row(data, w, h, block, by, out));
+    let channel = |c: usize| cells.iter().map(|q| q[c]).collect::<Vec<u8>>();
+    [channel(0), channel(1), channel(2)]
+}
+
+/// [`block_upper_quartiles`] of the row of blocks `by`, into `out` (one cell per block).
+fn quartile_row(data: &[u8], w: usize, h: usize, block: usize, by: usize, out: &mut [[u8; 3]]) {
+    let bw = out.len();
     // Per block of the row and channel: 16 counters, coarse (high nibble), then fine.
     let mut counts = vec![[0u16; 16]; bw * 3];
     let mut bins = vec![0u8; bw * 3];
     let mut below = vec![0usize; bw * 3];
-    for by in 0..bh {
-        let rows = by * block..((by + 1) * block).min(h);
-        counts.fill([0; 16]);
-        for y in rows.clone() {
-            let row = &data[y * w * 3..(y + 1) * w * 3];
-            for (bx, run) in row.chunks(block * 3).enumerate() {
-                let cell = &mut counts[bx * 3..bx * 3 + 3];
-                for p in run.chunks_exact(3) {
-                    for c in 0..3 {
-                        cell[c][(p[c] >> 4) as usize] += 1;
+    let rows = by * block..((by + 1) * block).min(h);
+    for y in rows.clone() {
+        let row = &data[y * w * 3..(y + 1) * w * 3];
+        for (bx, run) in row.chunks(block * 3).enumerate() {
+            let cell = &mut counts[bx * 3..bx * 3 + 3];
+            for p in run.chunks_exact(3) {
+                for c in 0..3 {
+                    cell[c][(p[c] >> 4) as usize] += 1;
+                }
+            }
+        }
+    }
+    for bx in 0..bw {
+        let n = rows.len() * (((bx + 1) * block).min(w) - bx * block);
+        let k = n * 3 / 4;
+        for c in 0..3 {
+            let i = bx * 3 + c;
+            let mut acc = 0usize;
+            for (bin, &cnt) in counts[i].iter().enumerate() {
+                if acc + cnt as usize > k {
+                    bins[i] = bin as u8;
+                    break;
+                }
+                acc += cnt as usize;
+            }
+            below[i] = k - acc;
+        }
+    }
+    counts.fill([0; 16]);
+    for y in rows {
+        let row = &data[y * w * 3..(y + 1) * w * 3];
+        for (bx, run) in row.chunks(block * 3).enumerate() {
+            let cell = &mut counts[bx * 3..bx * 3 + 3];
+            let bin = &bins[bx * 3..bx * 3 + 3];
+            for p in run.chunks_exact(3) {
+                for c in 0..3 {
+                    if p[c] >> 4 == bin[c] {
+                        cell[c][(p[c] & 15) as usize] += 1;
                     }
                 }
             }
         }
-        for bx in 0..bw {
-            let n = rows.len() * (((bx + 1) * block).min(w) - bx * block);
-            let k = n * 3 / 4;
-            for c in 0..3 {
-                let i = bx * 3 + c;
-                let mut acc = 0usize;
-                for (bin, &cnt) in counts[i].iter().enumerate() {
-                    if acc + cnt as usize > k {
-                        bins[i] = bin as u8;
-                        break;
-                    }
-                    acc += cnt as usize;
+    }
+    for (bx, o) in out.iter_mut().enumerate() {
+        for (c, value) in o.iter_mut().enumerate() {
+            let i = bx * 3 + c;
+            let mut rest = below[i];
+            for (j, &cnt) in counts[i].iter().enumerate() {
+                if rest < cnt as usize {
+                    *value = bins[i] << 4 | j as u8;
+                    break;
                 }
-                below[i] = k - acc;
+                rest -= cnt as usize;
             }
         }
-        counts.fill([0; 16]);
-        for y in rows.clone() {
-            let row = &data[y * w * 3..(y + 1) * w * 3];
-            for (bx, run) in row.chunks(block * 3).enumerate() {
-                let cell = &mut counts[bx * 3..bx * 3 + 3];
-                let bin = &bins[bx * 3..bx * 3 + 3];
-                for p in run.chunks_exact(3) {
-                    for c in 0..3 {
-                        if p[c] >> 4 == bin[c] {
-                            cell[c][(p[c] & 15) as usize] += 1;
-                        }
-                    }
-                }
+    }
+}
+
+/// Median over a `(2r + 1)²` window (clipped at the borders), sampling every other row and
+/// column of the window when `r > 3` (the window is large and smooth; a quarter of it is as good
+/// a sample and four times cheaper).
+///
+/// Where the window's columns are not clipped, it slides along the row: a histogram of the
+/// window's samples (256 fine and 16 coarse counters) loses the column that leaves and gains the
+/// one that enters, one chain per column parity when every other column is sampled, and the
+/// median is read from the counters. The clipped columns at both ends of a row are taken one by
+/// one as [`kth_smallest`] of the samples. Both give the value of the same rank among the same
+/// samples, so the result is exactly that of the window-by-window definition (a property test
+/// checks it); the slide made this a third of the time of the sheet's paper estimate.
+pub fn median_filter(src: &[u8], w: usize, h: usize, r: usize) -> Vec<u8> {
+    let step = if r > 3 { 2 } else { 1 };
+    let mut out = vec![0u8; w * h];
+    let mut buf: Vec<u8> = Vec::with_capacity((2 * r + 1) * (2 * r + 1));
+    // Columns whose window is not clipped: x − r ≥ 0 and x + r ≤ w − 1.
+    let sliding = r..w.saturating_sub(r);
+    for y in 0..h {
+        let (y0, y1) = (y.saturating_sub(r), (y + r).min(h - 1));
+        let rows: Vec<usize> = (y0..=y1).step_by(step).collect();
+        let window_at = |buf: &mut Vec<u8>, x: usize| {
+            buf.clear();
+            let (x0, x1) = (x.saturating_sub(r), (x + r).min(w - 1));
+            for &yy in &rows {
+                buf.extend(src[yy * w + x0..=yy * w + x1].iter().step_by(step));
             }
+            kth_smallest(buf, buf.len() / 2)
+        };
+        for x in (0..w).filter(|x| !sliding.contains(x)) {
+            out[y * w + x] = window_at(&mut buf, x);
         }
-        for bx in 0..bw {
-            for (c, o) in out.iter_mut().enumerate() {
-                let i = bx * 3 + c;
-                let mut rest = below[i];
-                for (j, &cnt) in counts[i].iter().enumerate() {
-                    if rest < cnt as usize {
-                        o[by * bw + bx] = bins[i] << 4 | j as u8;
-                        break;
-                    }
-                    rest -= cnt as usize;
+        let columns = (2 * r) / step + 1;
+        let rank = rows.len() * columns / 2;
+        for first in sliding.clone().take(step) {
+            let mut fine = [0u16; 256];
+            let mut coarse = [0u16; 16];
+            // Adds (`+1`) or removes (`-1` as `u16::MAX`, wrapping) column `x`'s samples.
+            let count = |fine: &mut [u16; 256], coarse: &mut [u16; 16], x: usize, d: u16| {
+                for &yy in &rows {
+                    let v = src[yy * w + x] as usize;
+                    fine[v] = fine[v].wrapping_add(d);
+                    coarse[v >> 4] = coarse[v >> 4].wrapping_add(d);
                 }
+            };
+            for x in (first - r..=first + r).step_by(step) {
+                count(&mut fine, &mut coarse, x, 1);
+            }
+            let mut x = first;
+            loop {
+                out[y * w + x] = rank_of(&fine, &coarse, rank);
+                if x + step >= sliding.end {
+                    break;
+                }
+                count(&mut fine, &mut coarse, x - r, u16::MAX);
+                count(&mut fine, &mut coarse, x + step + r, 1);
+                x += step;
             }
         }
     }
     out
 }
 
-/// Median over a `(2r + 1)²` window (clipped at the borders), sampling every other row and
-/// column of the window when `r > 3` (the window is large and smooth; a quarter of it is as good
-/// a sample and four times cheaper).
-pub fn median_filter(src: &[u8], w: usize, h: usize, r: usize) -> Vec<u8> {
-    let step = if r > 3 { 2 } else { 1 };
-    let mut out = vec![0u8; w * h];
-    let mut buf: Vec<u8> = Vec::with_capacity((2 * r + 1) * (2 * r + 1));
-    for y in 0..h {
-        for x in 0..w {
-            buf.clear();
-            let (y0, y1) = (y.saturating_sub(r), (y + r).min(h - 1));
-            let (x0, x1) = (x.saturating_sub(r), (x + r).min(w - 1));
-            for yy in (y0..=y1).step_by(step) {
-                buf.extend(src[yy * w + x0..=yy * w + x1].iter().step_by(step));
+/// The value of rank `k` (0-based) in a histogram of bytes with its 16 coarse sums.
+fn rank_of(fine: &[u16; 256], coarse: &[u16; 16], k: usize) -> u8 {
+    let mut below = 0usize;
+    for (bin, &c) in coarse.iter().enumerate() {
+        if below + c as usize > k {
+            let mut rest = k - below;
+            for (j, &f) in fine[bin * 16..bin * 16 + 16].iter().enumerate() {
+                if rest < f as usize {
+                    return (bin * 16 + j) as u8;
+                }
+                rest -= f as usize;
             }
-            out[y * w + x] = kth_smallest(&buf, buf.len() / 2);
         }
+        below += c as usize;
     }
-    out
+    unreachable!("rank {k} beyond the {below} values counted")
 }
 
 fn interp_index(x: usize, block: usize, n: usize) -> (usize, usize, f32) {
@@ -694,30 +762,24 @@ fn hysteresis_by(
     seed: impl Fn(usize) -> bool,
     grow: impl Fn(usize) -> bool,
 ) -> Vec<u8> {
+    // A pixel is ink when a seed reaches it through growing pixels, 8-connected: that is, when
+    // its 8-connected piece of the seed-or-growing pixels holds a seed (the last seed on a path
+    // from any seed of the piece reaches it through growing pixels). The pieces are found on
+    // runs (`crate::runs`): on a wooden table a third of the photo binarises before the sheet's
+    // mask clears it, and flooding it pixel by pixel was a fifth of the page analysis.
     let mut out = vec![0u8; w * h];
-    // Coordinates ride on the stack, so that no pixel's position is divided out of its index
-    // (on a wooden table a third of the photo binarises, and is flooded, before the sheet's
-    // mask clears it).
-    let mut stack: Vec<(u32, u32)> = Vec::new();
-    for i in 0..w * h {
-        if out[i] != 0 || !seed(i) {
-            continue;
+    let pieces = crate::runs::pieces(w, h, |i| grow(i) || seed(i));
+    let mut seeded = vec![false; pieces.runs.len()];
+    for (run, &first) in pieces.runs.iter().zip(&pieces.first) {
+        if !seeded[first as usize] {
+            let row = run.y as usize * w;
+            seeded[first as usize] = (run.x0..run.x1).any(|x| seed(row + x as usize));
         }
-        out[i] = 1;
-        stack.push(((i % w) as u32, (i / w) as u32));
-        while let Some((x, y)) = stack.pop() {
-            let (x, y) = (x as usize, y as usize);
-            let (x0, x1) = (x.saturating_sub(1), (x + 1).min(w - 1));
-            for yy in y.saturating_sub(1)..=(y + 1).min(h - 1) {
-                let row = yy * w;
-                for xx in x0..=x1 {
-                    let k = row + xx;
-                    if out[k] == 0 && grow(k) {
-                        out[k] = 1;
-                        stack.push((xx as u32, yy as u32));
-                    }
-                }
-            }
+    }
+    for (run, &first) in pieces.runs.iter().zip(&pieces.first) {
+        if seeded[first as usize] {
+            let row = run.y as usize * w;
+            out[row + run.x0 as usize..row + run.x1 as usize].fill(1);
         }
     }
     out
@@ -933,6 +995,53 @@ mod probe {
 }
 
 #[cfg(test)]
+mod hysteresis_tests {
+    use super::hysteresis;
+    use proptest::prelude::*;
+
+    /// Reference: a flood fill from every seed through growing pixels, 8-connected.
+    fn flood(s: &[u8], w: usize, h: usize, low: u8, high: u8) -> Vec<u8> {
+        let mut out = vec![0u8; w * h];
+        let mut stack = Vec::new();
+        for i in 0..w * h {
+            if out[i] != 0 || s[i] < high {
+                continue;
+            }
+            out[i] = 1;
+            stack.push(i);
+            while let Some(p) = stack.pop() {
+                let (x, y) = ((p % w) as i64, (p / w) as i64);
+                for (dx, dy) in (-1..=1).flat_map(|dy| (-1..=1).map(move |dx| (dx, dy))) {
+                    let (nx, ny) = (x + dx, y + dy);
+                    if nx < 0 || ny < 0 || nx >= w as i64 || ny >= h as i64 {
+                        continue;
+                    }
+                    let k = ny as usize * w + nx as usize;
+                    if out[k] == 0 && s[k] >= low {
+                        out[k] = 1;
+                        stack.push(k);
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    proptest! {
+        #[test]
+        fn runs_give_what_a_flood_from_the_seeds_gives(
+            w in 1usize..40, h in 1usize..30, low in 0u8..4, high in 0u8..6,
+            s in proptest::collection::vec(0u8..6, 40 * 30)
+        ) {
+            // Values 0–5 against low 0–3 and high 0–5: dense, tangled pieces, seeds that do not
+            // grow (high < low) included.
+            let s = &s[..w * h];
+            prop_assert_eq!(hysteresis(s, w, h, low, high), flood(s, w, h, low, high));
+        }
+    }
+}
+
+#[cfg(test)]
 mod median_tests {
     use super::{block_upper_quartiles, median_filter};
     use proptest::prelude::*;
@@ -943,6 +1052,28 @@ mod median_tests {
             v.sort_unstable();
             v[v.len() / 2]
         })
+    }
+
+    /// Reference for any radius: each window's samples (every other row and column from its
+    /// clipped corner when `r > 3`) gathered and sorted.
+    fn sampled(src: &[u8], w: usize, h: usize, r: usize) -> Vec<u8> {
+        let step = if r > 3 { 2 } else { 1 };
+        let mut out = Vec::new();
+        for y in 0..h {
+            for x in 0..w {
+                let mut v = Vec::new();
+                let (y0, y1) = (y.saturating_sub(r), (y + r).min(h - 1));
+                let (x0, x1) = (x.saturating_sub(r), (x + r).min(w - 1));
+                for yy in (y0..=y1).step_by(step) {
+                    for xx in (x0..=x1).step_by(step) {
+                        v.push(src[yy * w + xx]);
+                    }
+                }
+                v.sort_unstable();
+                out.push(v[v.len() / 2]);
+            }
+        }
+        out
     }
 
     /// Naive reference for the block quartiles: each block's pixels gathered and sorted.
@@ -978,6 +1109,15 @@ mod median_tests {
                 block_upper_quartiles(data, w, h, block, bw, bh),
                 naive_quartiles(data, w, h, block)
             );
+        }
+
+        #[test]
+        fn sampled_windows_match_their_definition(
+            w in 1usize..40, h in 1usize..30, r in 1usize..=9,
+            src in proptest::collection::vec(any::<u8>(), 40 * 30)
+        ) {
+            let src = &src[..w * h];
+            prop_assert_eq!(median_filter(src, w, h, r), sampled(src, w, h, r));
         }
 
         #[test]
