@@ -51,6 +51,26 @@ enum SynthKind {
     Sheets,
 }
 
+#[derive(Clone, Copy, ValueEnum)]
+enum HandArg {
+    /// The first generator (`hpl_synth::strokes`)
+    First,
+    /// The second, independently written generator (`hpl_synth::second_hand`)
+    Second,
+    /// Both in turn, half the glyphs of each symbol each
+    Both,
+}
+
+impl HandArg {
+    fn hand(self) -> hpl_synth::Hand {
+        match self {
+            HandArg::First => hpl_synth::Hand::First,
+            HandArg::Second => hpl_synth::Hand::Second,
+            HandArg::Both => hpl_synth::Hand::Both,
+        }
+    }
+}
+
 #[derive(Subcommand)]
 enum Command {
     /// Read photos of arrows (a sheet or a row of cards) into programs
@@ -100,6 +120,10 @@ enum Command {
         /// For sheets: only sheets, only cards, or both (default)
         #[arg(long, value_enum, default_value = "auto")]
         mode: ModeArg,
+        /// For glyphs: which stroke generator draws them — the first, the second (written
+        /// independently of the first), or both in turn
+        #[arg(long, value_enum, default_value = "first")]
+        hand: HandArg,
     },
     /// Train a model on a glyph folder (DATA/<id>/*.png)
     Train {
@@ -454,7 +478,8 @@ fn main() -> ExitCode {
             count,
             seed,
             mode,
-        } => synth(kind, &out, count, seed, mode.layout()),
+            hand,
+        } => synth(kind, &out, count, seed, mode.layout(), hand.hand()),
         Command::Train {
             data,
             out,
@@ -834,6 +859,7 @@ fn synth(
     count: usize,
     seed: u64,
     mode: Option<LayoutMode>,
+    hand: hpl_synth::Hand,
 ) -> Result<ExitCode> {
     if count == 0 {
         bail!("--count must be at least 1");
@@ -842,7 +868,7 @@ fn synth(
     let bar = progress_bar(count, "generating");
     let progress = |done: usize| bar.set_position(done as u64);
     match kind {
-        SynthKind::Glyphs => hpl_synth::write_glyphs(out, count, seed, &progress)?,
+        SynthKind::Glyphs => hpl_synth::write_glyphs(out, count, seed, hand, &progress)?,
         SynthKind::Sheets => hpl_synth::write_pages(out, count, seed, mode, &progress)?,
     }
     bar.finish_and_clear();

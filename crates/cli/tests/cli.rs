@@ -301,6 +301,8 @@ fn classify_prints_one_tab_separated_line_per_image() {
         "12",
         "--seed",
         "3",
+        "--hand",
+        "both",
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let mut images = Vec::new();

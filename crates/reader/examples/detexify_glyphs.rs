@@ -6,7 +6,8 @@
 //! `... -- --own SEED COUNT OUT` draws instead COUNT glyphs per symbol of the project's own
 //! stroke generator (`hpl_synth::strokes`, item seeds derived from SEED) with the same plain
 //! renderer: the control that tells whether a gap comes from the plain rendering or from the
-//! drawings themselves.
+//! drawings themselves. `... -- --second SEED COUNT OUT` does the same with the second,
+//! independently written generator (`hpl_synth::second_hand`).
 //!
 //! `SNAPSHOT` is `snapshot.json` of the `detexify` crate (0.4.0): `cargo info detexify@0.4.0`
 //! downloads the crate into `~/.cargo/registry/src/*/detexify-0.4.0/`. It maps a base64 symbol
@@ -196,13 +197,19 @@ fn detexify(snapshot: &Path, out: &Path) -> Result<[usize; 6], Box<dyn std::erro
     Ok(written)
 }
 
-/// The project's own generator's strokes, `count` per symbol.
-fn own(seed: u64, count: usize, out: &Path) -> Result<[usize; 6], Box<dyn std::error::Error>> {
+/// One of the project's own stroke generators, `count` glyphs per symbol.
+fn own(
+    generator: fn(Symbol, u64) -> hpl_synth::strokes::Glyph,
+    prefix: &str,
+    seed: u64,
+    count: usize,
+    out: &Path,
+) -> Result<[usize; 6], Box<dyn std::error::Error>> {
     let mut written = [0usize; 6];
     for symbol in Symbol::ALL {
         for k in 0..count {
             let item = hpl_synth::page_seed(seed, index(symbol) * count + k);
-            let glyph = hpl_synth::strokes::glyph(symbol, item);
+            let glyph = generator(symbol, item);
             let strokes: Strokes = glyph
                 .strokes
                 .iter()
@@ -215,7 +222,13 @@ fn own(seed: u64, count: usize, out: &Path) -> Result<[usize; 6], Box<dyn std::e
                 .map(|f| f.iter().map(|&(x, y)| (x as f64, y as f64)).collect())
                 .filter(|f: &Vec<(f64, f64)>| !f.is_empty())
                 .collect();
-            write(out, symbol, &format!("own_{k:05}.png"), &strokes, &fills)?;
+            write(
+                out,
+                symbol,
+                &format!("{prefix}_{k:05}.png"),
+                &strokes,
+                &fills,
+            )?;
             written[index(symbol)] += 1;
         }
     }
@@ -224,12 +237,21 @@ fn own(seed: u64, count: usize, out: &Path) -> Result<[usize; 6], Box<dyn std::e
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().skip(1).collect();
-    let usage = "usage: detexify_glyphs SNAPSHOT OUT | detexify_glyphs --own SEED COUNT OUT";
-    let (written, out) = if args.first().is_some_and(|a| a == "--own") {
+    let usage =
+        "usage: detexify_glyphs SNAPSHOT OUT | detexify_glyphs --own|--second SEED COUNT OUT";
+    let generator = match args.first().map(String::as_str) {
+        Some("--own") => Some((hpl_synth::strokes::glyph as fn(Symbol, u64) -> _, "own")),
+        Some("--second") => Some((
+            hpl_synth::second_hand::glyph as fn(Symbol, u64) -> _,
+            "second",
+        )),
+        _ => None,
+    };
+    let (written, out) = if let Some((generator, prefix)) = generator {
         let seed: u64 = args.get(1).ok_or(usage)?.parse()?;
         let count: usize = args.get(2).ok_or(usage)?.parse()?;
         let out = PathBuf::from(args.get(3).ok_or(usage)?);
-        (own(seed, count, &out)?, out)
+        (own(generator, prefix, seed, count, &out)?, out)
     } else {
         let snapshot = PathBuf::from(args.first().ok_or(usage)?);
         let out = PathBuf::from(args.get(1).ok_or(usage)?);

@@ -10,6 +10,8 @@
 //! * [`strokes`] — a stroke-level model of how children draw each of the six arrows (the
 //!   variations of `shared/reference/symbols.md`: wobbly or slanted shafts, overshoot, seven
 //!   head styles, loops started anywhere, three corner styles of arc arrows, …);
+//! * [`second_hand`] — an independent second stroke model of the same six arrows, written from
+//!   `symbols.md` alone, for cross-generator generalisation tests and extra training variety;
 //! * [`render`] — anti-aliased rasterisation of strokes with pressure-dependent width, three
 //!   pen families (pencil, ballpoint, felt-tip) and exercise-book papers;
 //! * [`photo`] — uneven light, shadows, white balance, blur, sensor noise, JPEG artefacts;
@@ -26,6 +28,7 @@
 pub mod page;
 pub mod photo;
 pub mod render;
+pub mod second_hand;
 pub mod strokes;
 mod util;
 
@@ -54,7 +57,25 @@ pub enum SynthError {
 /// The glyph (40–260 px, log-uniform) plus a margin of 10–30 % of its size on each side,
 /// showing paper texture, ruling and lighting but no other glyph.
 pub fn render_glyph(symbol: Symbol, seed: u64) -> RgbImage {
-    page::render_glyph(symbol, seed)
+    page::render_glyph(symbol, seed, Hand::First)
+}
+
+/// Which stroke generator draws the glyphs of a glyph set.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Hand {
+    /// [`strokes`], the first generator (what [`render_glyph`] draws).
+    First,
+    /// [`second_hand`], written independently of the first from the same description.
+    Second,
+    /// Both in turn: item `i` of a set is drawn by the first when `(i / 6)` is even, by the
+    /// second otherwise, so each symbol gets half of each.
+    Both,
+}
+
+/// [`render_glyph`] with the strokes of `hand` ([`Hand::Both`] picks by the seed's lowest bit).
+/// The ink, paper, size and photo effects are drawn the same way for both generators.
+pub fn render_glyph_by(hand: Hand, symbol: Symbol, seed: u64) -> RgbImage {
+    page::render_glyph(symbol, seed, hand)
 }
 
 /// A whole photo (long side 1600 px, 4:3, landscape or portrait at random) with ground truth.
@@ -80,11 +101,13 @@ pub fn render_page_sized(
 /// Writes `out/<symbol id>/NNNNN.png`: `count` glyph crops spread evenly over the six classes.
 ///
 /// Item `i` is class `i mod 6` with a seed derived from `(seed, i)`, so the output is
-/// reproducible and independent of thread scheduling. `progress` receives the number done.
+/// reproducible and independent of thread scheduling; `hand` picks the stroke generator (see
+/// [`Hand::Both`] for how the two take turns). `progress` receives the number done.
 pub fn write_glyphs(
     out: &Path,
     count: usize,
     seed: u64,
+    hand: Hand,
     progress: &(dyn Fn(usize) + Sync),
 ) -> Result<(), SynthError> {
     for s in Symbol::ALL {
@@ -93,7 +116,12 @@ pub fn write_glyphs(
     let done = AtomicUsize::new(0);
     (0..count).into_par_iter().try_for_each(|i| {
         let symbol = Symbol::ALL[i % Symbol::ALL.len()];
-        let img = render_glyph(symbol, util::mix(seed, i as u64));
+        let item_hand = match hand {
+            Hand::Both if (i / Symbol::ALL.len()) % 2 == 1 => Hand::Second,
+            Hand::Both => Hand::First,
+            one => one,
+        };
+        let img = page::render_glyph(symbol, util::mix(seed, i as u64), item_hand);
         img.save_with_format(
             out.join(symbol.id()).join(format!("{i:05}.png")),
             image::ImageFormat::Png,

@@ -949,9 +949,20 @@ pub(crate) fn render_page_sized(
 }
 
 /// One cropped glyph on paper (see [`crate::render_glyph`]).
-pub(crate) fn render_glyph(symbol: Symbol, seed: u64) -> RgbImage {
+pub(crate) fn render_glyph(symbol: Symbol, seed: u64, hand: crate::Hand) -> RgbImage {
     let mut rng = Rng::seed_from_u64(mix(seed, 0x6c79));
-    let glyph = strokes::generate(symbol, &mut rng);
+    let second = match hand {
+        crate::Hand::First => false,
+        crate::Hand::Second => true,
+        crate::Hand::Both => seed & 1 == 1,
+    };
+    // The first generator draws from the crop's own stream, as it always has (so its crops do
+    // not change); the second from a seed of its own.
+    let glyph = if second {
+        crate::second_hand::glyph(symbol, mix(seed, 0x2d))
+    } else {
+        strokes::generate(symbol, &mut rng)
+    };
     let ink = Ink::random(&mut rng);
     let paper = if chance(&mut rng, 0.75) {
         Paper::random_sheet(&mut rng)

@@ -76,8 +76,8 @@ fn write_glyphs_layout_and_reproducibility() {
     let progress = |_: usize| {
         calls.fetch_add(1, Ordering::Relaxed);
     };
-    hpl_synth::write_glyphs(d1.path(), 14, 3, &progress).unwrap();
-    hpl_synth::write_glyphs(d2.path(), 14, 3, &|_| {}).unwrap();
+    hpl_synth::write_glyphs(d1.path(), 14, 3, hpl_synth::Hand::First, &progress).unwrap();
+    hpl_synth::write_glyphs(d2.path(), 14, 3, hpl_synth::Hand::First, &|_| {}).unwrap();
     assert_eq!(calls.load(Ordering::Relaxed), 14);
     let mut total = 0;
     for s in Symbol::ALL {
@@ -143,4 +143,39 @@ fn pages_name_their_scene_conditions() {
     let back: hpl_core::GroundTruth =
         serde_json::from_str(&serde_json::to_string(&truth).unwrap()).unwrap();
     assert_eq!(back.tags, truth.tags);
+}
+
+#[test]
+fn the_second_hand_draws_other_glyphs_and_both_hands_take_turns() {
+    use hpl_synth::{Hand, render_glyph, render_glyph_by};
+    for s in Symbol::ALL {
+        let first = render_glyph_by(Hand::First, s, 10);
+        assert_eq!(
+            first,
+            render_glyph(s, 10),
+            "{s}: the first hand is render_glyph"
+        );
+        assert_ne!(first, render_glyph_by(Hand::Second, s, 10), "{s}");
+        assert_eq!(render_glyph_by(Hand::Both, s, 10), first, "{s}: even seed");
+        assert_eq!(
+            render_glyph_by(Hand::Both, s, 11),
+            render_glyph_by(Hand::Second, s, 11),
+            "{s}: odd seed"
+        );
+    }
+    // A set drawn by both: items 0–5 and 12–17 as the first hand draws them, 6–11 and 18–23 as
+    // the second does.
+    let dirs: Vec<_> = (0..3).map(|_| tempfile::tempdir().unwrap()).collect();
+    for (d, hand) in dirs.iter().zip([Hand::First, Hand::Second, Hand::Both]) {
+        hpl_synth::write_glyphs(d.path(), 24, 5, hand, &|_| {}).unwrap();
+    }
+    for i in 0..24 {
+        let file = |d: &tempfile::TempDir| {
+            let s = Symbol::ALL[i % 6];
+            std::fs::read(d.path().join(s.id()).join(format!("{i:05}.png"))).unwrap()
+        };
+        let expected = if (i / 6) % 2 == 0 { &dirs[0] } else { &dirs[1] };
+        assert_eq!(file(&dirs[2]), file(expected), "item {i}");
+        assert_ne!(file(&dirs[0]), file(&dirs[1]), "item {i}");
+    }
 }
