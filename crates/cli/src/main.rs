@@ -120,8 +120,8 @@ enum Command {
         /// For sheets: only sheets, only cards, or both (default)
         #[arg(long, value_enum, default_value = "auto")]
         mode: ModeArg,
-        /// For glyphs: which stroke generator draws them — the first, the second (written
-        /// independently of the first), or both in turn
+        /// Which stroke generator draws the glyphs: the first, the second (written
+        /// independently of the first), or both (in turn for glyphs, a coin per glyph on pages)
         #[arg(long, value_enum, default_value = "first")]
         hand: HandArg,
     },
@@ -869,7 +869,7 @@ fn synth(
     let progress = |done: usize| bar.set_position(done as u64);
     match kind {
         SynthKind::Glyphs => hpl_synth::write_glyphs(out, count, seed, hand, &progress)?,
-        SynthKind::Sheets => hpl_synth::write_pages(out, count, seed, mode, &progress)?,
+        SynthKind::Sheets => hpl_synth::write_pages(out, count, seed, mode, hand, &progress)?,
     }
     bar.finish_and_clear();
     eprintln!("wrote {count} files to {}", out.display());

@@ -83,9 +83,16 @@ pub fn render_glyph_by(hand: Hand, symbol: Symbol, seed: u64) -> RgbImage {
 /// `mode` `None` picks sheet or cards with equal probability. Boxes are tight boxes of each
 /// glyph's ink in the returned image, in program order; `image` of the truth is left empty.
 pub fn render_page(seed: u64, mode: Option<LayoutMode>) -> (RgbImage, GroundTruth) {
+    render_page_by(Hand::First, seed, mode)
+}
+
+/// [`render_page`] with the glyphs drawn by `hand` ([`Hand::Both`]: a coin per glyph). The
+/// scene (table, paper, light, camera) is drawn the same way for both generators, so a page of
+/// the first hand is the one [`render_page`] gives.
+pub fn render_page_by(hand: Hand, seed: u64, mode: Option<LayoutMode>) -> (RgbImage, GroundTruth) {
     let portrait = util::mix(seed, 0x0f1e) & 1 == 1;
     let (w, h) = if portrait { (1200, 1600) } else { (1600, 1200) };
-    render_page_sized(seed, mode, w, h)
+    page::render_page_sized(seed, mode, w, h, hand)
 }
 
 /// Same as [`render_page`] with an explicit output size.
@@ -95,7 +102,7 @@ pub fn render_page_sized(
     width: u32,
     height: u32,
 ) -> (RgbImage, GroundTruth) {
-    page::render_page_sized(seed, mode, width, height)
+    page::render_page_sized(seed, mode, width, height, Hand::First)
 }
 
 /// Writes `out/<symbol id>/NNNNN.png`: `count` glyph crops spread evenly over the six classes.
@@ -143,19 +150,20 @@ pub fn page_quality(page_seed: u64) -> u8 {
 }
 
 /// Writes `out/page_NNNNN.jpg` and `out/page_NNNNN.json` (the [`GroundTruth`]) for `count`
-/// pages, JPEG quality 75–92, reproducible for a seed.
+/// pages, JPEG quality 75–92, reproducible for a seed, their glyphs drawn by `hand`.
 pub fn write_pages(
     out: &Path,
     count: usize,
     seed: u64,
     mode: Option<LayoutMode>,
+    hand: Hand,
     progress: &(dyn Fn(usize) + Sync),
 ) -> Result<(), SynthError> {
     std::fs::create_dir_all(out)?;
     let done = AtomicUsize::new(0);
     (0..count).into_par_iter().try_for_each(|i| {
         let page_seed = page_seed(seed, i);
-        let (img, mut truth) = render_page(page_seed, mode);
+        let (img, mut truth) = render_page_by(hand, page_seed, mode);
         let name = format!("page_{i:05}.jpg");
         truth.image = name.clone();
         let quality = page_quality(page_seed);

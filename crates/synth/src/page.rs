@@ -410,15 +410,21 @@ struct Placed {
 }
 
 /// Renders one layout attempt; `None` if the result breaks an invariant.
-fn attempt(seed: u64, mode: LayoutMode, w: u32, h: u32) -> Option<(RgbImage, GroundTruth)> {
+fn attempt(
+    seed: u64,
+    mode: LayoutMode,
+    w: u32,
+    h: u32,
+    hand: crate::Hand,
+) -> Option<(RgbImage, GroundTruth)> {
     let mut rng = Rng::seed_from_u64(seed);
     let long = w.max(h) as f32;
     let mut inks = vec![Ink::random(&mut rng)];
     let mut placed: Vec<Placed> = vec![];
     let mut marks: Vec<Mark> = vec![];
     let scene = match mode {
-        LayoutMode::Sheet => sheet(&mut rng, w, h, &mut inks, &mut placed, &mut marks)?,
-        LayoutMode::Cards => cards(&mut rng, w, h, &mut inks, &mut placed)?,
+        LayoutMode::Sheet => sheet(&mut rng, w, h, &mut inks, &mut placed, &mut marks, hand)?,
+        LayoutMode::Cards => cards(&mut rng, w, h, &mut inks, &mut placed, hand)?,
     };
     let mut canvas = scene.render_background(w, h);
     for (g, c, s, ink, alpha) in &marks {
@@ -511,6 +517,22 @@ fn scene_tags(scene: &Scene, inks: &[Ink], effects: &Effects) -> Vec<String> {
     tags
 }
 
+/// A glyph of `symbol` by `hand`. The first generator draws from the page's own stream, as it
+/// always has (pages of the first hand do not change); the second from a seed drawn from it;
+/// [`crate::Hand::Both`] tosses a coin per glyph.
+fn draw_glyph(hand: crate::Hand, symbol: Symbol, rng: &mut Rng) -> Glyph {
+    let second = match hand {
+        crate::Hand::First => false,
+        crate::Hand::Second => true,
+        crate::Hand::Both => chance(rng, 0.5),
+    };
+    if second {
+        crate::second_hand::glyph(symbol, rng.random::<u64>())
+    } else {
+        strokes::generate(symbol, rng)
+    }
+}
+
 fn random_symbol(rng: &mut Rng) -> Symbol {
     Symbol::ALL[rng.random_range(0..Symbol::ALL.len())]
 }
@@ -524,6 +546,7 @@ fn sheet(
     inks: &mut Vec<Ink>,
     placed: &mut Vec<Placed>,
     marks: &mut Vec<Mark>,
+    hand: crate::Hand,
 ) -> Option<Scene> {
     let frame_portrait = h > w;
     let portrait = if chance(rng, 0.65) {
@@ -584,7 +607,7 @@ fn sheet(
         let mut row = vec![];
         for _ in 0..n {
             let symbol = random_symbol(rng);
-            let glyph = strokes::generate(symbol, rng);
+            let glyph = draw_glyph(hand, symbol, rng);
             let (x0, y0, x1, y1) = glyph.bounds();
             row.push(Item {
                 symbol,
@@ -798,6 +821,7 @@ fn cards(
     h: u32,
     inks: &mut Vec<Ink>,
     placed: &mut Vec<Placed>,
+    hand: crate::Hand,
 ) -> Option<Scene> {
     let n = int(rng, 2, 10);
     let n_rows = if n <= 3 {
@@ -865,7 +889,7 @@ fn cards(
                 paper: Paper::random_card(rng),
             };
             let symbol = random_symbol(rng);
-            let glyph = strokes::generate(symbol, rng);
+            let glyph = draw_glyph(hand, symbol, rng);
             let (x0, y0, x1, y1) = glyph.bounds();
             let size = (cw * uni(rng, 0.5, 0.8))
                 .min(0.8 * cw / (x1 - x0).max(0.05))
@@ -920,6 +944,7 @@ pub(crate) fn render_page_sized(
     mode: Option<LayoutMode>,
     w: u32,
     h: u32,
+    hand: crate::Hand,
 ) -> (RgbImage, GroundTruth) {
     let (w, h) = (w.max(64), h.max(64));
     let mut rng = Rng::seed_from_u64(mix(seed, 0x9a9e));
@@ -929,7 +954,7 @@ pub(crate) fn render_page_sized(
         LayoutMode::Cards
     });
     for attempt_no in 0..32u64 {
-        if let Some(r) = attempt(mix(seed, 1000 + attempt_no), mode, w, h) {
+        if let Some(r) = attempt(mix(seed, 1000 + attempt_no), mode, w, h, hand) {
             return r;
         }
     }

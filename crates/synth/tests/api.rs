@@ -101,7 +101,15 @@ fn write_glyphs_layout_and_reproducibility() {
 #[test]
 fn write_pages_writes_jpeg_and_truth() {
     let d = tempfile::tempdir().unwrap();
-    hpl_synth::write_pages(d.path(), 1, 9, Some(LayoutMode::Cards), &|_| {}).unwrap();
+    hpl_synth::write_pages(
+        d.path(),
+        1,
+        9,
+        Some(LayoutMode::Cards),
+        hpl_synth::Hand::First,
+        &|_| {},
+    )
+    .unwrap();
     let json = std::fs::read_to_string(d.path().join("page_00000.json")).unwrap();
     let truth: hpl_core::GroundTruth = serde_json::from_str(&json).unwrap();
     assert_eq!(truth.image, "page_00000.jpg");
@@ -177,5 +185,21 @@ fn the_second_hand_draws_other_glyphs_and_both_hands_take_turns() {
         let expected = if (i / 6) % 2 == 0 { &dirs[0] } else { &dirs[1] };
         assert_eq!(file(&dirs[2]), file(expected), "item {i}");
         assert_ne!(file(&dirs[0]), file(&dirs[1]), "item {i}");
+    }
+}
+
+#[test]
+fn pages_of_the_first_hand_are_unchanged_and_the_second_hand_draws_other_glyphs() {
+    use hpl_synth::{Hand, render_page, render_page_by};
+    for seed in [3u64, 4] {
+        let (first, truth) = render_page_by(Hand::First, seed, None);
+        let (plain, plain_truth) = render_page(seed, None);
+        assert_eq!(first, plain);
+        assert_eq!(truth, plain_truth);
+        let (second, second_truth) = render_page_by(Hand::Second, seed, None);
+        assert_ne!(first, second, "seed {seed}");
+        // The same kind of scene, read the same way: a program of glyphs in reading order.
+        assert_eq!(second_truth.mode, truth.mode, "seed {seed}");
+        assert!(!second_truth.symbols.is_empty(), "seed {seed}");
     }
 }
