@@ -262,42 +262,58 @@ pub fn strength(rgb: &image::RgbImage, params: Params) -> Strength {
     // Each column's block, looked up rather than divided per pixel.
     let xs_block: Vec<u32> = (0..w).map(|x| (x / block) as u32).collect();
     let mut strength = vec![0u8; w * h];
-    let mut hist = [0u32; 256];
     let mut block_ink = vec![0u16; bw * bh];
-    // The grid is interpolated between block rows once per pixel row (`col`), then along it.
-    let mut col = [vec![0f32; bw], vec![0f32; bw], vec![0f32; bw]];
-    for y in 0..h {
-        let (y0, y1, fy) = interp_index(y, block, bh);
-        for (c, col) in col.iter_mut().enumerate() {
-            let (top, bot) = (
-                &bg[c][y0 * bw..(y0 + 1) * bw],
-                &bg[c][y1 * bw..(y1 + 1) * bw],
-            );
-            for ((v, &t), &b) in col.iter_mut().zip(top).zip(bot) {
-                *v = t + (b - t) * fy;
-            }
-        }
-        let row = &data[y * w * 3..(y + 1) * w * 3];
-        let out = &mut strength[y * w..(y + 1) * w];
-        let block_row = (y / block) * bw;
-        for (x, p) in row.chunks_exact(3).enumerate() {
-            let (x0, x1, fx) = xs[x];
-            let mut s = 0f32;
-            for c in 0..3 {
-                let g = &col[c];
-                let b = g[x0] + (g[x1] - g[x0]) * fx;
-                let d = (b - p[c] as f32) / b;
-                if d > s {
-                    s = d;
+    // Rows of blocks are independent (each has its own row of block counts and a histogram that
+    // is added up after), so they are shared out between threads.
+    let band_hists: Vec<[u32; 256]> = strength
+        .par_chunks_mut(block * w)
+        .zip(block_ink.par_chunks_mut(bw))
+        .enumerate()
+        .map(|(by, (band, band_ink))| {
+            let mut hist = [0u32; 256];
+            // The grid is interpolated between block rows once per pixel row (`col`), then
+            // along it.
+            let mut col = [vec![0f32; bw], vec![0f32; bw], vec![0f32; bw]];
+            for (dy, out) in band.chunks_exact_mut(w).enumerate() {
+                let y = by * block + dy;
+                let (y0, y1, fy) = interp_index(y, block, bh);
+                for (c, col) in col.iter_mut().enumerate() {
+                    let (top, bot) = (
+                        &bg[c][y0 * bw..(y0 + 1) * bw],
+                        &bg[c][y1 * bw..(y1 + 1) * bw],
+                    );
+                    for ((v, &t), &b) in col.iter_mut().zip(top).zip(bot) {
+                        *v = t + (b - t) * fy;
+                    }
+                }
+                let row = &data[y * w * 3..(y + 1) * w * 3];
+                for (x, p) in row.chunks_exact(3).enumerate() {
+                    let (x0, x1, fx) = xs[x];
+                    let mut s = 0f32;
+                    for c in 0..3 {
+                        let g = &col[c];
+                        let b = g[x0] + (g[x1] - g[x0]) * fx;
+                        let d = (b - p[c] as f32) / b;
+                        if d > s {
+                            s = d;
+                        }
+                    }
+                    let v = (s * 255.0).clamp(0.0, 255.0) as u8;
+                    out[x] = v;
+                    hist[v as usize] += 1;
+                    if v >= INK_EVIDENCE {
+                        let bi = xs_block[x] as usize;
+                        band_ink[bi] = band_ink[bi].saturating_add(1);
+                    }
                 }
             }
-            let v = (s * 255.0).clamp(0.0, 255.0) as u8;
-            out[x] = v;
-            hist[v as usize] += 1;
-            if v >= INK_EVIDENCE {
-                let bi = block_row + xs_block[x] as usize;
-                block_ink[bi] = block_ink[bi].saturating_add(1);
-            }
+            hist
+        })
+        .collect();
+    let mut hist = [0u32; 256];
+    for band in &band_hists {
+        for (t, &c) in hist.iter_mut().zip(band) {
+            *t += c;
         }
     }
 
