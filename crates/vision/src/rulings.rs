@@ -53,10 +53,19 @@ pub fn remove_rulings_detected_on(
     span: (usize, usize),
     frac: f32,
 ) {
-    remove_horizontal(ink, Some(detect), w, h, span.0, frac, 7, 1);
+    // The lines depend only on `detect`, which clearing leaves alone: both families are found
+    // first, side by side, then cleared in the same order as one by one.
+    let (rows, cols) = rayon::join(
+        || lines_found_on(detect, w, h, span.0, frac),
+        || lines_found_on(&transpose(detect, w, h), h, w, span.1, frac),
+    );
+    for &line in &rows {
+        clear_line(ink, w, h, line, 7);
+    }
     let mut t = transpose(ink, w, h);
-    let td = transpose(detect, w, h);
-    remove_horizontal(&mut t, Some(&td), h, w, span.1, frac, 7, 1);
+    for &line in &cols {
+        clear_line(&mut t, h, w, line, 7);
+    }
     let back = transpose(&t, h, w);
     ink.copy_from_slice(&back);
 }
@@ -74,9 +83,9 @@ pub fn remove_rulings_with(
     max_thickness: usize,
     min_lines: usize,
 ) {
-    remove_horizontal(ink, None, w, h, span.0, frac, max_thickness, min_lines);
+    remove_horizontal(ink, w, h, span.0, frac, max_thickness, min_lines);
     let mut t = transpose(ink, w, h);
-    remove_horizontal(&mut t, None, h, w, span.1, frac, max_thickness, min_lines);
+    remove_horizontal(&mut t, h, w, span.1, frac, max_thickness, min_lines);
     let back = transpose(&t, h, w);
     ink.copy_from_slice(&back);
 }
@@ -191,10 +200,8 @@ fn candidate_lines(
     Some(Candidates { lines, angles, off })
 }
 
-#[allow(clippy::too_many_arguments)]
 fn remove_horizontal(
     ink: &mut [u8],
-    detect: Option<&[u8]>,
     w: usize,
     h: usize,
     span: usize,
@@ -202,11 +209,8 @@ fn remove_horizontal(
     max_thickness: usize,
     min_lines: usize,
 ) {
-    // Lines are found (votes, covered length) on `detect` when given, else on `ink` as it is
-    // being cleared.
-    let Some(Candidates { lines, angles, off }) =
-        candidate_lines(detect.unwrap_or(ink), w, h, span, frac)
-    else {
+    // Lines are found (votes, covered length) on `ink` as it is being cleared.
+    let Some(Candidates { lines, angles, off }) = candidate_lines(ink, w, h, span, frac) else {
         return;
     };
     if min_lines > 1 {
@@ -219,7 +223,7 @@ fn remove_horizontal(
             let mut best = (0usize, 0f32);
             for &(s, c) in &angles[k.saturating_sub(1)..=(k + 1).min(ANGLE_STEPS - 1)] {
                 for d in [-1.5f32, -0.75, 0.0, 0.75, 1.5] {
-                    let len = covered_length(detect.unwrap_or(ink), w, h, s, c, rho0 + d);
+                    let len = covered_length(ink, w, h, s, c, rho0 + d);
                     if len > best.0 {
                         best = (len, (rho0 + d + (w as f32 / 2.0) * s) / c);
                     }
@@ -243,72 +247,97 @@ fn remove_horizontal(
         }
     }
     for (k, r) in lines {
-        let (len, s, c, rho_full) = refine_line(detect.unwrap_or(ink), w, h, &angles, k, r, off);
+        let (len, s, c, rho_full) = refine_line(ink, w, h, &angles, k, r, off);
         if (len as f32) < frac * span as f32 {
             continue;
         }
-        // Walk along the line in both directions from its best-covered point, tracking a
-        // small drift (angle quantisation, paper curl, lens distortion): the centre of the thin
-        // ink near the prediction pulls the track, by at most ±5 px in all.
-        let x_mid = best_anchor(ink, w, h, s, c, rho_full);
-        // Two walks: the first measures the line's own thickness (median cross-run), the
-        // second clears only runs at most 2 px thicker — a glyph stroke lying along a ruling
-        // (the arm of ↰ on a line) is thicker than the ruling and survives.
-        let mut runs: Vec<usize> = Vec::new();
-        let mut limit = max_thickness;
-        for pass in 0..2 {
-            if pass == 1 {
-                if runs.is_empty() {
-                    break;
-                }
-                runs.sort_unstable();
-                limit = (runs[runs.len() / 2] + 3).min(max_thickness);
+        clear_line(ink, w, h, (s, c, rho_full), max_thickness);
+    }
+}
+
+/// The lines of the horizontal family found on `found_on`, refined, that cover at least `frac`
+/// of `span`: each as `(sin, cos, rho)` at full resolution.
+fn lines_found_on(found_on: &[u8], w: usize, h: usize, span: usize, frac: f32) -> Vec<Line> {
+    let Some(Candidates { lines, angles, off }) = candidate_lines(found_on, w, h, span, frac)
+    else {
+        return Vec::new();
+    };
+    lines
+        .into_iter()
+        .filter_map(|(k, r)| {
+            let (len, s, c, rho) = refine_line(found_on, w, h, &angles, k, r, off);
+            ((len as f32) >= frac * span as f32).then_some((s, c, rho))
+        })
+        .collect()
+}
+
+/// A line as `(sin, cos, rho)`: its centre is at `y = (rho + x · sin) / cos`.
+type Line = (f32, f32, f32);
+
+/// Clears one ruling from `ink`: the thin ink runs across it along its track.
+fn clear_line(ink: &mut [u8], w: usize, h: usize, line: Line, max_thickness: usize) {
+    let (s, c, rho_full) = line;
+    // Walk along the line in both directions from its best-covered point, tracking a
+    // small drift (angle quantisation, paper curl, lens distortion): the centre of the thin
+    // ink near the prediction pulls the track, by at most ±5 px in all.
+    let x_mid = best_anchor(ink, w, h, s, c, rho_full);
+    // Two walks: the first measures the line's own thickness (median cross-run), the
+    // second clears only runs at most 2 px thicker — a glyph stroke lying along a ruling
+    // (the arm of ↰ on a line) is thicker than the ruling and survives.
+    let mut runs: Vec<usize> = Vec::new();
+    let mut limit = max_thickness;
+    for pass in 0..2 {
+        if pass == 1 {
+            if runs.is_empty() {
+                break;
             }
-            for dir in [1i64, -1] {
-                let mut drift = 0f32;
-                let mut x = if dir == 1 {
-                    x_mid as i64
-                } else {
-                    x_mid as i64 - 1
-                };
-                while x >= 0 && (x as usize) < w {
-                    let xu = x as usize;
-                    let yf = (rho_full + xu as f32 * s) / c + drift;
-                    x += dir;
-                    if yf < -4.0 || yf > h as f32 + 4.0 {
+            runs.sort_unstable();
+            limit = (runs[runs.len() / 2] + 3).min(max_thickness);
+        }
+        for dir in [1i64, -1] {
+            let mut drift = 0f32;
+            let mut x = if dir == 1 {
+                x_mid as i64
+            } else {
+                x_mid as i64 - 1
+            };
+            while x >= 0 && (x as usize) < w {
+                let xu = x as usize;
+                let yf = (rho_full + xu as f32 * s) / c + drift;
+                x += dir;
+                if yf < -4.0 || yf > h as f32 + 4.0 {
+                    continue;
+                }
+                let yc = yf.round() as i64;
+                let mut sum = 0f32;
+                let mut n = 0f32;
+                let mut y = (yc - 3).max(0);
+                while y <= (yc + 3).min(h as i64 - 1) {
+                    let yu = y as usize;
+                    if ink[yu * w + xu] == 0 {
+                        y += 1;
                         continue;
                     }
-                    let yc = yf.round() as i64;
-                    let mut sum = 0f32;
-                    let mut n = 0f32;
-                    let mut y = (yc - 3).max(0);
-                    while y <= (yc + 3).min(h as i64 - 1) {
-                        let yu = y as usize;
-                        if ink[yu * w + xu] == 0 {
-                            y += 1;
-                            continue;
-                        }
-                        let (top, bot) = run_extent(ink, w, h, xu, yu, max_thickness);
-                        if bot - top < max_thickness {
-                            let centre = (top + bot) as f32 / 2.0;
-                            sum += centre;
-                            n += 1.0;
-                            if (centre - yf).abs() <= 2.5 {
-                                if pass == 0 {
-                                    runs.push(bot - top);
-                                } else if bot - top < limit {
-                                    for yy in top..=bot {
-                                        ink[yy * w + xu] = 0;
-                                    }
+                    let (top, bot) = run_extent(ink, w, h, xu, yu, max_thickness);
+                    if bot - top < max_thickness {
+                        let centre = (top + bot) as f32 / 2.0;
+                        sum += centre;
+                        n += 1.0;
+                        if (centre - yf).abs() <= 2.5 {
+                            if pass == 0 {
+                                runs.push(bot - top);
+                            } else if bot - top < limit {
+                                for yy in top..=bot {
+                                    ink[yy * w + xu] = 0;
                                 }
                             }
                         }
-                        y = bot as i64 + 1;
                     }
-                    if n > 0.0 {
-                        let pull = sum / n - yf;
-                        drift = (drift + 0.3 * pull).clamp(-5.0, 5.0);
-                    }
+                    y = bot as i64 + 1;
+                }
+                if n > 0.0 {
+                    let pull = sum / n - yf;
+                    drift = (drift + 0.3 * pull).clamp(-5.0, 5.0);
                 }
             }
         }
