@@ -57,7 +57,7 @@ enum HandArg {
     First,
     /// The second, independently written generator (`hpl_synth::second_hand`)
     Second,
-    /// Both in turn, half the glyphs of each symbol each
+    /// Both: in turn for glyph sets, a coin per glyph on pages
     Both,
 }
 

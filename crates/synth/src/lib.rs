@@ -67,8 +67,10 @@ pub enum Hand {
     First,
     /// [`second_hand`], written independently of the first from the same description.
     Second,
-    /// Both in turn: item `i` of a set is drawn by the first when `(i / 6)` is even, by the
-    /// second otherwise, so each symbol gets half of each.
+    /// Both. In a glyph set ([`write_glyphs`]) item `i` is drawn by the first when `(i / 6)` is
+    /// even and by the second otherwise (each symbol gets half of each when the count is a
+    /// multiple of 12); a single glyph ([`render_glyph_by`]) by the seed's lowest bit; on a page
+    /// ([`render_page_by`]) a coin is tossed per glyph.
     Both,
 }
 
@@ -86,9 +88,11 @@ pub fn render_page(seed: u64, mode: Option<LayoutMode>) -> (RgbImage, GroundTrut
     render_page_by(Hand::First, seed, mode)
 }
 
-/// [`render_page`] with the glyphs drawn by `hand` ([`Hand::Both`]: a coin per glyph). The
-/// scene (table, paper, light, camera) is drawn the same way for both generators, so a page of
-/// the first hand is the one [`render_page`] gives.
+/// [`render_page`] with the glyphs drawn by `hand` ([`Hand::Both`]: a coin per glyph). Scenes
+/// (table, paper, light, camera) come from the same distributions for both generators, but not
+/// the same scene for a seed: the second hand takes its own draws from the page's random stream.
+/// The first hand draws from that stream exactly as before the second existed, so first-hand
+/// pages (what [`render_page`] gives) have not changed.
 pub fn render_page_by(hand: Hand, seed: u64, mode: Option<LayoutMode>) -> (RgbImage, GroundTruth) {
     let portrait = util::mix(seed, 0x0f1e) & 1 == 1;
     let (w, h) = if portrait { (1200, 1600) } else { (1600, 1200) };

@@ -119,7 +119,7 @@ pub fn glyph(symbol: Symbol, seed: u64) -> Glyph {
     let mut d = Dice(ChaCha8Rng::seed_from_u64(
         seed.rotate_left(17) ^ salt ^ 0x5ec0_d4a2,
     ));
-    let hand = Hand::new(&mut d);
+    let hand = ChildHand::new(&mut d);
     let sketch = match symbol {
         Symbol::Up => straight(&mut d, &hand, -1.0),
         Symbol::Down => straight(&mut d, &hand, 1.0),
@@ -258,7 +258,7 @@ fn end_tangent(path: &[P], back: f32) -> P {
 // ---------------------------------------------------------------------------------------------
 // The child's hand
 
-struct Hand {
+struct ChildHand {
     pressure: f32,
     wobble: f32,
     wobble_freq: (f32, f32),
@@ -266,15 +266,15 @@ struct Hand {
     right_handed: bool,
 }
 
-impl Hand {
-    fn new(d: &mut Dice) -> Hand {
+impl ChildHand {
+    fn new(d: &mut Dice) -> ChildHand {
         let wobble = if d.chance(0.1) {
             d.u(0.018, 0.026)
         } else {
             d.log_u(0.002, 0.018)
         };
         let f0 = d.u(0.7, 1.6);
-        Hand {
+        ChildHand {
             pressure: d.u(0.45, 0.95),
             wobble,
             wobble_freq: (f0, f0 + d.u(0.5, 1.4)),
@@ -447,7 +447,7 @@ fn slant_matrix(angle: f32, width: f32, shear: f32) -> [f32; 4] {
 }
 
 /// `up` (`dy` = −1) or `down` (`dy` = +1).
-fn straight(d: &mut Dice, hand: &Hand, dy: f32) -> Sketch {
+fn straight(d: &mut Dice, hand: &ChildHand, dy: f32) -> Sketch {
     let heading0 = dy * FRAC_PI_2 + d.normal(deg(3.0)).clamp(deg(-8.0), deg(8.0));
     let length = 1.0;
     let start = (0.0, -dy * length / 2.0);
@@ -482,7 +482,7 @@ fn straight(d: &mut Dice, hand: &Hand, dy: f32) -> Sketch {
 }
 
 /// `forward_right` (`s` = +1) or `forward_left` (`s` = −1).
-fn corner_arrow(d: &mut Dice, hand: &Hand, s: f32) -> Sketch {
+fn corner_arrow(d: &mut Dice, hand: &ChildHand, s: f32) -> Sketch {
     let mut lh = 1.0;
     let lv = d.log_u(0.45, 1.7);
     // Lean of the first leg towards the turn, and the final heading below the horizontal
@@ -582,7 +582,7 @@ fn corner_arrow(d: &mut Dice, hand: &Hand, s: f32) -> Sketch {
 }
 
 /// `rotate_right` (`s` = +1, clockwise on screen) or `rotate_left` (`s` = −1).
-fn loop_arrow(d: &mut Dice, hand: &Hand, s: f32) -> Sketch {
+fn loop_arrow(d: &mut Dice, hand: &ChildHand, s: f32) -> Sketch {
     let radius = 0.5;
     let psi = if d.chance(0.5) {
         -FRAC_PI_2 + d.u(deg(-45.0), deg(45.0))
@@ -669,7 +669,7 @@ fn loop_arrow(d: &mut Dice, hand: &Hand, s: f32) -> Sketch {
 // Heads
 
 /// A barb from the apex outwards along `dir`, bowed sideways by `bend` of its length.
-fn barb(hand: &Hand, d: &mut Dice, apex: P, dir: P, length: f32, bend: f32) -> Vec<P> {
+fn barb(hand: &ChildHand, d: &mut Dice, apex: P, dir: P, length: f32, bend: f32) -> Vec<P> {
     let n = ((length / RAW_STEP).ceil() as usize).max(3);
     let side = (-dir.1, dir.0);
     let pts: Vec<P> = (0..=n)
@@ -690,7 +690,7 @@ fn reversed(mut p: Vec<P>) -> Vec<P> {
 }
 
 /// A straight-ish line from `a` to `b` with a small bow.
-fn line(hand: &Hand, d: &mut Dice, a: P, b: P, bow: f32) -> Vec<P> {
+fn line(hand: &ChildHand, d: &mut Dice, a: P, b: P, bow: f32) -> Vec<P> {
     let l = len(sub(b, a));
     barb(hand, d, a, norm(sub(b, a)), l, bow)
 }
@@ -732,7 +732,7 @@ fn blob_polygon(d: &mut Dice, c: P, r: f32) -> Vec<P> {
 /// Attaches a head to the end of `body` and decides the stroke order.
 fn attach_head(
     d: &mut Dice,
-    hand: &Hand,
+    hand: &ChildHand,
     body: Vec<P>,
     mut body_strokes: Vec<Vec<P>>,
     spec: &HeadSpec,
@@ -1042,7 +1042,7 @@ fn pen_habits(d: &mut Dice, strokes: &mut [Vec<P>]) {
 }
 
 /// Pressure profile along a stroke of `n` points.
-fn pressures(d: &mut Dice, hand: &Hand, n: usize) -> Vec<f32> {
+fn pressures(d: &mut Dice, hand: &ChildHand, n: usize) -> Vec<f32> {
     let base = hand.pressure * d.u(0.9, 1.1);
     let ramp = d.u(0.03, 0.12);
     let ramp_from = d.u(0.45, 0.8);
@@ -1070,7 +1070,7 @@ fn pressures(d: &mut Dice, hand: &Hand, n: usize) -> Vec<f32> {
         .collect()
 }
 
-fn finish(mut sk: Sketch, d: &mut Dice, hand: &Hand) -> Glyph {
+fn finish(mut sk: Sketch, d: &mut Dice, hand: &ChildHand) -> Glyph {
     pen_habits(d, &mut sk.strokes);
     let [a, b, c, e] = sk.affine;
     let f = |p: P| (a * p.0 + b * p.1, c * p.0 + e * p.1);

@@ -157,12 +157,7 @@ fn pages_name_their_scene_conditions() {
 fn the_second_hand_draws_other_glyphs_and_both_hands_take_turns() {
     use hpl_synth::{Hand, render_glyph, render_glyph_by};
     for s in Symbol::ALL {
-        let first = render_glyph_by(Hand::First, s, 10);
-        assert_eq!(
-            first,
-            render_glyph(s, 10),
-            "{s}: the first hand is render_glyph"
-        );
+        let first = render_glyph(s, 10);
         assert_ne!(first, render_glyph_by(Hand::Second, s, 10), "{s}");
         assert_eq!(render_glyph_by(Hand::Both, s, 10), first, "{s}: even seed");
         assert_eq!(
@@ -189,17 +184,25 @@ fn the_second_hand_draws_other_glyphs_and_both_hands_take_turns() {
 }
 
 #[test]
-fn pages_of_the_first_hand_are_unchanged_and_the_second_hand_draws_other_glyphs() {
+fn pages_of_the_second_hand_are_other_pages_with_their_own_truth() {
     use hpl_synth::{Hand, render_page, render_page_by};
+    let brightness = |p: &image::Rgb<u8>| p.0.iter().map(|&c| c as u32).sum::<u32>();
     for seed in [3u64, 4] {
-        let (first, truth) = render_page_by(Hand::First, seed, None);
-        let (plain, plain_truth) = render_page(seed, None);
-        assert_eq!(first, plain);
-        assert_eq!(truth, plain_truth);
-        let (second, second_truth) = render_page_by(Hand::Second, seed, None);
+        let (first, _) = render_page(seed, None);
+        let (second, truth) = render_page_by(Hand::Second, seed, None);
         assert_ne!(first, second, "seed {seed}");
-        // The same kind of scene, read the same way: a program of glyphs in reading order.
-        assert_eq!(second_truth.mode, truth.mode, "seed {seed}");
-        assert!(!second_truth.symbols.is_empty(), "seed {seed}");
+        assert!(!truth.symbols.is_empty(), "seed {seed}");
+        // Every glyph of the truth lies inside the picture and its box holds both ink and
+        // paper: a clear step between its darkest and brightest pixels.
+        for t in &truth.symbols {
+            let b = t.bbox;
+            assert!(b.x1 <= second.width() && b.y1 <= second.height(), "{b:?}");
+            let levels: Vec<u32> = (b.y0..b.y1)
+                .flat_map(|y| (b.x0..b.x1).map(move |x| (x, y)))
+                .map(|(x, y)| brightness(second.get_pixel(x, y)))
+                .collect();
+            let (lo, hi) = (levels.iter().min().unwrap(), levels.iter().max().unwrap());
+            assert!(hi - lo > 60, "seed {seed}: no ink in {b:?} ({lo}..{hi})");
+        }
     }
 }

@@ -274,33 +274,35 @@ pub(crate) fn downscale(src: &RgbImage, nw: u32, nh: u32) -> RgbImage {
     // vectorises), then each output pixel sums its one or few columns of that row sum: the
     // same integer sums as adding each output pixel's rectangle, in far fewer steps. Output
     // rows are independent and shared out between threads.
-    out.par_chunks_mut(nw_u * 3).enumerate().for_each_init(
-        || vec![0u32; sw * 3],
-        |rows_sum, (y, orow)| {
-            let y0 = y * sh / nh_u;
-            let y1 = ((y + 1) * sh / nh_u).max(y0 + 1).min(sh);
-            rows_sum.fill(0);
-            for yy in y0..y1 {
-                let row = &data[yy * sw * 3..(yy + 1) * sw * 3];
-                for (sum, &v) in rows_sum.iter_mut().zip(row) {
-                    *sum += v as u32;
+    out.par_chunks_mut((nw_u * 3).max(1))
+        .enumerate()
+        .for_each_init(
+            || vec![0u32; sw * 3],
+            |rows_sum, (y, orow)| {
+                let y0 = y * sh / nh_u;
+                let y1 = ((y + 1) * sh / nh_u).max(y0 + 1).min(sh);
+                rows_sum.fill(0);
+                for yy in y0..y1 {
+                    let row = &data[yy * sw * 3..(yy + 1) * sw * 3];
+                    for (sum, &v) in rows_sum.iter_mut().zip(row) {
+                        *sum += v as u32;
+                    }
                 }
-            }
-            let rows = y1 - y0;
-            for (o, &(a, b)) in orow.chunks_exact_mut(3).zip(&sx) {
-                let mut sum = [0u32; 3];
-                for p in rows_sum[a * 3..b * 3].chunks_exact(3) {
-                    sum[0] += p[0];
-                    sum[1] += p[1];
-                    sum[2] += p[2];
+                let rows = y1 - y0;
+                for (o, &(a, b)) in orow.chunks_exact_mut(3).zip(&sx) {
+                    let mut sum = [0u32; 3];
+                    for p in rows_sum[a * 3..b * 3].chunks_exact(3) {
+                        sum[0] += p[0];
+                        sum[1] += p[1];
+                        sum[2] += p[2];
+                    }
+                    let r = &recip[rows * (b - a)];
+                    for c in 0..3 {
+                        o[c] = r.rounded_mean(sum[c]) as u8;
+                    }
                 }
-                let r = &recip[rows * (b - a)];
-                for c in 0..3 {
-                    o[c] = r.rounded_mean(sum[c]) as u8;
-                }
-            }
-        },
-    );
+            },
+        );
     RgbImage::from_raw(nw, nh, out).expect("buffer size matches")
 }
 

@@ -266,8 +266,8 @@ pub fn strength(rgb: &image::RgbImage, params: Params) -> Strength {
     // Rows of blocks are independent (each has its own row of block counts and a histogram that
     // is added up after), so they are shared out between threads.
     let band_hists: Vec<[u32; 256]> = strength
-        .par_chunks_mut(block * w)
-        .zip(block_ink.par_chunks_mut(bw))
+        .par_chunks_mut((block * w).max(1))
+        .zip(block_ink.par_chunks_mut(bw.max(1)))
         .enumerate()
         .map(|(by, (band, band_ink))| {
             let mut hist = [0u32; 256];
@@ -345,7 +345,7 @@ fn block_upper_quartiles(
 ) -> [Vec<u8>; 3] {
     let mut cells = vec![[0u8; 3]; bw * bh];
     cells
-        .par_chunks_mut(bw)
+        .par_chunks_mut(bw.max(1))
         .enumerate()
         .for_each(|(by, out)| quartile_row(data, w, h, block, by, out));
     let channel = |c: usize| cells.iter().map(|q| q[c]).collect::<Vec<u8>>();
@@ -451,10 +451,10 @@ pub fn median_filter(src: &[u8], w: usize, h: usize, r: usize) -> Vec<u8> {
         let columns = (2 * r) / step + 1;
         let rank = rows.len() * columns / 2;
         for first in sliding.clone().take(step) {
-            let mut fine = [0u16; 256];
-            let mut coarse = [0u16; 16];
-            // Adds (`+1`) or removes (`-1` as `u16::MAX`, wrapping) column `x`'s samples.
-            let count = |fine: &mut [u16; 256], coarse: &mut [u16; 16], x: usize, d: u16| {
+            let mut fine = [0u32; 256];
+            let mut coarse = [0u32; 16];
+            // Adds (`+1`) or removes (`-1` as `u32::MAX`, wrapping) column `x`'s samples.
+            let count = |fine: &mut [u32; 256], coarse: &mut [u32; 16], x: usize, d: u32| {
                 for &yy in &rows {
                     let v = src[yy * w + x] as usize;
                     fine[v] = fine[v].wrapping_add(d);
@@ -470,7 +470,7 @@ pub fn median_filter(src: &[u8], w: usize, h: usize, r: usize) -> Vec<u8> {
                 if x + step >= sliding.end {
                     break;
                 }
-                count(&mut fine, &mut coarse, x - r, u16::MAX);
+                count(&mut fine, &mut coarse, x - r, u32::MAX);
                 count(&mut fine, &mut coarse, x + step + r, 1);
                 x += step;
             }
@@ -480,7 +480,7 @@ pub fn median_filter(src: &[u8], w: usize, h: usize, r: usize) -> Vec<u8> {
 }
 
 /// The value of rank `k` (0-based) in a histogram of bytes with its 16 coarse sums.
-fn rank_of(fine: &[u16; 256], coarse: &[u16; 16], k: usize) -> u8 {
+fn rank_of(fine: &[u32; 256], coarse: &[u32; 16], k: usize) -> u8 {
     let mut below = 0usize;
     for (bin, &c) in coarse.iter().enumerate() {
         if below + c as usize > k {

@@ -2,10 +2,10 @@
 //!
 //! Design choices:
 //! - A row's pixels that are "on" form runs; each run is joined to the runs of the row above
-//!   that it touches (diagonals included) with a union–find over runs. A sheet photo has some
-//!   fifty times fewer runs than inked pixels, and no pixel is looked at twice, so this is much
+//!   that it touches (diagonals included) with a union–find over runs. A sheet photo has far
+//!   fewer runs than inked pixels, and no pixel's neighbours are looked at, so this is much
 //!   quicker than labelling pixel by pixel or flooding from seeds, which look at each pixel's
-//!   neighbours.
+//!   eight neighbours.
 //! - A piece is named by its first run in raster order (the union keeps the smaller index),
 //!   which is the run holding the piece's first pixel in raster order: labels numbered by
 //!   piece come out in the order a pixel-by-pixel two-pass labelling gives them.
