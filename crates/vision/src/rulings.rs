@@ -274,6 +274,20 @@ fn lines_found_on(found_on: &[u8], w: usize, h: usize, span: usize, frac: f32) -
 /// A line as `(sin, cos, rho)`: its centre is at `y = (rho + x · sin) / cos`.
 type Line = (f32, f32, f32);
 
+/// The columns of a walk along a line from `x_mid` to the picture's edge: `x_mid`, `x_mid + 1`,
+/// … for `dir = 1`; `x_mid − 1`, `x_mid − 2`, … for `dir = −1` (nothing when `x_mid` is off the
+/// picture).
+fn outwards(x_mid: usize, w: usize, dir: i64) -> impl Iterator<Item = usize> {
+    let (right, left) = if x_mid <= w {
+        (x_mid..w, 0..x_mid)
+    } else {
+        (0..0, 0..0)
+    };
+    let rightwards = if dir == 1 { right } else { 0..0 };
+    let leftwards = if dir == 1 { 0..0 } else { left };
+    rightwards.chain(leftwards.rev())
+}
+
 /// Clears one ruling from `ink`: the thin ink runs across it along its track.
 fn clear_line(ink: &mut [u8], w: usize, h: usize, line: Line, max_thickness: usize) {
     let (s, c, rho_full) = line;
@@ -296,15 +310,8 @@ fn clear_line(ink: &mut [u8], w: usize, h: usize, line: Line, max_thickness: usi
         }
         for dir in [1i64, -1] {
             let mut drift = 0f32;
-            let mut x = if dir == 1 {
-                x_mid as i64
-            } else {
-                x_mid as i64 - 1
-            };
-            while x >= 0 && (x as usize) < w {
-                let xu = x as usize;
+            for xu in outwards(x_mid, w, dir) {
                 let yf = (rho_full + xu as f32 * s) / c + drift;
-                x += dir;
                 if yf < -4.0 || yf > h as f32 + 4.0 {
                     continue;
                 }
@@ -576,14 +583,7 @@ fn track_line(ink: &[u8], w: usize, h: usize, s: f32, c: f32, rho: f32) -> Vec<O
     }
     for dir in [1i64, -1] {
         let mut drift = start_drift;
-        let mut x = if dir == 1 {
-            x_mid as i64
-        } else {
-            x_mid as i64 - 1
-        };
-        while x >= 0 && (x as usize) < w {
-            let xu = x as usize;
-            x += dir;
+        for xu in outwards(x_mid, w, dir) {
             let yf = predict(xu) + drift;
             if yf < 0.0 || yf > (h - 1) as f32 {
                 continue;
@@ -710,6 +710,18 @@ fn covered_length(ink: &[u8], w: usize, h: usize, s: f32, c: f32, rho: f32) -> u
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn walks_go_outwards_from_the_middle_to_each_edge() {
+        let walk = |x_mid, w, dir| super::outwards(x_mid, w, dir).collect::<Vec<usize>>();
+        assert_eq!(walk(3, 5, 1), [3, 4]);
+        assert_eq!(walk(3, 5, -1), [2, 1, 0]);
+        assert!(walk(5, 5, 1).is_empty());
+        assert_eq!(walk(5, 5, -1), [4, 3, 2, 1, 0]);
+        assert!(walk(0, 5, -1).is_empty());
+        assert!(walk(7, 5, 1).is_empty());
+        assert!(walk(7, 5, -1).is_empty());
+    }
 
     #[test]
     fn crossings_of_perpendicular_lines_do_not_cover_a_line() {
