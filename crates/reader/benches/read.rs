@@ -2,7 +2,7 @@
 //!
 //! The photo is a synthetic 4032×3024 sheet encoded as a quality-90 JPEG, the size a phone takes.
 //! `decode_full_size` is the floor the issue sets: decoding that JPEG at full resolution with the
-//! `image` crate. The pipeline instead decodes at reduced scale in the DCT domain.
+//! `image` crate. The pipeline instead decodes at reduced scale in the DCT domain (`hpl-jpeg`).
 //! Run with `cargo bench -p hpl-reader`.
 
 use hpl_core::LayoutMode;
@@ -47,6 +47,34 @@ fn decode_eighth_scale() -> usize {
     decoder.read_info().expect("header");
     decoder.scale(504, 378).expect("scale");
     decoder.decode().expect("decode").len()
+}
+
+/// The decode inside stage 1: `hpl-jpeg` at 1/2 (2016×1512), as `hpl read` does it.
+#[divan::bench(sample_count = 10)]
+fn decode_half_scale() -> usize {
+    hpl_jpeg::decode(
+        divan::black_box(&fixture().jpeg),
+        hpl_jpeg::Scale::Half,
+        u64::MAX,
+    )
+    .expect("decode")
+    .1
+    .pixels
+    .len()
+}
+
+/// `hpl-jpeg` at 1/8: little more than its entropy decoding, the floor under its other scales.
+#[divan::bench(sample_count = 10)]
+fn decode_eighth_scale_hpl_jpeg() -> usize {
+    hpl_jpeg::decode(
+        divan::black_box(&fixture().jpeg),
+        hpl_jpeg::Scale::Eighth,
+        u64::MAX,
+    )
+    .expect("decode")
+    .1
+    .pixels
+    .len()
 }
 
 /// Stage 1: decoding at reduced scale, EXIF orientation, downscaling to the working size.

@@ -6,14 +6,18 @@
 //! - The pixel count is read from the header and checked against [`LoadOptions::max_pixels`]
 //!   *before* any pixel buffer is allocated (a "decompression bomb" costs nothing). The `image`
 //!   decoders are also given an allocation limit as a second line of defence.
-//! - JPEGs (the phone case) are decoded with `jpeg-decoder` at a reduced scale in the DCT
-//!   domain: the smallest of 1/1, 1/2, 1/4, 1/8 whose result is still at least the working size.
-//!   For a 4032×3024 photo and a 1600-px working size this is 1/2 (2016×1512), which skips most of
-//!   the IDCT and colour-conversion work and a quarter of the memory traffic; the remaining factor
-//!   is done with a box/bilinear area filter (cheap, and exact enough for binarisation).
-//! - EXIF orientation is honoured: for the JPEG path the APP1 block is read by `jpeg-decoder` and
-//!   parsed by `image::metadata::Orientation::from_exif_chunk`; for other formats the `image`
-//!   decoder reports it. The rotation is applied *after* downscaling (same result, less work).
+//! - JPEGs (the phone case) are decoded at a reduced scale in the DCT domain: the smallest of
+//!   1/1, 1/2, 1/4, 1/8 whose result is still at least the working size. For a 4032×3024 photo
+//!   and a 1600-px working size this is 1/2 (2016×1512), which skips most of the IDCT and
+//!   colour-conversion work and three quarters of the memory traffic; the remaining factor is
+//!   done with an area filter (cheap, and exact enough for binarisation). Reduced scales go
+//!   through `hpl-jpeg` (its entropy decoding is faster, and it renders beside the decoding on
+//!   the other core: 22 ms against `jpeg-decoder`'s 37 ms for that photo at 1/2); full size,
+//!   and anything `hpl-jpeg` does not read (progressive, CMYK, …) or finds damaged, through
+//!   `jpeg-decoder`, then `image`.
+//! - EXIF orientation is honoured: for JPEGs the APP1 block is parsed by
+//!   `image::metadata::Orientation::from_exif_chunk`; for other formats the `image` decoder
+//!   reports it. The rotation is applied *after* downscaling (same result, less work).
 //! - Every decoder call runs under `catch_unwind`, so a decoder bug on hostile input becomes a
 //!   [`VisionError::Decode`], never a panic in the caller.
 use crate::{LoadOptions, Photo, VisionError};
@@ -96,7 +100,59 @@ fn guarded<T>(f: impl FnOnce() -> Result<T, VisionError>) -> Result<T, VisionErr
     }
 }
 
+/// The smallest DCT scale denominator (8, 4, 2 or 1) whose result's long side still reaches
+/// the working size.
+fn jpeg_denominator(width: u32, height: u32, options: &LoadOptions) -> u32 {
+    let target = options.working_long_side.max(1);
+    let long = width.max(height);
+    [8u32, 4, 2]
+        .into_iter()
+        .find(|d| long.div_ceil(*d) >= target)
+        .unwrap_or(1)
+}
+
+/// Reduced-scale JPEGs through `hpl-jpeg`, everything else through `jpeg-decoder`.
 fn decode_jpeg(bytes: &[u8], options: &LoadOptions) -> Result<Photo, VisionError> {
+    let header = match hpl_jpeg::read_header(bytes) {
+        Ok(header) => header,
+        Err(_) => return decode_jpeg_decoder(bytes, options),
+    };
+    check_pixels(header.width, header.height, options)?;
+    let scale = match jpeg_denominator(header.width, header.height, options) {
+        8 => hpl_jpeg::Scale::Eighth,
+        4 => hpl_jpeg::Scale::Quarter,
+        2 => hpl_jpeg::Scale::Half,
+        _ => return decode_jpeg_decoder(bytes, options),
+    };
+    let decoded = guarded(|| {
+        hpl_jpeg::decode(bytes, scale, options.max_pixels)
+            .map_err(|e| VisionError::Decode(e.to_string()))
+    });
+    let Ok((header, image)) = decoded else {
+        return decode_jpeg_decoder(bytes, options);
+    };
+    let rgb = if image.channels == 1 {
+        image.pixels.iter().flat_map(|&v| [v, v, v]).collect()
+    } else {
+        image.pixels
+    };
+    let img = RgbImage::from_raw(image.width, image.height, rgb)
+        .ok_or_else(|| VisionError::Decode("damaged JPEG data".to_string()))?;
+    let orientation = header
+        .exif
+        .as_deref()
+        .and_then(Orientation::from_exif_chunk)
+        .unwrap_or(Orientation::NoTransforms);
+    Ok(finish(
+        img,
+        header.width,
+        header.height,
+        orientation,
+        options,
+    ))
+}
+
+fn decode_jpeg_decoder(bytes: &[u8], options: &LoadOptions) -> Result<Photo, VisionError> {
     guarded(|| {
         let mut dec = jpeg_decoder::Decoder::new(Cursor::new(bytes));
         dec.read_info()
@@ -106,16 +162,7 @@ fn decode_jpeg(bytes: &[u8], options: &LoadOptions) -> Result<Photo, VisionError
             .ok_or_else(|| VisionError::Decode("damaged JPEG header".to_string()))?;
         let (fw, fh) = (info.width as u32, info.height as u32);
         check_pixels(fw, fh, options)?;
-        // Smallest DCT scale whose long side still reaches the working size.
-        let target = options.working_long_side.max(1);
-        let long = fw.max(fh);
-        let mut denom = 1u32;
-        for d in [8u32, 4, 2] {
-            if long.div_ceil(d) >= target {
-                denom = d;
-                break;
-            }
-        }
+        let denom = jpeg_denominator(fw, fh, options);
         if denom > 1 {
             let rw = fw.div_ceil(denom).min(u16::MAX as u32) as u16;
             let rh = fh.div_ceil(denom).min(u16::MAX as u32) as u16;

@@ -56,6 +56,40 @@ fn exif_orientation_6_rotates() {
     assert!(p.rgb.get_pixel(10, 10).0[0] > 200);
 }
 
+/// The same through the reduced-scale decoder (`hpl-jpeg`, at 1/2 here).
+#[test]
+fn exif_orientation_6_rotates_at_reduced_scale() {
+    let bytes = with_orientation(&jpeg(&marked(400, 200)), 6);
+    let opts = LoadOptions {
+        working_long_side: 200,
+        ..LoadOptions::default()
+    };
+    let p = load_photo(&bytes, &opts).unwrap();
+    assert_eq!((p.rgb.width(), p.rgb.height()), (100, 200));
+    assert_eq!((p.original_width, p.original_height), (200, 400));
+    assert!(p.rgb.get_pixel(95, 5).0[0] < 60);
+    assert!(p.rgb.get_pixel(5, 5).0[0] > 200);
+}
+
+/// A progressive JPEG (which `hpl-jpeg` leaves to others) is still read, at reduced scale.
+#[test]
+fn progressive_jpegs_are_read_by_the_fallback_decoder() {
+    let img = marked(800, 400);
+    let mut bytes = Vec::new();
+    let mut enc = jpeg_encoder::Encoder::new(&mut bytes, 90);
+    enc.set_progressive(true);
+    enc.encode(img.as_raw(), 800, 400, jpeg_encoder::ColorType::Rgb)
+        .unwrap();
+    let opts = LoadOptions {
+        working_long_side: 200,
+        ..LoadOptions::default()
+    };
+    let p = load_photo(&bytes, &opts).unwrap();
+    assert_eq!((p.rgb.width(), p.rgb.height()), (200, 100));
+    assert!(p.rgb.get_pixel(10, 10).0[0] < 60);
+    assert!(p.rgb.get_pixel(150, 80).0[0] > 200);
+}
+
 #[test]
 fn jpeg_is_downscaled_in_dct_domain() {
     let bytes = jpeg(&marked(2000, 1000));

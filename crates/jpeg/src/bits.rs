@@ -1,0 +1,217 @@
+//! The entropy-coded bit stream: byte stuffing, markers, and running out of data.
+//!
+//! Bits are kept left-aligned in a 64-bit word, so the next code is always its top bits. A
+//! stuffed `FF 00` is one `FF` byte; any other `FF xx` is a marker, where the stream stops and
+//! zero bits are supplied instead (as libjpeg does), so a file cut short decodes to grey below
+//! the cut instead of failing; [`BitReader::overrun`] says how far past the end it went.
+
+/// Reads bits from entropy-coded data.
+pub(crate) struct BitReader<'a> {
+    data: &'a [u8],
+    /// Next unread byte.
+    pos: usize,
+    /// Valid bits, left-aligned.
+    bits: u64,
+    /// How many of `bits` are valid.
+    count: u32,
+    /// Whether a marker (or the end of the data) stopped the stream.
+    stopped: bool,
+    /// Zero bytes supplied after the stream stopped.
+    padded: usize,
+}
+
+impl<'a> BitReader<'a> {
+    /// Starts reading at `pos`.
+    pub(crate) fn new(data: &'a [u8], pos: usize) -> Self {
+        BitReader {
+            data,
+            pos,
+            bits: 0,
+            count: 0,
+            stopped: false,
+            padded: 0,
+        }
+    }
+
+    /// Makes at least 56 bits valid.
+    #[inline(always)]
+    pub(crate) fn refill(&mut self) {
+        if self.count >= 56 {
+            return;
+        }
+        // Fast path: eight bytes with no 0xFF among them are taken whole.
+        if self.pos + 8 <= self.data.len() && !self.stopped {
+            let word = u64::from_be_bytes(
+                self.data[self.pos..self.pos + 8]
+                    .try_into()
+                    .expect("8 bytes"),
+            );
+            // A byte is 0xFF exactly when its complement is 0.
+            let inv = !word;
+            let has_ff = inv.wrapping_sub(0x0101_0101_0101_0101) & !inv & 0x8080_8080_8080_8080;
+            if has_ff == 0 {
+                let take = (63 - self.count) / 8;
+                self.bits |= (word >> (64 - 8 * take)) << (64 - 8 * take - self.count);
+                self.pos += take as usize;
+                self.count += 8 * take;
+                return;
+            }
+        }
+        while self.count < 56 {
+            let byte = self.next_byte();
+            self.bits |= (byte as u64) << (56 - self.count);
+            self.count += 8;
+        }
+    }
+
+    fn next_byte(&mut self) -> u8 {
+        if !self.stopped {
+            if let Some(&b) = self.data.get(self.pos) {
+                if b != 0xFF {
+                    self.pos += 1;
+                    return b;
+                }
+                if self.data.get(self.pos + 1) == Some(&0) {
+                    self.pos += 2;
+                    return 0xFF;
+                }
+            }
+            self.stopped = true;
+        }
+        self.padded += 1;
+        0
+    }
+
+    /// The next 32 bits, without consuming them (valid after [`refill`](Self::refill)).
+    #[inline(always)]
+    pub(crate) fn peek32(&self) -> u32 {
+        (self.bits >> 32) as u32
+    }
+
+    /// Drops `n` bits (at most the valid count).
+    #[inline(always)]
+    pub(crate) fn consume(&mut self, n: u32) {
+        self.bits <<= n;
+        self.count -= n;
+    }
+
+    /// Reads `n` bits, 0–16, as an unsigned value.
+    #[inline(always)]
+    pub(crate) fn take(&mut self, n: u32) -> u32 {
+        if n == 0 {
+            return 0;
+        }
+        let v = (self.bits >> (64 - n)) as u32;
+        self.consume(n);
+        v
+    }
+
+    /// Valid bits left.
+    #[inline(always)]
+    pub(crate) fn count(&self) -> u32 {
+        self.count
+    }
+
+    /// Zero bytes past the stream's end that have been read (not just buffered).
+    pub(crate) fn overrun(&self) -> usize {
+        self.padded.saturating_sub(self.count as usize / 8)
+    }
+
+    /// At a restart interval: drops the partial byte and skips the RSTn marker, searching
+    /// forward for it if the data before it is damaged. Returns whether one was found.
+    pub(crate) fn restart(&mut self) -> bool {
+        self.bits = 0;
+        self.count = 0;
+        self.stopped = false;
+        self.padded = 0;
+        let mut at = self.pos;
+        while at + 1 < self.data.len() {
+            if self.data[at] == 0xFF && (0xD0..=0xD7).contains(&self.data[at + 1]) {
+                self.pos = at + 2;
+                return true;
+            }
+            if self.data[at] == 0xFF && self.data[at + 1] != 0 && self.data[at + 1] != 0xFF {
+                // Another marker: the scan ended early; read no further.
+                self.pos = at;
+                self.stopped = true;
+                return false;
+            }
+            at += 1;
+        }
+        self.pos = self.data.len();
+        self.stopped = true;
+        false
+    }
+
+    /// The position of the first marker after the bits read so far (where the scan ends).
+    pub(crate) fn end_of_scan(&self) -> usize {
+        let mut at = self.pos.min(self.data.len());
+        while at + 1 < self.data.len() {
+            if self.data[at] == 0xFF {
+                let next = self.data[at + 1];
+                if next != 0 && next != 0xFF && !(0xD0..=0xD7).contains(&next) {
+                    return at;
+                }
+            }
+            at += 1;
+        }
+        self.data.len()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::BitReader;
+
+    #[test]
+    fn stuffed_bytes_and_markers() {
+        let data = [0xAB, 0xFF, 0x00, 0x12, 0xFF, 0xD9];
+        let mut r = BitReader::new(&data, 0);
+        r.refill();
+        assert_eq!(r.take(8), 0xAB);
+        assert_eq!(r.take(8), 0xFF);
+        assert_eq!(r.take(4), 0x1);
+        assert_eq!(r.take(4), 0x2);
+        // After the marker, zeros.
+        assert_eq!(r.overrun(), 0, "zeros buffered but not yet read");
+        assert_eq!(r.take(16), 0);
+        r.refill();
+        assert_eq!(r.take(32), 0);
+        assert!(r.overrun() > 0);
+        assert_eq!(r.end_of_scan(), 4);
+    }
+
+    #[test]
+    fn the_fast_refill_matches_the_bytewise_one() {
+        let data: Vec<u8> = (0..40u32).map(|i| (i * 37 + 11) as u8).collect();
+        assert!(!data.contains(&0xFF));
+        let mut r = BitReader::new(&data, 0);
+        let mut got = Vec::new();
+        for n in [3u32, 13, 7, 16, 1, 9, 11, 16, 16, 5] {
+            r.refill();
+            got.push(r.take(n));
+        }
+        // The same bits read one at a time from the bytes.
+        let bit = |i: usize| (data[i / 8] >> (7 - i % 8)) & 1;
+        let mut at = 0;
+        for (n, v) in [3u32, 13, 7, 16, 1, 9, 11, 16, 16, 5].iter().zip(got) {
+            let mut want = 0u32;
+            for _ in 0..*n {
+                want = want << 1 | bit(at) as u32;
+                at += 1;
+            }
+            assert_eq!(v, want);
+        }
+    }
+
+    #[test]
+    fn restart_skips_the_marker() {
+        let data = [0x80, 0xFF, 0xD0, 0xC0, 0xFF, 0xD9];
+        let mut r = BitReader::new(&data, 0);
+        r.refill();
+        assert_eq!(r.take(1), 1);
+        assert!(r.restart());
+        r.refill();
+        assert_eq!(r.take(2), 0b11);
+    }
+}
