@@ -342,37 +342,48 @@ fn relu(mut v: Vec<f32>) -> Vec<f32> {
 }
 
 /// 3×3 convolution with zero padding of `channels_in` planes of `side × side`.
+///
+/// Done as one matrix product: the input is unfolded into rows of `side²` values, one per
+/// (input channel, kernel tap), each the input plane shifted by that tap with zeros outside; an
+/// output plane is then its bias plus each row times the row's weight, in the order
+/// (channel, ky, kx) — the order of the direct loop, so the sums are the same to the bit. The
+/// rows are long and contiguous, so the inner loop vectorises; the direct loop's were the
+/// width of a plane minus the edge (8 floats for the last layer) with index arithmetic around
+/// each.
 fn conv3x3(input: &[f32], conv: &Conv, side: usize) -> Vec<f32> {
     let plane = side * side;
-    let mut out = vec![0.0f32; conv.channels_out * plane];
-    for o in 0..conv.channels_out {
-        let dst = &mut out[o * plane..(o + 1) * plane];
-        dst.iter_mut().for_each(|v| *v = conv.bias[o]);
-        for i in 0..conv.channels_in {
-            let src = &input[i * plane..(i + 1) * plane];
-            let k =
-                &conv.weights[(o * conv.channels_in + i) * 9..(o * conv.channels_in + i + 1) * 9];
-            for ky in 0..3 {
-                for kx in 0..3 {
-                    let w = k[ky * 3 + kx];
-                    if w == 0.0 {
-                        continue;
-                    }
-                    // Output (x, y) reads input (x + kx − 1, y + ky − 1).
-                    let (dy, dx) = (ky as i64 - 1, kx as i64 - 1);
-                    let y_range =
-                        (0.max(-dy) as usize)..((side as i64).min(side as i64 - dy) as usize);
-                    let x_range =
-                        (0.max(-dx) as usize)..((side as i64).min(side as i64 - dx) as usize);
-                    for y in y_range {
-                        let sy = (y as i64 + dy) as usize;
-                        let d_row = &mut dst[y * side..(y + 1) * side];
-                        let s_row = &src[sy * side..(sy + 1) * side];
-                        for x in x_range.clone() {
-                            d_row[x] += w * s_row[(x as i64 + dx) as usize];
-                        }
-                    }
+    let taps = conv.channels_in * 9;
+    let mut rows = vec![0.0f32; taps * plane];
+    for i in 0..conv.channels_in {
+        let src = &input[i * plane..(i + 1) * plane];
+        for ky in 0..3 {
+            for kx in 0..3 {
+                let row = &mut rows[(i * 9 + ky * 3 + kx) * plane..][..plane];
+                // Output (x, y) reads input (x + kx − 1, y + ky − 1).
+                let (dy, dx) = (ky as i64 - 1, kx as i64 - 1);
+                let y_range = (0.max(-dy) as usize)..((side as i64).min(side as i64 - dy) as usize);
+                let x_lo = 0.max(-dx) as usize;
+                let x_hi = (side as i64).min(side as i64 - dx) as usize;
+                for y in y_range {
+                    let sy = (y as i64 + dy) as usize;
+                    let s_row = &src[sy * side..(sy + 1) * side];
+                    let d_row = &mut row[y * side..(y + 1) * side];
+                    let sx0 = (x_lo as i64 + dx) as usize;
+                    d_row[x_lo..x_hi].copy_from_slice(&s_row[sx0..sx0 + (x_hi - x_lo)]);
                 }
+            }
+        }
+    }
+    let mut out = vec![0.0f32; conv.channels_out * plane];
+    for (o, dst) in out.chunks_exact_mut(plane).enumerate() {
+        dst.fill(conv.bias[o]);
+        let weights = &conv.weights[o * taps..(o + 1) * taps];
+        for (&w, row) in weights.iter().zip(rows.chunks_exact(plane)) {
+            if w == 0.0 {
+                continue;
+            }
+            for (d, &v) in dst.iter_mut().zip(row) {
+                *d += w * v;
             }
         }
     }
@@ -400,6 +411,81 @@ fn max_pool2(input: &[f32], channels: usize, side: usize) -> Vec<f32> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The direct loop the unfolded product replaced: the reference it must equal.
+    fn conv3x3_direct(input: &[f32], conv: &Conv, side: usize) -> Vec<f32> {
+        let plane = side * side;
+        let mut out = vec![0.0f32; conv.channels_out * plane];
+        for o in 0..conv.channels_out {
+            let dst = &mut out[o * plane..(o + 1) * plane];
+            dst.iter_mut().for_each(|v| *v = conv.bias[o]);
+            for i in 0..conv.channels_in {
+                let src = &input[i * plane..(i + 1) * plane];
+                let k = &conv.weights
+                    [(o * conv.channels_in + i) * 9..(o * conv.channels_in + i + 1) * 9];
+                for ky in 0..3 {
+                    for kx in 0..3 {
+                        let w = k[ky * 3 + kx];
+                        if w == 0.0 {
+                            continue;
+                        }
+                        // Output (x, y) reads input (x + kx − 1, y + ky − 1).
+                        let (dy, dx) = (ky as i64 - 1, kx as i64 - 1);
+                        let y_range =
+                            (0.max(-dy) as usize)..((side as i64).min(side as i64 - dy) as usize);
+                        let x_range =
+                            (0.max(-dx) as usize)..((side as i64).min(side as i64 - dx) as usize);
+                        for y in y_range {
+                            let sy = (y as i64 + dy) as usize;
+                            let d_row = &mut dst[y * side..(y + 1) * side];
+                            let s_row = &src[sy * side..(sy + 1) * side];
+                            for x in x_range.clone() {
+                                d_row[x] += w * s_row[(x as i64 + dx) as usize];
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    /// The unfolded product gives the direct loop's sums to the bit (same order of additions).
+    #[test]
+    fn unfolded_convolution_equals_the_direct_loop() {
+        for (cin, cout, side) in [
+            (2usize, 16usize, 32usize),
+            (16, 32, 16),
+            (32, 64, 8),
+            (3, 2, 1),
+        ] {
+            let weights: Vec<f32> = (0..cout * cin * 9)
+                .map(|i| {
+                    if i % 11 == 0 {
+                        0.0
+                    } else {
+                        ((i * 37 % 101) as f32 - 50.0) / 77.0
+                    }
+                })
+                .collect();
+            let bias: Vec<f32> = (0..cout).map(|o| o as f32 / 10.0 - 0.5).collect();
+            let conv = Conv {
+                channels_in: cin,
+                channels_out: cout,
+                weights,
+                bias,
+            };
+            let input: Vec<f32> = (0..cin * side * side)
+                .map(|i| ((i * 53 % 97) as f32) / 97.0)
+                .collect();
+            let a = conv3x3(&input, &conv, side);
+            let b = conv3x3_direct(&input, &conv, side);
+            assert_eq!(a.len(), b.len());
+            for (x, y) in a.iter().zip(&b) {
+                assert_eq!(x.to_bits(), y.to_bits(), "{cin}→{cout} at {side}");
+            }
+        }
+    }
 
     /// Two classes a convolution separates at once: a bar in the top half or in the bottom half.
     fn bars(n: usize) -> (Vec<Vec<f32>>, Vec<usize>) {
