@@ -573,27 +573,34 @@ pub fn binarise_tiled(
     let xs: Vec<_> = (0..w).map(|x| interp_index(x, tw, tiles)).collect();
     let (glow, ghigh) = (global.0, global.1);
     let mut class = vec![0u8; w * h];
-    for y in 0..h {
-        let (y0, y1, fy) = interp_index(y, th, tiles);
-        let row = &strength[y * w..(y + 1) * w];
-        for (x, (&v, cls)) in row.iter().zip(&mut class[y * w..(y + 1) * w]).enumerate() {
-            if v < glow {
-                continue;
+    // Rows are independent and shared out between threads. `v ≥ round(t)` is tested as
+    // `t < v + ½`, which is the same for an integer `v` and `t ≥ 0` (round half away from zero
+    // is ⌊t + ½⌋ there) and also holds for `t < 0`, without a call to `roundf` per pixel.
+    class
+        .par_chunks_mut(w.max(1))
+        .zip(strength.par_chunks(w.max(1)))
+        .enumerate()
+        .for_each(|(y, (cls_row, row))| {
+            let (y0, y1, fy) = interp_index(y, th, tiles);
+            for (x, (&v, cls)) in row.iter().zip(cls_row.iter_mut()).enumerate() {
+                if v < glow {
+                    continue;
+                }
+                let (x0, x1, fx) = xs[x];
+                let (a, b) = (per_tile[y0 * tiles + x0], per_tile[y0 * tiles + x1]);
+                let (c, d) = (per_tile[y1 * tiles + x0], per_tile[y1 * tiles + x1]);
+                let mix = |a: f32, b: f32, c: f32, d: f32| {
+                    let top = a + (b - a) * fx;
+                    let bot = c + (d - c) * fx;
+                    top + (bot - top) * fy
+                };
+                let (lo, hi) = (mix(a.0, b.0, c.0, d.0), mix(a.1, b.1, c.1, d.1));
+                let half_up = v as f32 + 0.5;
+                let grows = lo < half_up;
+                let seeds = v >= ghigh && hi < half_up;
+                *cls = if seeds { 2 } else { u8::from(grows) };
             }
-            let (x0, x1, fx) = xs[x];
-            let (a, b) = (per_tile[y0 * tiles + x0], per_tile[y0 * tiles + x1]);
-            let (c, d) = (per_tile[y1 * tiles + x0], per_tile[y1 * tiles + x1]);
-            let mix = |a: f32, b: f32, c: f32, d: f32| {
-                let top = a + (b - a) * fx;
-                let bot = c + (d - c) * fx;
-                top + (bot - top) * fy
-            };
-            let (lo, hi) = (mix(a.0, b.0, c.0, d.0), mix(a.1, b.1, c.1, d.1));
-            let grows = v as f32 >= lo.round();
-            let seeds = v >= ghigh && v as f32 >= hi.round();
-            *cls = if seeds { 2 } else { u8::from(grows) };
-        }
-    }
+        });
     // A seed that is below its own low threshold still joins a stroke: it is ink either way,
     // and the strokes through it are flooded from it when the scan reaches it.
     let out = hysteresis_by(w, h, |i| class[i] == 2, |k| class[k] != 0);
@@ -677,21 +684,32 @@ pub const HALO_SHARE: f64 = 0.2;
 /// pencil stroke on it, seeded on its own, must not be erased; its halo and the faint rulings
 /// still are.
 pub fn trim_halos(ink: &mut [u8], strength: &[u8], w: usize, h: usize, share: f64, max_cut: u8) {
-    let labels = crate::components::label(ink, w, h);
-    let n = labels.components.len();
-    let mut hist = vec![[0u32; 64]; n + 1];
-    for (&l, &s) in labels.labels.iter().zip(strength) {
-        if l != 0 {
-            hist[l as usize][(s >> 2) as usize] += 1;
+    // Marks are the 8-connected pieces of the ink, visited run by run (`crate::runs`): only
+    // the inked pixels are read, with no label picture built and scanned twice.
+    let pieces = crate::runs::pieces(w, h, |i| ink[i] != 0);
+    let mut number = vec![0u32; pieces.runs.len()];
+    let mut marks = 0usize;
+    for (r, &first) in pieces.first.iter().enumerate() {
+        number[r] = if first as usize == r {
+            marks += 1;
+            marks as u32 - 1
+        } else {
+            number[first as usize]
+        };
+    }
+    let span = |run: &crate::runs::Run| {
+        let row = run.y as usize * w;
+        row + run.x0 as usize..row + run.x1 as usize
+    };
+    let mut hist = vec![[0u32; 64]; marks];
+    for (run, &n) in pieces.runs.iter().zip(&number) {
+        for &s in &strength[span(run)] {
+            hist[n as usize][(s >> 2) as usize] += 1;
         }
     }
     let cut: Vec<u8> = hist
         .iter()
-        .enumerate()
-        .map(|(k, hh)| {
-            if k == 0 {
-                return 0;
-            }
+        .map(|hh| {
             let total: u32 = hh.iter().sum();
             let target = total - total / 10;
             let mut acc = 0;
@@ -706,9 +724,13 @@ pub fn trim_halos(ink: &mut [u8], strength: &[u8], w: usize, h: usize, share: f6
             (p90 as f64 * share).min(max_cut as f64) as u8
         })
         .collect();
-    for ((v, &l), &s) in ink.iter_mut().zip(&labels.labels).zip(strength) {
-        if l != 0 && s < cut[l as usize] {
-            *v = 0;
+    for (run, &n) in pieces.runs.iter().zip(&number) {
+        let cut = cut[n as usize];
+        let range = span(run);
+        for (v, &s) in ink[range.clone()].iter_mut().zip(&strength[range]) {
+            if s < cut {
+                *v = 0;
+            }
         }
     }
 }
@@ -946,6 +968,29 @@ mod window_tests {
             }
         }
         out
+    }
+}
+
+#[cfg(test)]
+mod threshold_tests {
+    /// `binarise_tiled` tests `v ≥ round(t)` as `t < v + ½`: the same for every byte `v` and
+    /// every threshold, checked at and beside every half step from −2 to 258.
+    #[test]
+    fn the_half_step_test_equals_rounding() {
+        for k in 0..=520 {
+            let base = k as f32 / 2.0 - 2.0;
+            let beside = [
+                base,
+                f32::from_bits(base.to_bits().wrapping_add(1)),
+                f32::from_bits(base.to_bits().wrapping_sub(1)),
+                base + 0.25,
+            ];
+            for t in beside {
+                for v in 0..=255u8 {
+                    assert_eq!(v as f32 >= t.round(), t < v as f32 + 0.5, "v {v}, t {t}");
+                }
+            }
+        }
     }
 }
 

@@ -90,19 +90,56 @@ pub fn remove_rulings_with(
     ink.copy_from_slice(&back);
 }
 
+/// `src` (`w` wide, `h` high) transposed: `h` wide, `w` high.
+///
+/// By 8×8 tiles: eight rows of eight bytes are read as `u64`s, transposed in registers
+/// ([`transpose8`]) and written as eight `u64`s, instead of 64 single-byte loads and stores with
+/// an index computation each (this ran seven times per sheet and was 5 % of `hpl read`). The
+/// edges that do not fill a tile are copied one byte at a time.
 fn transpose(src: &[u8], w: usize, h: usize) -> Vec<u8> {
     let mut out = vec![0u8; w * h];
-    const T: usize = 32;
-    for by in (0..h).step_by(T) {
-        for bx in (0..w).step_by(T) {
-            for y in by..(by + T).min(h) {
-                for x in bx..(bx + T).min(w) {
-                    out[x * h + y] = src[y * w + x];
-                }
+    let (w8, h8) = (w / 8 * 8, h / 8 * 8);
+    for by in (0..h8).step_by(8) {
+        for bx in (0..w8).step_by(8) {
+            let mut rows = [0u64; 8];
+            for (i, r) in rows.iter_mut().enumerate() {
+                let at = (by + i) * w + bx;
+                *r = u64::from_le_bytes(src[at..at + 8].try_into().expect("8 bytes"));
+            }
+            transpose8(&mut rows);
+            for (i, r) in rows.iter().enumerate() {
+                let at = (bx + i) * h + by;
+                out[at..at + 8].copy_from_slice(&r.to_le_bytes());
             }
         }
     }
+    for y in 0..h {
+        let x0 = if y < h8 { w8 } else { 0 };
+        for x in x0..w {
+            out[x * h + y] = src[y * w + x];
+        }
+    }
     out
+}
+
+/// Transposes an 8×8 byte matrix held as eight little-endian rows: swaps the off-diagonal 4×4
+/// blocks, then the 2×2 blocks within each, then the single bytes within each 2×2 block.
+fn transpose8(r: &mut [u64; 8]) {
+    for (half, mask) in [
+        (4usize, 0x0000_0000_FFFF_FFFFu64),
+        (2, 0x0000_FFFF_0000_FFFF),
+        (1, 0x00FF_00FF_00FF_00FF),
+    ] {
+        let shift = 8 * half as u32;
+        for i in 0..8 {
+            if i & half == 0 {
+                let (a, b) = (r[i], r[i + half]);
+                let t = ((a >> shift) ^ b) & mask;
+                r[i] = a ^ (t << shift);
+                r[i + half] = b ^ t;
+            }
+        }
+    }
 }
 
 /// Largest gap bridged when measuring a line's covered length. Wider gaps would join dashed
@@ -709,6 +746,26 @@ fn covered_length(ink: &[u8], w: usize, h: usize, s: f32, c: f32, rho: f32) -> u
 
 #[cfg(test)]
 mod tests {
+    use proptest::prelude::*;
+
+    proptest! {
+        /// The tiled transpose equals the plain one, edges included.
+        #[test]
+        fn tiled_transpose_matches_the_plain_one(
+            w in 1usize..40, h in 1usize..40,
+            data in proptest::collection::vec(any::<u8>(), 40 * 40),
+        ) {
+            let src = &data[..w * h];
+            let got = super::transpose(src, w, h);
+            let mut want = vec![0u8; w * h];
+            for y in 0..h {
+                for x in 0..w {
+                    want[x * h + y] = src[y * w + x];
+                }
+            }
+            prop_assert_eq!(got, want);
+        }
+    }
     use super::*;
 
     #[test]
