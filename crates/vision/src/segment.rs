@@ -297,57 +297,72 @@ fn grid_fragments(labels: &Labels, unit: f64) -> Vec<bool> {
     if w == 0 || n == 0 {
         return vec![false; n];
     }
-    let h = labels.labels.len() / w;
     let lab = &labels.labels;
     let long = (10.0 * unit).max(6.0) as u16;
     let thin = (3.0 * unit + 1.0).max(2.0) as u16;
-    let mut hrun = vec![0u16; w * h];
-    for y in 0..h {
-        let mut x = 0;
-        while x < w {
-            if lab[y * w + x] == 0 {
-                x += 1;
-                continue;
-            }
-            let x0 = x;
-            while x < w && lab[y * w + x] != 0 {
-                x += 1;
-            }
-            let r = (x - x0).min(u16::MAX as usize) as u16;
-            hrun[y * w + x0..y * w + x].fill(r);
-        }
-    }
-    let mut vrun = vec![0u16; w * h];
-    for x in 0..w {
-        let mut y = 0;
-        while y < h {
-            if lab[y * w + x] == 0 {
-                y += 1;
-                continue;
-            }
-            let y0 = y;
-            while y < h && lab[y * w + x] != 0 {
-                y += 1;
-            }
-            let r = (y - y0).min(u16::MAX as usize) as u16;
-            for yy in y0..y {
-                vrun[yy * w + x] = r;
-            }
-        }
-    }
-    // Per component: line pixels along x, along y.
+    // Per component: line pixels along x, along y. A run of inked pixels along a row or a
+    // column never leaves its component (4-neighbours are 8-neighbours), so each component is
+    // measured inside its own box, on a copy of its pixels: no picture-sized run maps, and no
+    // column-wise walk over the whole label picture.
     let mut hl = vec![0u32; n];
     let mut vl = vec![0u32; n];
-    for i in 0..w * h {
-        let l = lab[i];
-        if l == 0 {
-            continue;
+    let mut mine = Vec::new();
+    let mut hrun = Vec::new();
+    let mut vrun = Vec::new();
+    for (k, c) in labels.components.iter().enumerate() {
+        let b = c.bbox;
+        let (bw, bh) = (b.width() as usize, b.height() as usize);
+        let label = k as u32 + 1;
+        mine.clear();
+        for y in b.y0 as usize..b.y1 as usize {
+            let row = &lab[y * w + b.x0 as usize..y * w + b.x1 as usize];
+            mine.extend(row.iter().map(|&l| l == label));
         }
-        let k = l as usize - 1;
-        if hrun[i] >= long && vrun[i] <= thin {
-            hl[k] += 1;
-        } else if vrun[i] >= long && hrun[i] <= thin {
-            vl[k] += 1;
+        hrun.clear();
+        hrun.resize(bw * bh, 0u16);
+        vrun.clear();
+        vrun.resize(bw * bh, 0u16);
+        for y in 0..bh {
+            let mut x = 0;
+            while x < bw {
+                if !mine[y * bw + x] {
+                    x += 1;
+                    continue;
+                }
+                let x0 = x;
+                while x < bw && mine[y * bw + x] {
+                    x += 1;
+                }
+                let r = (x - x0).min(u16::MAX as usize) as u16;
+                hrun[y * bw + x0..y * bw + x].fill(r);
+            }
+        }
+        for x in 0..bw {
+            let mut y = 0;
+            while y < bh {
+                if !mine[y * bw + x] {
+                    y += 1;
+                    continue;
+                }
+                let y0 = y;
+                while y < bh && mine[y * bw + x] {
+                    y += 1;
+                }
+                let r = (y - y0).min(u16::MAX as usize) as u16;
+                for yy in y0..y {
+                    vrun[yy * bw + x] = r;
+                }
+            }
+        }
+        for i in 0..bw * bh {
+            if !mine[i] {
+                continue;
+            }
+            if hrun[i] >= long && vrun[i] <= thin {
+                hl[k] += 1;
+            } else if vrun[i] >= long && hrun[i] <= thin {
+                vl[k] += 1;
+            }
         }
     }
     let thin_side = 4.0 * unit + 2.0;
