@@ -19,7 +19,9 @@ fn main() {
         std::fs::write(&cache, &jpeg).expect("cache the photo");
         jpeg
     });
+    let t = std::time::Instant::now();
     let reader = Reader::new(Model::shipped().expect("model"));
+    eprintln!("model load {:.1} ms", t.elapsed().as_secs_f64() * 1000.0);
     let t = std::time::Instant::now();
     for _ in 0..n {
         let r = reader.read_bytes(&jpeg, None).expect("read");

@@ -151,9 +151,17 @@ impl Model {
             path: origin.to_string(),
             reason,
         };
-        let value: serde_json::Value =
+        // The version is read first, alone (the rest of the text is skipped, not built), so that
+        // a file of another format gets that message rather than a field-by-field complaint;
+        // then the model is read straight into its types. (Reading through a
+        // `serde_json::Value` tree first made loading the shipped model take twice as long.)
+        #[derive(Deserialize)]
+        struct Version {
+            format_version: Option<u64>,
+        }
+        let version: Version =
             serde_json::from_str(text).map_err(|e| bad(format!("not a model file ({e})")))?;
-        match value.get("format_version").and_then(|v| v.as_u64()) {
+        match version.format_version {
             None => {
                 return Err(bad(
                     "not an HPL model (no format_version); train one with `hpl train`".into(),
@@ -167,7 +175,7 @@ impl Model {
             Some(_) => {}
         }
         let model: Model =
-            serde_json::from_value(value).map_err(|e| bad(format!("damaged model file ({e})")))?;
+            serde_json::from_str(text).map_err(|e| bad(format!("damaged model file ({e})")))?;
         if model.feature_count != hpl_features::FEATURE_COUNT {
             return Err(bad(format!(
                 "model expects {} features but this build computes {}; retrain it",
