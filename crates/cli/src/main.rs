@@ -699,10 +699,29 @@ fn read(
     model: Option<&Path>,
     mode: Option<LayoutMode>,
 ) -> Result<ExitCode> {
-    let reader = Reader::new(Model::load_or_shipped(model)?);
+    // The model (a few megabytes of JSON) is parsed on its own thread while the first photo is
+    // decoded and its page analysed, which needs no model.
+    let model_path = model.map(Path::to_path_buf);
+    let loading = std::thread::spawn(move || Model::load_or_shipped(model_path.as_deref()));
+    let options = hpl_vision::LoadOptions::default();
+    let mut first = photos.first().map(|path| {
+        hpl_vision::load_photo_file(path, &options)
+            .and_then(|photo| hpl_vision::analyse(&photo, mode).map(|page| (photo, page)))
+            .map_err(ReadError::from)
+    });
+    let model = loading
+        .join()
+        .map_err(|_| anyhow::anyhow!("loading the model failed"))??;
+    let mut reader = Reader::new(model);
+    // The first photo and the others are decoded with the same limits.
+    reader.load_options = options;
     let mut failed = 0;
     for path in photos {
-        match reader.read_file(path, mode) {
+        let result = match first.take() {
+            Some(analysed) => analysed.and_then(|(photo, page)| reader.read_analysed(photo, page)),
+            None => reader.read_file(path, mode),
+        };
+        match result {
             Ok(reading) => {
                 let unsure = reading.unsure_positions();
                 if json {

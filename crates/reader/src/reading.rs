@@ -158,8 +158,10 @@ impl Reader {
         }
     }
 
-    /// Classifies the glyphs of an analysed photo.
-    pub(crate) fn read_analysed(&self, photo: Photo, page: Page) -> Result<Reading, ReadError> {
+    /// Classifies the glyphs of an analysed photo (`hpl_vision::analyse`): with the analysis,
+    /// [`Reader::read_photo`]. Apart, a photo can be decoded and analysed before the model is
+    /// loaded, or while it is.
+    pub fn read_analysed(&self, photo: Photo, page: Page) -> Result<Reading, ReadError> {
         let predictions: Vec<_> = page
             .glyphs
             .par_iter()
