@@ -328,10 +328,13 @@ pub(crate) fn downscale(src: &RgbImage, nw: u32, nh: u32) -> RgbImage {
             |rows_sum, (y, orow)| {
                 let y0 = y * sh / nh_u;
                 let y1 = ((y + 1) * sh / nh_u).max(y0 + 1).min(sh);
-                rows_sum.fill(0);
-                for yy in y0..y1 {
-                    let row = &data[yy * sw * 3..(yy + 1) * sw * 3];
-                    for (sum, &v) in rows_sum.iter_mut().zip(row) {
+                // The first row is copied in (no zeroing pass), the others added.
+                let row = |yy: usize| &data[yy * sw * 3..(yy + 1) * sw * 3];
+                for (sum, &v) in rows_sum.iter_mut().zip(row(y0)) {
+                    *sum = v as u32;
+                }
+                for yy in y0 + 1..y1 {
+                    for (sum, &v) in rows_sum.iter_mut().zip(row(yy)) {
                         *sum += v as u32;
                     }
                 }
