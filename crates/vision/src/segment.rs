@@ -297,74 +297,9 @@ fn grid_fragments(labels: &Labels, unit: f64) -> Vec<bool> {
     if w == 0 || n == 0 {
         return vec![false; n];
     }
-    let lab = &labels.labels;
     let long = (10.0 * unit).max(6.0) as u16;
     let thin = (3.0 * unit + 1.0).max(2.0) as u16;
-    // Per component: line pixels along x, along y. A run of inked pixels along a row or a
-    // column never leaves its component (4-neighbours are 8-neighbours), so each component is
-    // measured inside its own box, on a copy of its pixels: no picture-sized run maps, and no
-    // column-wise walk over the whole label picture.
-    let mut hl = vec![0u32; n];
-    let mut vl = vec![0u32; n];
-    let mut mine = Vec::new();
-    let mut hrun = Vec::new();
-    let mut vrun = Vec::new();
-    for (k, c) in labels.components.iter().enumerate() {
-        let b = c.bbox;
-        let (bw, bh) = (b.width() as usize, b.height() as usize);
-        let label = k as u32 + 1;
-        mine.clear();
-        for y in b.y0 as usize..b.y1 as usize {
-            let row = &lab[y * w + b.x0 as usize..y * w + b.x1 as usize];
-            mine.extend(row.iter().map(|&l| l == label));
-        }
-        hrun.clear();
-        hrun.resize(bw * bh, 0u16);
-        vrun.clear();
-        vrun.resize(bw * bh, 0u16);
-        for y in 0..bh {
-            let mut x = 0;
-            while x < bw {
-                if !mine[y * bw + x] {
-                    x += 1;
-                    continue;
-                }
-                let x0 = x;
-                while x < bw && mine[y * bw + x] {
-                    x += 1;
-                }
-                let r = (x - x0).min(u16::MAX as usize) as u16;
-                hrun[y * bw + x0..y * bw + x].fill(r);
-            }
-        }
-        for x in 0..bw {
-            let mut y = 0;
-            while y < bh {
-                if !mine[y * bw + x] {
-                    y += 1;
-                    continue;
-                }
-                let y0 = y;
-                while y < bh && mine[y * bw + x] {
-                    y += 1;
-                }
-                let r = (y - y0).min(u16::MAX as usize) as u16;
-                for yy in y0..y {
-                    vrun[yy * bw + x] = r;
-                }
-            }
-        }
-        for i in 0..bw * bh {
-            if !mine[i] {
-                continue;
-            }
-            if hrun[i] >= long && vrun[i] <= thin {
-                hl[k] += 1;
-            } else if vrun[i] >= long && hrun[i] <= thin {
-                vl[k] += 1;
-            }
-        }
-    }
+    let (hl, vl) = line_pixel_counts(labels, long, thin);
     let thin_side = 4.0 * unit + 2.0;
     let cand: Vec<bool> = labels
         .components
@@ -390,6 +325,78 @@ fn grid_fragments(labels: &Labels, unit: f64) -> Vec<bool> {
         return vec![false; n];
     }
     cand
+}
+
+/// Per component, its pixels on a horizontal line (run along the row ≥ `long`, across it ≤
+/// `thin`) and on a vertical one.
+///
+/// A run of inked pixels along a row or a column never leaves its component (4-neighbours are
+/// 8-neighbours), so each component is measured inside its own box, on a copy of its pixels:
+/// no picture-sized run maps, and no column-wise walk over the whole label picture (which took
+/// 6 ms on a page of 13 components).
+fn line_pixel_counts(labels: &Labels, long: u16, thin: u16) -> (Vec<u32>, Vec<u32>) {
+    let n = labels.components.len();
+    let (w, lab) = (labels.width, &labels.labels);
+    let mut hl = vec![0u32; n];
+    let mut vl = vec![0u32; n];
+    let mut mine = Vec::new();
+    let mut hrun = Vec::new();
+    let mut vrun = Vec::new();
+    for (k, c) in labels.components.iter().enumerate() {
+        let b = c.bbox;
+        let (bw, bh) = (b.width() as usize, b.height() as usize);
+        let label = k as u32 + 1;
+        mine.clear();
+        for y in b.y0 as usize..b.y1 as usize {
+            let row = &lab[y * w + b.x0 as usize..y * w + b.x1 as usize];
+            mine.extend(row.iter().map(|&l| l == label));
+        }
+        run_lengths(&mine, bw, bh, true, &mut hrun);
+        run_lengths(&mine, bw, bh, false, &mut vrun);
+        for i in 0..bw * bh {
+            if !mine[i] {
+                continue;
+            }
+            if hrun[i] >= long && vrun[i] <= thin {
+                hl[k] += 1;
+            } else if vrun[i] >= long && hrun[i] <= thin {
+                vl[k] += 1;
+            }
+        }
+    }
+    (hl, vl)
+}
+
+/// Gives each pixel of the `bw × bh` mask `mine` the length of its run of set pixels along its
+/// row (`along_rows`) or its column, 0 outside (lengths capped at `u16::MAX`).
+fn run_lengths(mine: &[bool], bw: usize, bh: usize, along_rows: bool, out: &mut Vec<u16>) {
+    out.clear();
+    out.resize(bw * bh, 0);
+    let (lines, len) = if along_rows { (bh, bw) } else { (bw, bh) };
+    let at = |line: usize, k: usize| {
+        if along_rows {
+            line * bw + k
+        } else {
+            k * bw + line
+        }
+    };
+    for line in 0..lines {
+        let mut k = 0;
+        while k < len {
+            if !mine[at(line, k)] {
+                k += 1;
+                continue;
+            }
+            let k0 = k;
+            while k < len && mine[at(line, k)] {
+                k += 1;
+            }
+            let r = (k - k0).min(u16::MAX as usize) as u16;
+            for kk in k0..k {
+                out[at(line, kk)] = r;
+            }
+        }
+    }
 }
 
 /// Grid remnants are also at least a third of the page's sizeable components: a page of a
@@ -687,6 +694,55 @@ mod tests {
         let mut xs: Vec<u32> = seg.glyphs.iter().map(|g| g.bbox.x0).collect();
         xs.sort_unstable();
         assert_eq!(xs, vec![34, 114, 194]);
+    }
+
+    proptest::proptest! {
+        /// Counting line pixels component by component inside their boxes gives what runs over
+        /// the whole picture give (the way it was done before).
+        #[test]
+        fn line_pixels_by_component_match_the_picture_wide_count(
+            w in 1usize..40, h in 1usize..40,
+            bits in proptest::collection::vec(proptest::prelude::any::<bool>(), 40 * 40),
+            long in 2u16..8, thin in 1u16..4,
+        ) {
+            let ink: Vec<u8> = bits[..w * h].iter().map(|&b| u8::from(b)).collect();
+            let labels = crate::components::label(&ink, w, h);
+            let lab = &labels.labels;
+            let run = |horizontal: bool| {
+                let mut out = vec![0u16; w * h];
+                let (lines, len) = if horizontal { (h, w) } else { (w, h) };
+                let at = |line: usize, k: usize| if horizontal { line * w + k } else { k * w + line };
+                for line in 0..lines {
+                    let mut k = 0;
+                    while k < len {
+                        let k0 = k;
+                        while k < len && lab[at(line, k)] != 0 {
+                            k += 1;
+                        }
+                        for kk in k0..k {
+                            out[at(line, kk)] = (k - k0) as u16;
+                        }
+                        k += usize::from(k == k0);
+                    }
+                }
+                out
+            };
+            let (hrun, vrun) = (run(true), run(false));
+            let n = labels.components.len();
+            let (mut hl, mut vl) = (vec![0u32; n], vec![0u32; n]);
+            for i in 0..w * h {
+                if lab[i] == 0 {
+                    continue;
+                }
+                let k = lab[i] as usize - 1;
+                if hrun[i] >= long && vrun[i] <= thin {
+                    hl[k] += 1;
+                } else if vrun[i] >= long && hrun[i] <= thin {
+                    vl[k] += 1;
+                }
+            }
+            proptest::prop_assert_eq!(super::line_pixel_counts(&labels, long, thin), (hl, vl));
+        }
     }
 
     fn g(x0: u32, y0: u32, x1: u32, y1: u32, area: u64) -> Group {
