@@ -118,12 +118,15 @@ impl<'a> BitReader<'a> {
     }
 
     /// At a restart interval: drops the partial byte and skips the RSTn marker, searching
-    /// forward for it if the data before it is damaged. Returns whether one was found.
+    /// forward for it if the data before it is damaged. Returns whether one was found (false:
+    /// the data ended, or another marker came first; the scan is over).
     pub(crate) fn restart(&mut self) -> bool {
+        // Zero bytes buffered but not read are dropped with the bits; those read stay counted,
+        // so a stream that ran out keeps its overrun across intervals.
+        self.padded = self.overrun();
         self.bits = 0;
         self.count = 0;
         self.stopped = false;
-        self.padded = 0;
         let mut at = self.pos;
         while at + 1 < self.data.len() {
             if self.data[at] == 0xFF && (0xD0..=0xD7).contains(&self.data[at + 1]) {

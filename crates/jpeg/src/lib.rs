@@ -128,6 +128,9 @@ fn decode_with(
         .header
         .ok_or(JpegError::Truncated("the data before the frame header"))?;
     let mut state: Decoding = state.ok_or_else(|| corrupt("no scan"))?;
+    if !state.scanned.iter().any(|&s| s) {
+        return Err(JpegError::Truncated("the data before the first scan"));
+    }
     let (w, h) = scale.output_size(header.width, header.height);
     let pixels = match state.output.take() {
         Some(pixels) => pixels,
@@ -213,7 +216,12 @@ fn walk(bytes: &[u8], tables: &mut Tables, mut job: Option<Job<'_>>) -> Result<(
         let (code, after) = match markers::next_marker(bytes, at) {
             Ok(m) => m,
             // After a scan, running out of bytes before EOI is common and harmless.
-            Err(JpegError::Truncated(_)) if job.as_ref().is_some_and(|j| j.2.is_some()) => {
+            Err(JpegError::Truncated(_))
+                if job
+                    .as_ref()
+                    .and_then(|j| j.2.as_ref())
+                    .is_some_and(|d| d.scanned.iter().any(|&s| s)) =>
+            {
                 return Ok(());
             }
             Err(e) => return Err(e),
@@ -391,6 +399,11 @@ fn scan(
             dc,
             ac,
         });
+        if decoding.scanned[index] {
+            // A sequential JPEG codes each component in exactly one scan (T.81 B.2.3); more
+            // would only repeat the work (a small file could ask for thousands of passes).
+            return Err(corrupt("a component in two scans"));
+        }
         decoding.scanned[index] = true;
     }
     let grid = if sh.parts.len() == 1 {

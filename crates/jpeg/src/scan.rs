@@ -9,8 +9,10 @@
 //! every core, straight into the colour conversion ([`Plane::render_rows`], `colour`).
 //!
 //! Restart intervals reset the DC predictions and realign on the RSTn marker (found by a
-//! forward search when the data before it is damaged). When the data runs out, the rest of the
-//! scan is left as it was (mid-grey), and the image is marked truncated.
+//! forward search when the data before it is damaged). When the data runs out — more than 16
+//! bytes of the zeros supplied past its end have been read, counted across restart intervals,
+//! or a restart marker is missing — the rest of the scan is left as it was (mid-grey), and the
+//! image is marked truncated.
 
 use crate::bits::BitReader;
 use crate::error::{JpegError, corrupt};
@@ -176,7 +178,12 @@ pub(crate) fn decode_scan<S: CoefSink>(
     'mcus: for my in 0..grid.mcus_h {
         for mx in 0..grid.mcus_w {
             if grid.restart_interval > 0 && mcu > 0 && mcu.is_multiple_of(grid.restart_interval) {
-                reader.restart();
+                if !reader.restart() {
+                    // No restart marker where one must be: the data ended or is cut.
+                    truncated = true;
+                    sink.row_done(my);
+                    break 'mcus;
+                }
                 preds.iter_mut().for_each(|p| *p = 0);
             }
             mcu += 1;

@@ -255,6 +255,38 @@ fn a_picture_cut_short_is_grey_below_the_cut() {
     }
 }
 
+/// A file that ends (or says EOI) after its frame header has no picture in it: refused, not
+/// decoded as a blank.
+#[test]
+fn a_frame_without_a_scan_is_refused() {
+    let bytes = with_image_crate(64, 48, 90, false);
+    let sos = bytes.windows(2).position(|w| w == [0xFF, 0xDA]).unwrap();
+    for tail in [&[][..], &[0xFF, 0xD9][..]] {
+        let mut cut = bytes[..sos].to_vec();
+        cut.extend_from_slice(tail);
+        let err = decode(&cut, Scale::Half, u64::MAX).unwrap_err();
+        assert!(matches!(err, JpegError::Truncated(_)), "{err}");
+    }
+}
+
+/// With restart markers, a cut picture is still marked truncated (the zeros read past the end
+/// are counted across intervals, and a missing marker ends the scan), and a scan repeated for a
+/// component already decoded is refused.
+#[test]
+fn restarts_do_not_hide_a_cut_and_scans_are_not_repeated() {
+    let bytes = with_jpeg_encoder(333, 217, jpeg_encoder::SamplingFactor::R_4_2_0, Some(1));
+    let (_, img) = decode(&bytes[..bytes.len() / 2], Scale::Half, u64::MAX).unwrap();
+    assert!(img.truncated);
+    let last_row = &img.pixels[(img.height as usize - 1) * img.width as usize * 3..];
+    assert!(last_row.iter().all(|&v| v == 128), "the last row is grey");
+    // The scan (SOS to EOI) twice.
+    let sos = bytes.windows(2).position(|w| w == [0xFF, 0xDA]).unwrap();
+    let eoi = bytes.len() - 2;
+    let mut twice = bytes[..eoi].to_vec();
+    twice.extend_from_slice(&bytes[sos..]);
+    assert!(decode(&twice, Scale::Half, u64::MAX).is_err());
+}
+
 #[test]
 fn an_enormous_claimed_size_is_refused_before_decoding() {
     let mut bytes = with_image_crate(64, 64, 90, false);

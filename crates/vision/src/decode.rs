@@ -113,7 +113,9 @@ fn jpeg_denominator(width: u32, height: u32, options: &LoadOptions) -> u32 {
 
 /// Reduced-scale JPEGs through `hpl-jpeg`, everything else through `jpeg-decoder`.
 fn decode_jpeg(bytes: &[u8], options: &LoadOptions) -> Result<Photo, VisionError> {
-    let header = match hpl_jpeg::read_header(bytes) {
+    let header = match guarded(|| {
+        hpl_jpeg::read_header(bytes).map_err(|e| VisionError::Decode(e.to_string()))
+    }) {
         Ok(header) => header,
         Err(_) => return decode_jpeg_decoder(bytes, options),
     };
