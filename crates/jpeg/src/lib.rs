@@ -5,11 +5,13 @@
 //! one pixel by an inverse DCT of its lowest frequencies only (see `idct`), which skips most of
 //! the transform, the colour conversion and the memory traffic of a full-size decode.
 //!
-//! Why by hand: `jpeg-decoder` scales this way but decodes the entropy-coded data at about half
-//! the speed of the fastest decoders, and that decoding (every coefficient must be read, kept
-//! or not) is most of the time of a reduced-scale decode; `zune-jpeg`, which `image` uses, is
-//! fast but decodes at full size only. Neither gives access to the coefficients or the scan
-//! position that decoding only some regions finely would need later. The part of JPEG written
+//! Why by hand: `jpeg-decoder` scales this way but its entropy decoding is slow, and that
+//! decoding (every coefficient must be read, kept or not) is most of the time of a
+//! reduced-scale decode: on the benchmark's 4032×3024 photo it takes 31–35 ms at 1/8 where this
+//! crate takes 21 ms. `zune-jpeg`, which `image` uses, is fast but decodes at full size only.
+//! Neither gives access to the coefficients or the scan position, which decoding only some
+//! regions finely (the design that could beat a full-size decode) would need; this crate does
+//! not do that yet either, but its scan loop is where it would go. The part of JPEG written
 //! here is small and fixed by the standard (ITU-T T.81): sequential Huffman scans of 8-bit
 //! grey or three-component images, any sampling factors, restart intervals, several scans.
 //! Everything else — progressive, arithmetic-coded, lossless, 12-bit, CMYK — is

@@ -18,6 +18,9 @@
 //! - EXIF orientation is honoured: for JPEGs the APP1 block is parsed by
 //!   `image::metadata::Orientation::from_exif_chunk`; for other formats the `image` decoder
 //!   reports it. The rotation is applied *after* downscaling (same result, less work).
+//! - A JPEG whose data ends before its picture does is refused ([`VisionError::Incomplete`])
+//!   when `hpl-jpeg` read it: a child's program with its last rows silently missing is worse
+//!   than a request to send the photo again.
 //! - Every decoder call runs under `catch_unwind`, so a decoder bug on hostile input becomes a
 //!   [`VisionError::Decode`], never a panic in the caller.
 use crate::{LoadOptions, Photo, VisionError};
@@ -49,9 +52,9 @@ pub fn load_photo(bytes: &[u8], options: &LoadOptions) -> Result<Photo, VisionEr
     match format {
         ImageFormat::Jpeg => match decode_jpeg(bytes, options) {
             Ok(photo) => Ok(photo),
-            // Too large is final; other failures get a second chance with `image`'s decoder,
-            // which accepts a few JPEG variants jpeg-decoder refuses.
-            Err(e @ VisionError::TooLarge { .. }) => Err(e),
+            // Too large and incomplete are final; other failures get a second chance with
+            // `image`'s decoder, which accepts a few JPEG variants jpeg-decoder refuses.
+            Err(e @ (VisionError::TooLarge { .. } | VisionError::Incomplete)) => Err(e),
             Err(first) => decode_generic(bytes, format, options).map_err(|_| first),
         },
         ImageFormat::Png => decode_generic(bytes, format, options),
@@ -133,6 +136,11 @@ fn decode_jpeg(bytes: &[u8], options: &LoadOptions) -> Result<Photo, VisionError
     let Ok((header, image)) = decoded else {
         return decode_jpeg_decoder(bytes, options);
     };
+    // `hpl-jpeg` knows when the data ran out (the rest would be grey): refused, not read in
+    // part. (`jpeg-decoder`, for full-size and progressive JPEGs, does not say.)
+    if image.truncated {
+        return Err(VisionError::Incomplete);
+    }
     let rgb = if image.channels == 1 {
         image.pixels.iter().flat_map(|&v| [v, v, v]).collect()
     } else {

@@ -134,6 +134,13 @@ pub enum VisionError {
     /// The data is damaged.
     #[error("the picture could not be read: {0}")]
     Decode(String),
+    /// The file ends before the picture does (an upload or a copy cut short): reading what is
+    /// there would give a program with its end missing, without saying so.
+    #[error(
+        "the photo file is incomplete: it ends before the picture does, so part of the page is \
+         missing; please send the photo again"
+    )]
+    Incomplete,
     /// No ink at all was found.
     #[error("no drawing was found in the picture")]
     NoInk,

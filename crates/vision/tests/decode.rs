@@ -202,23 +202,19 @@ fn bad_inputs_are_errors_not_panics() {
     ));
 }
 
-/// Through the reduced-scale decoder: a photo cut in half is still read, grey below the cut, and
-/// cuts anywhere else neither panic nor hang.
+/// Through the reduced-scale decoder: a photo cut in half is refused as incomplete (not read
+/// in part), and cuts anywhere else neither panic nor hang.
 #[test]
-fn a_cut_photo_at_reduced_scale_is_grey_below_the_cut() {
+fn a_cut_photo_at_reduced_scale_is_refused_as_incomplete() {
     let opts = LoadOptions {
         working_long_side: 200,
         ..LoadOptions::default()
     };
     let full = jpeg(&marked(640, 480));
-    let p = load_photo(&full[..full.len() / 2], &opts).expect("half a photo is still a photo");
-    assert_eq!(p.rgb.dimensions(), (200, 150));
-    let bottom = p.rgb.get_pixel(100, 149).0;
-    assert!(
-        bottom.iter().all(|&v| (120..=136).contains(&v)),
-        "grey: {bottom:?}"
-    );
-    assert!(p.rgb.get_pixel(20, 20).0[0] < 60, "the top was decoded");
+    assert!(load_photo(&full, &opts).is_ok());
+    let err = load_photo(&full[..full.len() / 2], &opts).unwrap_err();
+    assert!(matches!(err, VisionError::Incomplete), "{err}");
+    assert!(err.to_string().contains("send the photo again"));
     for cut in (1..full.len()).step_by(97) {
         let _ = load_photo(&full[..cut], &opts);
     }
