@@ -10,7 +10,8 @@
 //! coarse pass's kept ink (with `--rejected`, also the boxes of the marks it rejected), dilated
 //! by a margin of `d` coarse pixels, is the *region* a fine pass would look at. It prints, per
 //! margin and per layout, the share of true glyphs with at least 99 % of their fine ink (the
-//! fine pass's ink inside the glyph's true box) inside the region, the region's share of the
+//! fine pass's ink inside the glyph's true box) inside the region (a glyph the fine pass
+//! binarises no ink of counts as kept: a coarse pass cannot lose it), the region's share of the
 //! frame (the work left for a fine pass), and the truth boxes' own share with the same margin
 //! (the floor under it). `--verbose` lists the glyphs lost at the widest margin.
 use hpl_core::{GroundTruth, LayoutMode};
@@ -21,7 +22,10 @@ const DILATIONS: [usize; 6] = [2, 4, 8, 12, 16, 24];
 
 fn main() {
     let mut args = std::env::args().skip(1);
-    let dir = PathBuf::from(args.next().expect("usage: coarse_roi DIR [COARSE_PX]"));
+    let dir = PathBuf::from(
+        args.next()
+            .expect("usage: coarse_roi DIR [COARSE_PX] [--rejected] [--verbose]"),
+    );
     let coarse: u32 = args.next().and_then(|a| a.parse().ok()).unwrap_or(504);
     let flags: Vec<String> = args.collect();
     let with_rejected = flags.iter().any(|a| a == "--rejected");
@@ -36,7 +40,8 @@ fn main() {
         working_long_side: coarse,
         ..Default::default()
     };
-    // Per photo: per (T, d) (glyphs covered, glyphs, region share), and the truth floor per d.
+    // Per photo: its layout, per margin (glyphs kept, glyphs, region share), and per margin the
+    // truth boxes' share. Photos that cannot be read or analysed are left out (the count says).
     let rows: Vec<_> = photos
         .par_iter()
         .filter_map(|path| {
@@ -118,14 +123,14 @@ fn main() {
                 let share = roi.iter().filter(|&&r| r).count() as f64 / (w * h) as f64;
                 cells.push((kept, truth.symbols.len(), share));
             }
+            let mut inside = vec![false; w * h];
+            for &(x0, y0, x1, y1) in &boxes {
+                for y in y0..y1 {
+                    inside[y * w + x0..y * w + x1].fill(true);
+                }
+            }
             let mut floor = Vec::new();
             for &d in &DILATIONS {
-                let mut inside = vec![false; w * h];
-                for &(x0, y0, x1, y1) in &boxes {
-                    for y in y0..y1 {
-                        inside[y * w + x0..y * w + x1].fill(true);
-                    }
-                }
                 let roi = dilate(&inside, w, h, d);
                 floor.push(roi.iter().filter(|&&r| r).count() as f64 / (w * h) as f64);
             }
