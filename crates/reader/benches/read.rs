@@ -22,12 +22,21 @@ struct Fixture {
 fn fixture() -> &'static Fixture {
     static FIXTURE: OnceLock<Fixture> = OnceLock::new();
     FIXTURE.get_or_init(|| {
-        let (image, _truth) = hpl_synth::render_page_sized(7, Some(LayoutMode::Sheet), 4032, 3024);
+        let (image, truth) = hpl_synth::render_page_sized(7, Some(LayoutMode::Sheet), 4032, 3024);
         let mut jpeg = Vec::new();
         JpegEncoder::new_with_quality(&mut jpeg, 90)
             .encode_image(&image)
             .expect("encode benchmark photo");
         let reader = Reader::new(Model::shipped().expect("shipped model"));
+        // A fast reading is only worth timing if it is right.
+        let read = reader
+            .read_bytes(&jpeg, None)
+            .expect("read the benchmark photo");
+        assert_eq!(
+            read.program(),
+            truth.program(),
+            "the benchmark photo is read wrong"
+        );
         Fixture { jpeg, reader }
     })
 }
@@ -47,6 +56,20 @@ fn decode_eighth_scale() -> usize {
     decoder.read_info().expect("header");
     decoder.scale(504, 378).expect("scale");
     decoder.decode().expect("decode").len()
+}
+
+/// `hpl-jpeg` at 1/4 (1008×756), the decode of [`read_whole_photo_at_1008`].
+#[divan::bench(sample_count = 10)]
+fn decode_quarter_scale() -> usize {
+    hpl_jpeg::decode(
+        divan::black_box(&fixture().jpeg),
+        hpl_jpeg::Scale::Quarter,
+        u64::MAX,
+    )
+    .expect("decode")
+    .1
+    .pixels
+    .len()
 }
 
 /// The decode inside stage 1: `hpl-jpeg` at 1/2 (2016×1512), as `hpl read` does it.
@@ -132,6 +155,20 @@ fn classify_one_glyph(bencher: divan::Bencher) {
 fn read_whole_photo() -> usize {
     fixture()
         .reader
+        .read_bytes(divan::black_box(&fixture().jpeg), None)
+        .expect("read")
+        .symbols
+        .len()
+}
+
+/// The same read with the page worked on at 1008×756 (`min_long_side` 1000: decoded at 1/4,
+/// nothing resampled). Faster, but it reads fewer phone photos exactly (see the `decode`
+/// module of `hpl-vision`), so it is not the default.
+#[divan::bench(sample_count = 10)]
+fn read_whole_photo_at_1008() -> usize {
+    let mut reader = fixture().reader.clone();
+    reader.load_options.min_long_side = 1000;
+    reader
         .read_bytes(divan::black_box(&fixture().jpeg), None)
         .expect("read")
         .symbols

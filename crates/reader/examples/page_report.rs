@@ -86,10 +86,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     };
     let mut reader = Reader::new(model);
     if let Some(i) = args.iter().position(|a| a == "--working") {
-        reader.load_options.working_long_side = args
+        // Read at that long side (or as near as the photo's DCT scales allow), whatever the
+        // photo's size: the minimum is set to it too.
+        let px = args
             .get(i + 1)
             .and_then(|v| v.parse().ok())
             .ok_or("--working needs a long side in pixels")?;
+        reader.load_options.working_long_side = px;
+        reader.load_options.min_long_side = px;
     }
     let mut truths: Vec<PathBuf> = std::fs::read_dir(&dir)?
         .filter_map(|e| e.ok().map(|e| e.path()))

@@ -1,4 +1,5 @@
 //! Reads the benchmark photo many times, for a profiler: `perf record ./profile_read 30`.
+//! A second argument sets the working image's long side (`profile_read 30 1008`).
 use hpl_core::LayoutMode;
 use hpl_reader::{Model, Reader};
 use image::codecs::jpeg::JpegEncoder;
@@ -20,7 +21,11 @@ fn main() {
         jpeg
     });
     let t = std::time::Instant::now();
-    let reader = Reader::new(Model::shipped().expect("model"));
+    let mut reader = Reader::new(Model::shipped().expect("model"));
+    if let Some(px) = std::env::args().nth(2).and_then(|a| a.parse().ok()) {
+        reader.load_options.working_long_side = px;
+        reader.load_options.min_long_side = px;
+    }
     eprintln!("model load {:.1} ms", t.elapsed().as_secs_f64() * 1000.0);
     let t = std::time::Instant::now();
     for _ in 0..n {

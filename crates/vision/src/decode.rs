@@ -6,15 +6,25 @@
 //! - The pixel count is read from the header and checked against [`LoadOptions::max_pixels`]
 //!   *before* any pixel buffer is allocated (a "decompression bomb" costs nothing). The `image`
 //!   decoders are also given an allocation limit as a second line of defence.
-//! - JPEGs (the phone case) are decoded at a reduced scale in the DCT domain: the smallest of
-//!   1/1, 1/2, 1/4, 1/8 whose result is still at least the working size. For a 4032×3024 photo
-//!   and a 1600-px working size this is 1/2 (2016×1512), which skips most of the IDCT and
-//!   colour-conversion work and three quarters of the memory traffic; the remaining factor is
-//!   done with an area filter (cheap, and exact enough for binarisation). Reduced scales go
-//!   through `hpl-jpeg` (its entropy decoding is faster, and it renders beside the decoding on
-//!   the other core: 22 ms against `jpeg-decoder`'s 37 ms for that photo at 1/2); full size,
-//!   and anything `hpl-jpeg` does not read (progressive, CMYK, …) or finds damaged, through
-//!   `jpeg-decoder`, then `image`.
+//! - The working size ([`crate::working_long_side_for`]): a photo is halved as often as its
+//!   long side stays at least [`LoadOptions::min_long_side`] (at most three times), then brought
+//!   down to [`LoadOptions::working_long_side`] if it is still longer. JPEGs (the phone case)
+//!   are halved in the DCT domain, which skips most of the IDCT and colour-conversion work
+//!   and the memory traffic: with the defaults (both 1600) a 4032×3024 photo is decoded at 1/2
+//!   (2016×1512) and the rest done with an area filter (cheap, and exact enough for
+//!   binarisation). Reduced scales go through `hpl-jpeg` (its entropy decoding is faster, and
+//!   it renders beside the decoding on the other core: 22 ms against `jpeg-decoder`'s 37 ms for
+//!   that photo at 1/2); full size, and anything `hpl-jpeg` does not read (progressive, CMYK,
+//!   …) or finds damaged, through `jpeg-decoder`, then `image`.
+//!
+//!   Why not smaller, measured with `page_report` on synthetic phone photos (4032×3024 or
+//!   3024×4032 JPEGs; `--working 1008` reads them at 1/4, 1008×756, with no resampling; the
+//!   benchmark's `hpl read` then takes 177 ms instead of 303, still more than the 157 ms of a
+//!   full-size decode, on a slow host): programs read exactly at 1008 px against 1600 px,
+//!   seed 13: 44 against 39 of 58; seed 14: 40 against 45 of 60; seed 15: 40 against 46 of 60
+//!   (one photo unreadable at 1008). Symbols missed over the three: 119 against 97, extra marks
+//!   77 against 56, almost all of the difference on sheets (cards: 58 exact at both). So
+//!   it is not the default; why sheets lose at 1008 px has not been looked into yet.
 //! - EXIF orientation is honoured: for JPEGs the APP1 block is parsed by
 //!   `image::metadata::Orientation::from_exif_chunk`; for other formats the `image` decoder
 //!   reports it. The rotation is applied *after* downscaling (same result, less work).
@@ -103,15 +113,20 @@ fn guarded<T>(f: impl FnOnce() -> Result<T, VisionError>) -> Result<T, VisionErr
     }
 }
 
-/// The smallest DCT scale denominator (8, 4, 2 or 1) whose result's long side still reaches
-/// the working size.
-fn jpeg_denominator(width: u32, height: u32, options: &LoadOptions) -> u32 {
-    let target = options.working_long_side.max(1);
-    let long = width.max(height);
+/// How many times (as a power of two: 1, 2, 4 or 8) a photo whose long side is `long` is
+/// reduced: the largest factor that keeps the long side at least
+/// `min(min_long_side, working_long_side)`.
+pub(crate) fn denominator(long: u32, options: &LoadOptions) -> u32 {
+    let target = options.min_long_side.min(options.working_long_side).max(1);
     [8u32, 4, 2]
         .into_iter()
         .find(|d| long.div_ceil(*d) >= target)
         .unwrap_or(1)
+}
+
+/// The DCT scale denominator for a JPEG of this size (see [`denominator`]).
+fn jpeg_denominator(width: u32, height: u32, options: &LoadOptions) -> u32 {
+    denominator(width.max(height), options)
 }
 
 /// Reduced-scale JPEGs through `hpl-jpeg`, everything else through `jpeg-decoder`.
@@ -272,7 +287,7 @@ fn finish(
     orientation: Orientation,
     options: &LoadOptions,
 ) -> Photo {
-    let target = options.working_long_side.max(1);
+    let target = crate::working_long_side_for(full_w.max(full_h), options);
     let long = img.width().max(img.height());
     let img = if long > target {
         let f = target as f64 / long as f64;

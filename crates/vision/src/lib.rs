@@ -21,8 +21,9 @@
 //! per pixel) and `rank` (order statistics of bytes by counting), each tested against the naive
 //! loop it replaces.
 //!
-//! Everything runs on the *working image* (long side ≤ 1600 px by default); all boxes are in its
-//! coordinates, and [`Photo::scale`] maps them back to the original photo.
+//! Everything runs on the *working image* (long side ≤ 1600 px by default, see
+//! [`working_long_side_for`]); all boxes are in its coordinates, and [`Photo::scale`] maps them
+//! back to the original photo.
 
 #![deny(missing_docs)]
 
@@ -53,8 +54,16 @@ pub struct LoadOptions {
     pub max_pixels: u64,
     /// Largest accepted file, in bytes.
     pub max_bytes: u64,
-    /// Long side of the working image.
+    /// Longest side of the working image: a larger photo is reduced to at most this.
     pub working_long_side: u32,
+    /// Shortest long side a large photo is reduced to (capped by `working_long_side`). A photo
+    /// is halved as often as it stays at least this long, up to three times, which are the
+    /// scales a JPEG decodes at directly (1/2, 1/4, 1/8 in the DCT domain), and then brought
+    /// down to `working_long_side` if it is still longer. The default, 1600, reads a 4032×3024
+    /// phone photo at 1600×1200 (decoded at 1/2, then resampled). At 1000 the same photo is
+    /// read at 1008×756 with no resampling, in 0.6 of the time, but fewer programs come
+    /// out exact: see the `decode` module for the measurements.
+    pub min_long_side: u32,
 }
 
 impl Default for LoadOptions {
@@ -63,14 +72,25 @@ impl Default for LoadOptions {
             max_pixels: 120_000_000,
             max_bytes: 64 * 1024 * 1024,
             working_long_side: 1600,
+            min_long_side: 1600,
         }
     }
+}
+
+/// The long side of the working image for a photo whose long side is `long`: `long` halved
+/// as often as it stays at least [`LoadOptions::min_long_side`] long (at most three times; never
+/// below `working_long_side` when that is the smaller), then at most
+/// [`LoadOptions::working_long_side`].
+pub fn working_long_side_for(long: u32, options: &LoadOptions) -> u32 {
+    long.div_ceil(decode::denominator(long, options))
+        .min(options.working_long_side.max(1))
 }
 
 /// A decoded photo, upright, at working size.
 #[derive(Debug, Clone)]
 pub struct Photo {
-    /// Upright (EXIF orientation applied) working image, long side ≤ `working_long_side`.
+    /// Upright (EXIF orientation applied) working image, long side as
+    /// [`working_long_side_for`] gives it.
     pub rgb: RgbImage,
     /// Original upright pixels per working pixel (≥ 1).
     pub scale: f64,

@@ -240,3 +240,64 @@ fn file_size_checked_before_reading() {
         Err(VisionError::Io(_))
     ));
 }
+
+/// The working size: halved while the long side stays at least `min_long_side` (at most three
+/// times), then no longer than `working_long_side`.
+#[test]
+fn large_photos_are_halved_while_they_stay_long_enough() {
+    let default = LoadOptions::default();
+    let phone = LoadOptions {
+        min_long_side: 1000,
+        ..LoadOptions::default()
+    };
+    for (long, by_default, at_1000) in [
+        (4032, 1600, 1008),  // a 12-megapixel phone photo: 1/2 and resampled, or 1/4
+        (4624, 1600, 1156),  // 16 megapixels
+        (8160, 1600, 1020),  // 50 megapixels: 1/8 at 1000
+        (16000, 1600, 1600), // still 2000 px at 1/8: brought down to 1600
+        (3264, 1600, 1600),  // 8 megapixels: 1632 at 1/2, then 1600
+        (2100, 1600, 1050),
+        (1900, 1600, 1600), // 950 at 1/2 is too small: 1900, brought down to 1600
+        (1600, 1600, 1600), // kept as it is
+        (1200, 1200, 1200),
+        (640, 640, 640), // never enlarged
+    ] {
+        assert_eq!(working_long_side_for(long, &default), by_default, "{long}");
+        assert_eq!(
+            working_long_side_for(long, &phone),
+            at_1000,
+            "{long} at 1000"
+        );
+    }
+    // A working size below the minimum wins: read at most that long, halved as before.
+    let small = LoadOptions {
+        working_long_side: 400,
+        ..LoadOptions::default()
+    };
+    assert_eq!(working_long_side_for(2000, &small), 400);
+    assert_eq!(working_long_side_for(4032, &small), 400);
+}
+
+/// A JPEG that halves to the working size is decoded at that scale with nothing resampled after;
+/// a PNG of the same size ends up at the same size.
+#[test]
+fn a_large_jpeg_is_read_at_a_dct_scale_and_a_png_at_the_same_size() {
+    let opts = LoadOptions {
+        min_long_side: 1000,
+        ..LoadOptions::default()
+    };
+    let img = marked(2048, 1536);
+    let p = load_photo(&jpeg(&img), &opts).unwrap();
+    assert_eq!((p.rgb.width(), p.rgb.height()), (1024, 768));
+    assert!((p.scale - 2.0).abs() < 1e-9);
+    assert!(p.rgb.get_pixel(20, 20).0[0] < 60);
+    assert!(p.rgb.get_pixel(900, 700).0[0] > 200);
+    let mut png = Vec::new();
+    img.write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
+        .unwrap();
+    let p = load_photo(&png, &opts).unwrap();
+    assert_eq!((p.rgb.width(), p.rgb.height()), (1024, 768));
+    // With the defaults the same photo is read at 1600 px.
+    let p = load_photo(&jpeg(&img), &LoadOptions::default()).unwrap();
+    assert_eq!((p.rgb.width(), p.rgb.height()), (1600, 1200));
+}
