@@ -1,6 +1,6 @@
 //! Debugging aid: the binarised ink map the sheet/card analysis ends with (after ruling removal),
 //! with accepted glyph boxes in green and rejected groups in red.
-//! `cargo run --release -p hpl-vision --example dump_ink -- PHOTO OUT.png`
+//! `cargo run --release -p hpl-vision --example dump_ink -- PHOTO OUT.png [WORKING_PX]`
 use image::{Rgb, RgbImage};
 
 fn main() {
@@ -8,7 +8,12 @@ fn main() {
     let photo_path = args.next().expect("PHOTO");
     let out = args.next().expect("OUT.png");
     let bytes = std::fs::read(&photo_path).expect("read photo");
-    let photo = hpl_vision::load_photo(&bytes, &Default::default()).expect("load photo");
+    let mut options = hpl_vision::LoadOptions::default();
+    if let Some(px) = args.next().and_then(|a| a.parse().ok()) {
+        options.working_long_side = px;
+        options.min_long_side = px;
+    }
+    let photo = hpl_vision::load_photo(&bytes, &options).expect("load photo");
     let page = hpl_vision::analyse(&photo, None).expect("analyse");
     let (w, h) = page.ink.dimensions();
     let mut img = RgbImage::from_fn(w, h, |x, y| {

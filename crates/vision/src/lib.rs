@@ -217,15 +217,12 @@ fn analyse_as(photo: &Photo, mode: Option<LayoutMode>) -> Result<Page, VisionErr
     }
     let unit = w.max(h) as f64 / 1600.0;
     // The sheet's strength map (a different paper estimate, see `preprocess`) is needed unless
-    // the photo turns out to show cards; it is worked out beside the first map, on the other
-    // core, rather than after the layout.
+    // the photo turns out to show cards; it is worked out with the first map, in the same pass
+    // over the pixels, rather than after the layout.
     let (pre, sheet_map) = if mode == Some(LayoutMode::Cards) {
         (preprocess::strength(rgb, preprocess::Params::PHOTO), None)
     } else {
-        let (pre, sheet) = rayon::join(
-            || preprocess::strength(rgb, preprocess::Params::PHOTO),
-            || preprocess::strength(rgb, preprocess::Params::SHEET).strength,
-        );
+        let (pre, sheet) = preprocess::photo_and_sheet_strength(rgb);
         (pre, Some(sheet))
     };
     let lay = layout::analyse_layout(

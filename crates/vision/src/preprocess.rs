@@ -186,53 +186,120 @@ pub fn masked_hist(
 
 /// Steps 1–2.
 pub fn strength(rgb: &image::RgbImage, params: Params) -> Strength {
-    let (w, h) = (rgb.width() as usize, rgb.height() as usize);
-    let long = w.max(h).max(1);
-    let block = (long / 200).clamp(1, 16);
-    let bw = w.div_ceil(block);
-    let bh = h.div_ceil(block);
-    let data = rgb.as_raw();
+    let grid = Grid::of(rgb);
+    let bmax = block_maxima(rgb.as_raw(), &grid);
+    let quartiles = (params.background == Background::Median)
+        .then(|| block_upper_quartiles(rgb.as_raw(), grid.w, grid.h, grid.block, grid.bw, grid.bh));
+    let paper = paper_estimate(&bmax, quartiles.as_ref(), params, &grid);
+    let [map] = strength_maps(rgb.as_raw(), &grid, [&paper]);
+    grid.strength(map, bmax)
+}
 
-    // 1. Block maxima per channel.
-    let mut bmax = [vec![0u8; bw * bh], vec![0u8; bw * bh], vec![0u8; bw * bh]];
-    for y in 0..h {
-        let by = y / block;
-        let row = &data[y * w * 3..(y + 1) * w * 3];
-        for (bx, run) in row.chunks(block * 3).enumerate() {
-            let bi = by * bw + bx;
-            let mut m = [bmax[0][bi], bmax[1][bi], bmax[2][bi]];
-            for p in run.chunks_exact(3) {
-                for c in 0..3 {
-                    m[c] = m[c].max(p[c]);
-                }
-            }
-            for c in 0..3 {
-                bmax[c][bi] = m[c];
-            }
+/// The two maps a photo's analysis starts with, [`strength`] with [`Params::PHOTO`] and the
+/// strength map of [`strength`] with [`Params::SHEET`], worked out together: the block maxima
+/// once, the two paper estimates side by side, and both maps in one pass over the pixels
+/// (each pixel row is unpacked once). The same values as two calls, to the bit (a test checks
+/// it).
+pub fn photo_and_sheet_strength(rgb: &image::RgbImage) -> (Strength, Vec<u8>) {
+    let grid = Grid::of(rgb);
+    let data = rgb.as_raw();
+    let bmax = block_maxima(data, &grid);
+    let (photo, sheet) = rayon::join(
+        || paper_estimate(&bmax, None, Params::PHOTO, &grid),
+        || {
+            let quartiles =
+                block_upper_quartiles(data, grid.w, grid.h, grid.block, grid.bw, grid.bh);
+            paper_estimate(&bmax, Some(&quartiles), Params::SHEET, &grid)
+        },
+    );
+    let [photo_map, sheet_map] = strength_maps(data, &grid, [&photo, &sheet]);
+    (grid.strength(photo_map, bmax), sheet_map.strength)
+}
+
+/// The block grid of a picture: `block`-pixel squares (long side / 200, 1 to 16 px), `bw × bh`
+/// of them, the last row and column possibly cut.
+struct Grid {
+    w: usize,
+    h: usize,
+    long: usize,
+    block: usize,
+    bw: usize,
+    bh: usize,
+}
+
+impl Grid {
+    fn of(rgb: &image::RgbImage) -> Grid {
+        let (w, h) = (rgb.width() as usize, rgb.height() as usize);
+        let long = w.max(h).max(1);
+        let block = (long / 200).clamp(1, 16);
+        Grid {
+            w,
+            h,
+            long,
+            block,
+            bw: w.div_ceil(block),
+            bh: h.div_ceil(block),
         }
     }
-    let block_luma: Vec<u8> = (0..bw * bh)
-        .map(|i| ((bmax[0][i] as u32 + 2 * bmax[1][i] as u32 + bmax[2][i] as u32) / 4) as u8)
-        .collect();
-    let radius = ((long as f64 * params.window_frac) / (2.0 * block as f64)).ceil() as usize;
-    let quartiles = match params.background {
-        Background::Median => block_upper_quartiles(data, w, h, block, bw, bh),
-        Background::Closing => Default::default(),
-    };
+
+    /// Puts a map and the block maxima together into a [`Strength`].
+    fn strength(&self, map: PixelMap, bmax: [Vec<u8>; 3]) -> Strength {
+        let block_luma: Vec<u8> = (0..self.bw * self.bh)
+            .map(|i| ((bmax[0][i] as u32 + 2 * bmax[1][i] as u32 + bmax[2][i] as u32) / 4) as u8)
+            .collect();
+        Strength {
+            strength: map.strength,
+            hist: map.hist,
+            block: self.block,
+            bw: self.bw,
+            bh: self.bh,
+            block_luma,
+            block_ink: map.block_ink,
+            block_rgb: bmax,
+        }
+    }
+}
+
+/// Step 1's block maxima per channel. Rows of blocks are independent and shared out between
+/// threads.
+fn block_maxima(data: &[u8], g: &Grid) -> [Vec<u8>; 3] {
+    let mut cells = vec![[0u8; 3]; g.bw * g.bh];
+    cells
+        .par_chunks_mut(g.bw.max(1))
+        .enumerate()
+        .for_each(|(by, out)| {
+            for y in by * g.block..((by + 1) * g.block).min(g.h) {
+                let row = &data[y * g.w * 3..(y + 1) * g.w * 3];
+                for (run, m) in row.chunks(g.block * 3).zip(out.iter_mut()) {
+                    for p in run.chunks_exact(3) {
+                        for c in 0..3 {
+                            m[c] = m[c].max(p[c]);
+                        }
+                    }
+                }
+            }
+        });
+    let channel = |c: usize| cells.iter().map(|m| m[c]).collect::<Vec<u8>>();
+    [channel(0), channel(1), channel(2)]
+}
+
+/// Step 1's paper estimate on the block grid, per channel (at least 1, as `f32` for step 2).
+/// `quartiles` are [`block_upper_quartiles`], needed by [`Background::Median`] only.
+fn paper_estimate(
+    bmax: &[Vec<u8>; 3],
+    quartiles: Option<&[Vec<u8>; 3]>,
+    params: Params,
+    g: &Grid,
+) -> [Vec<f32>; 3] {
+    let (bw, bh) = (g.bw, g.bh);
+    let radius = ((g.long as f64 * params.window_frac) / (2.0 * g.block as f64)).ceil() as usize;
     // The three channels' paper estimates are independent: one per thread.
     let bg: Vec<Vec<f32>> = (0..3)
         .into_par_iter()
         .map(|c| {
-            let f = match params.background {
-                // Grey closing (max then min): removes ink narrower than the window but keeps
-                // the steps of broad shadows, which a plain max filter would smear into the
-                // shade.
-                Background::Closing => {
-                    let f = max_filter(&bmax[c], bw, bh, radius.max(1));
-                    min_filter(&f, bw, bh, radius.max(1))
-                }
+            let f = match (params.background, quartiles) {
                 // Each block's upper quartile, then the median over the window.
-                Background::Median => {
+                (Background::Median, Some(quartiles)) => {
                     let med = median_filter(&quartiles[c], bw, bh, radius.max(1));
                     let f = max_filter(&bmax[c], bw, bh, radius.max(1));
                     let closing = min_filter(&f, bw, bh, radius.max(1));
@@ -251,82 +318,160 @@ pub fn strength(rgb: &image::RgbImage, params: Params) -> Strength {
                         .map(|(&m, &k)| m.saturating_add(slack).min(k))
                         .collect()
                 }
+                // Grey closing (max then min): removes ink narrower than the window but keeps
+                // the steps of broad shadows, which a plain max filter would smear into the
+                // shade.
+                _ => {
+                    let f = max_filter(&bmax[c], bw, bh, radius.max(1));
+                    min_filter(&f, bw, bh, radius.max(1))
+                }
             };
             let f = box3(&box3(&f, bw, bh), bw, bh);
             f.into_iter().map(|v| v.max(1) as f32).collect()
         })
         .collect();
+    let mut bg = bg.into_iter();
+    std::array::from_fn(|_| bg.next().expect("three channels"))
+}
 
-    // 2. Ink strength with bilinear interpolation of the background grid (block centres).
+/// Step 2's result for one paper estimate: the strength per pixel, its histogram, and per block
+/// the pixels of clear ink strength.
+struct PixelMap {
+    strength: Vec<u8>,
+    hist: [u32; 256],
+    block_ink: Vec<u16>,
+}
+
+/// One row of blocks of a [`PixelMap`] being filled: its pixel rows and its block counts.
+type Band<'a> = (&'a mut [u8], &'a mut [u16]);
+
+/// Step 2, ink strength with bilinear interpolation of each paper estimate (block centres),
+/// for `N` estimates in one pass.
+///
+/// Row by row: the pixels are unpacked into one `f32` row per channel, each estimate is
+/// interpolated between its block rows and then along the row into a full row per channel,
+/// and the strength is then a plain loop over the row that the compiler vectorises (the
+/// division included); the histogram and the block counts are a last, byte-wise pass. Every
+/// value is computed with the same operations in the same order as pixel by pixel, so the
+/// maps are the same to the bit (a test checks it against that loop).
+fn strength_maps<const N: usize>(
+    data: &[u8],
+    g: &Grid,
+    papers: [&[Vec<f32>; 3]; N],
+) -> [PixelMap; N] {
+    let (w, h, block, bw, bh) = (g.w, g.h, g.block, g.bw, g.bh);
+    let mut maps: [PixelMap; N] = std::array::from_fn(|_| PixelMap {
+        strength: vec![0u8; w * h],
+        hist: [0; 256],
+        block_ink: vec![0u16; bw * bh],
+    });
+    if w == 0 || h == 0 {
+        return maps;
+    }
     let xs: Vec<(usize, usize, f32)> = (0..w).map(|x| interp_index(x, block, bw)).collect();
+    let fxs: Vec<f32> = xs.iter().map(|&(_, _, fx)| fx).collect();
+    // Runs of columns between the same two block centres: `(first, end, x0, x1)`.
+    let mut runs: Vec<(usize, usize, usize, usize)> = Vec::new();
+    for (x, &(x0, x1, _)) in xs.iter().enumerate() {
+        match runs.last_mut() {
+            Some(r) if (r.2, r.3) == (x0, x1) => r.1 = x + 1,
+            _ => runs.push((x, x + 1, x0, x1)),
+        }
+    }
     // Each column's block, looked up rather than divided per pixel.
     let xs_block: Vec<u32> = (0..w).map(|x| (x / block) as u32).collect();
-    let mut strength = vec![0u8; w * h];
-    let mut block_ink = vec![0u16; bw * bh];
+    let band = (block * w).max(1);
     // Rows of blocks are independent (each has its own row of block counts and a histogram that
     // is added up after), so they are shared out between threads.
-    let band_hists: Vec<[u32; 256]> = strength
-        .par_chunks_mut((block * w).max(1))
-        .zip(block_ink.par_chunks_mut(bw.max(1)))
-        .enumerate()
-        .map(|(by, (band, band_ink))| {
-            let mut hist = [0u32; 256];
-            // The grid is interpolated between block rows once per pixel row (`col`), then
-            // along it.
+    let mut bands: Vec<(usize, [Band<'_>; N])> = Vec::new();
+    {
+        let mut strength_chunks: Vec<_> = maps
+            .iter_mut()
+            .map(|m| {
+                m.strength
+                    .chunks_mut(band)
+                    .zip(m.block_ink.chunks_mut(bw.max(1)))
+            })
+            .collect();
+        for by in 0..bh {
+            let parts: [Band<'_>; N] = std::array::from_fn(|k| {
+                strength_chunks[k]
+                    .next()
+                    .expect("one band per row of blocks")
+            });
+            bands.push((by, parts));
+        }
+    }
+    let hists: Vec<[[u32; 256]; N]> = bands
+        .into_par_iter()
+        .map(|(by, mut parts)| {
+            let mut hists = [[0u32; 256]; N];
+            let mut pixel = [vec![0f32; w], vec![0f32; w], vec![0f32; w]];
             let mut col = [vec![0f32; bw], vec![0f32; bw], vec![0f32; bw]];
-            for (dy, out) in band.chunks_exact_mut(w).enumerate() {
+            let mut paper_row = [vec![0f32; w], vec![0f32; w], vec![0f32; w]];
+            let mut s = vec![0f32; w];
+            let rows = parts[0].0.len() / w.max(1);
+            for dy in 0..rows {
                 let y = by * block + dy;
-                let (y0, y1, fy) = interp_index(y, block, bh);
-                for (c, col) in col.iter_mut().enumerate() {
-                    let (top, bot) = (
-                        &bg[c][y0 * bw..(y0 + 1) * bw],
-                        &bg[c][y1 * bw..(y1 + 1) * bw],
-                    );
-                    for ((v, &t), &b) in col.iter_mut().zip(top).zip(bot) {
-                        *v = t + (b - t) * fy;
-                    }
-                }
                 let row = &data[y * w * 3..(y + 1) * w * 3];
                 for (x, p) in row.chunks_exact(3).enumerate() {
-                    let (x0, x1, fx) = xs[x];
-                    let mut s = 0f32;
                     for c in 0..3 {
-                        let g = &col[c];
-                        let b = g[x0] + (g[x1] - g[x0]) * fx;
-                        let d = (b - p[c] as f32) / b;
-                        if d > s {
-                            s = d;
+                        pixel[c][x] = p[c] as f32;
+                    }
+                }
+                let (y0, y1, fy) = interp_index(y, block, bh);
+                for (k, paper) in papers.iter().enumerate() {
+                    // The grid between block rows (`col`), then along the row.
+                    for c in 0..3 {
+                        let (top, bot) = (
+                            &paper[c][y0 * bw..(y0 + 1) * bw],
+                            &paper[c][y1 * bw..(y1 + 1) * bw],
+                        );
+                        for ((v, &t), &b) in col[c].iter_mut().zip(top).zip(bot) {
+                            *v = t + (b - t) * fy;
+                        }
+                        let (gcol, brow) = (&col[c], &mut paper_row[c]);
+                        for &(first, end, x0, x1) in &runs {
+                            let (g0, step) = (gcol[x0], gcol[x1] - gcol[x0]);
+                            let (b, f) = (&mut brow[first..end], &fxs[first..end]);
+                            for (b, &fx) in b.iter_mut().zip(f) {
+                                *b = g0 + step * fx;
+                            }
                         }
                     }
-                    let v = (s * 255.0).clamp(0.0, 255.0) as u8;
-                    out[x] = v;
-                    hist[v as usize] += 1;
-                    if v >= INK_EVIDENCE {
-                        let bi = xs_block[x] as usize;
-                        band_ink[bi] = band_ink[bi].saturating_add(1);
+                    s.fill(0.0);
+                    for c in 0..3 {
+                        for ((s, &b), &p) in s.iter_mut().zip(&paper_row[c]).zip(&pixel[c]) {
+                            let d = (b - p) / b;
+                            *s = if d > *s { d } else { *s };
+                        }
+                    }
+                    let (out, band_ink) = &mut parts[k];
+                    let out = &mut out[dy * w..(dy + 1) * w];
+                    for (o, &v) in out.iter_mut().zip(&s) {
+                        *o = (v * 255.0).clamp(0.0, 255.0) as u8;
+                    }
+                    let hist = &mut hists[k];
+                    for (x, &v) in out.iter().enumerate() {
+                        hist[v as usize] += 1;
+                        if v >= INK_EVIDENCE {
+                            let bi = xs_block[x] as usize;
+                            band_ink[bi] = band_ink[bi].saturating_add(1);
+                        }
                     }
                 }
             }
-            hist
+            hists
         })
         .collect();
-    let mut hist = [0u32; 256];
-    for band in &band_hists {
-        for (t, &c) in hist.iter_mut().zip(band) {
-            *t += c;
+    for band in &hists {
+        for (map, hist) in maps.iter_mut().zip(band) {
+            for (t, &c) in map.hist.iter_mut().zip(hist) {
+                *t += c;
+            }
         }
     }
-
-    Strength {
-        strength,
-        hist,
-        block,
-        bw,
-        bh,
-        block_luma,
-        block_ink,
-        block_rgb: bmax,
-    }
+    maps
 }
 
 /// Per block of `block`² pixels, the upper quartile of each channel: the value of rank
@@ -1352,5 +1497,221 @@ mod local_threshold_tests {
         assert_eq!(noise_in(&ink), 0, "the noisy tile gets its own thresholds");
         let stroke: usize = (60..140).map(|y| ink[y * w + 40] as usize).sum();
         assert_eq!(stroke, 80, "the stroke on clean paper is kept");
+    }
+}
+
+#[cfg(test)]
+mod strength_tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    /// Steps 1–2 as they were written before `strength_maps`: pixel by pixel, one map at a time.
+    fn reference(rgb: &image::RgbImage, params: Params) -> Strength {
+        let (w, h) = (rgb.width() as usize, rgb.height() as usize);
+        let long = w.max(h).max(1);
+        let block = (long / 200).clamp(1, 16);
+        let bw = w.div_ceil(block);
+        let bh = h.div_ceil(block);
+        let data = rgb.as_raw();
+
+        // 1. Block maxima per channel.
+        let mut bmax = [vec![0u8; bw * bh], vec![0u8; bw * bh], vec![0u8; bw * bh]];
+        for y in 0..h {
+            let by = y / block;
+            let row = &data[y * w * 3..(y + 1) * w * 3];
+            for (bx, run) in row.chunks(block * 3).enumerate() {
+                let bi = by * bw + bx;
+                let mut m = [bmax[0][bi], bmax[1][bi], bmax[2][bi]];
+                for p in run.chunks_exact(3) {
+                    for c in 0..3 {
+                        m[c] = m[c].max(p[c]);
+                    }
+                }
+                for c in 0..3 {
+                    bmax[c][bi] = m[c];
+                }
+            }
+        }
+        let block_luma: Vec<u8> = (0..bw * bh)
+            .map(|i| ((bmax[0][i] as u32 + 2 * bmax[1][i] as u32 + bmax[2][i] as u32) / 4) as u8)
+            .collect();
+        let radius = ((long as f64 * params.window_frac) / (2.0 * block as f64)).ceil() as usize;
+        let quartiles = match params.background {
+            Background::Median => block_upper_quartiles(data, w, h, block, bw, bh),
+            Background::Closing => Default::default(),
+        };
+        // The three channels' paper estimates are independent: one per thread.
+        let bg: Vec<Vec<f32>> = (0..3)
+            .into_par_iter()
+            .map(|c| {
+                let f = match params.background {
+                    // Grey closing (max then min): removes ink narrower than the window but keeps
+                    // the steps of broad shadows, which a plain max filter would smear into the
+                    // shade.
+                    Background::Closing => {
+                        let f = max_filter(&bmax[c], bw, bh, radius.max(1));
+                        min_filter(&f, bw, bh, radius.max(1))
+                    }
+                    // Each block's upper quartile, then the median over the window.
+                    Background::Median => {
+                        let med = median_filter(&quartiles[c], bw, bh, radius.max(1));
+                        let f = max_filter(&bmax[c], bw, bh, radius.max(1));
+                        let closing = min_filter(&f, bw, bh, radius.max(1));
+                        // The closing sits a few levels above the quartile on clean paper (it follows
+                        // the brightest grain); that typical offset, measured on this photo, is added
+                        // back so that only the halos' local excess is cut.
+                        let diff: Vec<u8> = closing
+                            .iter()
+                            .zip(&med)
+                            .map(|(&k, &m)| k.saturating_sub(m))
+                            .collect();
+                        let offset = kth_smallest(&diff, diff.len() / 2);
+                        let slack = offset.saturating_add(QUARTILE_SLACK);
+                        med.iter()
+                            .zip(&closing)
+                            .map(|(&m, &k)| m.saturating_add(slack).min(k))
+                            .collect()
+                    }
+                };
+                let f = box3(&box3(&f, bw, bh), bw, bh);
+                f.into_iter().map(|v| v.max(1) as f32).collect()
+            })
+            .collect();
+
+        // 2. Ink strength with bilinear interpolation of the background grid (block centres).
+        let xs: Vec<(usize, usize, f32)> = (0..w).map(|x| interp_index(x, block, bw)).collect();
+        // Each column's block, looked up rather than divided per pixel.
+        let xs_block: Vec<u32> = (0..w).map(|x| (x / block) as u32).collect();
+        let mut strength = vec![0u8; w * h];
+        let mut block_ink = vec![0u16; bw * bh];
+        // Rows of blocks are independent (each has its own row of block counts and a histogram that
+        // is added up after), so they are shared out between threads.
+        let band_hists: Vec<[u32; 256]> = strength
+            .par_chunks_mut((block * w).max(1))
+            .zip(block_ink.par_chunks_mut(bw.max(1)))
+            .enumerate()
+            .map(|(by, (band, band_ink))| {
+                let mut hist = [0u32; 256];
+                // The grid is interpolated between block rows once per pixel row (`col`), then
+                // along it.
+                let mut col = [vec![0f32; bw], vec![0f32; bw], vec![0f32; bw]];
+                for (dy, out) in band.chunks_exact_mut(w).enumerate() {
+                    let y = by * block + dy;
+                    let (y0, y1, fy) = interp_index(y, block, bh);
+                    for (c, col) in col.iter_mut().enumerate() {
+                        let (top, bot) = (
+                            &bg[c][y0 * bw..(y0 + 1) * bw],
+                            &bg[c][y1 * bw..(y1 + 1) * bw],
+                        );
+                        for ((v, &t), &b) in col.iter_mut().zip(top).zip(bot) {
+                            *v = t + (b - t) * fy;
+                        }
+                    }
+                    let row = &data[y * w * 3..(y + 1) * w * 3];
+                    for (x, p) in row.chunks_exact(3).enumerate() {
+                        let (x0, x1, fx) = xs[x];
+                        let mut s = 0f32;
+                        for c in 0..3 {
+                            let g = &col[c];
+                            let b = g[x0] + (g[x1] - g[x0]) * fx;
+                            let d = (b - p[c] as f32) / b;
+                            if d > s {
+                                s = d;
+                            }
+                        }
+                        let v = (s * 255.0).clamp(0.0, 255.0) as u8;
+                        out[x] = v;
+                        hist[v as usize] += 1;
+                        if v >= INK_EVIDENCE {
+                            let bi = xs_block[x] as usize;
+                            band_ink[bi] = band_ink[bi].saturating_add(1);
+                        }
+                    }
+                }
+                hist
+            })
+            .collect();
+        let mut hist = [0u32; 256];
+        for band in &band_hists {
+            for (t, &c) in hist.iter_mut().zip(band) {
+                *t += c;
+            }
+        }
+
+        Strength {
+            strength,
+            hist,
+            block,
+            bw,
+            bh,
+            block_luma,
+            block_ink,
+            block_rgb: bmax,
+        }
+    }
+
+    /// A picture of paper, light falling off across it, strokes of several colours and noise:
+    /// every pixel from a seeded hash, so a case is reproducible from its numbers.
+    fn page(w: u32, h: u32, seed: u64) -> image::RgbImage {
+        let hash = |x: u32, y: u32, c: u32| {
+            let mut v = seed ^ (x as u64) << 32 ^ (y as u64) << 8 ^ c as u64;
+            v = v.wrapping_mul(0x9E37_79B9_7F4A_7C15);
+            v ^= v >> 29;
+            v = v.wrapping_mul(0xBF58_476D_1CE4_E5B9);
+            (v >> 56) as u8
+        };
+        image::RgbImage::from_fn(w, h, |x, y| {
+            let light = 255 - (x * 60 / w.max(1)) as u8 - (y * 30 / h.max(1)) as u8;
+            let stroke = (x + 2 * y + seed as u32) % 37 < 3 || (3 * x + y) % 53 < 2;
+            image::Rgb(std::array::from_fn(|c| {
+                let base = if stroke {
+                    light / (2 + c as u8 + (seed % 3) as u8)
+                } else {
+                    light
+                };
+                base.saturating_sub(hash(x, y, c as u32) % 24)
+            }))
+        })
+    }
+
+    fn same(a: &Strength, b: &Strength) {
+        assert_eq!(a.strength, b.strength);
+        assert_eq!(a.hist, b.hist);
+        assert_eq!((a.block, a.bw, a.bh), (b.block, b.bw, b.bh));
+        assert_eq!(a.block_luma, b.block_luma);
+        assert_eq!(a.block_ink, b.block_ink);
+        assert_eq!(a.block_rgb, b.block_rgb);
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(24))]
+        #[test]
+        fn the_row_wise_maps_are_the_pixel_by_pixel_ones(
+            w in 1u32..700, h in 1u32..90, seed in 0u64..1000, which in 0usize..3
+        ) {
+            let rgb = page(w, h, seed);
+            let params = [Params::PHOTO, Params::SHEET, Params::CROP][which];
+            same(&strength(&rgb, params), &reference(&rgb, params));
+        }
+
+        #[test]
+        fn the_photo_and_sheet_maps_together_are_the_two_alone(
+            w in 1u32..700, h in 1u32..90, seed in 0u64..1000
+        ) {
+            let rgb = page(w, h, seed);
+            let (photo, sheet) = photo_and_sheet_strength(&rgb);
+            same(&photo, &reference(&rgb, Params::PHOTO));
+            prop_assert_eq!(sheet, reference(&rgb, Params::SHEET).strength);
+        }
+    }
+
+    /// A phone-sized page (blocks of 8 px, windows of many blocks), both ways.
+    #[test]
+    fn a_working_size_page_is_the_same_both_ways() {
+        let rgb = page(1600, 1200, 7);
+        let (photo, sheet) = photo_and_sheet_strength(&rgb);
+        same(&photo, &reference(&rgb, Params::PHOTO));
+        assert_eq!(sheet, reference(&rgb, Params::SHEET).strength);
+        assert!(photo.hist[0] < 1600 * 1200, "the page has ink");
     }
 }
