@@ -704,10 +704,14 @@ fn read(
     let model_path = model.map(Path::to_path_buf);
     let loading = std::thread::spawn(move || Model::load_or_shipped(model_path.as_deref()));
     let options = hpl_vision::LoadOptions::default();
+    let first_look = Some(hpl_reader::FIRST_LOOK_MIN_LONG_SIDE);
     let mut first = photos.first().map(|path| {
-        hpl_vision::load_photo_file(path, &options)
-            .and_then(|photo| hpl_vision::analyse(&photo, mode).map(|page| (photo, page)))
+        hpl_vision::read_photo_bytes(path, &options)
             .map_err(ReadError::from)
+            .map(|bytes| {
+                let look = hpl_reader::look(&bytes, &options, first_look, mode);
+                (bytes, look)
+            })
     });
     let model = loading
         .join()
@@ -715,10 +719,13 @@ fn read(
     let mut reader = Reader::new(model);
     // The first photo and the others are decoded with the same limits.
     reader.load_options = options;
+    reader.first_look = first_look;
     let mut failed = 0;
     for path in photos {
         let result = match first.take() {
-            Some(analysed) => analysed.and_then(|(photo, page)| reader.read_analysed(photo, page)),
+            Some(looked) => {
+                looked.and_then(|(bytes, look)| reader.read_after_look(&bytes, look, mode))
+            }
             None => reader.read_file(path, mode),
         };
         match result {

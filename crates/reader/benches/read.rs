@@ -17,6 +17,8 @@ fn main() {
 struct Fixture {
     jpeg: Vec<u8>,
     reader: Reader,
+    /// What the reader's first look decodes with (the stage entries time that path).
+    first_look: hpl_vision::LoadOptions,
 }
 
 fn fixture() -> &'static Fixture {
@@ -37,7 +39,29 @@ fn fixture() -> &'static Fixture {
             truth.program(),
             "the benchmark photo is read wrong"
         );
-        Fixture { jpeg, reader }
+        let first_look = hpl_vision::LoadOptions {
+            min_long_side: reader.first_look.expect("a first look by default"),
+            ..reader.load_options.clone()
+        };
+        // Say which path `read_whole_photo` times: the first look alone, or both looks.
+        let look = hpl_reader::look(&jpeg, &reader.load_options, reader.first_look, None)
+            .expect("first look");
+        let sure = look
+            .page
+            .ok()
+            .and_then(|page| reader.read_analysed(look.photo, page).ok());
+        eprintln!(
+            "benchmark photo: {}",
+            match sure {
+                Some(r) if r.unsure_positions().is_empty() => "read at its first look (1008 px)",
+                _ => "read twice (the first look was unsure)",
+            }
+        );
+        Fixture {
+            jpeg,
+            reader,
+            first_look,
+        }
     })
 }
 
@@ -58,7 +82,7 @@ fn decode_eighth_scale() -> usize {
     decoder.decode().expect("decode").len()
 }
 
-/// `hpl-jpeg` at 1/4 (1008×756), the decode of [`read_whole_photo_at_1008`].
+/// `hpl-jpeg` at 1/4 (1008×756), the decode of the first look.
 #[divan::bench(sample_count = 10)]
 fn decode_quarter_scale() -> usize {
     hpl_jpeg::decode(
@@ -72,7 +96,7 @@ fn decode_quarter_scale() -> usize {
     .len()
 }
 
-/// The decode inside stage 1: `hpl-jpeg` at 1/2 (2016×1512), as `hpl read` does it.
+/// `hpl-jpeg` at 1/2 (2016×1512), the decode at the default working size.
 #[divan::bench(sample_count = 10)]
 fn decode_half_scale() -> usize {
     hpl_jpeg::decode(
@@ -100,29 +124,24 @@ fn decode_eighth_scale_hpl_jpeg() -> usize {
     .len()
 }
 
-/// Stage 1: decoding at reduced scale, EXIF orientation, downscaling to the working size.
+/// Stage 1 of the first look: decoding at reduced scale, EXIF orientation, downscaling to the\n/// working size.
 #[divan::bench(sample_count = 10)]
 fn load_photo() -> hpl_vision::Photo {
-    hpl_vision::load_photo(
-        divan::black_box(&fixture().jpeg),
-        &fixture().reader.load_options,
-    )
-    .expect("load")
+    hpl_vision::load_photo(divan::black_box(&fixture().jpeg), &fixture().first_look).expect("load")
 }
 
-/// Stage 2: preprocessing, segmentation and reading order on the working image.
+/// Stage 2 of the first look: preprocessing, segmentation and reading order.
 #[divan::bench(sample_count = 10)]
 fn analyse(bencher: divan::Bencher) {
-    let photo =
-        hpl_vision::load_photo(&fixture().jpeg, &fixture().reader.load_options).expect("load");
+    let photo = hpl_vision::load_photo(&fixture().jpeg, &fixture().first_look).expect("load");
     bencher.bench(|| hpl_vision::analyse(divan::black_box(&photo), None).expect("analyse"));
 }
 
-/// Stage 3: masking (from a crop of the photo), features and classification of every glyph.
+/// Stage 3 of the first look: masking, features and classification of every glyph, one\n/// after the other.
 #[divan::bench(sample_count = 10)]
 fn classify_glyphs(bencher: divan::Bencher) {
     let reader = &fixture().reader;
-    let photo = hpl_vision::load_photo(&fixture().jpeg, &reader.load_options).expect("load");
+    let photo = hpl_vision::load_photo(&fixture().jpeg, &fixture().first_look).expect("load");
     let page = hpl_vision::analyse(&photo, None).expect("analyse");
     bencher.bench(|| {
         page.glyphs
@@ -140,7 +159,7 @@ fn classify_glyphs(bencher: divan::Bencher) {
 #[divan::bench(sample_count = 50)]
 fn classify_one_glyph(bencher: divan::Bencher) {
     let reader = &fixture().reader;
-    let photo = hpl_vision::load_photo(&fixture().jpeg, &reader.load_options).expect("load");
+    let photo = hpl_vision::load_photo(&fixture().jpeg, &fixture().first_look).expect("load");
     let page = hpl_vision::analyse(&photo, None).expect("analyse");
     let glyph = &page.glyphs[0];
     bencher.bench(|| {
@@ -161,13 +180,12 @@ fn read_whole_photo() -> usize {
         .len()
 }
 
-/// The same read with the page worked on at 1008×756 (`min_long_side` 1000: decoded at 1/4,
-/// nothing resampled). Faster, but it reads fewer phone photos exactly (see the `decode`
-/// module of `hpl-vision`), so it is not the default.
+/// The same read, once, at the default working size (1600×1200: decoded at 1/2, then
+/// resampled), as `hpl read` does when its first look is unsure.
 #[divan::bench(sample_count = 10)]
-fn read_whole_photo_at_1008() -> usize {
+fn read_whole_photo_at_1600() -> usize {
     let mut reader = fixture().reader.clone();
-    reader.load_options.min_long_side = 1000;
+    reader.first_look = None;
     reader
         .read_bytes(divan::black_box(&fixture().jpeg), None)
         .expect("read")

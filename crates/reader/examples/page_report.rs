@@ -5,7 +5,8 @@
 //! mode, and the share of matched symbols classified right, overall and per mode. With
 //! `--verbose` it lists every photo that was not read exactly, with what went wrong. Photos from
 //! `hpl synth sheets` carry scene tags (ink, paper, table, shadow…): the figures are repeated per
-//! tag, so the conditions that fail stand out.
+//! tag, so the conditions that fail stand out. `--working PX` reads every photo once at that
+//! long side; `--no-first-look` once at the default size (no first look at a smaller one).
 use hpl_core::{BBox, GroundTruth, LayoutMode};
 use hpl_reader::{Model, Reader};
 use rayon::prelude::*;
@@ -75,7 +76,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let dir = PathBuf::from(
         args.first()
-            .ok_or("usage: DIR [--verbose] [--model M] [--working PX]")?,
+            .ok_or("usage: DIR [--verbose] [--model M] [--working PX] [--no-first-look]")?,
     );
     let verbose = args.iter().any(|a| a == "--verbose");
     let model = match args.iter().position(|a| a == "--model") {
@@ -94,6 +95,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             .ok_or("--working needs a long side in pixels")?;
         reader.load_options.working_long_side = px;
         reader.load_options.min_long_side = px;
+        reader.first_look = None;
+    }
+    if args.iter().any(|a| a == "--no-first-look") {
+        // Every photo read once, at the default working size.
+        reader.first_look = None;
     }
     let mut truths: Vec<PathBuf> = std::fs::read_dir(&dir)?
         .filter_map(|e| e.ok().map(|e| e.path()))

@@ -33,4 +33,4 @@ pub mod training;
 
 pub use error::ReadError;
 pub use model::{GlyphViews, Model, Prediction, TrainingSummary};
-pub use reading::{ReadSymbol, Reader, Reading};
+pub use reading::{FIRST_LOOK_MIN_LONG_SIDE, Look, ReadSymbol, Reader, Reading, look};

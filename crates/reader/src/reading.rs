@@ -79,6 +79,50 @@ fn glyph_mask(rgb: &image::RgbImage, glyph: &hpl_vision::Glyph) -> Option<image:
     hpl_vision::glyph_mask_in_crop(&crop, Some(inner)).ok()
 }
 
+/// [`Reader::first_look`]'s default: a large photo is first read with its long side halved
+/// while it stays at least this long — a 4032×3024 phone photo at 1008×756, decoded at 1/4.
+pub const FIRST_LOOK_MIN_LONG_SIDE: u32 = 1000;
+
+/// A photo decoded and analysed for a first look (see [`Reader::first_look`]); it needs no
+/// model, so it can be made while the model loads. [`Reader::read_after_look`] reads it.
+#[derive(Debug)]
+pub struct Look {
+    /// The photo at the first look's working size.
+    pub photo: Photo,
+    /// Its analysis (or why there is none).
+    pub page: Result<Page, hpl_vision::VisionError>,
+    /// The first look is the photo at the default working size (the photo is not large
+    /// enough to be read smaller): its reading is final.
+    pub is_default_size: bool,
+}
+
+/// Decodes `bytes` and analyses the page for a first look: with the options' working size
+/// limited by `first_look` (see [`Reader::first_look`]). Decoding errors are final; an
+/// analysis error is kept in the [`Look`] (the default size may still read the photo).
+pub fn look(
+    bytes: &[u8],
+    options: &LoadOptions,
+    first_look: Option<u32>,
+    mode: Option<LayoutMode>,
+) -> Result<Look, ReadError> {
+    let quick = LoadOptions {
+        min_long_side: first_look.map_or(options.min_long_side, |m| m.min(options.min_long_side)),
+        ..options.clone()
+    };
+    let photo = hpl_vision::load_photo(bytes, &quick)?;
+    let long = photo.original_width.max(photo.original_height);
+    // The working size fixes the decoding scale and the resampling, so the same size means the
+    // same working copy as a default load would give.
+    let is_default_size = hpl_vision::working_long_side_for(long, &quick)
+        == hpl_vision::working_long_side_for(long, options);
+    let page = hpl_vision::analyse(&photo, mode);
+    Ok(Look {
+        photo,
+        page,
+        is_default_size,
+    })
+}
+
 /// Reads photos with one model.
 #[derive(Debug, Clone)]
 pub struct Reader {
@@ -86,6 +130,20 @@ pub struct Reader {
     pub model: Model,
     /// Decoding limits and working resolution.
     pub load_options: LoadOptions,
+    /// A large photo is first read smaller: halved while its long side stays at least this
+    /// long (as [`LoadOptions::min_long_side`]). When that reading is sure of every symbol it
+    /// is the answer; otherwise (a symbol unsure, no arrows found, the page not analysed) the
+    /// photo is read again at the default working size. `None` reads every photo once, at the
+    /// default size.
+    ///
+    /// Why: a 4032×3024 phone photo decoded at 1/4 (1008×756) is read in about 0.6 of the
+    /// time it takes at 1600×1200, but alone that size reads fewer programs exactly; the
+    /// model's doubt is a good sign of when. Measured with `page_report` on 178 synthetic
+    /// phone photos (seeds 13–15, 4032×3024 JPEGs): exact programs at 1600 alone 130, at
+    /// 1008 alone 124, first look at 1008 then 1600 when unsure 134, with 57 photos read
+    /// twice. The rule (every symbol sure, by the model's own `unsure_below`) was not tuned
+    /// on them; other thresholds were tried and are not used.
+    pub first_look: Option<u32>,
 }
 
 impl Reader {
@@ -94,21 +152,48 @@ impl Reader {
         Reader {
             model,
             load_options: LoadOptions::default(),
+            first_look: Some(FIRST_LOOK_MIN_LONG_SIDE),
         }
     }
 
-    /// Reads a photo file.
+    /// Reads a photo file (see [`Reader::read_bytes`]).
     pub fn read_file(
         &self,
         path: &std::path::Path,
         mode: Option<LayoutMode>,
     ) -> Result<Reading, ReadError> {
-        let photo = hpl_vision::load_photo_file(path, &self.load_options)?;
-        self.read_photo(photo, mode)
+        let bytes = hpl_vision::read_photo_bytes(path, &self.load_options)?;
+        self.read_bytes(&bytes, mode)
     }
 
-    /// Reads photo bytes (any supported format).
+    /// Reads photo bytes (any supported format): a large photo first smaller, then at the
+    /// default size if that first look was unsure (see [`Reader::first_look`]).
     pub fn read_bytes(&self, bytes: &[u8], mode: Option<LayoutMode>) -> Result<Reading, ReadError> {
+        let first = look(bytes, &self.load_options, self.first_look, mode);
+        self.read_after_look(bytes, first, mode)
+    }
+
+    /// Reads the photo `bytes` from its first look (made by [`look`] with this reader's
+    /// options): the look's reading when it is final or sure of every symbol, otherwise the
+    /// reading at the default working size.
+    pub fn read_after_look(
+        &self,
+        bytes: &[u8],
+        first: Result<Look, ReadError>,
+        mode: Option<LayoutMode>,
+    ) -> Result<Reading, ReadError> {
+        let first = first?;
+        if first.is_default_size {
+            return self.read_analysed(first.photo, first.page?);
+        }
+        if let Ok(page) = first.page {
+            match self.read_analysed(first.photo, page) {
+                Ok(reading) if reading.unsure_positions().is_empty() => return Ok(reading),
+                // Unsure, no arrows: looked at again below. Anything else is final.
+                Ok(_) | Err(ReadError::NoArrows(_)) => {}
+                Err(e) => return Err(e),
+            }
+        }
         let photo = hpl_vision::load_photo(bytes, &self.load_options)?;
         self.read_photo(photo, mode)
     }

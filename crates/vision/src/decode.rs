@@ -24,7 +24,9 @@
 //!   seed 13: 44 against 39 of 58; seed 14: 40 against 45 of 60; seed 15: 40 against 46 of 60
 //!   (one photo unreadable at 1008). Symbols missed over the three: 119 against 97, extra marks
 //!   77 against 56, almost all of the difference on sheets (cards: 58 exact at both). So
-//!   it is not the default; why sheets lose at 1008 px has not been looked into yet.
+//!   it is not the default working size. It is the reader's *first look* at a large photo
+//!   (`hpl_reader::Reader::first_look`), kept when the model is sure of every symbol, and the
+//!   photo is read again at the default size otherwise.
 //! - EXIF orientation is honoured: for JPEGs the APP1 block is parsed by
 //!   `image::metadata::Orientation::from_exif_chunk`; for other formats the `image` decoder
 //!   reports it. The rotation is applied *after* downscaling (same result, less work).
@@ -79,6 +81,14 @@ pub fn load_photo_file(
     path: &std::path::Path,
     options: &LoadOptions,
 ) -> Result<Photo, VisionError> {
+    load_photo(&read_photo_bytes(path, options)?, options)
+}
+
+/// Reads a photo file's bytes after checking its size; see [`crate::read_photo_bytes`].
+pub fn read_photo_bytes(
+    path: &std::path::Path,
+    options: &LoadOptions,
+) -> Result<Vec<u8>, VisionError> {
     let meta = std::fs::metadata(path)?;
     if meta.len() > options.max_bytes {
         return Err(VisionError::FileTooLarge {
@@ -86,8 +96,7 @@ pub fn load_photo_file(
             limit: options.max_bytes,
         });
     }
-    let bytes = std::fs::read(path)?;
-    load_photo(&bytes, options)
+    Ok(std::fs::read(path)?)
 }
 
 fn check_pixels(width: u32, height: u32, options: &LoadOptions) -> Result<(), VisionError> {

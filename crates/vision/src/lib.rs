@@ -180,6 +180,15 @@ pub fn photo_from_rgb(rgb: RgbImage, options: &LoadOptions) -> Photo {
     decode::from_rgb(rgb, options)
 }
 
+/// Reads a photo file's bytes, undecoded; the file size is checked (against
+/// [`LoadOptions::max_bytes`]) before reading.
+pub fn read_photo_bytes(
+    path: &std::path::Path,
+    options: &LoadOptions,
+) -> Result<Vec<u8>, VisionError> {
+    decode::read_photo_bytes(path, options)
+}
+
 /// Reads and decodes a photo file; the file size is checked before reading.
 pub fn load_photo_file(
     path: &std::path::Path,

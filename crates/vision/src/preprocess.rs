@@ -566,59 +566,61 @@ fn quartile_row(data: &[u8], w: usize, h: usize, block: usize, by: usize, out: &
 /// column of the window when `r > 3` (the window is large and smooth; a quarter of it is as good
 /// a sample and four times cheaper).
 ///
-/// Where the window's columns are not clipped, it slides along the row: a histogram of the
-/// window's samples (256 fine and 16 coarse counters) loses the column that leaves and gains the
-/// one that enters, one chain per column parity when every other column is sampled, and the
-/// median is read from the counters. The clipped columns at both ends of a row are taken one by
-/// one as [`kth_smallest`] of the samples. Both give the value of the same rank among the same
-/// samples, so the result is exactly that of the window-by-window definition (a property test
-/// checks it); the slide made this a third of the time of the sheet's paper estimate.
+/// Along each row the window slides: a histogram of its samples (256 fine and 16 coarse
+/// counters) loses the columns that leave and gains those that enter, and the median is read
+/// from the counters. A window's sampled columns start at its first column `x0 = max(x − r, 0)`,
+/// so the windows fall into chains whose samples share a residue: those clipped on the left
+/// (`x0 = 0`, one chain growing on the right) and, past them, one chain per column parity when
+/// every other column is sampled (where the right border clips a window, its chain only loses
+/// columns). Every window's median is the value of the same rank among the same samples as
+/// window by window (a property test checks it against that definition). Sliding through the
+/// clipped columns too, rather than ranking each of them afresh, matters at the sheet's radius
+/// (45 blocks on a 200-block-wide grid: nearly half the columns are clipped).
 pub fn median_filter(src: &[u8], w: usize, h: usize, r: usize) -> Vec<u8> {
     let step = if r > 3 { 2 } else { 1 };
     let mut out = vec![0u8; w * h];
-    let mut buf: Vec<u8> = Vec::with_capacity((2 * r + 1) * (2 * r + 1));
-    // Columns whose window is not clipped: x − r ≥ 0 and x + r ≤ w − 1.
-    let sliding = r..w.saturating_sub(r);
+    if w == 0 {
+        return out;
+    }
     for y in 0..h {
         let (y0, y1) = (y.saturating_sub(r), (y + r).min(h - 1));
         let rows: Vec<usize> = (y0..=y1).step_by(step).collect();
-        let window_at = |buf: &mut Vec<u8>, x: usize| {
-            buf.clear();
-            let (x0, x1) = (x.saturating_sub(r), (x + r).min(w - 1));
+        let out_row = &mut out[y * w..(y + 1) * w];
+        // Adds (`+1`) or removes (`-1` as `u32::MAX`, wrapping) column `x`'s samples.
+        let count = |fine: &mut [u32; 256], coarse: &mut [u32; 16], x: usize, d: u32| {
             for &yy in &rows {
-                buf.extend(src[yy * w + x0..=yy * w + x1].iter().step_by(step));
+                let v = src[yy * w + x] as usize;
+                fine[v] = fine[v].wrapping_add(d);
+                coarse[v >> 4] = coarse[v >> 4].wrapping_add(d);
             }
-            kth_smallest(buf, buf.len() / 2)
         };
-        for x in (0..w).filter(|x| !sliding.contains(x)) {
-            out[y * w + x] = window_at(&mut buf, x);
-        }
-        let columns = (2 * r) / step + 1;
-        let rank = rows.len() * columns / 2;
-        for first in sliding.clone().take(step) {
+        // One chain of windows: `xs` ascending, each window's first column `x0` at least the
+        // previous one's and of the same residue (mod `step`), its last column not smaller.
+        let mut chain = |xs: &mut dyn Iterator<Item = usize>| {
             let mut fine = [0u32; 256];
             let mut coarse = [0u32; 16];
-            // Adds (`+1`) or removes (`-1` as `u32::MAX`, wrapping) column `x`'s samples.
-            let count = |fine: &mut [u32; 256], coarse: &mut [u32; 16], x: usize, d: u32| {
-                for &yy in &rows {
-                    let v = src[yy * w + x] as usize;
-                    fine[v] = fine[v].wrapping_add(d);
-                    coarse[v >> 4] = coarse[v >> 4].wrapping_add(d);
+            // Sampled columns in the histogram: `lo`, `lo + step`, … below `next`.
+            let (mut lo, mut next) = (usize::MAX, 0usize);
+            for x in xs {
+                let (x0, x1) = (x.saturating_sub(r), (x + r).min(w - 1));
+                if lo == usize::MAX {
+                    (lo, next) = (x0, x0);
                 }
-            };
-            for x in (first - r..=first + r).step_by(step) {
-                count(&mut fine, &mut coarse, x, 1);
-            }
-            let mut x = first;
-            loop {
-                out[y * w + x] = rank_of(&fine, &coarse, rank);
-                if x + step >= sliding.end {
-                    break;
+                while lo < x0 {
+                    count(&mut fine, &mut coarse, lo, u32::MAX);
+                    lo += step;
                 }
-                count(&mut fine, &mut coarse, x - r, u32::MAX);
-                count(&mut fine, &mut coarse, x + step + r, 1);
-                x += step;
+                while next <= x1 {
+                    count(&mut fine, &mut coarse, next, 1);
+                    next += step;
+                }
+                let columns = (next - lo) / step;
+                out_row[x] = rank_of(&fine, &coarse, rows.len() * columns / 2);
             }
+        };
+        chain(&mut (0..=r.min(w - 1)));
+        for first in (r + 1..w).take(step) {
+            chain(&mut (first..w).step_by(step));
         }
     }
     out
@@ -1322,6 +1324,16 @@ mod median_tests {
             w in 1usize..40, h in 1usize..30, r in 1usize..=9,
             src in proptest::collection::vec(any::<u8>(), 40 * 30)
         ) {
+            let src = &src[..w * h];
+            prop_assert_eq!(median_filter(src, w, h, r), sampled(src, w, h, r));
+        }
+
+        #[test]
+        fn wide_windows_match_their_definition(
+            w in 1usize..130, h in 1usize..6, r in 10usize..=50,
+            src in proptest::collection::vec(any::<u8>(), 130 * 6)
+        ) {
+            // The sheet's radius: most or all of a row's windows are clipped.
             let src = &src[..w * h];
             prop_assert_eq!(median_filter(src, w, h, r), sampled(src, w, h, r));
         }
