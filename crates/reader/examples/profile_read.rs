@@ -1,5 +1,6 @@
 //! Reads the benchmark photo many times, for a profiler: `perf record ./profile_read 30`.
-//! A second argument sets the working image's long side (`profile_read 30 1008`).
+//! A second argument sets the working image's long side (`profile_read 30 1008`); without it
+//! the photo is read as `hpl read` reads it (first look and all).
 use hpl_core::LayoutMode;
 use hpl_reader::{Model, Reader};
 use image::codecs::jpeg::JpegEncoder;
@@ -36,14 +37,19 @@ fn main() {
         "{:.1} ms per read",
         t.elapsed().as_secs_f64() * 1000.0 / n as f64
     );
-    // Stage by stage, one after the other.
+    // Stage by stage, one after the other, at the size the read above worked at (the first
+    // look's, unless a size was given).
+    let mut options = reader.load_options.clone();
+    if let Some(m) = reader.first_look {
+        options.min_long_side = options.min_long_side.min(m);
+    }
     let ms = |t: std::time::Instant| t.elapsed().as_secs_f64() * 1000.0 / n as f64;
     let t = std::time::Instant::now();
     for _ in 0..n {
-        std::hint::black_box(hpl_vision::load_photo(&jpeg, &reader.load_options).expect("load"));
+        std::hint::black_box(hpl_vision::load_photo(&jpeg, &options).expect("load"));
     }
     eprintln!("load {:.1} ms", ms(t));
-    let photo = hpl_vision::load_photo(&jpeg, &reader.load_options).expect("load");
+    let photo = hpl_vision::load_photo(&jpeg, &options).expect("load");
     let t = std::time::Instant::now();
     for _ in 0..n {
         std::hint::black_box(hpl_vision::analyse(&photo, None).expect("analyse"));
@@ -57,4 +63,16 @@ fn main() {
         }
     }
     eprintln!("{} glyphs, one by one {:.1} ms", page.glyphs.len(), ms(t));
+    let t = std::time::Instant::now();
+    for _ in 0..n {
+        std::hint::black_box(
+            reader
+                .read_analysed(photo.clone(), page.clone())
+                .expect("read"),
+        );
+    }
+    eprintln!(
+        "glyphs as `hpl read` does them (both cores) {:.1} ms",
+        ms(t)
+    );
 }

@@ -191,7 +191,7 @@ pub fn strength(rgb: &image::RgbImage, params: Params) -> Strength {
     let quartiles = (params.background == Background::Median)
         .then(|| block_upper_quartiles(rgb.as_raw(), grid.w, grid.h, grid.block, grid.bw, grid.bh));
     let paper = paper_estimate(&bmax, quartiles.as_ref(), params, &grid);
-    let [map] = strength_maps(rgb.as_raw(), &grid, [&paper]);
+    let [map] = strength_maps(rgb.as_raw(), &grid, [&paper], [true]);
     grid.strength(map, bmax)
 }
 
@@ -212,7 +212,9 @@ pub fn photo_and_sheet_strength(rgb: &image::RgbImage) -> (Strength, Vec<u8>) {
             paper_estimate(&bmax, Some(&quartiles), Params::SHEET, &grid)
         },
     );
-    let [photo_map, sheet_map] = strength_maps(data, &grid, [&photo, &sheet]);
+    // The sheet's histogram and block counts are not needed (the analysis takes the histogram
+    // of the sheet's own blocks), so they are not counted.
+    let [photo_map, sheet_map] = strength_maps(data, &grid, [&photo, &sheet], [true, false]);
     (grid.strength(photo_map, bmax), sheet_map.strength)
 }
 
@@ -351,13 +353,15 @@ type Band<'a> = (&'a mut [u8], &'a mut [u16]);
 /// Row by row: the pixels are unpacked into one `f32` row per channel, each estimate is
 /// interpolated between its block rows and then along the row into a full row per channel,
 /// and the strength is then a plain loop over the row that the compiler vectorises (the
-/// division included); the histogram and the block counts are a last, byte-wise pass. Every
-/// value is computed with the same operations in the same order as pixel by pixel, so the
-/// maps are the same to the bit (a test checks it against that loop).
+/// division included); the histogram and the block counts (of the maps `counted` asks for)
+/// are a last, byte-wise pass. Every value is computed with the same operations in the same
+/// order as pixel by pixel, so the maps are the same to the bit (a test checks it against
+/// that loop).
 fn strength_maps<const N: usize>(
     data: &[u8],
     g: &Grid,
     papers: [&[Vec<f32>; 3]; N],
+    counted: [bool; N],
 ) -> [PixelMap; N] {
     let (w, h, block, bw, bh) = (g.w, g.h, g.block, g.bw, g.bh);
     let mut maps: [PixelMap; N] = std::array::from_fn(|_| PixelMap {
@@ -450,6 +454,9 @@ fn strength_maps<const N: usize>(
                     let out = &mut out[dy * w..(dy + 1) * w];
                     for (o, &v) in out.iter_mut().zip(&s) {
                         *o = (v * 255.0).clamp(0.0, 255.0) as u8;
+                    }
+                    if !counted[k] {
+                        continue;
                     }
                     let hist = &mut hists[k];
                     for (x, &v) in out.iter().enumerate() {
@@ -981,32 +988,53 @@ pub fn min_filter(src: &[u8], w: usize, h: usize, r: usize) -> Vec<u8> {
 }
 
 /// 3×3 box mean (edges clamped: the mean of the neighbours inside the picture), separably: a
-/// row pass of 3-sums, then a column pass over them (it also runs on whole photos).
+/// row pass of 3-sums, then a column pass over them (it also runs on whole photos). Inside the
+/// picture every divisor is 9 (6 or 3 on the first and last rows), written as a constant so the
+/// divisions vectorise; the first and last columns are divided apart.
 pub fn box3(src: &[u8], w: usize, h: usize) -> Vec<u8> {
     if w == 0 || h == 0 {
         return Vec::new();
     }
     let mut rows = vec![0u16; w * h];
-    for y in 0..h {
-        let r = &src[y * w..(y + 1) * w];
-        for (x, o) in rows[y * w..(y + 1) * w].iter_mut().enumerate() {
-            let lo = x.saturating_sub(1);
-            let hi = (x + 1).min(w - 1);
-            *o = r[lo..=hi].iter().map(|&v| v as u16).sum();
+    for (r, o) in src.chunks_exact(w).zip(rows.chunks_exact_mut(w)) {
+        if w == 1 {
+            o[0] = r[0] as u16;
+            continue;
+        }
+        o[0] = r[0] as u16 + r[1] as u16;
+        o[w - 1] = r[w - 2] as u16 + r[w - 1] as u16;
+        for (o, t) in o[1..w - 1].iter_mut().zip(r.windows(3)) {
+            *o = t[0] as u16 + t[1] as u16 + t[2] as u16;
         }
     }
+    // Neighbours inside the picture along one axis.
     let count = |i: usize, n: usize| -> u32 { 1 + u32::from(i > 0) + u32::from(i + 1 < n) };
     let mut out = vec![0u8; w * h];
-    for y in 0..h {
-        let lo = y.saturating_sub(1);
-        let hi = (y + 1).min(h - 1);
-        let ny = count(y, h);
-        for x in 0..w {
-            let mut s = 0u32;
-            for yy in lo..=hi {
-                s += rows[yy * w + x] as u32;
+    let mut col = vec![0u16; w];
+    for (y, o) in out.chunks_exact_mut(w).enumerate() {
+        let (lo, hi) = (y.saturating_sub(1), (y + 1).min(h - 1));
+        col.copy_from_slice(&rows[lo * w..(lo + 1) * w]);
+        for yy in lo + 1..=hi {
+            for (c, &r) in col.iter_mut().zip(&rows[yy * w..(yy + 1) * w]) {
+                *c += r;
             }
-            out[y * w + x] = (s / (ny * count(x, w))) as u8;
+        }
+        let ny = (hi - lo + 1) as u32;
+        for x in [0, w - 1] {
+            o[x] = (col[x] as u32 / (ny * count(x, w))) as u8;
+        }
+        if w > 2 {
+            let (inner, sums) = (&mut o[1..w - 1], &col[1..w - 1]);
+            let divide = |d: u16, inner: &mut [u8]| {
+                for (o, &s) in inner.iter_mut().zip(sums) {
+                    *o = (s / d) as u8;
+                }
+            };
+            match ny {
+                3 => divide(9, inner),
+                2 => divide(6, inner),
+                _ => divide(3, inner),
+            }
         }
     }
     out
@@ -1423,8 +1451,13 @@ mod local_threshold_tests {
 
     #[test]
     fn box3_is_the_mean_of_each_pixels_neighbours_in_the_picture() {
-        let (w, h) = (37, 23);
-        let src: Vec<u8> = (0..w * h).map(|i| ((i * 7919) % 251) as u8).collect();
+        for (w, h) in [(37, 23), (1, 1), (1, 5), (5, 1), (2, 2), (2, 7), (3, 3)] {
+            box3_matches_its_definition(w, h);
+        }
+    }
+
+    fn box3_matches_its_definition(w: usize, h: usize) {
+        let src: Vec<u8> = (0..w * h).map(|i| 255 - ((i * 7919) % 251) as u8).collect();
         let out = super::box3(&src, w, h);
         for y in 0..h {
             for x in 0..w {
@@ -1717,13 +1750,15 @@ mod strength_tests {
         }
     }
 
-    /// A phone-sized page (blocks of 8 px, windows of many blocks), both ways.
+    /// Pages at both working sizes (blocks of 8 and 5 px, windows of many blocks), both ways.
     #[test]
     fn a_working_size_page_is_the_same_both_ways() {
-        let rgb = page(1600, 1200, 7);
-        let (photo, sheet) = photo_and_sheet_strength(&rgb);
-        same(&photo, &reference(&rgb, Params::PHOTO));
-        assert_eq!(sheet, reference(&rgb, Params::SHEET).strength);
-        assert!(photo.hist[0] < 1600 * 1200, "the page has ink");
+        for (w, h) in [(1600, 1200), (1008, 756)] {
+            let rgb = page(w, h, 7);
+            let (photo, sheet) = photo_and_sheet_strength(&rgb);
+            same(&photo, &reference(&rgb, Params::PHOTO));
+            assert_eq!(sheet, reference(&rgb, Params::SHEET).strength);
+            assert!(photo.hist[0] < w * h, "the page has ink");
+        }
     }
 }
