@@ -142,7 +142,9 @@ pub struct Reader {
     /// phone photos (seeds 13–15, 4032×3024 JPEGs): exact programs at 1600 alone 130, at
     /// 1008 alone 124, first look at 1008 then 1600 when unsure 134, with 57 photos read
     /// twice. The rule (every symbol sure, by the model's own `unsure_below`) was not tuned
-    /// on them; other thresholds were tried and are not used.
+    /// on them; other thresholds were tried and are not used. On seed 16, made after the
+    /// choice and measured once: 47 of 60 exact either way (1008 alone: 47, with 41 symbols
+    /// missed against 16), 18 photos read twice.
     pub first_look: Option<u32>,
 }
 
