@@ -28,9 +28,13 @@
 //! `±1/sqrt(fan_in)`, PyTorch's default) and the batch order and shifts come from the same RNG,
 //! so training is deterministic on the CPU device.
 //!
-//! Inference is plain Rust over the stored `Vec<f32>` weights (about 2.5 M multiply-adds, a
-//! couple of milliseconds), so reading a photo needs no candle tensors; a test checks that it
-//! agrees with candle's forward pass.
+//! Inference is plain Rust over the stored `Vec<f32>` weights (about 2.5 M multiply-adds,
+//! 0.4 ms), so reading a photo needs no candle tensors; a test checks that it agrees with
+//! candle's forward pass. The convolutions sum runs of 16 outputs of two output planes in
+//! registers over every tap (see `conv3x3`), in the order of the direct loop, so the values
+//! are the same to the bit: 554 → about 390 µs a network on this machine's SSE2 build. An AVX
+//! build of the same loop (`target_feature`, eight lanes, no fused multiply-add) was no faster
+//! here and was dropped.
 
 use crate::ClassifyError;
 use candle_core::{DType, Device, Tensor, Var};
@@ -375,20 +379,87 @@ fn conv3x3(input: &[f32], conv: &Conv, side: usize) -> Vec<f32> {
         }
     }
     let mut out = vec![0.0f32; conv.channels_out * plane];
-    for (o, dst) in out.chunks_exact_mut(plane).enumerate() {
-        dst.fill(conv.bias[o]);
-        let weights = &conv.weights[o * taps..(o + 1) * taps];
-        for (&w, row) in weights.iter().zip(rows.chunks_exact(plane)) {
-            if w == 0.0 {
-                continue;
+    // Runs of `LANES` values of two output planes at a time are summed over every tap in
+    // registers, then stored: each value gets the same operations in the same order as tap by
+    // tap over whole planes (bias, then each tap's product unless its weight is 0), without
+    // loading and storing the partial sums at each tap, and each run of a row is loaded once
+    // for both outputs.
+    let full = plane / LANES * LANES;
+    for (g, pair) in out.chunks_mut(2 * plane).enumerate() {
+        let (o0, o1) = (2 * g, 2 * g + 1);
+        if pair.len() == 2 * plane {
+            let (w0, w1) = (
+                &conv.weights[o0 * taps..(o0 + 1) * taps],
+                &conv.weights[o1 * taps..(o1 + 1) * taps],
+            );
+            let (d0, d1) = pair.split_at_mut(plane);
+            let biases = (conv.bias[o0], conv.bias[o1]);
+            // Trained weights are almost never exactly 0; when none is, no test is needed.
+            if w0.iter().chain(w1).all(|&w| w != 0.0) {
+                pair_runs::<false>(&rows, plane, full, (w0, w1), biases, (d0, d1));
+            } else {
+                pair_runs::<true>(&rows, plane, full, (w0, w1), biases, (d0, d1));
             }
-            for (d, &v) in dst.iter_mut().zip(row) {
-                *d += w * v;
+        }
+        // What the runs did not cover (a plane of fewer than `LANES` values, a last odd output
+        // plane), tap by tap.
+        let from = if pair.len() == 2 * plane { full } else { 0 };
+        for (k, dst) in pair.chunks_exact_mut(plane).enumerate() {
+            let o = 2 * g + k;
+            let dst = &mut dst[from..];
+            dst.fill(conv.bias[o]);
+            for (&w, row) in conv.weights[o * taps..(o + 1) * taps]
+                .iter()
+                .zip(rows.chunks_exact(plane))
+            {
+                if w == 0.0 {
+                    continue;
+                }
+                for (d, &v) in dst.iter_mut().zip(&row[from..]) {
+                    *d += w * v;
+                }
             }
         }
     }
     out
 }
+
+/// The runs of [`conv3x3`] for two output planes: values `0..full` of `d0` and `d1`, from
+/// the unfolded `rows` and each output's weights, skipping the taps whose weight is 0 when
+/// `SKIP_ZEROS` (the same sums either way, as adding `0 · v` changes nothing but the sign of a
+/// zero sum).
+#[inline(always)]
+fn pair_runs<const SKIP_ZEROS: bool>(
+    rows: &[f32],
+    plane: usize,
+    full: usize,
+    (w0, w1): (&[f32], &[f32]),
+    (b0, b1): (f32, f32),
+    (d0, d1): (&mut [f32], &mut [f32]),
+) {
+    for at in (0..full).step_by(LANES) {
+        let mut a0 = [b0; LANES];
+        let mut a1 = [b1; LANES];
+        for ((row, &x0), &x1) in rows.chunks_exact(plane).zip(w0).zip(w1) {
+            let v: &[f32; LANES] = row[at..at + LANES].try_into().expect("a run");
+            if !SKIP_ZEROS || x0 != 0.0 {
+                for (a, &v) in a0.iter_mut().zip(v) {
+                    *a += x0 * v;
+                }
+            }
+            if !SKIP_ZEROS || x1 != 0.0 {
+                for (a, &v) in a1.iter_mut().zip(v) {
+                    *a += x1 * v;
+                }
+            }
+        }
+        d0[at..at + LANES].copy_from_slice(&a0);
+        d1[at..at + LANES].copy_from_slice(&a1);
+    }
+}
+
+/// Values of an output plane summed together in [`conv3x3`].
+const LANES: usize = 16;
 
 /// 2×2 max-pooling of `channels` planes of `side × side` (side even).
 fn max_pool2(input: &[f32], channels: usize, side: usize) -> Vec<f32> {
@@ -450,21 +521,27 @@ mod tests {
         out
     }
 
-    /// The unfolded product gives the direct loop's sums to the bit (same order of additions).
+    /// The unfolded product gives the direct loop's sums to the bit (same order of additions),
+    /// with and without weights of 0 (the paths that skip them and that do not), for planes
+    /// whose size is not a whole number of runs and an odd number of output planes.
     #[test]
     fn unfolded_convolution_equals_the_direct_loop() {
-        for (cin, cout, side) in [
-            (2usize, 16usize, 32usize),
-            (16, 32, 16),
-            (32, 64, 8),
-            (3, 2, 1),
+        for (cin, cout, side, zeros) in [
+            (2usize, 16usize, 32usize, true),
+            (16, 32, 16, true),
+            (32, 64, 8, true),
+            (3, 2, 1, true),
+            (2, 16, 32, false),
+            (32, 64, 8, false),
+            (3, 3, 6, false),
+            (4, 5, 5, true),
         ] {
             let weights: Vec<f32> = (0..cout * cin * 9)
                 .map(|i| {
-                    if i % 11 == 0 {
+                    if zeros && i % 11 == 0 {
                         0.0
                     } else {
-                        ((i * 37 % 101) as f32 - 50.0) / 77.0
+                        ((i * 37 % 101) as f32 - 50.5) / 77.0
                     }
                 })
                 .collect();

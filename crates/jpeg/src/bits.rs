@@ -34,12 +34,15 @@ impl<'a> BitReader<'a> {
     }
 
     /// Makes at least 56 bits valid.
+    ///
+    /// The usual case has no branch that depends on the data: when the next eight bytes hold
+    /// no 0xFF, the whole word is set below the valid bits and the bytes that fit whole are
+    /// counted as read (none when 56 bits or more are valid already). The bits of the bytes
+    /// after them are set too, at the places the next refill sets them again from the same
+    /// bytes, so setting them twice changes nothing: the bits below the valid ones are always
+    /// zero or the stream's own next bits (a test checks this against reading bit by bit).
     #[inline(always)]
     pub(crate) fn refill(&mut self) {
-        if self.count >= 56 {
-            return;
-        }
-        // Fast path: eight bytes with no 0xFF among them are taken whole.
         if self.pos + 8 <= self.data.len() && !self.stopped {
             let word = u64::from_be_bytes(
                 self.data[self.pos..self.pos + 8]
@@ -50,8 +53,8 @@ impl<'a> BitReader<'a> {
             let inv = !word;
             let has_ff = inv.wrapping_sub(0x0101_0101_0101_0101) & !inv & 0x8080_8080_8080_8080;
             if has_ff == 0 {
+                self.bits |= word >> self.count;
                 let take = (63 - self.count) / 8;
-                self.bits |= (word >> (64 - 8 * take)) << (64 - 8 * take - self.count);
                 self.pos += take as usize;
                 self.count += 8 * take;
                 return;
@@ -95,13 +98,11 @@ impl<'a> BitReader<'a> {
         self.count -= n;
     }
 
-    /// Reads `n` bits, 0–16, as an unsigned value.
+    /// Reads `n` bits, 0–16, as an unsigned value (without a branch: shifted in two steps,
+    /// `n` = 0 gives 0).
     #[inline(always)]
     pub(crate) fn take(&mut self, n: u32) -> u32 {
-        if n == 0 {
-            return 0;
-        }
-        let v = (self.bits >> (64 - n)) as u32;
+        let v = ((self.bits >> 1) >> (63 - n)) as u32;
         self.consume(n);
         v
     }
@@ -204,6 +205,54 @@ mod tests {
                 at += 1;
             }
             assert_eq!(v, want);
+        }
+    }
+
+    /// Reads of every length, with refills whenever fewer bits are valid than the next read
+    /// needs (as the decoder does) or at every read, through stuffed bytes, give the stream's
+    /// bits in order: the bits the fast refill sets ahead of the valid ones never disturb a
+    /// later refill.
+    #[test]
+    fn reads_and_refills_in_any_pattern_give_the_stream_in_order() {
+        // Data bytes with 0xFF (stuffed as FF 00) now and then, then a marker.
+        let mut state = 0x2545_F491u32;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 17;
+            state ^= state << 5;
+            state
+        };
+        let plain: Vec<u8> = (0..3000)
+            .map(|_| {
+                let v = next();
+                if v % 23 == 0 { 0xFF } else { (v >> 8) as u8 }
+            })
+            .collect();
+        let mut data = Vec::new();
+        for &b in &plain {
+            data.push(b);
+            if b == 0xFF {
+                data.push(0);
+            }
+        }
+        data.extend_from_slice(&[0xFF, 0xD9]);
+        let bit = |i: usize| (plain[i / 8] >> (7 - i % 8)) & 1;
+        for always in [false, true] {
+            let mut r = BitReader::new(&data, 0);
+            let mut at = 0usize;
+            while at + 16 <= plain.len() * 8 {
+                let n = next() % 17;
+                if always || r.count() < n.max(1) {
+                    r.refill();
+                }
+                let got = r.take(n);
+                let mut want = 0u32;
+                for _ in 0..n {
+                    want = want << 1 | bit(at) as u32;
+                    at += 1;
+                }
+                assert_eq!(got, want, "{n} bits at bit {}", at - n as usize);
+            }
         }
     }
 

@@ -156,6 +156,11 @@ impl CoefSink for Pipe<'_> {
         Some(&mut self.current[plane][at..at + nn])
     }
 
+    fn band(&mut self, _mcu_row: usize) -> Option<&mut [Vec<i16>]> {
+        // `current` is always the band of the MCU row being decoded.
+        Some(&mut self.current)
+    }
+
     fn row_done(&mut self, mcu_row: usize) -> bool {
         let next = match self.spare.try_recv() {
             Ok(mut band) => {

@@ -9,6 +9,10 @@
 
 use crate::error::{JpegError, corrupt};
 
+/// The run of a [`HuffmanTable::fast_ac`] entry that stands for the end of the block (real
+/// runs are 0–15).
+pub(crate) const END_OF_BLOCK: u32 = 255;
+
 /// Bits looked up at once.
 pub(crate) const FAST_BITS: u32 = 9;
 const FAST_SIZE: usize = 1 << FAST_BITS;
@@ -18,7 +22,8 @@ const FAST_SIZE: usize = 1 << FAST_BITS;
 pub(crate) struct HuffmanTable {
     /// For each `FAST_BITS`-bit prefix: `length << 8 | symbol`, or 0 when the code is longer.
     fast: Box<[u16; FAST_SIZE]>,
-    /// AC tables only: `value << 16 | run << 8 | total length`, or 0.
+    /// AC tables only: `value << 16 | run << 8 | total length`, `END_OF_BLOCK << 8 | length`
+    /// for the end of a block, or 0.
     fast_ac: Box<[i32; FAST_SIZE]>,
     /// For lengths 1–16: one past the largest code of that length, left-aligned in 16 bits
     /// (entry 17 is a sentinel above every 16-bit value).
@@ -72,6 +77,12 @@ impl HuffmanTable {
                 }
                 let (len, rs) = ((e >> 8) as u32, (e & 255) as u32);
                 let (run, size) = (rs >> 4, rs & 15);
+                if rs == 0 {
+                    // End of block: found in the same lookup as a coefficient, so a block's
+                    // last symbol costs no second one.
+                    table.fast_ac[prefix] = (END_OF_BLOCK << 8) as i32 | len as i32;
+                    continue;
+                }
                 if size == 0 || len + size > FAST_BITS {
                     continue;
                 }
@@ -115,21 +126,35 @@ impl HuffmanTable {
     }
 }
 
-/// Sign extension of a coefficient's `size` extra bits (T.81 F.2.2.1).
+/// Sign extension of a coefficient's `size` extra bits (T.81 F.2.2.1), `size` 0–16 with
+/// `bits < 1 << size`. Without a branch: values below half the range are negative.
 #[inline(always)]
 pub(crate) fn extend(bits: u32, size: u32) -> i32 {
-    if size == 0 {
-        0
-    } else if bits < 1 << (size - 1) {
-        bits as i32 - (1 << size) + 1
-    } else {
-        bits as i32
-    }
+    let (v, range) = (bits as i32, 1i32 << size);
+    // For size 0 (bits 0) the half range is 0 and the value stays 0.
+    let negative = i32::from(v < range >> 1);
+    v - negative * (range - 1)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn extension_matches_its_definition_for_every_size() {
+        for size in 0..=16u32 {
+            for bits in 0..1u32 << size {
+                let want = if size == 0 {
+                    0
+                } else if bits < 1 << (size - 1) {
+                    bits as i32 - (1 << size) + 1
+                } else {
+                    bits as i32
+                };
+                assert_eq!(extend(bits, size), want, "{bits} of {size} bits");
+            }
+        }
+    }
 
     #[test]
     fn extension_follows_the_standard() {
@@ -159,6 +184,10 @@ mod tests {
         assert_eq!(t.slow(0b1111_1111_1111_1111), None);
         // Symbol 7 read as an AC symbol: run 0, size 7, extra bits 0000000 → −127.
         assert_eq!(t.fast_ac(0b00_0000000), (-127 << 16) | 9);
+        // Symbol 0 as an AC symbol is the end of the block, whatever follows its code.
+        let t = HuffmanTable::new(&counts, &[0, 8, 9, 0x21], true).unwrap();
+        assert_eq!(t.fast_ac(0b00_1010101), (END_OF_BLOCK << 8) as i32 | 2);
+        assert_eq!(t.fast_ac(0b00_0000000), (END_OF_BLOCK << 8) as i32 | 2);
     }
 
     #[test]

@@ -136,6 +136,19 @@ fn block8(coef: &[i32; 64], out: &mut [u8], stride: usize) {
 }
 
 fn block2(coef: &[i32; 64], out: &mut [u8], stride: usize) {
+    let [top, bottom] = pixels2([coef[0], coef[1], coef[2], coef[3]], true);
+    out[..2].copy_from_slice(&top);
+    out[stride..stride + 2].copy_from_slice(&bottom);
+}
+
+/// The 2×2 output of a block's dequantised corner `[F00, F01, F10, F11]` (what
+/// [`Basis::block`] writes at `n` = 2, given `ac` as it is given), as two rows.
+#[inline(always)]
+pub(crate) fn pixels2(coef: [i32; 4], ac: bool) -> [[u8; 2]; 2] {
+    if !ac {
+        let v = clamp(coef[0] as f32 / 8.0);
+        return [[v; 2]; 2];
+    }
     let (a, b, c, d) = (
         coef[0] as f32,
         coef[1] as f32,
@@ -147,8 +160,7 @@ fn block2(coef: &[i32; 64], out: &mut [u8], stride: usize) {
     let (s0, s1) = ((c + d) * K0, (c - d) * K0);
     let top = [clamp((r0 + s0) * K0), clamp((r1 + s1) * K0)];
     let bottom = [clamp((r0 - s0) * K0), clamp((r1 - s1) * K0)];
-    out[..2].copy_from_slice(&top);
-    out[stride..stride + 2].copy_from_slice(&bottom);
+    [top, bottom]
 }
 
 #[inline(always)]

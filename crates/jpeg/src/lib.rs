@@ -7,8 +7,9 @@
 //!
 //! Why by hand: `jpeg-decoder` scales this way but its entropy decoding is slow, and that
 //! decoding (every coefficient must be read, kept or not) is most of the time of a
-//! reduced-scale decode: on the benchmark's 4032×3024 photo it takes 31–35 ms at 1/8 where this
-//! crate takes 21 ms. `zune-jpeg`, which `image` uses, is fast but decodes at full size only.
+//! reduced-scale decode: on the benchmark's 4032×3024 photo it takes 51 ms at 1/8 where this
+//! crate takes 19 ms (`time_decode`, one run). `zune-jpeg`, which `image` uses, is fast but
+//! decodes at full size only.
 //! Neither gives access to the coefficients or the scan position, which decoding only some
 //! regions finely (the design that could beat a full-size decode) would need; this crate does
 //! not do that yet either, but its scan loop is where it would go. The part of JPEG written
@@ -400,6 +401,8 @@ fn scan(
             v,
             dc,
             ac,
+            blocks_w: decoding.planes[index].blocks_w,
+            plane_v: decoding.planes[index].v,
         });
         if decoding.scanned[index] {
             // A sequential JPEG codes each component in exactly one scan (T.81 B.2.3); more

@@ -65,8 +65,10 @@ fn fixture() -> &'static Fixture {
     })
 }
 
-/// The floor: a full-size decode of the phone JPEG.
-#[divan::bench(sample_count = 10)]
+/// The floor: a full-size decode of the phone JPEG. (30 samples here and for the read, whose
+/// time varies more: it uses both cores, and on a shared host the second one is not always
+/// there.)
+#[divan::bench(sample_count = 30)]
 fn decode_full_size() -> image::DynamicImage {
     image::load_from_memory(divan::black_box(&fixture().jpeg)).expect("decode")
 }
@@ -124,7 +126,8 @@ fn decode_eighth_scale_hpl_jpeg() -> usize {
     .len()
 }
 
-/// Stage 1 of the first look: decoding at reduced scale, EXIF orientation, downscaling to the\n/// working size.
+/// Stage 1 of the first look: decoding at reduced scale, EXIF orientation, downscaling to the
+/// working size.
 #[divan::bench(sample_count = 10)]
 fn load_photo() -> hpl_vision::Photo {
     hpl_vision::load_photo(divan::black_box(&fixture().jpeg), &fixture().first_look).expect("load")
@@ -137,7 +140,8 @@ fn analyse(bencher: divan::Bencher) {
     bencher.bench(|| hpl_vision::analyse(divan::black_box(&photo), None).expect("analyse"));
 }
 
-/// Stage 3 of the first look: masking, features and classification of every glyph, one\n/// after the other.
+/// Stage 3 of the first look: masking, features and classification of every glyph, one
+/// after the other.
 #[divan::bench(sample_count = 10)]
 fn classify_glyphs(bencher: divan::Bencher) {
     let reader = &fixture().reader;
@@ -170,7 +174,7 @@ fn classify_one_glyph(bencher: divan::Bencher) {
 }
 
 /// The whole of `hpl read` on the phone JPEG, bytes to program.
-#[divan::bench(sample_count = 10)]
+#[divan::bench(sample_count = 30)]
 fn read_whole_photo() -> usize {
     fixture()
         .reader

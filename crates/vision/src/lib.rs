@@ -27,6 +27,7 @@
 
 #![deny(missing_docs)]
 
+mod blocks;
 mod cards;
 mod components;
 mod crop_mask;

@@ -60,6 +60,7 @@
 //!    no opening (it would erase 1–2 px ballpoint lines) — specks are removed later by size,
 //!    relative to the other marks on the page.
 
+use crate::blocks::{Grid, block_maxima, block_upper_quartiles};
 use crate::extrema::{Extreme, running_extreme};
 use crate::rank::kth_smallest;
 use rayon::prelude::*;
@@ -196,54 +197,44 @@ pub fn strength(rgb: &image::RgbImage, params: Params) -> Strength {
 }
 
 /// The two maps a photo's analysis starts with, [`strength`] with [`Params::PHOTO`] and the
-/// strength map of [`strength`] with [`Params::SHEET`], worked out together: the block maxima
-/// once, the two paper estimates side by side, and both maps in one pass over the pixels
-/// (each pixel row is unpacked once). The same values as two calls, to the bit (a test checks
-/// it).
+/// strength map of [`strength`] with [`Params::SHEET`], worked out together: the block
+/// statistics once (maxima and quartiles side by side), the grey closing of the block maxima
+/// once (both estimates start from the same one: their windows are the same), and both maps in
+/// one pass over the pixels (each pixel row is unpacked once). The same values as two calls,
+/// to the bit (a test checks it).
 pub fn photo_and_sheet_strength(rgb: &image::RgbImage) -> (Strength, Vec<u8>) {
     let grid = Grid::of(rgb);
     let data = rgb.as_raw();
-    let bmax = block_maxima(data, &grid);
-    let (photo, sheet) = rayon::join(
-        || paper_estimate(&bmax, None, Params::PHOTO, &grid),
-        || {
-            let quartiles =
-                block_upper_quartiles(data, grid.w, grid.h, grid.block, grid.bw, grid.bh);
-            paper_estimate(&bmax, Some(&quartiles), Params::SHEET, &grid)
-        },
+    // The longer task first (see below).
+    let (quartiles, bmax) = rayon::join(
+        || block_upper_quartiles(data, grid.w, grid.h, grid.block, grid.bw, grid.bh),
+        || block_maxima(data, &grid),
     );
+    let radius = window_radius(Params::PHOTO, &grid);
+    debug_assert_eq!(radius, window_radius(Params::SHEET, &grid));
+    // Per channel (one per thread), the closing once, then both estimates from it.
+    let (photo, sheet): (Vec<Vec<f32>>, Vec<Vec<f32>>) = (0..3)
+        .into_par_iter()
+        .map(|c| {
+            let closing = closing(&bmax[c], &grid, radius);
+            // The longer task first: it starts at once on this thread, while the other waits
+            // to be taken by an idle one (a rayon worker can take a millisecond to wake).
+            let (sheet, photo) = rayon::join(
+                || paper_channel(closing.clone(), Some(&quartiles[c]), radius, &grid),
+                || paper_channel(closing.clone(), None, radius, &grid),
+            );
+            (photo, sheet)
+        })
+        .unzip();
+    let three = |v: Vec<Vec<f32>>| -> [Vec<f32>; 3] { v.try_into().expect("three channels") };
+    let (photo, sheet) = (three(photo), three(sheet));
     // The sheet's histogram and block counts are not needed (the analysis takes the histogram
     // of the sheet's own blocks), so they are not counted.
     let [photo_map, sheet_map] = strength_maps(data, &grid, [&photo, &sheet], [true, false]);
     (grid.strength(photo_map, bmax), sheet_map.strength)
 }
 
-/// The block grid of a picture: `block`-pixel squares (long side / 200, 1 to 16 px), `bw × bh`
-/// of them, the last row and column possibly cut.
-struct Grid {
-    w: usize,
-    h: usize,
-    long: usize,
-    block: usize,
-    bw: usize,
-    bh: usize,
-}
-
 impl Grid {
-    fn of(rgb: &image::RgbImage) -> Grid {
-        let (w, h) = (rgb.width() as usize, rgb.height() as usize);
-        let long = w.max(h).max(1);
-        let block = (long / 200).clamp(1, 16);
-        Grid {
-            w,
-            h,
-            long,
-            block,
-            bw: w.div_ceil(block),
-            bh: h.div_ceil(block),
-        }
-    }
-
     /// Puts a map and the block maxima together into a [`Strength`].
     fn strength(&self, map: PixelMap, bmax: [Vec<u8>; 3]) -> Strength {
         let block_luma: Vec<u8> = (0..self.bw * self.bh)
@@ -262,29 +253,6 @@ impl Grid {
     }
 }
 
-/// Step 1's block maxima per channel. Rows of blocks are independent and shared out between
-/// threads.
-fn block_maxima(data: &[u8], g: &Grid) -> [Vec<u8>; 3] {
-    let mut cells = vec![[0u8; 3]; g.bw * g.bh];
-    cells
-        .par_chunks_mut(g.bw.max(1))
-        .enumerate()
-        .for_each(|(by, out)| {
-            for y in by * g.block..((by + 1) * g.block).min(g.h) {
-                let row = &data[y * g.w * 3..(y + 1) * g.w * 3];
-                for (run, m) in row.chunks(g.block * 3).zip(out.iter_mut()) {
-                    for p in run.chunks_exact(3) {
-                        for c in 0..3 {
-                            m[c] = m[c].max(p[c]);
-                        }
-                    }
-                }
-            }
-        });
-    let channel = |c: usize| cells.iter().map(|m| m[c]).collect::<Vec<u8>>();
-    [channel(0), channel(1), channel(2)]
-}
-
 /// Step 1's paper estimate on the block grid, per channel (at least 1, as `f32` for step 2).
 /// `quartiles` are [`block_upper_quartiles`], needed by [`Background::Median`] only.
 fn paper_estimate(
@@ -293,47 +261,60 @@ fn paper_estimate(
     params: Params,
     g: &Grid,
 ) -> [Vec<f32>; 3] {
-    let (bw, bh) = (g.bw, g.bh);
-    let radius = ((g.long as f64 * params.window_frac) / (2.0 * g.block as f64)).ceil() as usize;
+    let radius = window_radius(params, g);
+    let quartiles = quartiles.filter(|_| params.background == Background::Median);
     // The three channels' paper estimates are independent: one per thread.
     let bg: Vec<Vec<f32>> = (0..3)
         .into_par_iter()
         .map(|c| {
-            let f = match (params.background, quartiles) {
-                // Each block's upper quartile, then the median over the window.
-                (Background::Median, Some(quartiles)) => {
-                    let med = median_filter(&quartiles[c], bw, bh, radius.max(1));
-                    let f = max_filter(&bmax[c], bw, bh, radius.max(1));
-                    let closing = min_filter(&f, bw, bh, radius.max(1));
-                    // The closing sits a few levels above the quartile on clean paper (it follows
-                    // the brightest grain); that typical offset, measured on this photo, is added
-                    // back so that only the halos' local excess is cut.
-                    let diff: Vec<u8> = closing
-                        .iter()
-                        .zip(&med)
-                        .map(|(&k, &m)| k.saturating_sub(m))
-                        .collect();
-                    let offset = kth_smallest(&diff, diff.len() / 2);
-                    let slack = offset.saturating_add(QUARTILE_SLACK);
-                    med.iter()
-                        .zip(&closing)
-                        .map(|(&m, &k)| m.saturating_add(slack).min(k))
-                        .collect()
-                }
-                // Grey closing (max then min): removes ink narrower than the window but keeps
-                // the steps of broad shadows, which a plain max filter would smear into the
-                // shade.
-                _ => {
-                    let f = max_filter(&bmax[c], bw, bh, radius.max(1));
-                    min_filter(&f, bw, bh, radius.max(1))
-                }
-            };
-            let f = box3(&box3(&f, bw, bh), bw, bh);
-            f.into_iter().map(|v| v.max(1) as f32).collect()
+            let closing = closing(&bmax[c], g, radius);
+            paper_channel(closing, quartiles.map(|q| q[c].as_slice()), radius, g)
         })
         .collect();
-    let mut bg = bg.into_iter();
-    std::array::from_fn(|_| bg.next().expect("three channels"))
+    bg.try_into().expect("three channels")
+}
+
+/// The radius, in blocks, of a paper estimate's window.
+fn window_radius(params: Params, g: &Grid) -> usize {
+    (((g.long as f64 * params.window_frac) / (2.0 * g.block as f64)).ceil() as usize).max(1)
+}
+
+/// Grey closing (max then min) of one channel's block maxima: removes ink narrower than the
+/// window but keeps the steps of broad shadows, which a plain max filter would smear into the
+/// shade.
+fn closing(bmax: &[u8], g: &Grid, radius: usize) -> Vec<u8> {
+    let f = max_filter(bmax, g.bw, g.bh, radius);
+    min_filter(&f, g.bw, g.bh, radius)
+}
+
+/// One channel's paper estimate from its `closing`: the closing itself
+/// ([`Background::Closing`]), or with the channel's block `quartiles`, their median over the
+/// window held below the closing ([`Background::Median`]); then smoothed.
+fn paper_channel(closing: Vec<u8>, quartiles: Option<&[u8]>, radius: usize, g: &Grid) -> Vec<f32> {
+    let (bw, bh) = (g.bw, g.bh);
+    let f = match quartiles {
+        // Each block's upper quartile, then the median over the window.
+        Some(quartiles) => {
+            let med = median_filter(quartiles, bw, bh, radius);
+            // The closing sits a few levels above the quartile on clean paper (it follows
+            // the brightest grain); that typical offset, measured on this photo, is added
+            // back so that only the halos' local excess is cut.
+            let diff: Vec<u8> = closing
+                .iter()
+                .zip(&med)
+                .map(|(&k, &m)| k.saturating_sub(m))
+                .collect();
+            let offset = kth_smallest(&diff, diff.len() / 2);
+            let slack = offset.saturating_add(QUARTILE_SLACK);
+            med.iter()
+                .zip(&closing)
+                .map(|(&m, &k)| m.saturating_add(slack).min(k))
+                .collect()
+        }
+        None => closing,
+    };
+    let f = box3(&box3(&f, bw, bh), bw, bh);
+    f.into_iter().map(|v| v.max(1) as f32).collect()
 }
 
 /// Step 2's result for one paper estimate: the strength per pixel, its histogram, and per block
@@ -481,94 +462,6 @@ fn strength_maps<const N: usize>(
     maps
 }
 
-/// Per block of `block`² pixels, the upper quartile of each channel: the value of rank
-/// `n · 3 / 4` among the block's `n` pixels, as [`kth_smallest`] would give it, counted here
-/// straight from the pixel rows (two passes over each row of blocks, coarse then fine, with
-/// no copying of the pixels). Rows of blocks are independent and shared out between threads:
-/// this runs beside the other strength map, which is three times quicker, so the second core
-/// would otherwise wait.
-fn block_upper_quartiles(
-    data: &[u8],
-    w: usize,
-    h: usize,
-    block: usize,
-    bw: usize,
-    bh: usize,
-) -> [Vec<u8>; 3] {
-    let mut cells = vec![[0u8; 3]; bw * bh];
-    cells
-        .par_chunks_mut(bw.max(1))
-        .enumerate()
-        .for_each(|(by, out)| quartile_row(data, w, h, block, by, out));
-    let channel = |c: usize| cells.iter().map(|q| q[c]).collect::<Vec<u8>>();
-    [channel(0), channel(1), channel(2)]
-}
-
-/// [`block_upper_quartiles`] of the row of blocks `by`, into `out` (one cell per block).
-fn quartile_row(data: &[u8], w: usize, h: usize, block: usize, by: usize, out: &mut [[u8; 3]]) {
-    let bw = out.len();
-    // Per block of the row and channel: 16 counters, coarse (high nibble), then fine.
-    let mut counts = vec![[0u16; 16]; bw * 3];
-    let mut bins = vec![0u8; bw * 3];
-    let mut below = vec![0usize; bw * 3];
-    let rows = by * block..((by + 1) * block).min(h);
-    for y in rows.clone() {
-        let row = &data[y * w * 3..(y + 1) * w * 3];
-        for (bx, run) in row.chunks(block * 3).enumerate() {
-            let cell = &mut counts[bx * 3..bx * 3 + 3];
-            for p in run.chunks_exact(3) {
-                for c in 0..3 {
-                    cell[c][(p[c] >> 4) as usize] += 1;
-                }
-            }
-        }
-    }
-    for bx in 0..bw {
-        let n = rows.len() * (((bx + 1) * block).min(w) - bx * block);
-        let k = n * 3 / 4;
-        for c in 0..3 {
-            let i = bx * 3 + c;
-            let mut acc = 0usize;
-            for (bin, &cnt) in counts[i].iter().enumerate() {
-                if acc + cnt as usize > k {
-                    bins[i] = bin as u8;
-                    break;
-                }
-                acc += cnt as usize;
-            }
-            below[i] = k - acc;
-        }
-    }
-    counts.fill([0; 16]);
-    for y in rows {
-        let row = &data[y * w * 3..(y + 1) * w * 3];
-        for (bx, run) in row.chunks(block * 3).enumerate() {
-            let cell = &mut counts[bx * 3..bx * 3 + 3];
-            let bin = &bins[bx * 3..bx * 3 + 3];
-            for p in run.chunks_exact(3) {
-                for c in 0..3 {
-                    if p[c] >> 4 == bin[c] {
-                        cell[c][(p[c] & 15) as usize] += 1;
-                    }
-                }
-            }
-        }
-    }
-    for (bx, o) in out.iter_mut().enumerate() {
-        for (c, value) in o.iter_mut().enumerate() {
-            let i = bx * 3 + c;
-            let mut rest = below[i];
-            for (j, &cnt) in counts[i].iter().enumerate() {
-                if rest < cnt as usize {
-                    *value = bins[i] << 4 | j as u8;
-                    break;
-                }
-                rest -= cnt as usize;
-            }
-        }
-    }
-}
-
 /// Median over a `(2r + 1)²` window (clipped at the borders), sampling every other row and
 /// column of the window when `r > 3` (the window is large and smooth; a quarter of it is as good
 /// a sample and four times cheaper).
@@ -694,18 +587,26 @@ pub fn binarise_tiled(
     let mut hists = vec![[0u32; 256]; tiles * tiles];
     // Each column's tile, looked up rather than divided per pixel.
     let tile_of_x: Vec<usize> = (0..w).map(|x| (x / tw).min(tiles - 1)).collect();
-    for y in 0..h {
-        let mrow = &mask[(y / block) * bw..];
-        let tile_row = &mut hists[(y / th).min(tiles - 1) * tiles..];
-        let row = &strength[y * w..(y + 1) * w];
-        for (bx, (run, &inside)) in row.chunks(block).zip(mrow).enumerate() {
-            if inside != 0 {
-                for (i, &v) in run.iter().enumerate() {
-                    tile_row[tile_of_x[bx * block + i]][v as usize] += 1;
+    // Rows of tiles are counted side by side (the last one also takes the rows past
+    // `tiles × th`, as `(y / th).min(tiles − 1)` puts them there).
+    hists
+        .par_chunks_mut(tiles)
+        .enumerate()
+        .for_each(|(ty, tile_row)| {
+            let last = ty + 1 == tiles;
+            let rows = (ty * th).min(h)..if last { h } else { ((ty + 1) * th).min(h) };
+            for y in rows {
+                let mrow = &mask[(y / block) * bw..];
+                let row = &strength[y * w..(y + 1) * w];
+                for (bx, (run, &inside)) in row.chunks(block).zip(mrow).enumerate() {
+                    if inside != 0 {
+                        for (i, &v) in run.iter().enumerate() {
+                            tile_row[tile_of_x[bx * block + i]][v as usize] += 1;
+                        }
+                    }
                 }
             }
-        }
-    }
+        });
     let tile_area = (tw * th) as u64;
     let per_tile: Vec<(f32, f32)> = hists
         .iter()
@@ -1279,7 +1180,8 @@ mod hysteresis_tests {
 
 #[cfg(test)]
 mod median_tests {
-    use super::{block_upper_quartiles, median_filter};
+    use super::median_filter;
+    use crate::blocks::block_upper_quartiles;
     use proptest::prelude::*;
 
     /// Naive reference: the full window, sorted.

@@ -36,6 +36,8 @@
 //! glyph grouping rejoins. A stroke as thin as the ruling and lying along it is lost, which is
 //! why sheets divide the rulings out first.
 
+use rayon::prelude::*;
+
 /// Removes rulings from `ink` in place. `span_x`/`span_y` are the sheet's extent in pixels;
 /// a ruling must collect votes from at least `frac` of that extent.
 pub fn remove_rulings(ink: &mut [u8], w: usize, h: usize, span_x: usize, span_y: usize, frac: f32) {
@@ -54,10 +56,13 @@ pub fn remove_rulings_detected_on(
     frac: f32,
 ) {
     // The lines depend only on `detect`, which clearing leaves alone: both families are found
-    // first, side by side, then cleared in the same order as one by one.
-    let (rows, cols) = rayon::join(
-        || lines_found_on(detect, w, h, span.0, frac),
+    // first, side by side, then cleared in the same order as one by one. The longer side (with
+    // its transpose) goes first: it starts at once on this thread, while the other waits to be
+    // taken by an idle thread (measured on the benchmark's first look: 3.5 ms against 3.9 the
+    // other way round).
+    let (cols, rows) = rayon::join(
         || lines_found_on(&transpose(detect, w, h), h, w, span.1, frac),
+        || lines_found_on(detect, w, h, span.0, frac),
     );
     for &line in &rows {
         clear_line(ink, w, h, line, 7);
@@ -95,30 +100,42 @@ pub fn remove_rulings_with(
 /// By 8×8 tiles: eight rows of eight bytes are read as `u64`s, transposed in registers
 /// ([`transpose8`]) and written as eight `u64`s, instead of 64 single-byte loads and stores with
 /// an index computation each (this ran seven times per sheet and was 5 % of `hpl read`). The
-/// edges that do not fill a tile are copied one byte at a time.
+/// edges that do not fill a tile are copied one byte at a time. Strips of eight output rows
+/// (eight source columns) are independent and shared out between threads: a transpose is
+/// often the longer side of a `rayon::join` whose other side waits.
 fn transpose(src: &[u8], w: usize, h: usize) -> Vec<u8> {
     let mut out = vec![0u8; w * h];
-    let (w8, h8) = (w / 8 * 8, h / 8 * 8);
-    for by in (0..h8).step_by(8) {
-        for bx in (0..w8).step_by(8) {
-            let mut rows = [0u64; 8];
-            for (i, r) in rows.iter_mut().enumerate() {
-                let at = (by + i) * w + bx;
-                *r = u64::from_le_bytes(src[at..at + 8].try_into().expect("8 bytes"));
-            }
-            transpose8(&mut rows);
-            for (i, r) in rows.iter().enumerate() {
-                let at = (bx + i) * h + by;
-                out[at..at + 8].copy_from_slice(&r.to_le_bytes());
-            }
-        }
+    if w == 0 || h == 0 {
+        return out;
     }
-    for y in 0..h {
-        let x0 = if y < h8 { w8 } else { 0 };
-        for x in x0..w {
-            out[x * h + y] = src[y * w + x];
-        }
-    }
+    let h8 = h / 8 * 8;
+    out.par_chunks_mut(8 * h)
+        .enumerate()
+        .for_each(|(strip, dst)| {
+            let bx = strip * 8;
+            let cols = dst.len() / h;
+            if cols == 8 {
+                for by in (0..h8).step_by(8) {
+                    let mut rows = [0u64; 8];
+                    for (i, r) in rows.iter_mut().enumerate() {
+                        let at = (by + i) * w + bx;
+                        *r = u64::from_le_bytes(src[at..at + 8].try_into().expect("8 bytes"));
+                    }
+                    transpose8(&mut rows);
+                    for (i, r) in rows.iter().enumerate() {
+                        let at = i * h + by;
+                        dst[at..at + 8].copy_from_slice(&r.to_le_bytes());
+                    }
+                }
+            }
+            // What the tiles did not cover: the last rows, or a strip narrower than a tile.
+            let y0 = if cols == 8 { h8 } else { 0 };
+            for i in 0..cols {
+                for y in y0..h {
+                    dst[i * h + y] = src[y * w + bx + i];
+                }
+            }
+        });
     out
 }
 
@@ -526,18 +543,19 @@ pub fn flatten_rulings(
     // picture and on its transpose, one per thread) and, where they cross, the higher level is
     // divided out: a grid is printed in one pass, so a crossing is no darker than a line, and
     // dividing both lines out there in turn erased the strokes' pixels on every crossing.
-    let (rows, cols) = rayon::join(
-        || {
-            let mut level = vec![0u8; w * h];
-            ruling_levels(strength, detect, &mut level, w, h, span.0, frac);
-            level
-        },
+    // The longer side, with its transposes, goes first (see `remove_rulings_detected_on`).
+    let (cols, rows) = rayon::join(
         || {
             let t = transpose(strength, w, h);
             let td = transpose(detect, w, h);
             let mut tl = vec![0u8; w * h];
             ruling_levels(&t, &td, &mut tl, h, w, span.1, frac);
             transpose(&tl, h, w)
+        },
+        || {
+            let mut level = vec![0u8; w * h];
+            ruling_levels(strength, detect, &mut level, w, h, span.0, frac);
+            level
         },
     );
     for ((s, &a), &b) in strength.iter_mut().zip(&rows).zip(&cols) {
