@@ -8,6 +8,7 @@
 //! faster the rendering thread had no time to spare, and over three alternated runs of 40
 //! reads the read took 82.6 ms with it against 82.5 ms without.
 
+use crate::rank::kth_smallest;
 use rayon::prelude::*;
 
 /// The block grid of a picture: `block`-pixel squares (long side / 200, 1 to 16 px), `bw × bh`
@@ -71,9 +72,8 @@ fn planes(cells: &[[u8; 3]]) -> [Vec<u8>; 3] {
 }
 
 /// Per block of `block`² pixels, the upper quartile of each channel: the value of rank
-/// `n · 3 / 4` among the block's `n` pixels, as `rank::kth_smallest` would give it, counted here
-/// straight from the pixel rows (two passes over each row of blocks, coarse then fine, with
-/// no copying of the pixels). Rows of blocks are independent and shared out between threads.
+/// `n · 3 / 4` among the block's `n` pixels, as `rank::kth_smallest` would give it. Rows of
+/// blocks are independent and shared out between threads.
 pub(crate) fn block_upper_quartiles(
     data: &[u8],
     w: usize,
@@ -86,71 +86,116 @@ pub(crate) fn block_upper_quartiles(
     cells
         .par_chunks_mut(bw.max(1))
         .enumerate()
-        .for_each(|(by, out)| quartile_row(data, w, h, block, by, out));
-    let channel = |c: usize| cells.iter().map(|q| q[c]).collect::<Vec<u8>>();
-    [channel(0), channel(1), channel(2)]
+        .for_each(|(by, out)| quartile_row(data, w, h, block, by, out, None));
+    planes(&cells)
 }
 
-/// [`block_upper_quartiles`] of the row of blocks `by`, into `out` (one cell per block).
-fn quartile_row(data: &[u8], w: usize, h: usize, block: usize, by: usize, out: &mut [[u8; 3]]) {
-    let bw = out.len();
-    // Per block of the row and channel: 16 counters, coarse (high nibble), then fine.
-    let mut counts = vec![[0u16; 16]; bw * 3];
-    let mut bins = vec![0u8; bw * 3];
-    let mut below = vec![0usize; bw * 3];
+/// [`block_maxima`] and [`block_upper_quartiles`] together, in one pass over the pixels (the
+/// maxima come from the values laid out for the quartiles).
+pub(crate) fn block_maxima_and_quartiles(data: &[u8], g: &Grid) -> ([Vec<u8>; 3], [Vec<u8>; 3]) {
+    let mut maxima = vec![[0u8; 3]; g.bw * g.bh];
+    let mut quartiles = vec![[0u8; 3]; g.bw * g.bh];
+    quartiles
+        .par_chunks_mut(g.bw.max(1))
+        .zip(maxima.par_chunks_mut(g.bw.max(1)))
+        .enumerate()
+        .for_each(|(by, (q, m))| quartile_row(data, g.w, g.h, g.block, by, q, Some(m)));
+    (planes(&maxima), planes(&quartiles))
+}
+
+/// [`block_upper_quartiles`] of the row of blocks `by`, into `out` (one cell per block), and
+/// with `maxima` each block's maximum too.
+///
+/// The blocks of full width are done side by side, one lane per block: their pixels are first
+/// laid out value by value (`values[c][i · lanes + bx]` is value `i` of block `bx`), then each
+/// block's quartile is found bit by bit, from the top: the quartile is the smallest `t` with
+/// more than `k` values `≤ t`, so for each bit, counting the values `≤` the candidate with that
+/// bit clear and every lower bit set says whether the bit is set. Eight passes of compares over
+/// the values, in plain loops over the lanes that the compiler vectorises. This replaced
+/// counting each block's values into histograms, whose increments were scattered: in a
+/// one-thread profile of a read, the quartiles and maxima (then a pass of their own) went from
+/// 6.6 % of the samples to 2.8 %. A cut block at the right edge is ranked on its own by
+/// `rank::kth_smallest`.
+fn quartile_row(
+    data: &[u8],
+    w: usize,
+    h: usize,
+    block: usize,
+    by: usize,
+    out: &mut [[u8; 3]],
+    mut maxima: Option<&mut [[u8; 3]]>,
+) {
     let rows = by * block..((by + 1) * block).min(h);
-    for y in rows.clone() {
-        let row = &data[y * w * 3..(y + 1) * w * 3];
-        for (bx, run) in row.chunks(block * 3).enumerate() {
-            let cell = &mut counts[bx * 3..bx * 3 + 3];
-            for p in run.chunks_exact(3) {
-                for c in 0..3 {
-                    cell[c][(p[c] >> 4) as usize] += 1;
-                }
-            }
-        }
-    }
-    for bx in 0..bw {
-        let n = rows.len() * (((bx + 1) * block).min(w) - bx * block);
+    let full = (w / block).min(out.len());
+    let n = rows.len() * block;
+    if full > 0 && n > 0 {
         let k = n * 3 / 4;
-        for c in 0..3 {
-            let i = bx * 3 + c;
-            let mut acc = 0usize;
-            for (bin, &cnt) in counts[i].iter().enumerate() {
-                if acc + cnt as usize > k {
-                    bins[i] = bin as u8;
-                    break;
-                }
-                acc += cnt as usize;
-            }
-            below[i] = k - acc;
-        }
-    }
-    counts.fill([0; 16]);
-    for y in rows {
-        let row = &data[y * w * 3..(y + 1) * w * 3];
-        for (bx, run) in row.chunks(block * 3).enumerate() {
-            let cell = &mut counts[bx * 3..bx * 3 + 3];
-            let bin = &bins[bx * 3..bx * 3 + 3];
-            for p in run.chunks_exact(3) {
-                for c in 0..3 {
-                    if p[c] >> 4 == bin[c] {
-                        cell[c][(p[c] & 15) as usize] += 1;
+        // Whole vectors of lanes: the padding lanes' answers are not used.
+        let lanes = full.next_multiple_of(32);
+        let mut values = [
+            vec![0u8; n * lanes],
+            vec![0u8; n * lanes],
+            vec![0u8; n * lanes],
+        ];
+        for (dy, y) in rows.clone().enumerate() {
+            let row = &data[y * w * 3..y * w * 3 + full * block * 3];
+            for (bx, run) in row.chunks_exact(block * 3).enumerate() {
+                for (dx, p) in run.chunks_exact(3).enumerate() {
+                    let i = (dy * block + dx) * lanes + bx;
+                    for c in 0..3 {
+                        values[c][i] = p[c];
                     }
                 }
             }
         }
-    }
-    for (bx, o) in out.iter_mut().enumerate() {
-        for (c, value) in o.iter_mut().enumerate() {
-            let i = bx * 3 + c;
-            let mut rest = below[i];
-            for (j, &cnt) in counts[i].iter().enumerate() {
-                if rest < cnt as usize {
-                    *value = bins[i] << 4 | j as u8;
-                    break;
+        if let Some(maxima) = maxima.as_deref_mut() {
+            let mut max = vec![0u8; lanes];
+            for (c, values) in values.iter().enumerate() {
+                max.fill(0);
+                for value_i in values.chunks_exact(lanes) {
+                    for (m, &v) in max.iter_mut().zip(value_i) {
+                        *m = (*m).max(v);
+                    }
                 }
-                rest -= cnt as usize;
+                for (o, &m) in maxima.iter_mut().zip(&max[..full]) {
+                    o[c] = m;
+                }
+            }
+        }
+        let k = u8::try_from(k).expect("at most 16 × 16 pixels a block");
+        let mut quartile = vec![0u8; lanes];
+        // Counts saturate at 255, above any rank `k` (at most 3/4 of 256).
+        let mut count = vec![0u8; lanes];
+        for (c, values) in values.iter().enumerate() {
+            quartile.fill(0);
+            for bit in (0..8).rev() {
+                let lower = (1u8 << bit) - 1;
+                count.fill(0);
+                for value_i in values.chunks_exact(lanes) {
+                    for ((count, &v), &t) in count.iter_mut().zip(value_i).zip(&quartile) {
+                        *count = count.saturating_add(u8::from(v <= t | lower));
+                    }
+                }
+                for (t, &count) in quartile.iter_mut().zip(&count) {
+                    *t |= if count <= k { 1 << bit } else { 0 };
+                }
+            }
+            for (o, &t) in out.iter_mut().zip(&quartile[..full]) {
+                o[c] = t;
+            }
+        }
+    }
+    for (bx, o) in out.iter_mut().enumerate().skip(full) {
+        let cols = bx * block..((bx + 1) * block).min(w);
+        for (c, value) in o.iter_mut().enumerate() {
+            let values: Vec<u8> = rows
+                .clone()
+                .flat_map(|y| cols.clone().map(move |x| (y, x)))
+                .map(|(y, x)| data[(y * w + x) * 3 + c])
+                .collect();
+            *value = kth_smallest(&values, values.len() * 3 / 4);
+            if let Some(maxima) = maxima.as_deref_mut() {
+                maxima[bx][c] = values.iter().copied().max().unwrap_or(0);
             }
         }
     }

@@ -60,7 +60,7 @@
 //!    no opening (it would erase 1–2 px ballpoint lines) — specks are removed later by size,
 //!    relative to the other marks on the page.
 
-use crate::blocks::{Grid, block_maxima, block_upper_quartiles};
+use crate::blocks::{Grid, block_maxima, block_maxima_and_quartiles, block_upper_quartiles};
 use crate::extrema::{Extreme, running_extreme};
 use crate::rank::kth_smallest;
 use rayon::prelude::*;
@@ -205,11 +205,7 @@ pub fn strength(rgb: &image::RgbImage, params: Params) -> Strength {
 pub fn photo_and_sheet_strength(rgb: &image::RgbImage) -> (Strength, Vec<u8>) {
     let grid = Grid::of(rgb);
     let data = rgb.as_raw();
-    // The longer task first (see below).
-    let (quartiles, bmax) = rayon::join(
-        || block_upper_quartiles(data, grid.w, grid.h, grid.block, grid.bw, grid.bh),
-        || block_maxima(data, &grid),
-    );
+    let (bmax, quartiles) = block_maxima_and_quartiles(data, &grid);
     let radius = window_radius(Params::PHOTO, &grid);
     debug_assert_eq!(radius, window_radius(Params::SHEET, &grid));
     // Per channel (one per thread), the closing once, then both estimates from it.
@@ -387,14 +383,22 @@ fn strength_maps<const N: usize>(
             bands.push((by, parts));
         }
     }
+    // The rows' working buffers, made once per job rather than once per band (every value in
+    // them is written before it is read).
+    let scratch = || {
+        let row = || [vec![0f32; w], vec![0f32; w], vec![0f32; w]];
+        (
+            row(),
+            [vec![0f32; bw], vec![0f32; bw], vec![0f32; bw]],
+            row(),
+            vec![0f32; w],
+        )
+    };
     let hists: Vec<[[u32; 256]; N]> = bands
         .into_par_iter()
-        .map(|(by, mut parts)| {
+        .map_init(scratch, |(pixel, col, paper_row, s), (by, mut parts)| {
+            let s = &mut s[..];
             let mut hists = [[0u32; 256]; N];
-            let mut pixel = [vec![0f32; w], vec![0f32; w], vec![0f32; w]];
-            let mut col = [vec![0f32; bw], vec![0f32; bw], vec![0f32; bw]];
-            let mut paper_row = [vec![0f32; w], vec![0f32; w], vec![0f32; w]];
-            let mut s = vec![0f32; w];
             let rows = parts[0].0.len() / w.max(1);
             for dy in 0..rows {
                 let y = by * block + dy;
@@ -433,8 +437,8 @@ fn strength_maps<const N: usize>(
                     }
                     let (out, band_ink) = &mut parts[k];
                     let out = &mut out[dy * w..(dy + 1) * w];
-                    for (o, &v) in out.iter_mut().zip(&s) {
-                        *o = (v * 255.0).clamp(0.0, 255.0) as u8;
+                    for (o, &v) in out.iter_mut().zip(s.iter()) {
+                        *o = truncate_to_u8((v * 255.0).clamp(0.0, 255.0));
                     }
                     if !counted[k] {
                         continue;
@@ -460,6 +464,19 @@ fn strength_maps<const N: usize>(
         }
     }
     maps
+}
+
+/// `x as u8` for `x` in `0.0..=255.0`, in operations the compiler vectorises (its saturating
+/// `as` conversions it does one lane at a time, which took about a fifth of [`strength_maps`]
+/// in a profile): adding 2²³ rounds `x` to the nearest integer, which is then read from the
+/// sum's bits and lowered by one where the rounding went up. The same value (a test checks it
+/// on every `f32` from ¼ to 255 and on every 64th below).
+#[inline(always)]
+fn truncate_to_u8(x: f32) -> u8 {
+    const TWO_23: f32 = 8_388_608.0;
+    let y = x + TWO_23;
+    let rounded = y.to_bits().wrapping_sub(TWO_23.to_bits());
+    (rounded.wrapping_sub(u32::from(y - TWO_23 > x))) as u8
 }
 
 /// Median over a `(2r + 1)²` window (clipped at the borders), sampling every other row and
@@ -1181,7 +1198,7 @@ mod hysteresis_tests {
 #[cfg(test)]
 mod median_tests {
     use super::median_filter;
-    use crate::blocks::block_upper_quartiles;
+    use crate::blocks::{Grid, block_maxima, block_maxima_and_quartiles, block_upper_quartiles};
     use proptest::prelude::*;
 
     /// Naive reference: the full window, sorted.
@@ -1235,11 +1252,23 @@ mod median_tests {
         out
     }
 
+    /// Every `f32` from ¼ to 255, and every 64th below, converts as `as u8` converts it.
+    #[test]
+    fn truncation_to_u8_is_as_u8() {
+        let check = |x: f32| assert_eq!(super::truncate_to_u8(x), x as u8, "{x}");
+        for bits in (0..0.25f32.to_bits()).step_by(64) {
+            check(f32::from_bits(bits));
+        }
+        for bits in 0.25f32.to_bits()..=255f32.to_bits() {
+            check(f32::from_bits(bits));
+        }
+    }
+
     proptest! {
         #[test]
         fn block_quartiles_match_sorting(
-            w in 1usize..30, h in 1usize..30, block in 1usize..9,
-            data in proptest::collection::vec(any::<u8>(), 30 * 30 * 3)
+            w in 1usize..40, h in 1usize..40, block in 1usize..=16,
+            data in proptest::collection::vec(any::<u8>(), 40 * 40 * 3)
         ) {
             let data = &data[..w * h * 3];
             let (bw, bh) = (w.div_ceil(block), h.div_ceil(block));
@@ -1247,6 +1276,32 @@ mod median_tests {
                 block_upper_quartiles(data, w, h, block, bw, bh),
                 naive_quartiles(data, w, h, block)
             );
+        }
+
+        #[test]
+        fn block_maxima_and_quartiles_together_are_each_alone(
+            w in 1usize..40, h in 1usize..40, block in 1usize..=16,
+            data in proptest::collection::vec(any::<u8>(), 40 * 40 * 3)
+        ) {
+            let data = &data[..w * h * 3];
+            let (bw, bh) = (w.div_ceil(block), h.div_ceil(block));
+            let grid = Grid { w, h, long: w.max(h), block, bw, bh };
+            let (maxima, quartiles) = block_maxima_and_quartiles(data, &grid);
+            prop_assert_eq!(quartiles, naive_quartiles(data, w, h, block));
+            let naive_maxima: [Vec<u8>; 3] = std::array::from_fn(|c| {
+                (0..bw * bh)
+                    .map(|i| {
+                        let (bx, by) = (i % bw, i / bw);
+                        (by * block..((by + 1) * block).min(h))
+                            .flat_map(|y| (bx * block..((bx + 1) * block).min(w)).map(move |x| (y, x)))
+                            .map(|(y, x)| data[(y * w + x) * 3 + c])
+                            .max()
+                            .unwrap_or(0)
+                    })
+                    .collect()
+            });
+            prop_assert_eq!(&maxima, &naive_maxima);
+            prop_assert_eq!(maxima, block_maxima(data, &grid));
         }
 
         #[test]

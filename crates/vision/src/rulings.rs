@@ -189,16 +189,7 @@ fn candidate_lines(
     if hw < 8 || hh < 8 {
         return None;
     }
-    // Half-resolution points.
-    let mut pts: Vec<(f32, f32)> = Vec::new();
-    for y in 0..hh {
-        for x in 0..hw {
-            let i = 2 * y * w + 2 * x;
-            if found_on[i] | found_on[i + 1] | found_on[i + w] | found_on[i + w + 1] != 0 {
-                pts.push((x as f32, y as f32));
-            }
-        }
-    }
+    let pts = half_resolution_points(found_on, w, hw, hh);
     if pts.is_empty() {
         return None;
     }
@@ -252,6 +243,40 @@ fn candidate_lines(
     let votes: Vec<u32> = lines.iter().map(|&(k, r)| pair(k, r)).collect();
     keep_one_family(&mut lines, &votes);
     Some(Candidates { lines, angles, off })
+}
+
+/// The points of the `hw × hh` half-resolution grid of `found_on` (a binary map `w` wide) with
+/// ink in their 2×2 pixels, row by row. Four of them (eight bytes of both rows) are looked at
+/// together first: most of a sheet holds no ink.
+fn half_resolution_points(found_on: &[u8], w: usize, hw: usize, hh: usize) -> Vec<(f32, f32)> {
+    let mut pts: Vec<(f32, f32)> = Vec::new();
+    for y in 0..hh {
+        let (top, bottom) = (
+            &found_on[2 * y * w..][..w],
+            &found_on[(2 * y + 1) * w..][..w],
+        );
+        let inked = |x: usize| top[2 * x] | top[2 * x + 1] | bottom[2 * x] | bottom[2 * x + 1] != 0;
+        let word = |row: &[u8], x: usize| {
+            u64::from_le_bytes(row[2 * x..2 * x + 8].try_into().expect("eight bytes"))
+        };
+        let mut x = 0;
+        while x + 4 <= hw {
+            if word(top, x) | word(bottom, x) != 0 {
+                for x in x..x + 4 {
+                    if inked(x) {
+                        pts.push((x as f32, y as f32));
+                    }
+                }
+            }
+            x += 4;
+        }
+        for x in x..hw {
+            if inked(x) {
+                pts.push((x as f32, y as f32));
+            }
+        }
+    }
+    pts
 }
 
 fn remove_horizontal(
@@ -369,7 +394,7 @@ fn clear_line(ink: &mut [u8], w: usize, h: usize, line: Line, max_thickness: usi
                 if yf < -4.0 || yf > h as f32 + 4.0 {
                     continue;
                 }
-                let yc = yf.round() as i64;
+                let yc = round_to_i64(yf);
                 let mut sum = 0f32;
                 let mut n = 0f32;
                 let mut y = (yc - 3).max(0);
@@ -600,7 +625,7 @@ fn track_line(ink: &[u8], w: usize, h: usize, s: f32, c: f32, rho: f32) -> Vec<O
     // mean over all runs within ±3 px let a stroke running beside the line pull the track
     // off it).
     let centre_near = |x: usize, yf: f32| -> Option<f32> {
-        let yc = yf.round() as i64;
+        let yc = round_to_i64(yf);
         let mut best: Option<f32> = None;
         let mut y = (yc - 3).max(0);
         while y <= (yc + 3).min(h as i64 - 1) {
@@ -731,7 +756,7 @@ fn run_extent(ink: &[u8], w: usize, h: usize, x: usize, y: usize, limit: usize) 
 fn best_anchor(ink: &[u8], w: usize, h: usize, s: f32, c: f32, rho: f32) -> usize {
     let hits: Vec<usize> = (0..w)
         .filter(|&x| {
-            let yc = ((rho + x as f32 * s) / c).round() as i64;
+            let yc = round_to_i64((rho + x as f32 * s) / c);
             ((yc - 1).max(0)..=(yc + 1).min(h as i64 - 1)).any(|y| ink[y as usize * w + x] != 0)
         })
         .collect();
@@ -747,7 +772,7 @@ fn best_anchor(ink: &[u8], w: usize, h: usize, s: f32, c: f32, rho: f32) -> usiz
 fn covered_length(ink: &[u8], w: usize, h: usize, s: f32, c: f32, rho: f32) -> usize {
     let (mut best, mut hits, mut last) = (0usize, 0usize, None::<usize>);
     for x in 0..w {
-        let yc = ((rho + x as f32 * s) / c).round() as i64;
+        let yc = round_to_i64((rho + x as f32 * s) / c);
         let hit =
             ((yc - 1).max(0)..=(yc + 1).min(h as i64 - 1)).any(|y| ink[y as usize * w + x] != 0);
         if hit {
@@ -762,11 +787,78 @@ fn covered_length(ink: &[u8], w: usize, h: usize, s: f32, c: f32, rho: f32) -> u
     best
 }
 
+/// `v.round() as i64` (halves away from zero) without the library call that `f32::round` is on
+/// this target (it was a tenth of the time of measuring lines): truncated, then moved by one
+/// where the fraction is at least a half. Below 2²³ the fraction `v − trunc(v)` is exact, so
+/// the value is the same (a test checks it); larger values, infinities and NaN go through
+/// `f32::round`.
+#[inline(always)]
+fn round_to_i64(v: f32) -> i64 {
+    if v.is_nan() || v.abs() >= 8_388_608.0 {
+        return v.round() as i64;
+    }
+    let t = v as i64;
+    let fraction = v - t as f32;
+    t + i64::from(fraction >= 0.5) - i64::from(fraction <= -0.5)
+}
+
 #[cfg(test)]
 mod tests {
     use proptest::prelude::*;
 
+    /// [`super::round_to_i64`] is `round() as i64` on every `f32` near the halves and on a
+    /// spread of all the others (infinities and NaN included).
+    #[test]
+    fn rounding_is_the_library_rounding() {
+        let check = |v: f32| assert_eq!(super::round_to_i64(v), v.round() as i64, "{v}");
+        for bits in (0..=u32::MAX).step_by(997) {
+            check(f32::from_bits(bits));
+        }
+        for i in -70_000i32..70_000 {
+            let half = i as f32 + 0.5;
+            for v in [
+                half,
+                f32::from_bits(half.to_bits() - 1),
+                f32::from_bits(half.to_bits() + 1),
+            ] {
+                check(v);
+            }
+            check(i as f32);
+        }
+        for v in [
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            f32::NAN,
+            8_388_608.0,
+            -8_388_607.5,
+            0.49999997,
+        ] {
+            check(v);
+        }
+    }
+
     proptest! {
+        /// The half-resolution points, four at a time, are those of the plain loop, in order.
+        #[test]
+        fn half_resolution_points_match_the_plain_loop(
+            w in 2usize..60, h in 2usize..12, density in 0u8..=255,
+            data in proptest::collection::vec(any::<u8>(), 60 * 12),
+        ) {
+            let found_on: Vec<u8> =
+                data[..w * h].iter().map(|&v| u8::from(v < density / 16)).collect();
+            let (hw, hh) = (w / 2, h / 2);
+            let mut plain = Vec::new();
+            for y in 0..hh {
+                for x in 0..hw {
+                    let i = 2 * y * w + 2 * x;
+                    if found_on[i] | found_on[i + 1] | found_on[i + w] | found_on[i + w + 1] != 0 {
+                        plain.push((x as f32, y as f32));
+                    }
+                }
+            }
+            prop_assert_eq!(super::half_resolution_points(&found_on, w, hw, hh), plain);
+        }
+
         /// The tiled transpose equals the plain one, edges included.
         #[test]
         fn tiled_transpose_matches_the_plain_one(
