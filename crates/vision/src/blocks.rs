@@ -71,27 +71,10 @@ fn planes(cells: &[[u8; 3]]) -> [Vec<u8>; 3] {
     [channel(0), channel(1), channel(2)]
 }
 
-/// Per block of `block`² pixels, the upper quartile of each channel: the value of rank
-/// `n · 3 / 4` among the block's `n` pixels, as `rank::kth_smallest` would give it. Rows of
-/// blocks are independent and shared out between threads.
-pub(crate) fn block_upper_quartiles(
-    data: &[u8],
-    w: usize,
-    h: usize,
-    block: usize,
-    bw: usize,
-    bh: usize,
-) -> [Vec<u8>; 3] {
-    let mut cells = vec![[0u8; 3]; bw * bh];
-    cells
-        .par_chunks_mut(bw.max(1))
-        .enumerate()
-        .for_each(|(by, out)| quartile_row(data, w, h, block, by, out, None));
-    planes(&cells)
-}
-
-/// [`block_maxima`] and [`block_upper_quartiles`] together, in one pass over the pixels (the
-/// maxima come from the values laid out for the quartiles).
+/// [`block_maxima`] and, per block of `block`² pixels, the upper quartile of each channel: the
+/// value of rank `n · 3 / 4` among the block's `n` pixels, as `rank::kth_smallest` would give
+/// it. One pass over the pixels for both (the maxima come from the values laid out for the
+/// quartiles); rows of blocks are independent and shared out between threads.
 pub(crate) fn block_maxima_and_quartiles(data: &[u8], g: &Grid) -> ([Vec<u8>; 3], [Vec<u8>; 3]) {
     let mut maxima = vec![[0u8; 3]; g.bw * g.bh];
     let mut quartiles = vec![[0u8; 3]; g.bw * g.bh];
@@ -99,12 +82,12 @@ pub(crate) fn block_maxima_and_quartiles(data: &[u8], g: &Grid) -> ([Vec<u8>; 3]
         .par_chunks_mut(g.bw.max(1))
         .zip(maxima.par_chunks_mut(g.bw.max(1)))
         .enumerate()
-        .for_each(|(by, (q, m))| quartile_row(data, g.w, g.h, g.block, by, q, Some(m)));
+        .for_each(|(by, (q, m))| quartile_row(data, g.w, g.h, g.block, by, q, m));
     (planes(&maxima), planes(&quartiles))
 }
 
-/// [`block_upper_quartiles`] of the row of blocks `by`, into `out` (one cell per block), and
-/// with `maxima` each block's maximum too.
+/// The quartiles of the row of blocks `by` into `out` and its maxima into `maxima` (one cell
+/// per block), for [`block_maxima_and_quartiles`].
 ///
 /// The blocks of full width are done side by side, one lane per block: their pixels are first
 /// laid out value by value (`values[c][i · lanes + bx]` is value `i` of block `bx`), then each
@@ -123,7 +106,7 @@ fn quartile_row(
     block: usize,
     by: usize,
     out: &mut [[u8; 3]],
-    mut maxima: Option<&mut [[u8; 3]]>,
+    maxima: &mut [[u8; 3]],
 ) {
     let rows = by * block..((by + 1) * block).min(h);
     let full = (w / block).min(out.len());
@@ -148,18 +131,16 @@ fn quartile_row(
                 }
             }
         }
-        if let Some(maxima) = maxima.as_deref_mut() {
-            let mut max = vec![0u8; lanes];
-            for (c, values) in values.iter().enumerate() {
-                max.fill(0);
-                for value_i in values.chunks_exact(lanes) {
-                    for (m, &v) in max.iter_mut().zip(value_i) {
-                        *m = (*m).max(v);
-                    }
+        let mut max = vec![0u8; lanes];
+        for (c, values) in values.iter().enumerate() {
+            max.fill(0);
+            for value_i in values.chunks_exact(lanes) {
+                for (m, &v) in max.iter_mut().zip(value_i) {
+                    *m = (*m).max(v);
                 }
-                for (o, &m) in maxima.iter_mut().zip(&max[..full]) {
-                    o[c] = m;
-                }
+            }
+            for (o, &m) in maxima.iter_mut().zip(&max[..full]) {
+                o[c] = m;
             }
         }
         let k = u8::try_from(k).expect("at most 16 × 16 pixels a block");
@@ -194,9 +175,7 @@ fn quartile_row(
                 .map(|(y, x)| data[(y * w + x) * 3 + c])
                 .collect();
             *value = kth_smallest(&values, values.len() * 3 / 4);
-            if let Some(maxima) = maxima.as_deref_mut() {
-                maxima[bx][c] = values.iter().copied().max().unwrap_or(0);
-            }
+            maxima[bx][c] = values.iter().copied().max().unwrap_or(0);
         }
     }
 }

@@ -60,7 +60,7 @@
 //!    no opening (it would erase 1–2 px ballpoint lines) — specks are removed later by size,
 //!    relative to the other marks on the page.
 
-use crate::blocks::{Grid, block_maxima, block_maxima_and_quartiles, block_upper_quartiles};
+use crate::blocks::{Grid, block_maxima, block_maxima_and_quartiles};
 use crate::extrema::{Extreme, running_extreme};
 use crate::rank::kth_smallest;
 use rayon::prelude::*;
@@ -188,9 +188,13 @@ pub fn masked_hist(
 /// Steps 1–2.
 pub fn strength(rgb: &image::RgbImage, params: Params) -> Strength {
     let grid = Grid::of(rgb);
-    let bmax = block_maxima(rgb.as_raw(), &grid);
-    let quartiles = (params.background == Background::Median)
-        .then(|| block_upper_quartiles(rgb.as_raw(), grid.w, grid.h, grid.block, grid.bw, grid.bh));
+    let (bmax, quartiles) = match params.background {
+        Background::Median => {
+            let (bmax, quartiles) = block_maxima_and_quartiles(rgb.as_raw(), &grid);
+            (bmax, Some(quartiles))
+        }
+        Background::Closing => (block_maxima(rgb.as_raw(), &grid), None),
+    };
     let paper = paper_estimate(&bmax, quartiles.as_ref(), params, &grid);
     let [map] = strength_maps(rgb.as_raw(), &grid, [&paper], [true]);
     grid.strength(map, bmax)
@@ -250,7 +254,8 @@ impl Grid {
 }
 
 /// Step 1's paper estimate on the block grid, per channel (at least 1, as `f32` for step 2).
-/// `quartiles` are [`block_upper_quartiles`], needed by [`Background::Median`] only.
+/// `quartiles` are the block quartiles of [`block_maxima_and_quartiles`], needed by
+/// [`Background::Median`] only.
 fn paper_estimate(
     bmax: &[Vec<u8>; 3],
     quartiles: Option<&[Vec<u8>; 3]>,
@@ -1198,7 +1203,7 @@ mod hysteresis_tests {
 #[cfg(test)]
 mod median_tests {
     use super::median_filter;
-    use crate::blocks::{Grid, block_maxima, block_maxima_and_quartiles, block_upper_quartiles};
+    use crate::blocks::{Grid, block_maxima, block_maxima_and_quartiles};
     use proptest::prelude::*;
 
     /// Naive reference: the full window, sorted.
@@ -1266,20 +1271,9 @@ mod median_tests {
 
     proptest! {
         #[test]
-        fn block_quartiles_match_sorting(
-            w in 1usize..40, h in 1usize..40, block in 1usize..=16,
-            data in proptest::collection::vec(any::<u8>(), 40 * 40 * 3)
-        ) {
-            let data = &data[..w * h * 3];
-            let (bw, bh) = (w.div_ceil(block), h.div_ceil(block));
-            prop_assert_eq!(
-                block_upper_quartiles(data, w, h, block, bw, bh),
-                naive_quartiles(data, w, h, block)
-            );
-        }
-
-        #[test]
-        fn block_maxima_and_quartiles_together_are_each_alone(
+        /// The quartiles against sorting and the maxima against their definition and
+        /// [`block_maxima`], for blocks up to 16 px (256 values, where a byte count would wrap).
+        fn block_maxima_and_quartiles_match_sorting_and_maxima_alone(
             w in 1usize..40, h in 1usize..40, block in 1usize..=16,
             data in proptest::collection::vec(any::<u8>(), 40 * 40 * 3)
         ) {
@@ -1539,7 +1533,17 @@ mod strength_tests {
             .collect();
         let radius = ((long as f64 * params.window_frac) / (2.0 * block as f64)).ceil() as usize;
         let quartiles = match params.background {
-            Background::Median => block_upper_quartiles(data, w, h, block, bw, bh),
+            Background::Median => {
+                let grid = Grid {
+                    w,
+                    h,
+                    long,
+                    block,
+                    bw,
+                    bh,
+                };
+                block_maxima_and_quartiles(data, &grid).1
+            }
             Background::Closing => Default::default(),
         };
         // The three channels' paper estimates are independent: one per thread.
