@@ -332,13 +332,21 @@ type Band<'a> = (&'a mut [u8], &'a mut [u16]);
 /// Step 2, ink strength with bilinear interpolation of each paper estimate (block centres),
 /// for `N` estimates in one pass.
 ///
-/// Row by row: the pixels are unpacked into one `f32` row per channel, each estimate is
-/// interpolated between its block rows and then along the row into a full row per channel,
-/// and the strength is then a plain loop over the row that the compiler vectorises (the
-/// division included); the histogram and the block counts (of the maps `counted` asks for)
-/// are a last, byte-wise pass. Every value is computed with the same operations in the same
-/// order as pixel by pixel, so the maps are the same to the bit (a test checks it against
-/// that loop).
+/// Row by row: each estimate is interpolated between its block rows, then along the row, and
+/// the strength is a plain loop that the compiler vectorises (the division included); the
+/// histogram and the block counts (of the maps `counted` asks for) are a last, byte-wise pass.
+///
+/// Along the row, the columns between the same two block centres (a run, `block` columns
+/// inside the picture) share the interpolation's two ends. Done run by run, those were loops
+/// of five columns at the working size, and they were done one column at a time: a fifth of
+/// the read's work in these maps. So the float work is done in a row's [`PhaseLayout`]
+/// instead: the first column of every run side by side, then every second column, and so on,
+/// which makes each run's ends a contiguous row that lines up with its columns. The pixels
+/// are put into that layout as they are unpacked, and the strength bytes are taken back out
+/// of it.
+///
+/// Every value is computed with the same operations in the same order as pixel by pixel, so
+/// the maps are the same to the bit (a test checks it against that loop).
 fn strength_maps<const N: usize>(
     data: &[u8],
     g: &Grid,
@@ -354,16 +362,8 @@ fn strength_maps<const N: usize>(
     if w == 0 || h == 0 {
         return maps;
     }
-    let xs: Vec<(usize, usize, f32)> = (0..w).map(|x| interp_index(x, block, bw)).collect();
-    let fxs: Vec<f32> = xs.iter().map(|&(_, _, fx)| fx).collect();
-    // Runs of columns between the same two block centres: `(first, end, x0, x1)`.
-    let mut runs: Vec<(usize, usize, usize, usize)> = Vec::new();
-    for (x, &(x0, x1, _)) in xs.iter().enumerate() {
-        match runs.last_mut() {
-            Some(r) if (r.2, r.3) == (x0, x1) => r.1 = x + 1,
-            _ => runs.push((x, x + 1, x0, x1)),
-        }
-    }
+    let layout = PhaseLayout::new(w, block, bw);
+    let (runs, slots) = (layout.x0.len(), layout.fx.len());
     // Each column's block, looked up rather than divided per pixel.
     let xs_block: Vec<u32> = (0..w).map(|x| (x / block) as u32).collect();
     let band = (block * w).max(1);
@@ -389,61 +389,77 @@ fn strength_maps<const N: usize>(
         }
     }
     // The rows' working buffers, made once per job rather than once per band (every value in
-    // them is written before it is read).
-    let scratch = || {
-        let row = || [vec![0f32; w], vec![0f32; w], vec![0f32; w]];
-        (
-            row(),
-            [vec![0f32; bw], vec![0f32; bw], vec![0f32; bw]],
-            row(),
-            vec![0f32; w],
-        )
+    // them that is read has been written first: the slots that no column has are written by
+    // the float loops before they are read, and never taken back out).
+    let scratch = || RowScratch {
+        pixel: [vec![0f32; slots], vec![0f32; slots], vec![0f32; slots]],
+        col: vec![0f32; bw],
+        ends: (vec![0f32; runs], vec![0f32; runs]),
+        s: vec![0f32; slots],
+        bytes: vec![0u8; slots],
     };
     let hists: Vec<[[u32; 256]; N]> = bands
         .into_par_iter()
-        .map_init(scratch, |(pixel, col, paper_row, s), (by, mut parts)| {
-            let s = &mut s[..];
+        .map_init(scratch, |sc, (by, mut parts)| {
+            let RowScratch {
+                pixel,
+                col,
+                ends: (g0, step),
+                s,
+                bytes,
+            } = sc;
             let mut hists = [[0u32; 256]; N];
             let rows = parts[0].0.len() / w.max(1);
             for dy in 0..rows {
                 let y = by * block + dy;
                 let row = &data[y * w * 3..(y + 1) * w * 3];
-                for (x, p) in row.chunks_exact(3).enumerate() {
+                for (p, &at) in row.chunks_exact(3).zip(&layout.slot) {
                     for c in 0..3 {
-                        pixel[c][x] = p[c] as f32;
+                        pixel[c][at as usize] = p[c] as f32;
                     }
                 }
                 let (y0, y1, fy) = interp_index(y, block, bh);
                 for (k, paper) in papers.iter().enumerate() {
-                    // The grid between block rows (`col`), then along the row.
+                    s.fill(0.0);
                     for c in 0..3 {
+                        // The grid between block rows (`col`), each run's ends, then the
+                        // strength phase by phase.
                         let (top, bot) = (
                             &paper[c][y0 * bw..(y0 + 1) * bw],
                             &paper[c][y1 * bw..(y1 + 1) * bw],
                         );
-                        for ((v, &t), &b) in col[c].iter_mut().zip(top).zip(bot) {
+                        for ((v, &t), &b) in col.iter_mut().zip(top).zip(bot) {
                             *v = t + (b - t) * fy;
                         }
-                        let (gcol, brow) = (&col[c], &mut paper_row[c]);
-                        for &(first, end, x0, x1) in &runs {
-                            let (g0, step) = (gcol[x0], gcol[x1] - gcol[x0]);
-                            let (b, f) = (&mut brow[first..end], &fxs[first..end]);
-                            for (b, &fx) in b.iter_mut().zip(f) {
-                                *b = g0 + step * fx;
+                        for (((g, st), &x0), &x1) in g0
+                            .iter_mut()
+                            .zip(step.iter_mut())
+                            .zip(&layout.x0)
+                            .zip(&layout.x1)
+                        {
+                            (*g, *st) = (col[x0 as usize], col[x1 as usize] - col[x0 as usize]);
+                        }
+                        for ((s, fx), p) in s
+                            .chunks_exact_mut(runs)
+                            .zip(layout.fx.chunks_exact(runs))
+                            .zip(pixel[c].chunks_exact(runs))
+                        {
+                            for ((((s, &fx), &p), &g0), &step) in
+                                s.iter_mut().zip(fx).zip(p).zip(&g0[..]).zip(&step[..])
+                            {
+                                let b = g0 + step * fx;
+                                let d = (b - p) / b;
+                                *s = if d > *s { d } else { *s };
                             }
                         }
                     }
-                    s.fill(0.0);
-                    for c in 0..3 {
-                        for ((s, &b), &p) in s.iter_mut().zip(&paper_row[c]).zip(&pixel[c]) {
-                            let d = (b - p) / b;
-                            *s = if d > *s { d } else { *s };
-                        }
+                    for (o, &v) in bytes.iter_mut().zip(s.iter()) {
+                        *o = truncate_to_u8((v * 255.0).clamp(0.0, 255.0));
                     }
                     let (out, band_ink) = &mut parts[k];
                     let out = &mut out[dy * w..(dy + 1) * w];
-                    for (o, &v) in out.iter_mut().zip(s.iter()) {
-                        *o = truncate_to_u8((v * 255.0).clamp(0.0, 255.0));
+                    for (o, &at) in out.iter_mut().zip(&layout.slot) {
+                        *o = bytes[at as usize];
                     }
                     if !counted[k] {
                         continue;
@@ -471,6 +487,65 @@ fn strength_maps<const N: usize>(
     maps
 }
 
+/// A row's columns in phase-major order, for [`strength_maps`]: the columns between the same
+/// two block centres form a run, and slot `phase · runs + run` holds column `phase` of run
+/// `run`. Slots that no column has (the phases past a short run's end, at the row's ends) are
+/// computed with the rest and never read back.
+struct PhaseLayout {
+    /// Each run's left and right block centre.
+    x0: Vec<u32>,
+    x1: Vec<u32>,
+    /// Each column's slot.
+    slot: Vec<u32>,
+    /// Each slot's interpolation fraction (0 in the slots no column has).
+    fx: Vec<f32>,
+}
+
+impl PhaseLayout {
+    /// The layout of a row of `w` columns, blocks of `block`, `bw` blocks across (`w > 0`).
+    fn new(w: usize, block: usize, bw: usize) -> PhaseLayout {
+        let xs: Vec<(usize, usize, f32)> = (0..w).map(|x| interp_index(x, block, bw)).collect();
+        // Runs of columns between the same two block centres: `(first, end, x0, x1)`.
+        let mut runs: Vec<(usize, usize, usize, usize)> = Vec::new();
+        for (x, &(x0, x1, _)) in xs.iter().enumerate() {
+            match runs.last_mut() {
+                Some(r) if (r.2, r.3) == (x0, x1) => r.1 = x + 1,
+                _ => runs.push((x, x + 1, x0, x1)),
+            }
+        }
+        let phases = runs.iter().map(|r| r.1 - r.0).max().unwrap_or(0);
+        let n = runs.len();
+        let mut slot = vec![0u32; w];
+        let mut fx = vec![0f32; phases * n];
+        for (j, &(first, end, _, _)) in runs.iter().enumerate() {
+            for x in first..end {
+                let at = (x - first) * n + j;
+                slot[x] = at as u32;
+                fx[at] = xs[x].2;
+            }
+        }
+        PhaseLayout {
+            x0: runs.iter().map(|r| r.2 as u32).collect(),
+            x1: runs.iter().map(|r| r.3 as u32).collect(),
+            slot,
+            fx,
+        }
+    }
+}
+
+/// A [`strength_maps`] job's row buffers, in a row's [`PhaseLayout`] where they are per slot.
+struct RowScratch {
+    /// The row's pixels, one buffer per channel.
+    pixel: [Vec<f32>; 3],
+    /// One channel's paper estimate between two block rows, per block.
+    col: Vec<f32>,
+    /// Per run: the estimate at its left centre, and the step to its right one.
+    ends: (Vec<f32>, Vec<f32>),
+    /// Strength per slot, and as a byte.
+    s: Vec<f32>,
+    bytes: Vec<u8>,
+}
+
 /// `x as u8` for `x` in `0.0..=255.0`, in operations the compiler vectorises (its saturating
 /// `as` conversions it does one lane at a time, which took about a fifth of [`strength_maps`]
 /// in a profile): adding 2²³ rounds `x` to the nearest integer, which is then read from the
@@ -495,9 +570,15 @@ fn truncate_to_u8(x: f32) -> u8 {
 /// (`x0 = 0`, one chain growing on the right) and, past them, one chain per column parity when
 /// every other column is sampled (where the right border clips a window, its chain only loses
 /// columns). Every window's median is the value of the same rank among the same samples as
-/// window by window (a property test checks it against that definition). Sliding through the
-/// clipped columns too, rather than ranking each of them afresh, matters at the sheet's radius
-/// (45 blocks on a 200-block-wide grid: nearly half the columns are clipped).
+/// window by window (property tests check it against that definition). Sliding through the
+/// clipped columns too, rather than ranking each of them afresh, keeps wide windows cheap (at a
+/// radius of 45 blocks on a 200-block-wide grid nearly half the columns are clipped).
+///
+/// The sheet's radius is 7 blocks at both working sizes, so each step counts two columns of 8
+/// samples. Two other ways were measured on a 202 × 152 grid and dropped: column histograms
+/// added whole, with fine counters brought up to date lazily (Perreault and Hébert), took
+/// 1.96 ms against 1.50 at radius 7 (and 2.0 against 5.0 at radius 45); finding the rank
+/// without branches, by counting the bins whose running total is at most the rank, took 2.37.
 pub fn median_filter(src: &[u8], w: usize, h: usize, r: usize) -> Vec<u8> {
     let step = if r > 3 { 2 } else { 1 };
     let mut out = vec![0u8; w * h];
@@ -1315,6 +1396,17 @@ mod median_tests {
             // The sheet's radius: most or all of a row's windows are clipped.
             let src = &src[..w * h];
             prop_assert_eq!(median_filter(src, w, h, r), sampled(src, w, h, r));
+        }
+
+        #[test]
+        fn tall_and_smooth_windows_match_their_definition(
+            w in 1usize..50, h in 1usize..130, r in 4usize..=50, levels in 1u8..=255,
+            src in proptest::collection::vec(any::<u8>(), 50 * 130)
+        ) {
+            // Tall grids too, and values of a few levels (paper, where the median stays in one
+            // coarse bin of the histogram) as well as of all 256.
+            let src: Vec<u8> = src[..w * h].iter().map(|&v| (v % levels).wrapping_add(100)).collect();
+            prop_assert_eq!(median_filter(&src, w, h, r), sampled(&src, w, h, r));
         }
 
         #[test]
