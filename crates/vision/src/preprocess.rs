@@ -338,12 +338,14 @@ type Band<'a> = (&'a mut [u8], &'a mut [u16]);
 ///
 /// Along the row, the columns between the same two block centres (a run, `block` columns
 /// inside the picture) share the interpolation's two ends. Done run by run, those were loops
-/// of five columns at the working size, and they were done one column at a time: a fifth of
-/// the read's work in these maps. So the float work is done in a row's [`PhaseLayout`]
-/// instead: the first column of every run side by side, then every second column, and so on,
-/// which makes each run's ends a contiguous row that lines up with its columns. The pixels
-/// are put into that layout as they are unpacked, and the strength bytes are taken back out
-/// of it.
+/// of five columns at the working size, done one column at a time; in a one-core profile they
+/// had about 40 % of these maps' samples. So the float work is done in a row's
+/// [`PhaseLayout`] instead: the first column of every run side by side, then every second
+/// column, and so on, which makes each run's ends a contiguous row that lines up with its
+/// columns. The pixels are put into that layout as they are unpacked, and the strength bytes
+/// are taken back out of it, one at a time, and that costs most of what the vectorised loop
+/// saves: both maps of a 1008×756 page with their paper estimates
+/// ([`photo_and_sheet_strength`], one core) went from 22.1–22.6 ms to 21.4–21.7 ms.
 ///
 /// Every value is computed with the same operations in the same order as pixel by pixel, so
 /// the maps are the same to the bit (a test checks it against that loop).
@@ -388,9 +390,9 @@ fn strength_maps<const N: usize>(
             bands.push((by, parts));
         }
     }
-    // The rows' working buffers, made once per job rather than once per band (every value in
-    // them that is read has been written first: the slots that no column has are written by
-    // the float loops before they are read, and never taken back out).
+    // The rows' working buffers, made once per job rather than once per band. Every value read
+    // from them has been written first, or is the zero it was made with: the pixels of the
+    // slots that no column has, whose strengths are never taken back out.
     let scratch = || RowScratch {
         pixel: [vec![0f32; slots], vec![0f32; slots], vec![0f32; slots]],
         col: vec![0f32; bw],
