@@ -1,7 +1,7 @@
 //! AdaBoost, multi-class SAMME (Zhu, Zou, Rosset & Hastie 2009) over shallow `linfa-trees` trees.
 //!
 //! `linfa-ensemble` 0.8.1 implements SAMME, but its fitted `AdaBoost` has no serde support and
-//! predicts classes only, so it is written here over [`crate::tree::grow`] (which accepts sample
+//! predicts classes only, so it is written here over `tree::grow` (which accepts sample
 //! weights). Each of up to [`ADABOOST_ROUNDS`] rounds fits a depth-[`ADABOOST_DEPTH`] tree on
 //! the current weights, computes its weighted error `err`, and gets
 //! `alpha = ln((1 - err) / err) + ln(K - 1)` (`K` = classes present); misclassified samples'

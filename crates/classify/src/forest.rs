@@ -1,7 +1,7 @@
 //! Random forest: bagged `linfa-trees` trees with a random feature subset per tree.
 //!
 //! `linfa-ensemble` 0.8.1 has an `EnsembleLearner`, but its fitted type has no serde support and
-//! it only votes classes, so the bagging is written here over [`crate::tree::grow`]: each of
+//! it only votes classes, so the bagging is written here over `tree::grow`: each of
 //! [`FOREST_TREES`] trees sees a bootstrap sample (drawn with replacement, passed to linfa as
 //! integer sample weights) and a random subset of `max(ceil(sqrt(d)), ceil(d/3))` features
 //! (per tree, as in linfa-ensemble, because linfa's trees cannot sub-sample per split). Trees

@@ -1,6 +1,9 @@
 //! `hpl`: read photos of hand-drawn arrows into robot programs, and make, train and measure the
 //! models that do it.
 
+// The doc comments of the commands are clap's help text, where `<id>` is meant literally.
+#![allow(rustdoc::invalid_html_tags)]
+
 use anyhow::{Context, Result, bail};
 use clap::{Parser, Subcommand, ValueEnum};
 use hpl_classify::ClassifierKind;

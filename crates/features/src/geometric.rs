@@ -28,7 +28,7 @@
 //!   the third-order ones (skewness) change sign under mirroring or a half turn and carry
 //!   direction; Hu's 7 invariants compressed as `sign(h)·|h|^{1/d}` (d = polynomial degree) with
 //!   Hu7's sign kept; and the real and imaginary parts of three complex-moment invariants whose
-//!   imaginary parts flip sign under mirroring ([`crate::moments::chiral_invariants`]).
+//!   imaginary parts flip sign under mirroring (`moments::chiral_invariants`).
 
 use crate::moments::{Moments, chiral_invariants};
 use crate::normalise::{Bitmap, Canonical, finite, perimeter, signed_area, signed_root};
@@ -36,7 +36,7 @@ use imageproc::contours::{BorderType, find_contours};
 use imageproc::geometry::{convex_hull, min_area_rect};
 use imageproc::point::Point;
 
-/// Names of the geometric features, in the order [`features`] returns them.
+/// Names of the geometric features, in the order `features` returns them.
 pub const NAMES: [&str; 43] = [
     "circularity",
     "solidity",

@@ -4,16 +4,16 @@
 //!
 //! 1. **Binarise and crop**: ink is `pixel > 127`; the mask is cropped to the bounding box of all
 //!    ink (all strokes together: a head that does not touch its shaft is part of the glyph).
-//! 2. **Bound the work**: a crop whose long side exceeds [`MAX_WORK_SIDE`] is first max-pooled
+//! 2. **Bound the work**: a crop whose long side exceeds `MAX_WORK_SIDE` is first max-pooled
 //!    ("any ink in the block") by an integer factor, so a 3000×3000 mask costs one pass over its
 //!    pixels and nothing more. Max-pooling, unlike averaging, never breaks a thin ballpoint line.
-//! 3. **Scale**: the glyph is resampled into a [`CANVAS`]×[`CANVAS`] box, its long side spanning
+//! 3. **Scale**: the glyph is resampled into a `CANVAS`×`CANVAS` box, its long side spanning
 //!    `CANVAS − 2·PAD` pixels, aspect ratio preserved and centred. Axes that shrink use "any ink in
 //!    the source cell" (connectivity survives); axes that grow use the source pixel under the
 //!    target pixel's centre (no growth). 64 px is enough to resolve an arrow head and keeps the
 //!    whole pipeline well under a millisecond.
 //! 4. **Stroke thickness**: the canvas is thinned to a one-pixel skeleton (Zhang–Suen) and
-//!    redrawn with a fixed pen (a 3×3 square, i.e. 3 px strokes, [`PEN_RADIUS`]). A felt-tip and a
+//!    redrawn with a fixed pen (a 3×3 square, i.e. 3 px strokes, `PEN_RADIUS`). A felt-tip and a
 //!    ballpoint arrow of the same shape thus give nearly the same redrawn glyph; all features are
 //!    measured on the redrawn glyph. (Zhang–Suen erases 2×2 blocks completely; when thinning
 //!    leaves nothing the un-thinned canvas is used.)

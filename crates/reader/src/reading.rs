@@ -210,7 +210,7 @@ impl Reader {
     ///
     /// The glyph is read first through the page's own mask of it (`glyph.mask`: the page was
     /// binarised as a whole or card by card, with rulings divided out, card edges and the table
-    /// cut away, and strokes grouped). When the model is less than [`SECOND_LOOK_BELOW`] sure of
+    /// cut away, and strokes grouped). When the model is less than `SECOND_LOOK_BELOW` sure of
     /// it, the glyph is masked again from a colour crop of the photo around it, as training
     /// glyphs are, and the two predictions are averaged.
     ///

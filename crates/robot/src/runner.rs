@@ -1,7 +1,7 @@
 //! The host side of a run: upload the step program, send a table, start it, feed the watchdog,
 //! follow its progress, and make sure the motors end at zero whatever happens.
 //!
-//! [`StepRunner::upload`] puts the [`step_program`](crate::step_program) on the robot once;
+//! [`StepRunner::upload`] puts the [`step_program`] on the robot once;
 //! [`StepRunner::run`] can then execute any number of step tables (calibration runs two).
 //! During a run the host, every [`RunOptions::poll_every`]:
 //! - writes the watchdog back to [`RunOptions::watchdog_ticks`] (a host that stops doing so,

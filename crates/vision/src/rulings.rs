@@ -677,7 +677,7 @@ fn track_line(ink: &[u8], w: usize, h: usize, s: f32, c: f32, rho: f32) -> Vec<O
     track
 }
 
-/// Resolution, in bins per pixel, of a ruling's cross-profile in [`flatten_along`].
+/// Resolution, in bins per pixel, of a ruling's cross-profile in [`level_along`].
 const PROFILE_BINS_PER_PX: f32 = 4.0;
 
 /// The ruling's strength along one track, raised into `level`. Its cross-profile is
