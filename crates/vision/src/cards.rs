@@ -270,7 +270,8 @@ pub fn card_glyph(
     let thin = (5.0 * unit).round().max(5.0) as usize;
     let binarise = |(low, high): (u8, u8)| -> Vec<u8> {
         let ink = preprocess::hysteresis(&st, cw, ch, low, high);
-        let mut ink = preprocess::erode3(&preprocess::dilate3(&ink, cw, ch), cw, ch);
+        let mut ink = ink;
+        preprocess::close3_in_place(&mut ink, &mut vec![0u8; cw * ch], cw, ch);
         for (v, &m) in ink.iter_mut().zip(&mask) {
             if m == 0 {
                 *v = 0;

@@ -29,7 +29,7 @@ pub struct Labels {
 
 /// Labels the non-zero pixels of `ink` (`width × height`, row-major).
 pub fn label(ink: &[u8], width: usize, height: usize) -> Labels {
-    let pieces = crate::runs::pieces(width, height, |i| ink[i] != 0);
+    let pieces = crate::runs::pieces(ink, width, height);
     let mut labels = vec![0u32; width * height];
     // Components are numbered by their first run, in raster order (see `crate::runs`).
     let mut number = vec![0u32; pieces.runs.len()];

@@ -275,6 +275,7 @@ fn analyse_as(photo: &Photo, mode: Option<LayoutMode>) -> Result<Page, VisionErr
     let span = (sheet_ext.0 as usize, sheet_ext.1 as usize);
     let mut sheet_low = 0u8;
     let mut sheet_strength = Vec::new();
+    let mut flattened = None;
     let mut ink = if cards_mode {
         vec![0u8; w * h]
     } else {
@@ -296,7 +297,14 @@ fn analyse_as(photo: &Photo, mode: Option<LayoutMode>) -> Result<Page, VisionErr
         // itself.)
         let mut detect: Vec<u8> = sheet_strength.iter().map(|&v| u8::from(v > low)).collect();
         mask_with(&mut detect, &lay.sheet);
-        rulings::flatten_rulings(&mut sheet_strength, &detect, w, h, span, 0.25);
+        flattened = Some(rulings::flatten_rulings(
+            &mut sheet_strength,
+            &detect,
+            w,
+            h,
+            span,
+            0.25,
+        ));
         let mut ink = preprocess::binarise_tiled(
             &sheet_strength,
             w,
@@ -360,13 +368,20 @@ fn analyse_as(photo: &Photo, mode: Option<LayoutMode>) -> Result<Page, VisionErr
         // the sheet on the first map, a dark remnant where the light changes along a line) is
         // cleared from the binary map as before: found on the flattened strength above `low`,
         // cleared by cross-run length. (Measured on 200 photos, seed 7: 122 symbols missed with
-        // this pass, 146 without it, most of the difference on ruled paper.)
-        let mut detect: Vec<u8> = sheet_strength
-            .iter()
-            .map(|&v| u8::from(v > sheet_low))
-            .collect();
-        mask_with(&mut detect, &lay.sheet);
-        rulings::remove_rulings_detected_on(&mut ink, &detect, w, h, span, 0.25);
+        // this pass, 146 without it, most of the difference on ruled paper.) When the
+        // flattening changed no pixel, that map is the one the flattening found its lines on,
+        // so they are the lines to clear, and the search is not run again.
+        match flattened {
+            Some(f) if !f.changed => rulings::clear_rulings(&mut ink, w, h, &f.rulings),
+            _ => {
+                let mut detect: Vec<u8> = sheet_strength
+                    .iter()
+                    .map(|&v| u8::from(v > sheet_low))
+                    .collect();
+                mask_with(&mut detect, &lay.sheet);
+                rulings::remove_rulings_detected_on(&mut ink, &detect, w, h, span, 0.25);
+            }
+        }
         let labels = components::label(&ink, w, h);
         // Ink within one block of the sheet's outline is its edge or the table (as on cards).
         let inner_blocks = preprocess::erode3(&lay.sheet, pre.bw, pre.bh);

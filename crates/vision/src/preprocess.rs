@@ -158,8 +158,9 @@ pub fn binarise_with_floors(
 ) -> Vec<u8> {
     let total = hist.iter().map(|&c| c as u64).sum::<u64>().max(1);
     let (low, high) = thresholds(hist, total, floors);
-    let ink = hysteresis(strength, w, h, low, high);
-    erode3(&dilate3(&ink, w, h), w, h)
+    let mut ink = hysteresis(strength, w, h, low, high);
+    close3_in_place(&mut ink, &mut vec![0u8; w * h], w, h);
+    ink
 }
 
 /// Histogram of `strength` over the blocks where `mask` (block map, `bw` wide) is set.
@@ -726,45 +727,65 @@ pub fn binarise_tiled(
             (lo, hi)
         })
         .collect();
-    // Per-pixel thresholds by bilinear blending of the tile centres, computed only for pixels
-    // that pass the global ones (tiles never go below them, so no other pixel can be ink).
-    // They are worked out once per pixel, row by row, into a map of seeds (2) and pixels that
-    // may grow a stroke (1): the flood fill asks about a pixel once per inked neighbour.
-    let xs: Vec<_> = (0..w).map(|x| interp_index(x, tw, tiles)).collect();
-    let (glow, ghigh) = (global.0, global.1);
-    let mut class = vec![0u8; w * h];
-    // Rows are independent and shared out between threads. `v ≥ round(t)` is tested as
+    // Per-pixel thresholds by bilinear blending of the tile centres, into a map of seeds (2)
+    // and pixels that may grow a stroke (1), once per pixel: the flood fill asks about a pixel
+    // once per inked neighbour. A pixel below the global low threshold is neither (tiles never
+    // go below the global thresholds).
+    //
+    // The blend along x depends only on the column and the tile row, so it is worked out once
+    // per tile row (`along_x`); each pixel row then blends two of those rows along y. These are
+    // the same operations in the same order as blending the four tile centres pixel by pixel,
+    // so the thresholds are bit for bit the same, but the rows are now plain loops without
+    // branches or lookups, which vectorise (pixel by pixel, with a test of the global
+    // threshold first, this was 5 % of `hpl read` on one core). `v ≥ round(t)` is tested as
     // `t < v + ½`, which is the same for an integer `v` and `t ≥ 0` (round half away from zero
     // is ⌊t + ½⌋ there) and also holds for `t < 0`, without a call to `roundf` per pixel.
+    let xs: Vec<_> = (0..w).map(|x| interp_index(x, tw, tiles)).collect();
+    let along_x: Vec<[Vec<f32>; 2]> = (0..tiles)
+        .map(|ty| {
+            let tile_row = &per_tile[ty * tiles..(ty + 1) * tiles];
+            let blend = |pick: fn(&(f32, f32)) -> f32| -> Vec<f32> {
+                xs.iter()
+                    .map(|&(x0, x1, fx)| {
+                        let (a, b) = (pick(&tile_row[x0]), pick(&tile_row[x1]));
+                        a + (b - a) * fx
+                    })
+                    .collect()
+            };
+            [blend(|t| t.0), blend(|t| t.1)]
+        })
+        .collect();
+    let (glow, ghigh) = (global.0, global.1);
+    let mut class = vec![0u8; w * h];
+    // Rows are independent and shared out between threads.
     class
         .par_chunks_mut(w.max(1))
         .zip(strength.par_chunks(w.max(1)))
         .enumerate()
         .for_each(|(y, (cls_row, row))| {
             let (y0, y1, fy) = interp_index(y, th, tiles);
-            for (x, (&v, cls)) in row.iter().zip(cls_row.iter_mut()).enumerate() {
-                if v < glow {
-                    continue;
-                }
-                let (x0, x1, fx) = xs[x];
-                let (a, b) = (per_tile[y0 * tiles + x0], per_tile[y0 * tiles + x1]);
-                let (c, d) = (per_tile[y1 * tiles + x0], per_tile[y1 * tiles + x1]);
-                let mix = |a: f32, b: f32, c: f32, d: f32| {
-                    let top = a + (b - a) * fx;
-                    let bot = c + (d - c) * fx;
-                    top + (bot - top) * fy
-                };
-                let (lo, hi) = (mix(a.0, b.0, c.0, d.0), mix(a.1, b.1, c.1, d.1));
+            let ([lo0, hi0], [lo1, hi1]) = (&along_x[y0], &along_x[y1]);
+            // Slices of one length, so that the loop has no bounds checks and vectorises.
+            let n = row.len();
+            let (lo0, lo1, hi0, hi1) = (&lo0[..n], &lo1[..n], &hi0[..n], &hi1[..n]);
+            let cls_row = &mut cls_row[..n];
+            for x in 0..n {
+                let v = row[x];
+                let lo = lo0[x] + (lo1[x] - lo0[x]) * fy;
+                let hi = hi0[x] + (hi1[x] - hi0[x]) * fy;
                 let half_up = v as f32 + 0.5;
                 let grows = lo < half_up;
-                let seeds = v >= ghigh && hi < half_up;
-                *cls = if seeds { 2 } else { u8::from(grows) };
+                let seeds = (v >= ghigh) & (hi < half_up);
+                let inked = u8::from(v >= glow);
+                cls_row[x] = inked * if seeds { 2 } else { u8::from(grows) };
             }
         });
     // A seed that is below its own low threshold still joins a stroke: it is ink either way,
     // and the strokes through it are flooded from it when the scan reaches it.
-    let out = hysteresis_by(w, h, |i| class[i] == 2, |k| class[k] != 0);
-    erode3(&dilate3(&out, w, h), w, h)
+    let mut out = hysteresis_by(w, h, &class, |i| class[i] == 2);
+    // Closed in place, with the class map (no longer needed) as scratch.
+    close3_in_place(&mut out, &mut class, w, h);
+    out
 }
 
 /// Runs of a binary mask along one axis: out = 1 where the `(2r+1)` window around the pixel
@@ -846,7 +867,7 @@ pub const HALO_SHARE: f64 = 0.2;
 pub fn trim_halos(ink: &mut [u8], strength: &[u8], w: usize, h: usize, share: f64, max_cut: u8) {
     // Marks are the 8-connected pieces of the ink, visited run by run (`crate::runs`): only
     // the inked pixels are read, with no label picture built and scanned twice.
-    let pieces = crate::runs::pieces(w, h, |i| ink[i] != 0);
+    let pieces = crate::runs::pieces(ink, w, h);
     let mut number = vec![0u32; pieces.runs.len()];
     let mut marks = 0usize;
     for (r, &first) in pieces.first.iter().enumerate() {
@@ -949,24 +970,20 @@ fn thresholds_by(hist: &[u32; 256], total: u64, floors: (f64, f64), clean_side: 
 
 /// Hysteresis: pixels ≥ `high` seed, growing through 8-connected pixels ≥ `low`.
 pub fn hysteresis(s: &[u8], w: usize, h: usize, low: u8, high: u8) -> Vec<u8> {
-    hysteresis_by(w, h, |i| s[i] >= high, |i| s[i] >= low)
+    let inked: Vec<u8> = s.iter().map(|&v| u8::from(v >= low || v >= high)).collect();
+    hysteresis_by(w, h, &inked, |i| s[i] >= high)
 }
 
-/// Hysteresis with per-pixel tests: pixels where `seed` holds seed strokes, growing through
-/// 8-connected pixels where `grow` holds.
-fn hysteresis_by(
-    w: usize,
-    h: usize,
-    seed: impl Fn(usize) -> bool,
-    grow: impl Fn(usize) -> bool,
-) -> Vec<u8> {
+/// Hysteresis with a per-pixel test: pixels where `seed` holds seed strokes, growing through
+/// the 8-connected non-zero pixels of `inked` (which holds every seed too).
+fn hysteresis_by(w: usize, h: usize, inked: &[u8], seed: impl Fn(usize) -> bool) -> Vec<u8> {
     // A pixel is ink when a seed reaches it through growing pixels, 8-connected: that is, when
     // its 8-connected piece of the seed-or-growing pixels holds a seed (the last seed on a path
     // from any seed of the piece reaches it through growing pixels). The pieces are found on
     // runs (`crate::runs`): on a wooden table a third of the photo binarises before the sheet's
     // mask clears it, and flooding it pixel by pixel was a fifth of the page analysis.
     let mut out = vec![0u8; w * h];
-    let pieces = crate::runs::pieces(w, h, |i| grow(i) || seed(i));
+    let pieces = crate::runs::pieces(inked, w, h);
     let mut seeded = vec![false; pieces.runs.len()];
     for (run, &first) in pieces.runs.iter().zip(&pieces.first) {
         if !seeded[first as usize] {
@@ -1080,14 +1097,30 @@ fn morph3(src: &[u8], w: usize, h: usize, dilate: bool) -> Vec<u8> {
 }
 
 /// The separable 3×3 pick of [`morph3`]: each row, then each column, with the window clipped
-/// at the borders. Written over whole rows (shifted slices, no per-pixel tests) so that the
-/// compiler vectorises it; it runs four times on every sheet photo.
+/// at the borders (see [`morph3_in_place`]).
 fn morph3_by(src: &[u8], w: usize, h: usize, op: impl Fn(u8, u8) -> u8 + Copy) -> Vec<u8> {
+    let mut out = src[..w * h].to_vec();
+    let mut scratch = vec![0u8; w * h];
+    morph3_in_place(&mut out, &mut scratch, w, h, op);
+    out
+}
+
+/// [`morph3_by`] over `buf` itself, with `scratch` (as large) for the row pass: each row into
+/// `scratch`, then each column of it back into `buf`. Written over whole rows (shifted slices,
+/// no per-pixel tests) so that the compiler vectorises it. The sheet's binarisation closes its
+/// ink this way in the buffers it already has: on this machine a fresh picture-sized buffer
+/// costs about as much in page faults as a pass over it.
+fn morph3_in_place(
+    buf: &mut [u8],
+    scratch: &mut [u8],
+    w: usize,
+    h: usize,
+    op: impl Fn(u8, u8) -> u8 + Copy,
+) {
     if w == 0 || h == 0 {
-        return Vec::new();
+        return;
     }
-    let mut tmp = vec![0u8; w * h];
-    for (row, t) in src.chunks_exact(w).zip(tmp.chunks_exact_mut(w)) {
+    for (row, t) in buf.chunks_exact(w).zip(scratch.chunks_exact_mut(w)).take(h) {
         t.copy_from_slice(row);
         if w > 1 {
             for ((o, &l), &r) in t[1..w - 1].iter_mut().zip(&row[..w - 2]).zip(&row[2..]) {
@@ -1097,24 +1130,32 @@ fn morph3_by(src: &[u8], w: usize, h: usize, op: impl Fn(u8, u8) -> u8 + Copy) -
             t[w - 1] = op(row[w - 1], row[w - 2]);
         }
     }
-    let mut out = tmp.clone();
     for y in 0..h {
-        let o = &mut out[y * w..(y + 1) * w];
+        let o = &mut buf[y * w..(y + 1) * w];
+        o.copy_from_slice(&scratch[y * w..(y + 1) * w]);
         if y > 0 {
-            for (v, &a) in o.iter_mut().zip(&tmp[(y - 1) * w..y * w]) {
+            for (v, &a) in o.iter_mut().zip(&scratch[(y - 1) * w..y * w]) {
                 *v = op(*v, a);
             }
         }
         if y + 1 < h {
-            for (v, &b) in o.iter_mut().zip(&tmp[(y + 1) * w..(y + 2) * w]) {
+            for (v, &b) in o.iter_mut().zip(&scratch[(y + 1) * w..(y + 2) * w]) {
                 *v = op(*v, b);
             }
         }
     }
-    out
 }
 
-/// 3×3 binary dilation.
+/// 3×3 closing (dilation, then erosion) of `buf` in place, `scratch` as large: the same as
+/// `erode3(&dilate3(buf))`.
+pub fn close3_in_place(buf: &mut [u8], scratch: &mut [u8], w: usize, h: usize) {
+    morph3_in_place(buf, scratch, w, h, u8::max);
+    morph3_in_place(buf, scratch, w, h, u8::min);
+}
+
+/// 3×3 binary dilation (the pipeline closes with [`close3_in_place`]; this is its test's
+/// reference).
+#[cfg(test)]
 pub fn dilate3(src: &[u8], w: usize, h: usize) -> Vec<u8> {
     morph3(src, w, h, true)
 }
@@ -1200,6 +1241,9 @@ mod morph_tests {
             let src = &src[..w * h];
             prop_assert_eq!(dilate3(src, w, h), naive(src, w, h, true));
             prop_assert_eq!(erode3(src, w, h), naive(src, w, h, false));
+            let mut closed = src.to_vec();
+            super::close3_in_place(&mut closed, &mut vec![7u8; w * h], w, h);
+            prop_assert_eq!(closed, naive(&naive(src, w, h, true), w, h, false));
         }
     }
 }

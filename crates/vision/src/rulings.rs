@@ -64,11 +64,29 @@ pub fn remove_rulings_detected_on(
         || lines_found_on(&transpose(detect, w, h), h, w, span.1, frac),
         || lines_found_on(detect, w, h, span.0, frac),
     );
-    for &line in &rows {
+    clear_rulings(ink, w, h, &Rulings { rows, cols });
+}
+
+/// The rulings of a page, found and refined: each as `(sin, cos, rho)` at full resolution.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Rulings {
+    /// The near-horizontal family.
+    pub rows: Vec<Line>,
+    /// The near-vertical family, in the coordinates of the transposed picture.
+    pub cols: Vec<Line>,
+}
+
+/// Clears the `rulings` from the binary `ink` by cross-run length, as
+/// [`remove_rulings_detected_on`] does with the lines it finds.
+pub fn clear_rulings(ink: &mut [u8], w: usize, h: usize, rulings: &Rulings) {
+    for &line in &rulings.rows {
         clear_line(ink, w, h, line, 7);
     }
+    if rulings.cols.is_empty() {
+        return;
+    }
     let mut t = transpose(ink, w, h);
-    for &line in &cols {
+    for &line in &rulings.cols {
         clear_line(&mut t, h, w, line, 7);
     }
     let back = transpose(&t, h, w);
@@ -207,10 +225,21 @@ fn candidate_lines(
     let off = (hw as f32 * 0.27).ceil() + 2.0;
     let nrho = (hh as f32 + 2.0 * off) as usize + 2;
     let mut acc = vec![0u32; ANGLE_STEPS * nrho];
+    // Each point's cells at every angle are worked out together, in a loop over the angles
+    // that vectorises, and then counted: one at a time, each angle's float offset, its
+    // conversion and the cell's index took most of the search's time. The offsets are the same
+    // floats in the same order, and are never negative (`off` is above `hw · sin 15°`).
+    let (sines, cosines): (Vec<f32>, Vec<f32>) = angles.iter().copied().unzip();
+    let (sines, cosines) = (&sines[..ANGLE_STEPS], &cosines[..ANGLE_STEPS]);
+    let rows: [usize; ANGLE_STEPS] = std::array::from_fn(|k| k * nrho);
+    let mut cells = [0usize; ANGLE_STEPS];
     for &(x, y) in &pts {
-        for (k, &(s, c)) in angles.iter().enumerate() {
-            let r = (y * c - x * s + off) as usize;
-            acc[k * nrho + r] += 1;
+        for k in 0..ANGLE_STEPS {
+            let r = truncate_small(y * cosines[k] - x * sines[k] + off);
+            cells[k] = rows[k] + r as usize;
+        }
+        for &cell in &cells {
+            acc[cell] += 1;
         }
     }
     let pair = |k: usize, r: usize| acc[k * nrho + r] + acc[k * nrho + r + 1];
@@ -245,9 +274,24 @@ fn candidate_lines(
     Some(Candidates { lines, angles, off })
 }
 
+/// `v as usize` for `0 ≤ v < 2²³`, in operations that vectorise (`as` saturates, one value
+/// at a time): `v + 2²³` is `v` rounded to the nearest integer, shifted into the exponent's
+/// range where the float's low bits are that integer; it is then moved down by one where the
+/// rounding went up. Values outside the range give 0, which the Hough offsets never are (a
+/// test compares it with `as`).
+#[inline(always)]
+fn truncate_small(v: f32) -> u32 {
+    const SHIFT: f32 = 8_388_608.0; // 2²³
+    let shifted = v + SHIFT;
+    let nearest = shifted.to_bits().wrapping_sub(SHIFT.to_bits());
+    let rounded_up = u32::from(shifted - SHIFT > v);
+    let inside = u32::from((0.0..SHIFT).contains(&v));
+    nearest.wrapping_sub(rounded_up) * inside
+}
+
 /// The points of the `hw × hh` half-resolution grid of `found_on` (a binary map `w` wide) with
-/// ink in their 2×2 pixels, row by row. Four of them (eight bytes of both rows) are looked at
-/// together first: most of a sheet holds no ink.
+/// ink in their 2×2 pixels, row by row. Sixteen of them (32 bytes of both rows), then four
+/// (eight bytes), are looked at together first: most of a sheet holds no ink.
 fn half_resolution_points(found_on: &[u8], w: usize, hw: usize, hh: usize) -> Vec<(f32, f32)> {
     let mut pts: Vec<(f32, f32)> = Vec::new();
     for y in 0..hh {
@@ -260,6 +304,21 @@ fn half_resolution_points(found_on: &[u8], w: usize, hw: usize, hh: usize) -> Ve
             u64::from_le_bytes(row[2 * x..2 * x + 8].try_into().expect("eight bytes"))
         };
         let mut x = 0;
+        while x + 16 <= hw {
+            let (t, b) = (&top[2 * x..2 * x + 32], &bottom[2 * x..2 * x + 32]);
+            if t.iter().zip(b).fold(0u8, |any, (&t, &b)| any | t | b) != 0 {
+                for x in (x..x + 16).step_by(4) {
+                    if word(top, x) | word(bottom, x) != 0 {
+                        for x in x..x + 4 {
+                            if inked(x) {
+                                pts.push((x as f32, y as f32));
+                            }
+                        }
+                    }
+                }
+            }
+            x += 16;
+        }
         while x + 4 <= hw {
             if word(top, x) | word(bottom, x) != 0 {
                 for x in x..x + 4 {
@@ -351,7 +410,7 @@ fn lines_found_on(found_on: &[u8], w: usize, h: usize, span: usize, frac: f32) -
 }
 
 /// A line as `(sin, cos, rho)`: its centre is at `y = (rho + x · sin) / cos`.
-type Line = (f32, f32, f32);
+pub type Line = (f32, f32, f32);
 
 /// The columns of a walk along a line from `x_mid` to the picture's edge: `x_mid`, `x_mid + 1`,
 /// … for `dir = 1`; `x_mid − 1`, `x_mid − 2`, … for `dir = −1` (nothing when `x_mid` is off the
@@ -563,38 +622,59 @@ pub fn flatten_rulings(
     h: usize,
     span: (usize, usize),
     frac: f32,
-) {
+) -> Flattened {
     // The rulings' own strength per pixel. The two families are measured independently (on the
     // picture and on its transpose, one per thread) and, where they cross, the higher level is
     // divided out: a grid is printed in one pass, so a crossing is no darker than a line, and
     // dividing both lines out there in turn erased the strokes' pixels on every crossing.
     // The longer side, with its transposes, goes first (see `remove_rulings_detected_on`).
-    let (cols, rows) = rayon::join(
+    let ((cols, col_lines), (rows, row_lines)) = rayon::join(
         || {
             let t = transpose(strength, w, h);
             let td = transpose(detect, w, h);
             let mut tl = vec![0u8; w * h];
-            ruling_levels(&t, &td, &mut tl, h, w, span.1, frac);
-            transpose(&tl, h, w)
+            let lines = ruling_levels(&t, &td, &mut tl, h, w, span.1, frac);
+            (transpose(&tl, h, w), lines)
         },
         || {
             let mut level = vec![0u8; w * h];
-            ruling_levels(strength, detect, &mut level, w, h, span.0, frac);
-            level
+            let lines = ruling_levels(strength, detect, &mut level, w, h, span.0, frac);
+            (level, lines)
         },
     );
+    let mut changed = false;
     for ((s, &a), &b) in strength.iter_mut().zip(&rows).zip(&cols) {
         let e = a.max(b);
         if e > 0 {
             let keep = 255 - *s as u32; // light let through, of 255
             let through = (keep * 255 / (255 - (e as u32).min(254))).min(255);
-            *s = (255 - through) as u8;
+            let flat = (255 - through) as u8;
+            changed |= flat != *s;
+            *s = flat;
         }
+    }
+    Flattened {
+        rulings: Rulings {
+            rows: row_lines,
+            cols: col_lines,
+        },
+        changed,
     }
 }
 
+/// What [`flatten_rulings`] did.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Flattened {
+    /// The lines it found on `detect` and divided out: the lines that
+    /// [`remove_rulings_detected_on`] finds on the same map.
+    pub rulings: Rulings,
+    /// Whether any strength changed. When none did, a map made from the strength the same way
+    /// as `detect` is `detect` again, and holds exactly these lines.
+    pub changed: bool,
+}
+
 /// Raises `level` to the strength of each horizontal-family ruling found on `detect`, over the
-/// band around its track.
+/// band around its track; returns those lines.
 fn ruling_levels(
     strength: &[u8],
     detect: &[u8],
@@ -603,18 +683,13 @@ fn ruling_levels(
     h: usize,
     span: usize,
     frac: f32,
-) {
-    let Some(Candidates { lines, angles, off }) = candidate_lines(detect, w, h, span, frac) else {
-        return;
-    };
-    for (k, r) in lines {
-        let (len, s, c, rho) = refine_line(detect, w, h, &angles, k, r, off);
-        if (len as f32) < frac * span as f32 {
-            continue;
-        }
+) -> Vec<Line> {
+    let lines = lines_found_on(detect, w, h, span, frac);
+    for &(s, c, rho) in &lines {
         let track = track_line(detect, w, h, s, c, rho);
         level_along(strength, level, w, h, &track);
     }
+    lines
 }
 
 /// The height of a line's centre at each column (`None` off the picture), walking outwards from
@@ -754,12 +829,12 @@ fn run_extent(ink: &[u8], w: usize, h: usize, x: usize, y: usize, limit: usize) 
 /// An x where the line is covered by ink (the start of tracking): the middle of the covered
 /// columns.
 fn best_anchor(ink: &[u8], w: usize, h: usize, s: f32, c: f32, rho: f32) -> usize {
-    let hits: Vec<usize> = (0..w)
-        .filter(|&x| {
-            let yc = round_to_i64((rho + x as f32 * s) / c);
-            ((yc - 1).max(0)..=(yc + 1).min(h as i64 - 1)).any(|y| ink[y as usize * w + x] != 0)
-        })
-        .collect();
+    let mut hits: Vec<usize> = Vec::new();
+    for_each_column(ink, w, h, s, c, rho, |x, hit| {
+        if hit {
+            hits.push(x);
+        }
+    });
     hits.get(hits.len() / 2).copied().unwrap_or(w / 2)
 }
 
@@ -771,10 +846,7 @@ fn best_anchor(ink: &[u8], w: usize, h: usize, s: f32, c: f32, rho: f32) -> usiz
 /// columns hold ink, and such phantom lines cut through the arrows.
 fn covered_length(ink: &[u8], w: usize, h: usize, s: f32, c: f32, rho: f32) -> usize {
     let (mut best, mut hits, mut last) = (0usize, 0usize, None::<usize>);
-    for x in 0..w {
-        let yc = round_to_i64((rho + x as f32 * s) / c);
-        let hit =
-            ((yc - 1).max(0)..=(yc + 1).min(h as i64 - 1)).any(|y| ink[y as usize * w + x] != 0);
+    for_each_column(ink, w, h, s, c, rho, |x, hit| {
         if hit {
             hits = match last {
                 Some(l) if x - l <= MAX_GAP => hits + 1,
@@ -783,8 +855,61 @@ fn covered_length(ink: &[u8], w: usize, h: usize, s: f32, c: f32, rho: f32) -> u
             best = best.max(hits);
             last = Some(x);
         }
-    }
+    });
     best
+}
+
+/// Calls `visit(x, hit)` for each column `x` of the picture in order, `hit` saying whether ink
+/// lies within ±1 px of the line `y·c − x·s = rho` there (rows `yc − 1 ..= yc + 1` inside the
+/// picture, `yc` the line's height rounded as [`round_to_i64`] does).
+///
+/// The heights are worked out 64 columns at a time by [`line_heights`], in a loop that
+/// vectorises: one by one, the division and the rounding were most of the time of measuring
+/// lines.
+fn for_each_column(
+    ink: &[u8],
+    w: usize,
+    h: usize,
+    s: f32,
+    c: f32,
+    rho: f32,
+    mut visit: impl FnMut(usize, bool),
+) {
+    let mut heights = [0i32; 64];
+    for x0 in (0..w).step_by(64) {
+        let heights = &mut heights[..64.min(w - x0)];
+        line_heights(s, c, rho, x0, h, heights);
+        for (i, &yc) in heights.iter().enumerate() {
+            let (x, yc) = (x0 + i, yc as i64);
+            let hit = if yc >= 1 && yc + 1 < h as i64 {
+                // All three rows inside (the usual case): one test of the three pixels.
+                let at = (yc as usize - 1) * w + x;
+                ink[at] | ink[at + w] | ink[at + 2 * w] != 0
+            } else {
+                ((yc - 1).max(0)..=(yc + 1).min(h as i64 - 1)).any(|y| ink[y as usize * w + x] != 0)
+            };
+            visit(x, hit);
+        }
+    }
+}
+
+/// The heights `round((rho + x · s) / c)` of a line at the columns `x0 ..` (one per slot of
+/// `out`), rounded halves away from zero as [`round_to_i64`] does, for a picture `h` high.
+/// Heights more than 4 px off the picture are given as 4 px off (their rows hold no ink
+/// within ±1 px either way). Every step is a float operation that vectorises: the quotient is
+/// the same float as `(rho + x as f32 * s) / c`; it is clamped, and then rounded through its
+/// magnitude, with [`truncate_small`] and the fraction left (exact below 2²³). A NaN height
+/// gives 0, as `round_to_i64` gives.
+fn line_heights(s: f32, c: f32, rho: f32, x0: usize, h: usize, out: &mut [i32]) {
+    let (lowest, highest) = (-4.0f32, h as f32 + 4.0);
+    for (i, y) in out.iter_mut().enumerate() {
+        let x = (x0 + i) as i32 as f32;
+        let v = ((rho + x * s) / c).clamp(lowest, highest);
+        let magnitude = v.abs();
+        let whole = truncate_small(magnitude);
+        let rounded = (whole + u32::from(magnitude - whole as f32 >= 0.5)) as i32;
+        *y = if v < 0.0 { -rounded } else { rounded };
+    }
 }
 
 /// `v.round() as i64` (halves away from zero) without the library call that `f32::round` is on
@@ -832,6 +957,43 @@ mod tests {
             8_388_608.0,
             -8_388_607.5,
             0.49999997,
+        ] {
+            check(v);
+        }
+    }
+
+    /// [`super::truncate_small`] is `as usize` on every `f32` below 2²³ near the integers and
+    /// on a spread of all the others; negative values and NaN give 0 as `as` does.
+    #[test]
+    fn small_truncation_is_the_cast() {
+        let check = |v: f32| {
+            let want = if (0.0..8_388_608.0).contains(&v) {
+                v as usize
+            } else {
+                0
+            };
+            assert_eq!(super::truncate_small(v) as usize, want, "{v}");
+        };
+        for bits in (0..=u32::MAX).step_by(997) {
+            check(f32::from_bits(bits));
+        }
+        for i in 0..70_000u32 {
+            let v = i as f32;
+            check(v);
+            check(f32::from_bits(v.to_bits() + 1));
+            if i > 0 {
+                check(f32::from_bits(v.to_bits() - 1));
+            }
+            check(v + 0.5);
+        }
+        for v in [
+            -0.0,
+            -0.4,
+            -1.0,
+            f32::NAN,
+            f32::NEG_INFINITY,
+            8_388_607.5,
+            8_388_607.0,
         ] {
             check(v);
         }

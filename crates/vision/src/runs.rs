@@ -35,23 +35,36 @@ fn root(parent: &mut [u32], mut r: u32) -> u32 {
     r
 }
 
-/// The 8-connected pieces of the pixels `i` of a `w × h` picture (row-major) where `on(i)`.
-pub(crate) fn pieces(w: usize, h: usize, on: impl Fn(usize) -> bool) -> Pieces {
+/// The 8-connected pieces of the non-zero pixels of `on`, a `w × h` picture (row-major).
+///
+/// A row's runs are found eight pixels at a time where it is blank (one `u64` compared with
+/// zero): most of a page is paper, and a pixel-by-pixel test there was most of the time of the
+/// sheet's hysteresis.
+pub(crate) fn pieces(on: &[u8], w: usize, h: usize) -> Pieces {
+    assert!(on.len() >= w * h, "the picture is {w} × {h}");
     let mut runs: Vec<Run> = Vec::new();
     let mut parent: Vec<u32> = Vec::new();
     let mut above = 0..0;
     for y in 0..h {
-        let row = y * w;
+        let row = &on[y * w..(y + 1) * w];
         let start = runs.len();
         let mut j = above.start;
         let mut x = 0;
         while x < w {
-            if !on(row + x) {
+            while x + 8 <= w
+                && u64::from_ne_bytes(row[x..x + 8].try_into().expect("eight bytes")) == 0
+            {
+                x += 8;
+            }
+            if x >= w {
+                break;
+            }
+            if row[x] == 0 {
                 x += 1;
                 continue;
             }
             let x0 = x;
-            while x < w && on(row + x) {
+            while x < w && row[x] != 0 {
                 x += 1;
             }
             let id = runs.len() as u32;
@@ -97,7 +110,7 @@ mod tests {
             1, 1, 0, 0, 0, 1, //
             0, 0, 1, 0, 0, 0, //
         ];
-        let p = pieces(w, 2, |i| on[i] != 0);
+        let p = pieces(&on, w, 2);
         assert_eq!(p.runs.len(), 3);
         assert_eq!(p.first, vec![0, 1, 0]);
     }
