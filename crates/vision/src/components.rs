@@ -25,6 +25,10 @@ pub struct Labels {
     pub labels: Vec<u32>,
     /// Components, indexed by label − 1.
     pub components: Vec<Component>,
+    /// The runs of ink pixels the components are made of, in raster order.
+    pub runs: Vec<crate::runs::Run>,
+    /// The label of each run.
+    pub run_labels: Vec<u32>,
 }
 
 /// Labels the non-zero pixels of `ink` (`width × height`, row-major).
@@ -63,6 +67,8 @@ pub fn label(ink: &[u8], width: usize, height: usize) -> Labels {
         width,
         labels,
         components: comps,
+        runs: pieces.runs,
+        run_labels: number,
     }
 }
 

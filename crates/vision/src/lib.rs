@@ -385,14 +385,7 @@ fn analyse_as(photo: &Photo, mode: Option<LayoutMode>) -> Result<Page, VisionErr
         let labels = components::label(&ink, w, h);
         // Ink within one block of the sheet's outline is its edge or the table (as on cards).
         let inner_blocks = preprocess::erode3(&lay.sheet, pre.bw, pre.bh);
-        let mut inner = vec![0u8; w * h];
-        for (y, row) in inner.chunks_exact_mut(w).enumerate() {
-            let mrow = &inner_blocks[(y / block) * bw..];
-            for (run, &v) in row.chunks_mut(block).zip(mrow) {
-                run.fill(v);
-            }
-        }
-        let hugging = segment::on_outline(&labels, &inner);
+        let hugging = segment::on_outline_blocks(&labels, &inner_blocks, bw, block);
         let seg = segment::segment_sheet(&labels, unit, sheet_ext, 0.15, &hugging);
         rejected.extend(seg.rejected);
         let boxes: Vec<BBox> = seg.glyphs.iter().map(|g| g.bbox).collect();

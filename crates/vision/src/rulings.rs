@@ -623,28 +623,50 @@ pub fn flatten_rulings(
     span: (usize, usize),
     frac: f32,
 ) -> Flattened {
-    // The rulings' own strength per pixel. The two families are measured independently (on the
-    // picture and on its transpose, one per thread) and, where they cross, the higher level is
-    // divided out: a grid is printed in one pass, so a crossing is no darker than a line, and
-    // dividing both lines out there in turn erased the strokes' pixels on every crossing.
-    // The longer side, with its transposes, goes first (see `remove_rulings_detected_on`).
-    let ((cols, col_lines), (rows, row_lines)) = rayon::join(
+    // The lines of both families first (on the picture and on its transpose, one per thread;
+    // the longer side, with its transpose, goes first: see `remove_rulings_detected_on`). On
+    // plain paper there are none, and nothing else is worked out.
+    let ((col_lines, td), row_lines) = rayon::join(
         || {
-            let t = transpose(strength, w, h);
             let td = transpose(detect, w, h);
-            let mut tl = vec![0u8; w * h];
-            let lines = ruling_levels(&t, &td, &mut tl, h, w, span.1, frac);
-            (transpose(&tl, h, w), lines)
+            (lines_found_on(&td, h, w, span.1, frac), td)
+        },
+        || lines_found_on(detect, w, h, span.0, frac),
+    );
+    let rulings = Rulings {
+        rows: row_lines,
+        cols: col_lines,
+    };
+    if rulings.rows.is_empty() && rulings.cols.is_empty() {
+        return Flattened {
+            rulings,
+            changed: false,
+        };
+    }
+    // The rulings' own strength per pixel. The two families are measured independently and,
+    // where they cross, the higher level is divided out: a grid is printed in one pass, so a
+    // crossing is no darker than a line, and dividing both lines out there in turn erased the
+    // strokes' pixels on every crossing. A family without lines has no level.
+    let frozen: &[u8] = strength;
+    let (cols, rows) = rayon::join(
+        || {
+            (!rulings.cols.is_empty()).then(|| {
+                let t = transpose(frozen, w, h);
+                let mut tl = vec![0u8; w * h];
+                raise_levels(&t, &td, &mut tl, h, w, &rulings.cols);
+                transpose(&tl, h, w)
+            })
         },
         || {
-            let mut level = vec![0u8; w * h];
-            let lines = ruling_levels(strength, detect, &mut level, w, h, span.0, frac);
-            (level, lines)
+            (!rulings.rows.is_empty()).then(|| {
+                let mut level = vec![0u8; w * h];
+                raise_levels(frozen, detect, &mut level, w, h, &rulings.rows);
+                level
+            })
         },
     );
     let mut changed = false;
-    for ((s, &a), &b) in strength.iter_mut().zip(&rows).zip(&cols) {
-        let e = a.max(b);
+    let mut divide = |s: &mut u8, e: u8| {
         if e > 0 {
             let keep = 255 - *s as u32; // light let through, of 255
             let through = (keep * 255 / (255 - (e as u32).min(254))).min(255);
@@ -652,14 +674,21 @@ pub fn flatten_rulings(
             changed |= flat != *s;
             *s = flat;
         }
+    };
+    match (&rows, &cols) {
+        (Some(rows), Some(cols)) => {
+            for ((s, &a), &b) in strength.iter_mut().zip(rows).zip(cols) {
+                divide(s, a.max(b));
+            }
+        }
+        (Some(level), None) | (None, Some(level)) => {
+            for (s, &e) in strength.iter_mut().zip(level) {
+                divide(s, e);
+            }
+        }
+        (None, None) => {}
     }
-    Flattened {
-        rulings: Rulings {
-            rows: row_lines,
-            cols: col_lines,
-        },
-        changed,
-    }
+    Flattened { rulings, changed }
 }
 
 /// What [`flatten_rulings`] did.
@@ -673,23 +702,20 @@ pub struct Flattened {
     pub changed: bool,
 }
 
-/// Raises `level` to the strength of each horizontal-family ruling found on `detect`, over the
-/// band around its track; returns those lines.
-fn ruling_levels(
+/// Raises `level` to the strength (measured on `strength`) of each of the horizontal-family
+/// `lines` found on `detect`, over the band around its track.
+fn raise_levels(
     strength: &[u8],
     detect: &[u8],
     level: &mut [u8],
     w: usize,
     h: usize,
-    span: usize,
-    frac: f32,
-) -> Vec<Line> {
-    let lines = lines_found_on(detect, w, h, span, frac);
-    for &(s, c, rho) in &lines {
+    lines: &[Line],
+) {
+    for &(s, c, rho) in lines {
         let track = track_line(detect, w, h, s, c, rho);
         level_along(strength, level, w, h, &track);
     }
-    lines
 }
 
 /// The height of a line's centre at each column (`None` off the picture), walking outwards from

@@ -270,17 +270,43 @@ fn regroup_by_piece(labels: &Labels, g: &Group, k: f64, cap: f64) -> Vec<Group> 
 /// the region shrunk by a margin): ink hugging a sheet's or card's outline is its edge, or the
 /// table showing at it, not a glyph.
 pub fn on_outline(labels: &Labels, inner: &[u8]) -> Vec<bool> {
-    let mut inside = vec![0u64; labels.components.len() + 1];
-    for (&l, &m) in labels.labels.iter().zip(inner) {
-        if l != 0 && m != 0 {
-            inside[l as usize] += 1;
-        }
+    let w = labels.width;
+    outline_by(labels, |run| {
+        let row = run.y as usize * w;
+        let pixels = &inner[row + run.x0 as usize..row + run.x1 as usize];
+        pixels.iter().filter(|&&m| m != 0).count() as u64
+    })
+}
+
+/// [`on_outline`] with the region given in blocks (`inner_blocks`, `bw` blocks of `block` px
+/// across): the same as with the pixel mask that repeats each block's value over its pixels,
+/// without making that mask.
+pub fn on_outline_blocks(
+    labels: &Labels,
+    inner_blocks: &[u8],
+    bw: usize,
+    block: usize,
+) -> Vec<bool> {
+    outline_by(labels, |run| {
+        let blocks = &inner_blocks[(run.y as usize / block) * bw..];
+        (run.x0 as usize..run.x1 as usize)
+            .filter(|&x| blocks[x / block] != 0)
+            .count() as u64
+    })
+}
+
+/// Whether each component has fewer than half its pixels inside, `inside(run)` counting a
+/// run's. Only the ink's runs are visited, not the whole label picture.
+fn outline_by(labels: &Labels, inside: impl Fn(&crate::runs::Run) -> u64) -> Vec<bool> {
+    let mut count = vec![0u64; labels.components.len() + 1];
+    for (run, &l) in labels.runs.iter().zip(&labels.run_labels) {
+        count[l as usize] += inside(run);
     }
     labels
         .components
         .iter()
         .enumerate()
-        .map(|(k, c)| 2 * inside[k + 1] < c.area as u64)
+        .map(|(k, c)| 2 * count[k + 1] < c.area as u64)
         .collect()
 }
 
@@ -697,6 +723,41 @@ mod tests {
     }
 
     proptest::proptest! {
+        /// Whether a component hugs the outline comes out the same from the block map as from
+        /// the pixel mask that repeats it, and the pixel mask's count over runs is the count
+        /// over the label picture (the way it was done before).
+        #[test]
+        fn outline_by_blocks_matches_the_pixel_mask(
+            w in 1usize..40, h in 1usize..40, block in 1usize..6,
+            bits in proptest::collection::vec(proptest::prelude::any::<bool>(), 40 * 40),
+            blocks in proptest::collection::vec(proptest::prelude::any::<bool>(), 40 * 40),
+        ) {
+            let ink: Vec<u8> = bits[..w * h].iter().map(|&b| u8::from(b)).collect();
+            let (bw, bh) = (w.div_ceil(block), h.div_ceil(block));
+            let inner_blocks: Vec<u8> = blocks[..bw * bh].iter().map(|&b| u8::from(b)).collect();
+            let inner: Vec<u8> = (0..w * h)
+                .map(|i| inner_blocks[(i / w / block) * bw + (i % w) / block])
+                .collect();
+            let labels = crate::components::label(&ink, w, h);
+            let mut inside = vec![0u64; labels.components.len() + 1];
+            for (&l, &m) in labels.labels.iter().zip(&inner) {
+                if l != 0 && m != 0 {
+                    inside[l as usize] += 1;
+                }
+            }
+            let want: Vec<bool> = labels
+                .components
+                .iter()
+                .enumerate()
+                .map(|(k, c)| 2 * inside[k + 1] < c.area as u64)
+                .collect();
+            proptest::prop_assert_eq!(&super::on_outline(&labels, &inner), &want);
+            proptest::prop_assert_eq!(
+                &super::on_outline_blocks(&labels, &inner_blocks, bw, block),
+                &want
+            );
+        }
+
         /// Counting line pixels component by component inside their boxes gives what runs over
         /// the whole picture give (the way it was done before).
         #[test]
