@@ -6,7 +6,9 @@
 //! - [`Pipe`], for the usual photo (one interleaved scan holding every component): the entropy
 //!   decoder hands each finished band's coefficients to a second thread, which renders and
 //!   converts it while the next band is decoded. The sequential entropy decoding and the rest
-//!   thus overlap, and the coefficients stay in cache.
+//!   thus overlap, and the coefficients stay in cache. Where the process may use only one
+//!   core, the decoding thread renders each band itself as soon as it is finished instead: a
+//!   second thread would then only add a switch between the two for every band.
 //! - [`from_store`], for pictures of several scans: all coefficients are kept, then bands are
 //!   rendered on every core.
 //!
@@ -133,14 +135,29 @@ pub(crate) fn from_store(layout: &Layout<'_>, coefs: &[Vec<i16>]) -> Vec<u8> {
 /// A band's coefficients, one buffer per plane.
 type Band = Vec<Vec<i16>>;
 
-/// The entropy decoder's side of the pipeline: fills one band at a time and sends it to the
-/// rendering thread, which sends emptied buffers back.
+/// The entropy decoder's side of the pipeline: fills one band at a time and hands it on to
+/// be rendered.
 pub(crate) struct Pipe<'p> {
     planes: &'p [Plane],
     current: Band,
     first_row: Vec<usize>,
-    to_render: mpsc::SyncSender<(usize, Band)>,
-    spare: mpsc::Receiver<Band>,
+    render: Render<'p>,
+}
+
+/// Where a finished band goes.
+enum Render<'p> {
+    /// To the rendering thread, which sends emptied buffers back.
+    Thread {
+        to_render: mpsc::SyncSender<(usize, Band)>,
+        spare: mpsc::Receiver<Band>,
+    },
+    /// Rendered at once, on the decoding thread, into the next rows of the output: with one
+    /// core, a second thread only adds a switch between the two for every band.
+    Inline {
+        layout: &'p Layout<'p>,
+        bufs: Vec<Vec<u8>>,
+        rows: std::slice::ChunksMut<'p, u8>,
+    },
 }
 
 impl CoefSink for Pipe<'_> {
@@ -162,42 +179,77 @@ impl CoefSink for Pipe<'_> {
     }
 
     fn row_done(&mut self, mcu_row: usize) -> bool {
-        let next = match self.spare.try_recv() {
-            Ok(mut band) => {
-                band.iter_mut().for_each(|b| b.fill(0));
-                band
-            }
-            Err(_) => self.planes.iter().map(|p| vec![0; p.band_len()]).collect(),
-        };
-        let done = std::mem::replace(&mut self.current, next);
         for (first, p) in self.first_row.iter_mut().zip(self.planes) {
             *first = (mcu_row + 1) * p.v;
         }
-        self.to_render.send((mcu_row, done)).is_ok()
+        match &mut self.render {
+            Render::Thread { to_render, spare } => {
+                let next = match spare.try_recv() {
+                    Ok(mut band) => {
+                        band.iter_mut().for_each(|b| b.fill(0));
+                        band
+                    }
+                    Err(_) => self.planes.iter().map(|p| vec![0; p.band_len()]).collect(),
+                };
+                let done = std::mem::replace(&mut self.current, next);
+                to_render.send((mcu_row, done)).is_ok()
+            }
+            Render::Inline { layout, bufs, rows } => {
+                if let Some(rows) = rows.next() {
+                    let slices: Vec<&[i16]> = self.current.iter().map(|c| c.as_slice()).collect();
+                    layout.render_band(&slices, bufs, rows);
+                }
+                self.current.iter_mut().for_each(|b| b.fill(0));
+                true
+            }
+        }
     }
 }
 
 /// Runs `decode` (the entropy decoding of one scan into the [`Pipe`] it is given) beside a
-/// thread that renders the bands it finishes. Bands never finished stay mid-grey.
+/// thread that renders the bands it finishes, or, when `inline`, rendering each band on its
+/// own thread as soon as it is finished. Bands never finished stay mid-grey.
 pub(crate) fn pipelined<T>(
     layout: &Layout<'_>,
+    inline: bool,
     decode: impl FnOnce(&mut Pipe<'_>) -> T,
 ) -> (T, Vec<u8>) {
     let mut out = layout.output();
+    let band_bytes = layout.band_bytes().max(1);
+    let current = || -> Band {
+        layout
+            .planes
+            .iter()
+            .map(|p| vec![0; p.band_len()])
+            .collect()
+    };
+    if inline {
+        let mut pipe = Pipe {
+            planes: layout.planes,
+            current: current(),
+            first_row: vec![0; layout.planes.len()],
+            render: Render::Inline {
+                layout,
+                bufs: layout.buffers(),
+                rows: out.chunks_mut(band_bytes),
+            },
+        };
+        let result = decode(&mut pipe);
+        if let Render::Inline { rows, .. } = pipe.render {
+            for rows in rows {
+                rows.fill(128);
+            }
+        }
+        return (result, out);
+    }
     let (to_render, bands) = mpsc::sync_channel::<(usize, Band)>(4);
     let (give_back, spare) = mpsc::channel::<Band>();
     let mut pipe = Pipe {
         planes: layout.planes,
-        current: layout
-            .planes
-            .iter()
-            .map(|p| vec![0; p.band_len()])
-            .collect(),
+        current: current(),
         first_row: vec![0; layout.planes.len()],
-        to_render,
-        spare,
+        render: Render::Thread { to_render, spare },
     };
-    let band_bytes = layout.band_bytes().max(1);
     let result = std::thread::scope(|scope| {
         let out = &mut out;
         scope.spawn(move || {

@@ -109,23 +109,43 @@ pub fn read_header(bytes: &[u8]) -> Result<Header, JpegError> {
 
 /// Decodes at `scale`, refusing frames of more than `max_pixels` pixels.
 pub fn decode(bytes: &[u8], scale: Scale, max_pixels: u64) -> Result<(Header, Image), JpegError> {
-    decode_with(bytes, scale, max_pixels, true)
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let path = if cores < 2 {
+        Path::Inline
+    } else {
+        Path::Threaded
+    };
+    decode_with(bytes, scale, max_pixels, path)
 }
 
-/// [`decode`], with the pipeline for single-scan pictures turned on or off (off: every
-/// picture takes the path of pictures of several scans; for tests).
+/// How the pixels of a picture are made from its coefficients.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Path {
+    /// A picture of one scan is rendered band by band on a second thread, beside the decoding.
+    Threaded,
+    /// A picture of one scan is rendered band by band on the decoding thread, each band as
+    /// soon as it is decoded: where the process may use only one core, the second thread only
+    /// adds a switch between the two for every band (measured on the benchmark photo at 1/4,
+    /// on one core: 27.7–33.0 ms against 31.0–33.3 ms with the thread).
+    Inline,
+    /// Every picture takes the path of pictures of several scans: all coefficients kept, then
+    /// rendered (for tests).
+    Stored,
+}
+
+/// [`decode`], with the path for single-scan pictures given.
 fn decode_with(
     bytes: &[u8],
     scale: Scale,
     max_pixels: u64,
-    pipeline: bool,
+    path: Path,
 ) -> Result<(Header, Image), JpegError> {
     let mut tables = Tables::default();
     let mut state = None;
     walk(
         bytes,
         &mut tables,
-        Some((scale, max_pixels, &mut state, pipeline)),
+        Some((scale, max_pixels, &mut state, path)),
     )?;
     let header = tables
         .header
@@ -175,6 +195,8 @@ struct Decoding {
     store: Vec<Vec<i16>>,
     /// The pixels, once a scan of every component has been decoded through the pipeline.
     output: Option<Vec<u8>>,
+    /// Whether the pipeline renders on the decoding thread ([`Path::Inline`]).
+    inline: bool,
 }
 
 impl Decoding {
@@ -205,8 +227,8 @@ impl Decoding {
     }
 }
 
-/// The scale, the pixel limit, the decoding once started, and whether to pipeline.
-type Job<'a> = (Scale, u64, &'a mut Option<Decoding>, bool);
+/// The scale, the pixel limit, the decoding once started, and the path to its pixels.
+type Job<'a> = (Scale, u64, &'a mut Option<Decoding>, Path);
 
 /// Walks the marker segments. Without a job, stops after the frame header; with one, decodes
 /// every scan into the job's planes.
@@ -258,7 +280,7 @@ fn walk(bytes: &[u8], tables: &mut Tables, mut job: Option<Job<'_>>) -> Result<(
                     exif: tables.exif.clone(),
                     adobe_transform: tables.adobe,
                 });
-                let Some((scale, max_pixels, state, pipeline)) = job.as_mut() else {
+                let Some((scale, max_pixels, state, path)) = job.as_mut() else {
                     return Ok(());
                 };
                 let header = tables.header.as_ref().expect("just set");
@@ -280,9 +302,10 @@ fn walk(bytes: &[u8], tables: &mut Tables, mut job: Option<Job<'_>>) -> Result<(
                         limit: *max_pixels,
                     });
                 }
-                **state = Some(start(header, *scale));
-                if !*pipeline {
-                    state.as_mut().expect("just set").allocate_store();
+                let decoding = state.insert(start(header, *scale));
+                decoding.inline = *path == Path::Inline;
+                if *path == Path::Stored {
+                    decoding.allocate_store();
                 }
             }
             0xC2 | 0xC3 | 0xC5..=0xC7 | 0xC9..=0xCB | 0xCD..=0xCF => {
@@ -360,6 +383,7 @@ fn start(header: &Header, scale: Scale) -> Decoding {
         max: (hmax, vmax),
         store: Vec::new(),
         output: None,
+        inline: false,
     }
 }
 
@@ -439,7 +463,7 @@ fn scan(
     let (end, truncated) = if whole {
         // The usual photo: one scan of everything, rendered band by band beside the decoding.
         let layout = decoding.layout(header);
-        let (result, pixels) = colour::pipelined(&layout, |pipe| {
+        let (result, pixels) = colour::pipelined(&layout, decoding.inline, |pipe| {
             scan::decode_scan(bytes, data_at, &parts, &grid, pipe, n)
         });
         let result = result?;
@@ -461,10 +485,10 @@ fn scan(
 
 #[cfg(test)]
 mod tests {
-    use super::{Scale, decode_with};
+    use super::{Path, Scale, decode_with};
 
-    /// The pipelined path (one scan, rendered beside the decoding) and the stored path (all
-    /// coefficients kept, rendered on every core) give the same pixels.
+    /// The pipelined paths (one scan, rendered beside the decoding or on its thread) and the
+    /// stored path (all coefficients kept, rendered on every core) give the same pixels.
     #[test]
     fn pipelined_and_stored_paths_agree() {
         use image::ImageEncoder;
@@ -477,9 +501,14 @@ mod tests {
             .write_image(&rgb, w as u32, h as u32, image::ExtendedColorType::Rgb8)
             .unwrap();
         for scale in [Scale::Full, Scale::Half, Scale::Quarter, Scale::Eighth] {
-            let a = decode_with(&bytes, scale, u64::MAX, true).unwrap().1;
-            let b = decode_with(&bytes, scale, u64::MAX, false).unwrap().1;
-            assert_eq!(a, b, "{scale:?}");
+            // The whole file, and one cut short (grey below the cut).
+            for data in [&bytes[..], &bytes[..bytes.len() * 2 / 3]] {
+                let stored = decode_with(data, scale, u64::MAX, Path::Stored).unwrap().1;
+                for path in [Path::Threaded, Path::Inline] {
+                    let piped = decode_with(data, scale, u64::MAX, path).unwrap().1;
+                    assert_eq!(piped, stored, "{scale:?} {path:?} {} bytes", data.len());
+                }
+            }
         }
     }
 }
