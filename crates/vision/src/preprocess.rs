@@ -737,7 +737,7 @@ pub fn binarise_tiled(
     // the same operations in the same order as blending the four tile centres pixel by pixel,
     // so the thresholds are bit for bit the same, but the rows are now plain loops without
     // branches or lookups, which vectorise (pixel by pixel, with a test of the global
-    // threshold first, this was 5 % of `hpl read` on one core). `v ≥ round(t)` is tested as
+    // threshold first, this was 3–5 % of `hpl read` on one core). `v ≥ round(t)` is tested as
     // `t < v + ½`, which is the same for an integer `v` and `t ≥ 0` (round half away from zero
     // is ⌊t + ½⌋ there) and also holds for `t < 0`, without a call to `roundf` per pixel.
     let xs: Vec<_> = (0..w).map(|x| interp_index(x, tw, tiles)).collect();

@@ -1026,7 +1026,33 @@ mod tests {
     }
 
     proptest! {
-        /// The half-resolution points, four at a time, are those of the plain loop, in order.
+        /// A line's heights and column hits, 64 columns at a time, are those worked out column
+        /// by column as before (`round_to_i64` of the quotient, then the rows within ±1 px
+        /// inside the picture), for lines anywhere on, near and far off the picture.
+        #[test]
+        fn column_hits_match_the_column_by_column_test(
+            w in 1usize..150, h in 1usize..30, density in 0u8..=255,
+            data in proptest::collection::vec(any::<u8>(), 150 * 30),
+            angle in -0.27f32..0.27, rho in -60.0f32..60.0,
+        ) {
+            let ink: Vec<u8> = data[..w * h].iter().map(|&v| u8::from(v < density / 4)).collect();
+            let (s, c) = (angle.sin(), angle.cos());
+            let mut heights = vec![0i32; w];
+            super::line_heights(s, c, rho, 0, h, &mut heights);
+            let mut hits = Vec::new();
+            super::for_each_column(&ink, w, h, s, c, rho, |x, hit| hits.push((x, hit)));
+            prop_assert_eq!(hits.len(), w);
+            for x in 0..w {
+                let yc = super::round_to_i64((rho + x as f32 * s) / c);
+                prop_assert_eq!(heights[x] as i64, yc.clamp(-4, h as i64 + 4), "x {}", x);
+                let hit = ((yc - 1).max(0)..=(yc + 1).min(h as i64 - 1))
+                    .any(|y| ink[y as usize * w + x] != 0);
+                prop_assert_eq!(hits[x], (x, hit));
+            }
+        }
+
+        /// The half-resolution points, sixteen and four at a time, are those of the plain loop,
+        /// in order.
         #[test]
         fn half_resolution_points_match_the_plain_loop(
             w in 2usize..60, h in 2usize..12, density in 0u8..=255,
@@ -1155,7 +1181,20 @@ mod tests {
             s[i] = over(s[i], 70);
         }
         let detect: Vec<u8> = s.iter().map(|&v| u8::from(v > 30)).collect();
-        flatten_rulings(&mut s, &detect, w, h, (w, h), 0.25);
+        let flattened = flatten_rulings(&mut s, &detect, w, h, (w, h), 0.25);
+        // It says what it did: both families found (the lines the search on `detect` finds),
+        // and the strength changed.
+        assert!(flattened.changed);
+        assert_eq!(
+            flattened.rulings.rows,
+            lines_found_on(&detect, w, h, w, 0.25),
+            "rows"
+        );
+        assert_eq!(
+            flattened.rulings.cols,
+            lines_found_on(&transpose(&detect, w, h), h, w, h, 0.25),
+            "columns"
+        );
         let grid_left = (0..h)
             .flat_map(|y| (0..w).map(move |x| (x, y)))
             .filter(|&(x, y)| y % 18 < 2 || x % 18 < 2)
@@ -1168,6 +1207,29 @@ mod tests {
         for &i in along.iter().chain(&across) {
             assert!((55..=90).contains(&s[i]), "stroke pixel {i}: {}", s[i]);
         }
+    }
+
+    /// On plain paper (strokes, no rulings) nothing is found and nothing changes, so the
+    /// sheet's second search may be skipped.
+    #[test]
+    fn flattening_plain_paper_changes_nothing() {
+        let (w, h) = (300, 200);
+        let mut s: Vec<u8> = (0..w * h).map(|i| ((i * 7) % 5) as u8).collect();
+        // Strokes covering a fifth of the page's width or height: less than a ruling's quarter.
+        for y in 80..120 {
+            for x in [100, 101, 200, 201] {
+                s[y * w + x] = 90;
+            }
+        }
+        for x in 120..180 {
+            s[100 * w + x] = 90;
+        }
+        let before = s.clone();
+        let detect: Vec<u8> = s.iter().map(|&v| u8::from(v > 30)).collect();
+        let flattened = flatten_rulings(&mut s, &detect, w, h, (w, h), 0.25);
+        assert_eq!(flattened.rulings, Rulings::default());
+        assert!(!flattened.changed);
+        assert_eq!(s, before);
     }
 
     #[test]
