@@ -126,7 +126,8 @@ enum Path {
     /// A picture of one scan is rendered band by band on the decoding thread, each band as
     /// soon as it is decoded: where the process may use only one core, the second thread only
     /// adds a switch between the two for every band (measured on the benchmark photo at 1/4,
-    /// on one core: 27.7–33.0 ms against 31.0–33.3 ms with the thread).
+    /// on one core, `time_decode`, 4 pairs: 25.2–28.8 ms against 30.5–33.3 ms with the
+    /// thread).
     Inline,
     /// Every picture takes the path of pictures of several scans: all coefficients kept, then
     /// rendered (for tests).
