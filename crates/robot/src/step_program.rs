@@ -662,6 +662,51 @@ mod tests {
         crate::test_support::playground_description()
     }
 
+    /// The step program's bytecode on the playground Thymio, with the words the host writes
+    /// for a fixed program (rule, header, table), against `tests/golden/step-program.txt` at
+    /// the top of the workspace (`BLESS=1` writes it anew).
+    #[test]
+    fn golden_step_program() {
+        let d = playground();
+        let (words, layout) = assemble(&d).unwrap();
+        let profile = RobotProfile::default();
+        let program = hpl_core::Program::parse(
+            "up forward_right rotate_left down forward_left rotate_right up up",
+        )
+        .unwrap();
+        let segments = motion::segments(&program.symbols, &profile);
+        let rule = EnergyRule::default();
+        let hex = |ws: &mut dyn Iterator<Item = u16>| {
+            let ws: Vec<String> = ws.map(|w| format!("{w:04x}")).collect();
+            ws.chunks(16)
+                .map(|c| c.join(" "))
+                .collect::<Vec<_>>()
+                .join("\n")
+        };
+        let text = format!(
+            "layout {layout:?}\nbytecode {} words\n{}\nrule words\n{}\nstart header\n{}\ntable\n{}\n",
+            words.len(),
+            hex(&mut words.iter().copied()),
+            hex(&mut rule_words(&rule, true).into_iter().map(|w| w as u16)),
+            hex(&mut start_header(&rule, segments.len() as u16, 60)
+                .into_iter()
+                .map(|w| w as u16)),
+            hex(&mut table_words(&segments).into_iter().map(|w| w as u16)),
+        );
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../tests/golden/step-program.txt");
+        if std::env::var_os("BLESS").is_some_and(|v| v == "1") {
+            std::fs::write(&path, &text).unwrap();
+        } else {
+            let golden = std::fs::read_to_string(&path)
+                .unwrap_or_else(|e| panic!("{}: {e} (BLESS=1 makes it)", path.display()));
+            assert_eq!(
+                text, golden,
+                "the step program differs from its golden file"
+            );
+        }
+    }
+
     #[test]
     fn the_program_fits_the_playground_thymio() {
         let d = playground();
