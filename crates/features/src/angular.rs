@@ -10,19 +10,20 @@
 //! So the ink of the redrawn glyph is binned by its angle around the ink centroid
 //! ([`ANGLE_BINS`] = 36 bins of 10°, increasing clockwise on the page since image y points down);
 //! the profile is circularly shifted so that the middle of the gap (the longest run of nearly
-//! empty bins, ink weighted by 1/r so an oval's narrow ends do not look empty) is bin 0. Per bin the group keeps the ink share and the spread of the
-//! radius (a head's barbs stick out of the loop, so the spread peaks at the head). Two summary
-//! values follow: the ink share of the 90° just after the gap minus that just before it, and the
-//! same difference of radial spread; their signs are the "head after / before the gap" cue. On
-//! drawn test loops (any start angle, 280–340° sweeps) the *spread* asymmetry had the right sign
-//! in all 66 cases while the ink asymmetry was right in only 27 — the head's barbs cross the gap
-//! when it is narrow — so the test holds the spread asymmetry to it; both stay in the vector.
+//! empty bins, ink weighted by 1/r so an oval's narrow ends do not look empty) is bin 0. Per
+//! bin the group keeps the ink share and the spread of the radius (a head's barbs stick out of
+//! the loop, so the spread peaks at the head). Two summary values follow: the ink share of the
+//! 90° just after the gap minus that just before it, and the same difference of radial spread;
+//! their signs are the "head after / before the gap" cue. The *spread* asymmetry is the
+//! reliable one: the head's barbs cross the gap when it is narrow, which often flips the ink
+//! asymmetry. So the test holds the spread asymmetry to its sign on drawn loops (any start
+//! angle, 280–340° sweeps); both stay in the vector.
 //! 36 bins resolve a head (typically 20–40° of arc) while staying coarse against wobble.
 //! For straight arrows the profile is still defined and simply carries other information.
 
 use crate::normalise::Bitmap;
 
-/// Number of angle bins (15° each).
+/// Number of angle bins (10° each).
 pub const ANGLE_BINS: usize = 36;
 /// Number of values in the group: ink share and radial spread per bin, and two asymmetries.
 pub const ANGULAR_LEN: usize = 2 * ANGLE_BINS + 2;

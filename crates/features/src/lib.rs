@@ -33,8 +33,8 @@
 //!
 //! Besides the vector, [`GlyphFeatures::pixels`] keeps the normalised glyph as two 32×32
 //! planes ([`pixels`]) for the convolutional network of `hpl_classify::cnn`, which sees the head
-//! itself: averaged with the forest it brings the F1 on held-out synthetic ↻/↺ from about 0.81
-//! (forest alone) to 0.90.
+//! itself: averaged with the forest it tells ↻ from ↺ far better than the forest alone (figures
+//! in docs/measurements.md).
 
 #![deny(missing_docs)]
 

@@ -431,7 +431,7 @@ fn rotate_right_and_left_are_separated_by_chirality_alone() {
 
 #[test]
 fn straight_and_arc_arrows_are_separated_by_the_full_vector() {
-    // Nearest centroid weighs all 153 dimensions equally, so for ↻/↺ (whose rotation-dependent
+    // Nearest centroid weighs all dimensions equally, so for ↻/↺ (whose rotation-dependent
     // features are pure noise under a random start angle) it is no test of the vector; those are
     // covered by the chirality-only test above. A trained classifier weighs features.
     let classes = [

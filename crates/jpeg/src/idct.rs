@@ -7,8 +7,9 @@
 //! For `n` = 1 that is `F(0,0) / 8`, the block's mean. It is done in two separable passes in
 //! `f32`: for `n` = 4 and 2 (the sizes photos are read at) by the even/odd butterflies of the
 //! 4- and 2-point transforms (6 and 2 multiplications instead of 16 and 4), for `n` = 8 with the
-//! basis tabulated (used only for small pictures, read at full size); a block with no AC coefficient in its kept part is filled
-//! with its mean straight away (most chroma blocks of a photo of paper, and many luma blocks).
+//! basis tabulated (used only for small pictures, read at full size); a block with no AC
+//! coefficient in its kept part is filled with its mean straight away (most chroma blocks of a
+//! photo of paper, and many luma blocks).
 //! Each output is rounded and clamped to 0–255 after adding the level shift of 128.
 
 /// The inverse transform for one output size.

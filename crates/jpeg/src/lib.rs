@@ -7,9 +7,9 @@
 //!
 //! Why by hand: `jpeg-decoder` scales this way but its entropy decoding is slow, and that
 //! decoding (every coefficient must be read, kept or not) is most of the time of a
-//! reduced-scale decode: on the benchmark's 4032×3024 photo it takes 51 ms at 1/8 where this
-//! crate takes 19 ms (`time_decode`, one run). `zune-jpeg`, which `image` uses, is fast but
-//! decodes at full size only.
+//! reduced-scale decode (the `time_decode` example compares the two; figures in
+//! docs/measurements.md). `zune-jpeg`, which `image` uses, is fast but decodes at full size
+//! only.
 //! Neither gives access to the coefficients or the scan position, which decoding only some
 //! regions finely (the design that could beat a full-size decode) would need; this crate does
 //! not do that yet either, but its scan loop is where it would go. The part of JPEG written
@@ -125,9 +125,8 @@ enum Path {
     Threaded,
     /// A picture of one scan is rendered band by band on the decoding thread, each band as
     /// soon as it is decoded: where the process may use only one core, the second thread only
-    /// adds a switch between the two for every band (measured on the benchmark photo at 1/4,
-    /// on one core, `time_decode`, 4 pairs: 25.2–28.8 ms against 30.5–33.3 ms with the
-    /// thread).
+    /// adds a switch between the two for every band, which makes the decode slower (see
+    /// docs/measurements.md).
     Inline,
     /// Every picture takes the path of pictures of several scans: all coefficients kept, then
     /// rendered (for tests).

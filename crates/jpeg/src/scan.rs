@@ -13,8 +13,6 @@
 //! are written into the band of their MCU row ([`CoefSink::band`]) at offsets worked out once
 //! per scan, rather than asked for one by one; the end of a block is found in the same table
 //! lookup as a coefficient; and the DC difference is read and sign-extended without a branch.
-//! On the benchmark's 4032×3024 photo (571 000 blocks) these took the decode at 1/8 from 28.9
-//! to 19.4 ms (`time_decode`, same host and run).
 //!
 //! Restart intervals reset the DC predictions and realign on the RSTn marker (found by a
 //! forward search when the data before it is damaged). When the data runs out — more than 16

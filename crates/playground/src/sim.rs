@@ -41,7 +41,7 @@ pub const SENSOR_SIDE_CM: f64 = 1.15;
 ///
 /// Small on purpose: the primitives' lattice has points near the 11 cm grid that are not on it
 /// (two diagonal arcs move 31.1 cm, 1.9 cm short of three steps; five move 77.8 cm, 0.8 cm past
-/// seven), and a 2 cm radius let the planner "reach" locations it misses. The simulated
+/// seven), and a radius of 2 cm would let the planner "reach" locations it misses. The simulated
 /// primitives land within 0.3 mm of the ideal ones, so 0.5 cm leaves room for 15 of them.
 /// [`Simulator::with_visit_radius`] sets another (a real robot needs more).
 pub const VISIT_RADIUS_CM: f64 = 0.5;

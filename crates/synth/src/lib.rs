@@ -91,8 +91,9 @@ pub fn render_page(seed: u64, mode: Option<LayoutMode>) -> (RgbImage, GroundTrut
 /// [`render_page`] with the glyphs drawn by `hand` ([`Hand::Both`]: a coin per glyph). Scenes
 /// (table, paper, light, camera) come from the same distributions for both generators, but not
 /// the same scene for a seed: the second hand takes its own draws from the page's random stream.
-/// The first hand draws from that stream exactly as before the second existed, so first-hand
-/// pages (what [`render_page`] gives) have not changed.
+/// The first hand's draws do not depend on the second hand's code, so a first-hand page (what
+/// [`render_page`] gives) stays the same for a seed, and data sets made from seeds can be made
+/// again.
 pub fn render_page_by(hand: Hand, seed: u64, mode: Option<LayoutMode>) -> (RgbImage, GroundTruth) {
     let portrait = util::mix(seed, 0x0f1e) & 1 == 1;
     let (w, h) = if portrait { (1200, 1600) } else { (1600, 1200) };

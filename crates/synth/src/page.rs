@@ -517,9 +517,9 @@ fn scene_tags(scene: &Scene, inks: &[Ink], effects: &Effects) -> Vec<String> {
     tags
 }
 
-/// A glyph of `symbol` by `hand`. The first generator draws from the page's own stream, as it
-/// always has (pages of the first hand do not change); the second from a seed drawn from it;
-/// [`crate::Hand::Both`] tosses a coin per glyph.
+/// A glyph of `symbol` by `hand`. The first generator draws from the page's own stream (so
+/// first-hand pages do not depend on the second generator); the second from a seed drawn from
+/// it; [`crate::Hand::Both`] tosses a coin per glyph.
 fn draw_glyph(hand: crate::Hand, symbol: Symbol, rng: &mut Rng) -> Glyph {
     let second = match hand {
         crate::Hand::First => false,
@@ -981,8 +981,8 @@ pub(crate) fn render_glyph(symbol: Symbol, seed: u64, hand: crate::Hand) -> RgbI
         crate::Hand::Second => true,
         crate::Hand::Both => seed & 1 == 1,
     };
-    // The first generator draws from the crop's own stream, as it always has (so its crops do
-    // not change); the second from a seed of its own.
+    // The first generator draws from the crop's own stream (so its crops do not depend on the
+    // second generator); the second from a seed of its own.
     let glyph = if second {
         crate::second_hand::glyph(symbol, mix(seed, 0x2d))
     } else {
