@@ -2,9 +2,9 @@
 //!
 //! `hpl synth sheets` renders 1600 × 1200 pages (the working size), which the reader decodes at
 //! full size. A phone photo is 4032 × 3024 and is decoded at reduced scale (1/4 for the first
-//! look, 1/2 when that look is unsure), a different decoding path; these pages (first hand, with the page seeds and JPEG qualities `write_pages` uses;
-//! landscape and portrait in turn) check that path. Same file layout as
-//! `hpl synth sheets`.
+//! look, 1/2 when that look is unsure), a different decoding path; these pages (first hand,
+//! with the page seeds and JPEG qualities `write_pages` uses; landscape and portrait in turn)
+//! check that path. Same file layout as `hpl synth sheets`.
 use rayon::prelude::*;
 
 fn main() {
