@@ -9,7 +9,8 @@
 //! - [`planner`]: Dijkstra over the poses the primitives reach, each move costed by the
 //!   simulator from its own start pose; least energy or fewest steps, and feedback on a
 //!   child's program.
-//! - [`render`]: a preview PNG with the robot's path, a true-scale print PNG.
+//! - [`render`]: a preview PNG with the robot's path, and the true-scale print (PNG, A4 or A3
+//!   pages, PDF), drawn with hpl-print.
 //! - [`tasks`]: the scaffolded tasks (text, teacher's note, map, start, target, success
 //!   rule) and the check of a program against one.
 //! - [`world`]: an Aseba playground world (`.playground` + ground texture) of a map.

@@ -8,7 +8,7 @@
 //! stands at the map's start pose; the camera looks straight down at the middle of the sheet.
 
 use crate::map::{GROUND_PX_PER_CM, Map};
-use crate::render::{RenderError, encode_png};
+use crate::render::RenderError;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -89,13 +89,7 @@ pub fn playground_xml(map: &Map, texture: &str) -> String {
 /// [`WorldError::Render`] if encoding fails.
 pub fn texture_png(map: &Map) -> Result<Vec<u8>, WorldError> {
     let img = map.ground_image(GROUND_PX_PER_CM);
-    Ok(encode_png(
-        img.as_raw(),
-        img.width(),
-        img.height(),
-        image::ColorType::L8,
-        Some(GROUND_PX_PER_CM * 2.54),
-    )?)
+    Ok(hpl_print::png::encode(&img, Some(GROUND_PX_PER_CM * 2.54))?)
 }
 
 /// Writes `dir/<name>.playground` and `dir/<name>.png` (creating `dir` if needed).

@@ -14,8 +14,8 @@
 //! other, and a child must be able to read every one.
 
 use crate::Reading;
-use crate::font::font;
 use hpl_core::BBox;
+use hpl_print::font;
 use image::{Rgb, RgbImage};
 use imageproc::drawing::{draw_filled_rect_mut, draw_hollow_rect_mut, draw_text_mut, text_size};
 use imageproc::rect::Rect;
