@@ -349,8 +349,9 @@ pub fn export_aesl(
     };
     let profile = load_profile(profile)?;
     let segments = motion::segments(&program.symbols, &profile);
-    let text = hpl_robot::aesl::export(&segments, &EnergyRule::default(), &program.to_string())
-        .map_err(|e| anyhow::anyhow!("cannot export: {e}"))?;
+    let text =
+        hpl_step_program::aesl::export(&segments, &EnergyRule::default(), &program.to_string())
+            .map_err(|e| anyhow::anyhow!("cannot export: {e}"))?;
     std::fs::write(out, text).with_context(|| format!("cannot write {}", out.display()))?;
     println!(
         "{}: {} ({} steps); open it in Aseba Studio, or load it with asebamassloader",
@@ -369,7 +370,7 @@ pub fn calibrate(
     out: Option<&Path>,
     timeout: f64,
 ) -> Result<ExitCode> {
-    use hpl_robot::calibration::{CalibrationOptions, Strip};
+    use hpl_calibration::{CalibrationOptions, Strip};
     let strip = Strip::default();
     if let Some(path) = print {
         let png = strip
@@ -410,10 +411,8 @@ pub fn calibrate(
         "put the robot on the strip: wheel axle on the start line, facing along the arrow; it drives forward and back and spins on the spot"
     );
     let calibration =
-        hpl_robot::calibration::calibrate(&mut node, &strip, &options, &cancel, |m| {
-            eprintln!("  {m}")
-        })
-        .map_err(|e| anyhow::anyhow!("calibration failed (the motors are at 0): {e}"))?;
+        hpl_calibration::calibrate(&mut node, &strip, &options, &cancel, |m| eprintln!("  {m}"))
+            .map_err(|e| anyhow::anyhow!("calibration failed (the motors are at 0): {e}"))?;
     node.close()
         .map_err(|e| flat("could not confirm the robot's motors are stopped", e))?;
     println!("{calibration}");

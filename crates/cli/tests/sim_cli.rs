@@ -10,24 +10,24 @@ use std::process::{Child, Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
 use hpl_core::{Program, RobotProfile, motion};
-use hpl_robot::sim::{Pose, Simulator, World};
+use hpl_robot_testkit::{Playground, Pose, World};
 use nix::sys::signal::{Signal, kill};
 use nix::unistd::Pid;
 use serde_json::Value;
 
-fn simulator() -> Simulator {
+fn simulator() -> Playground {
     if std::env::var("HPL_SIM").as_deref() != Ok("1") {
         panic!(
             "the simulator tests need the Aseba playground inside a private network namespace: \
              run `bash scripts/sim/run-tests.sh` (it sets HPL_SIM=1)"
         );
     }
-    Simulator::start(&World::default())
+    Playground::start(&World::default())
         .unwrap_or_else(|e| panic!("cannot start the simulator: {e}"))
 }
 
 /// A simulator whose world is a playground map: its size, its ground texture, its start.
-fn simulator_on_map(name: &str) -> (Simulator, hpl_playground::Map) {
+fn simulator_on_map(name: &str) -> (Playground, hpl_playground::Map) {
     if std::env::var("HPL_SIM").as_deref() != Ok("1") {
         panic!("run `bash scripts/sim/run-tests.sh` (it sets HPL_SIM=1)");
     }
@@ -44,11 +44,11 @@ fn simulator_on_map(name: &str) -> (Simulator, hpl_playground::Map) {
         ground_png: Some(hpl_playground::world::texture_png(&map).unwrap()),
     };
     let sim =
-        Simulator::start(&world).unwrap_or_else(|e| panic!("cannot start the simulator: {e}"));
+        Playground::start(&world).unwrap_or_else(|e| panic!("cannot start the simulator: {e}"));
     (sim, map)
 }
 
-fn robot(sim: &Simulator) -> String {
+fn robot(sim: &Playground) -> String {
     sim.address().to_string()
 }
 
@@ -59,7 +59,7 @@ fn hpl(args: &[&str]) -> Output {
         .expect("run hpl")
 }
 
-fn spawn_run(sim: &Simulator, program: &str) -> Child {
+fn spawn_run(sim: &Playground, program: &str) -> Child {
     Command::new(env!("CARGO_BIN_EXE_hpl"))
         .args([
             "run",
@@ -75,12 +75,12 @@ fn spawn_run(sim: &Simulator, program: &str) -> Child {
         .expect("spawn hpl run")
 }
 
-fn pose(sim: &Simulator) -> Pose {
+fn pose(sim: &Playground) -> Pose {
     sim.pose().unwrap_or_else(|e| panic!("pose: {e}"))
 }
 
 /// Waits until the robot has moved `cm` from where it was.
-fn wait_until_moved(sim: &Simulator, cm: f64) {
+fn wait_until_moved(sim: &Playground, cm: f64) {
     let start = pose(sim);
     let deadline = Instant::now() + Duration::from_secs(15);
     while pose(sim).distance(&start) < cm {
@@ -91,7 +91,7 @@ fn wait_until_moved(sim: &Simulator, cm: f64) {
 
 /// Polls the pose until the robot has not moved for 300 ms; returns when it last moved,
 /// measured from `since`.
-fn time_until_still(sim: &Simulator, since: Instant) -> Duration {
+fn time_until_still(sim: &Playground, since: Instant) -> Duration {
     let mut last = pose(sim);
     let mut moving_until = Instant::now();
     let deadline = Instant::now() + Duration::from_secs(5);
@@ -107,7 +107,7 @@ fn time_until_still(sim: &Simulator, since: Instant) -> Duration {
     moving_until.saturating_duration_since(since)
 }
 
-fn motors(sim: &Simulator) -> (i16, i16) {
+fn motors(sim: &Playground) -> (i16, i16) {
     let mut node = hpl_robot::Node::connect(&sim.address(), Duration::from_secs(5)).unwrap();
     let l = node.get_variable("motor.left.target").unwrap()[0];
     let r = node.get_variable("motor.right.target").unwrap()[0];
@@ -258,7 +258,7 @@ fn the_simulator_predicts_the_playground_on_a_map() {
 #[test]
 #[ignore = "needs the Aseba playground in a private network namespace: run scripts/sim/run-tests.sh"]
 fn hpl_calibrate_writes_a_profile_that_hpl_run_uses() {
-    use hpl_robot::calibration::Strip;
+    use hpl_calibration::Strip;
     if std::env::var("HPL_SIM").as_deref() != Ok("1") {
         panic!("run `bash scripts/sim/run-tests.sh` (it sets HPL_SIM=1)");
     }
@@ -272,7 +272,7 @@ fn hpl_calibrate_writes_a_profile_that_hpl_run_uses() {
         robot: Pose { x, y, angle: 0.0 },
         ground_png: Some(strip.ground_png(10.0, MARGIN_CM).unwrap()),
     };
-    let sim = Simulator::start(&world).unwrap_or_else(|e| panic!("cannot start: {e}"));
+    let sim = Playground::start(&world).unwrap_or_else(|e| panic!("cannot start: {e}"));
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("profile.json");
     let o = hpl(&[

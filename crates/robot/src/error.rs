@@ -6,8 +6,7 @@
 //! ([`Error::Disconnected`]: reconnect), a corrupt byte stream ([`Error::CorruptStream`]: the
 //! framing cannot be re-aligned, reconnect), a node that did not answer in time
 //! ([`Error::Timeout`]), and requests the node description rules out (unknown variable, wrong
-//! length, too long a program) that are refused before anything is sent. The simulator harness
-//! has its own error type, [`SimError`](crate::sim::SimError).
+//! length, too long a program) that are refused before anything is sent.
 
 use std::io;
 use std::time::Duration;
@@ -164,7 +163,7 @@ pub enum Error {
 
     /// The step program cannot be built for this node.
     #[error(transparent)]
-    StepProgram(#[from] crate::step_program::StepProgramError),
+    StepProgram(#[from] hpl_step_program::StepProgramError),
 
     /// A program, profile or energy rule that cannot be run (too many steps, a rule that does
     /// not fit the robot's arithmetic, ...).

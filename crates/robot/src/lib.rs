@@ -1,4 +1,4 @@
-//! Talking to a Thymio II: over TCP (the Aseba playground's simulated Thymio, `asebaswitch`)
+//! Driving a Thymio II: over TCP (the Aseba playground's simulated Thymio, `asebaswitch`)
 //! or over USB serial (a real robot), with one code path for both.
 //!
 //! Layers, one module each, on top of the pure codec [`hpl_aseba`]:
@@ -9,14 +9,9 @@
 //! - [`node`]: [`Node`], one Aseba node on a link: discovery, description, variables by name
 //!   (addresses always from the description), motors, bytecode upload, run and stop; it zeroes
 //!   the motors whenever it lets go of the robot, including on drop.
-//! - [`bytecode`]: an assembler for the Aseba VM: [`bytecode::Instruction`]s, labels and event
-//!   handlers in, the words for [`Node::upload_bytecode`] out.
-//! - [`step_program`]: the program the robot runs: a step table timed by its own 100 Hz
-//!   `motor` event, the energy rule and its LEDs, a host watchdog and a ground-edge log.
-//! - [`runner`]: the host side of a run: upload, send a table, feed the watchdog, follow the
-//!   progress, stop on cancel; the motors end at 0 on every path.
-//! - [`sim`] (Linux): test support that runs a real headless playground with one Thymio behind
-//!   `asebaswitch`, and reads the robot's ground-truth pose over D-Bus.
+//! - [`runner`]: the host side of a run of the step program ([`hpl_step_program`]): upload,
+//!   send a table, feed the watchdog, follow the progress, stop on cancel; the motors end at 0
+//!   on every path.
 //!
 //! ```no_run
 //! use std::time::Duration;
@@ -37,17 +32,14 @@
 //!   that every receive can time out uniformly on TCP and serial.
 //! - **Safety first.** Aseba's Stop and Reset leave the motor targets as they were, so a robot
 //!   keeps driving after a program or a client stops. This crate writes 0 to both targets in
-//!   [`Node::stop_motors`], [`Node::stop`], on the error paths of motion commands, and when a
-//!   [`Node`] is dropped. Requests that the node description rules out are refused before they
-//!   are sent, because on the playground a VM assertion aborts the simulator.
-//! - **Simulator tests are opt-in and honest.** The tests that need the playground
-//!   (`tests/sim.rs`) are `#[ignore]`d with a reason, so `cargo test` reports them as ignored
-//!   rather than passed, and `scripts/sim/run-tests.sh` runs them with `--ignored` inside a private
-//!   network namespace with `HPL_SIM=1`. Run by hand with `--ignored` but without `HPL_SIM=1`,
-//!   they fail with a message pointing at the script, and [`sim::Simulator::start`] itself refuses
-//!   to start outside a private network namespace, because the playground listens on `0.0.0.0`.
-//!   The tests of the link and node layers against misbehaving and scripted peers are ordinary
-//!   tests and always run.
+//!   [`Node::stop_motors`], [`Node::stop`], on the error paths of motion commands and runs, and
+//!   when a [`Node`] is dropped. Requests that the node description rules out are refused before
+//!   they are sent, because on the playground a VM assertion aborts the simulator.
+//! - **Tested against scripted peers and the real playground.** The link and node layers are
+//!   tested against misbehaving and scripted peers on the loopback (ordinary tests). The tests
+//!   against a real headless playground (`tests/sim*.rs`, with `hpl-robot-testkit`) are
+//!   `#[ignore]`d with a reason and run by `scripts/sim/run-tests.sh` inside a private network
+//!   namespace.
 //! - **Serial without libudev.** `serialport` is used with its default features off: opening a
 //!   device by path needs no libudev (only port enumeration would), so the crate builds with a
 //!   Rust toolchain alone.
@@ -55,18 +47,10 @@
 #![deny(missing_docs)]
 
 pub mod address;
-pub mod aesl;
-pub mod bytecode;
-pub mod calibration;
 mod error;
 pub mod link;
 pub mod node;
 pub mod runner;
-#[cfg(target_os = "linux")]
-pub mod sim;
-pub mod step_program;
-#[cfg(test)]
-mod test_support;
 
 pub use address::RobotAddress;
 pub use error::{Error, Result};

@@ -1,14 +1,14 @@
 //! The host side of a run: upload the step program, send a table, start it, feed the watchdog,
 //! follow its progress, and make sure the motors end at zero whatever happens.
 //!
-//! [`StepRunner::upload`] puts the [`step_program`] on the robot once;
-//! [`StepRunner::run`] can then execute any number of step tables (calibration runs two).
+//! [`StepRunner::upload`] puts the step program ([`hpl_step_program`]) on the robot once;
+//! [`StepRunner::run`] can then execute any number of step tables (calibration runs several).
 //! During a run the host, every [`RunOptions::poll_every`]:
 //! - writes the watchdog back to [`RunOptions::watchdog_ticks`] (a host that stops doing so,
 //!   because it crashed, was killed or lost the link, leaves a robot that stops by itself
-//!   `watchdog_ticks` ticks after the last feed: 0.6 s by default, so a killed host leaves the
-//!   robot running for at most about 0.6 s plus the 30 ms physics step (0.56–0.70 s measured),
-//!   while a laptop may stall for half a second without stopping the robot);
+//!   `watchdog_ticks` ticks after the last feed: 0.6 s by default, long enough for a laptop to
+//!   stall for half a second without stopping the robot, short enough that a killed host leaves
+//!   it running for well under a second);
 //! - reads the program's header (state, step, energy, clock) and reports it to the caller;
 //! - checks the caller's cancel flag (set by Ctrl-C in the CLI), and on it writes `state =
 //!   Stopped` and zeroes the motors.
@@ -22,9 +22,9 @@ use hpl_core::{EnergyRule, Segment};
 
 use crate::error::{Error, Result};
 use crate::node::Node;
-use crate::step_program::{
-    self, Edge, HEADER_WORDS, Layout, MAX_EDGES, RobotState, offset, rule_words, start_header,
-    table_words,
+pub use hpl_step_program::{Edge, RobotState};
+use hpl_step_program::{
+    HEADER_WORDS, Layout, MAX_EDGES, offset, rule_words, start_header, table_words,
 };
 
 /// How long the robot's clock may stand still during a run before the host gives up.
@@ -128,7 +128,7 @@ impl StepRunner {
     /// errors (after which the motors are zeroed).
     pub fn upload(node: &mut Node, options: RunOptions) -> Result<StepRunner> {
         options.rule.validate().map_err(Error::InvalidRun)?;
-        let (words, layout) = step_program::assemble(node.description())?;
+        let (words, layout) = hpl_step_program::assemble(node.description())?;
         node.upload_bytecode(&words)?;
         node.run()?;
         Ok(StepRunner { layout, options })

@@ -4,7 +4,7 @@
 //! them: the playground listens on `0.0.0.0` and must only run inside a private network
 //! namespace. `scripts/sim/run-tests.sh` builds them outside, then runs them with `--ignored`
 //! inside such a namespace with `HPL_SIM=1`. Run with `--ignored` anywhere else, they fail
-//! with a message saying so (and `Simulator::start` refuses to start outside a private
+//! with a message saying so (and `Playground::start` refuses to start outside a private
 //! namespace in any case).
 //!
 //! Each test starts its own simulator (about 0.5 s), so the tests do not depend on each other's
@@ -16,12 +16,11 @@
 
 use std::time::{Duration, Instant};
 
-use hpl_robot::bytecode::{Assembler, BinaryOp, Instruction::*};
-use hpl_robot::sim::{Pose, Simulator, World};
 use hpl_robot::{Node, NodeDescription};
+use hpl_robot_testkit::{Playground, Pose, World};
+use hpl_step_program::bytecode::{Assembler, BinaryOp, Instruction::*};
 
-mod playground;
-use playground::{connect, playground_pose, simulator};
+use hpl_robot_testkit::helpers::{connect, launch, playground_pose};
 
 /// Speed 1 on a playground Thymio is 0.332 mm/s (README: 200 → 6.636 cm/s measured).
 const CM_PER_S_PER_UNIT: f64 = 0.0332;
@@ -62,7 +61,7 @@ fn ticks(node: &mut Node, at: u16) -> i16 {
 }
 
 /// Asserts that the robot does not move over `wait`, and returns how far it went.
-fn assert_still(sim: &Simulator, wait: Duration) -> f64 {
+fn assert_still(sim: &Playground, wait: Duration) -> f64 {
     let before = playground_pose(sim);
     std::thread::sleep(wait);
     let after = playground_pose(sim);
@@ -79,7 +78,7 @@ fn assert_still(sim: &Simulator, wait: Duration) -> f64 {
 #[ignore = "needs the Aseba playground in a private network namespace: run scripts/sim/run-tests.sh"]
 fn connects_and_reads_the_description() {
     let t = Instant::now();
-    let mut sim = simulator(&World::default());
+    let mut sim = launch(&World::default());
     let started = t.elapsed();
     let mut node = connect(&sim);
     let connected = t.elapsed();
@@ -133,7 +132,7 @@ fn connects_and_reads_the_description() {
 #[test]
 #[ignore = "needs the Aseba playground in a private network namespace: run scripts/sim/run-tests.sh"]
 fn drives_forward_for_one_second_then_stops() {
-    let mut sim = simulator(&World::default());
+    let mut sim = launch(&World::default());
     let mut node = connect(&sim);
     let (words, at) = program(node.description(), None);
     let state = node.upload_bytecode(&words).unwrap();
@@ -189,7 +188,7 @@ fn drives_forward_for_one_second_then_stops() {
 #[test]
 #[ignore = "needs the Aseba playground in a private network namespace: run scripts/sim/run-tests.sh"]
 fn dropping_a_node_mid_motion_stops_the_robot() {
-    let mut sim = simulator(&World::default());
+    let mut sim = launch(&World::default());
 
     // 1. Motors set by the host.
     let p0 = playground_pose(&sim);
@@ -243,7 +242,7 @@ fn dropping_a_node_mid_motion_stops_the_robot() {
 #[test]
 #[ignore = "needs the Aseba playground in a private network namespace: run scripts/sim/run-tests.sh"]
 fn uploaded_program_counts_robot_time_until_stopped() {
-    let mut sim = simulator(&World::default());
+    let mut sim = launch(&World::default());
     let mut node = connect(&sim);
     let (words, at) = program(node.description(), None);
     node.write_memory(at, &[0]).unwrap();
@@ -319,7 +318,7 @@ fn worked_example(d: &NodeDescription) -> (Vec<u16>, u16, u16) {
     }
     a.push(NativeCall(leds_top));
     a.bind(end).unwrap().push(Stop);
-    a.event(hpl_robot::bytecode::INIT_EVENT).unwrap();
+    a.event(hpl_step_program::bytecode::INIT_EVENT).unwrap();
     a.set(count, 166)
         .set(done, 0)
         .set(left, 200)
@@ -332,7 +331,7 @@ fn worked_example(d: &NodeDescription) -> (Vec<u16>, u16, u16) {
 #[test]
 #[ignore = "needs the Aseba playground in a private network namespace: run scripts/sim/run-tests.sh"]
 fn assembled_worked_example_drives_166_ticks() {
-    let mut sim = simulator(&World::default());
+    let mut sim = launch(&World::default());
     let mut node = connect(&sim);
     let (words, count, done) = worked_example(node.description());
     // The playground's description gives BYTECODE.md's exact 43 words.

@@ -12,10 +12,11 @@ use std::time::{Duration, Instant};
 
 use hpl_core::{EnergyRule, Program, RobotProfile, motion};
 use hpl_robot::runner::{Outcome, RunOptions, StepRunner};
-use hpl_robot::step_program::offset;
+use hpl_step_program::offset;
 
-mod playground;
-use playground::{connect, ground, never, pose, predicted_on_white, sim_pose, simulator, world};
+use hpl_robot_testkit::helpers::{
+    connect, ground, launch, never, pose, predicted_on_white, sim_pose, world,
+};
 
 #[test]
 #[ignore = "needs the Aseba playground in a private network namespace: run scripts/sim/run-tests.sh"]
@@ -35,7 +36,7 @@ fn ten_step_program_with_arcs_and_rotations_ends_within_tolerance() {
         );
     }
     let want = *ideal.last().unwrap();
-    let sim = simulator(&world(180.0, 180.0, start, None));
+    let sim = launch(&world(180.0, 180.0, start, None));
     let mut node = connect(&sim);
     let runner = StepRunner::upload(&mut node, RunOptions::default()).unwrap();
     let segments = motion::segments(&program.symbols, &profile);
@@ -77,7 +78,7 @@ fn dark_ground_costs_four_times_as_much_energy_and_the_leds_show_it() {
     // Left half white, right half black.
     let png = ground(200, 60, |x, _| x >= 100.0);
     let start = motion::Pose::new_deg(20.0, 30.0, 0.0);
-    let sim = simulator(&world(200.0, 60.0, start, Some(png)));
+    let sim = launch(&world(200.0, 60.0, start, Some(png)));
     let mut node = connect(&sim);
     let options = RunOptions::default();
     let rule = options.rule.clone();
@@ -136,7 +137,7 @@ fn running_out_of_energy_stops_the_robot_and_says_so() {
     let profile = RobotProfile::default();
     let png = ground(200, 60, |_, _| true);
     let start = motion::Pose::new_deg(30.0, 30.0, 0.0);
-    let sim = simulator(&world(200.0, 60.0, start, Some(png)));
+    let sim = launch(&world(200.0, 60.0, start, Some(png)));
     let mut node = connect(&sim);
     let rule = EnergyRule {
         capacity: 5000,
@@ -174,7 +175,7 @@ fn running_out_of_energy_stops_the_robot_and_says_so() {
 fn cancelling_mid_motion_stops_the_motors_at_once() {
     let profile = RobotProfile::default();
     let start = motion::Pose::new_deg(30.0, 60.0, 0.0);
-    let sim = simulator(&world(200.0, 120.0, start, None));
+    let sim = launch(&world(200.0, 120.0, start, None));
     let mut node = connect(&sim);
     let runner = StepRunner::upload(&mut node, RunOptions::default()).unwrap();
     let segments = motion::segments(&[hpl_core::Symbol::Up; 8], &profile);
@@ -210,7 +211,7 @@ fn cancelling_mid_motion_stops_the_motors_at_once() {
 fn a_silent_host_is_caught_by_the_watchdog_within_a_second() {
     let profile = RobotProfile::default();
     let start = motion::Pose::new_deg(30.0, 60.0, 0.0);
-    let sim = simulator(&world(200.0, 120.0, start, None));
+    let sim = launch(&world(200.0, 120.0, start, None));
     let mut node = connect(&sim);
     let runner = StepRunner::upload(&mut node, RunOptions::default()).unwrap();
     let segments = motion::segments(&[hpl_core::Symbol::Up; 8], &profile);
@@ -218,17 +219,17 @@ fn a_silent_host_is_caught_by_the_watchdog_within_a_second() {
     let l = runner.layout().clone();
     node.write_memory(
         l.at(offset::TABLE),
-        &hpl_robot::step_program::table_words(&segments),
+        &hpl_step_program::table_words(&segments),
     )
     .unwrap();
     node.write_memory(
         l.at(offset::WHITE),
-        &hpl_robot::step_program::rule_words(&runner.options().rule, true),
+        &hpl_step_program::rule_words(&runner.options().rule, true),
     )
     .unwrap();
     node.write_memory(
         l.at(offset::STATE),
-        &hpl_robot::step_program::start_header(&runner.options().rule, 8, 60),
+        &hpl_step_program::start_header(&runner.options().rule, 8, 60),
     )
     .unwrap();
     let silent_from = Instant::now();
@@ -253,7 +254,7 @@ fn a_silent_host_is_caught_by_the_watchdog_within_a_second() {
     );
     assert_eq!(
         state,
-        hpl_robot::step_program::RobotState::HostLost as i16,
+        hpl_step_program::RobotState::HostLost as i16,
         "state"
     );
     assert!(stopped_after < Duration::from_secs(1), "{stopped_after:?}");

@@ -1,48 +1,42 @@
 //! Export of a step table as an Aseba Studio program (`.aesl`) that runs on the robot by
 //! itself, without a computer.
 //!
-//! [`export`] writes the same program as [`crate::step_program`] in the Aseba language: the
-//! step table ([`Segment`]s from [`hpl_core::motion`]), timed by the robot's 100 Hz `motor`
-//! event, the energy rule of [`hpl_core::energy`] in the same integer arithmetic, the energy on
-//! the LEDs, and the ground-edge log. A teacher opens the file in Aseba Studio (or loads it with
-//! `asebamassloader`) and the robot drives the program at once; hpl is not needed on that
-//! computer. [`source`] gives the Aseba source alone.
-//!
-//! `tests/sim_aesl.rs` compiles and loads exported files with Aseba's own `asebamassloader` in
-//! the playground: an 8-step program with arcs and rotations ends within a millimetre and a
-//! tenth of a degree of the ideal pose, with exactly the energy [`EnergyMeter`] predicts; a
-//! program on black ground stops when the energy runs out; and the largest table (128 steps,
-//! 1156 bytecode words of the 1534) initialises completely within the init budget.
+//! [`export`] writes the standalone form of the step program ([`definition::standalone`]) in
+//! the Aseba language: the step table ([`Segment`]s from [`hpl_core::motion`]), timed by the
+//! robot's 100 Hz `motor` event, the energy rule of [`hpl_core::energy`] in the same integer
+//! arithmetic, the energy on the LEDs, and the ground-edge log. A teacher opens the file in
+//! Aseba Studio (or loads it with `asebamassloader`) and the robot drives the program at once;
+//! hpl is not needed on that computer. [`source`] gives the Aseba source alone.
 //!
 //! # Design choices
 //!
 //! - **The same variables in the same order as the hosted program.** The Aseba compiler gives
 //!   user variables consecutive addresses from the node's first free one, in declaration order.
-//!   The exported program declares its variables in the order of [`step_program::offset`], with
-//!   the table last, so a host (a test, or `hpl` later) reads `state`, `energy`, the LED
-//!   arguments and the edge log at `description.user_variables_start() + offset::…`, exactly as
-//!   for the hosted program. The table holds `3 · N` words for `N` steps (not
-//!   [`step_program::MAX_STEPS`]), so nothing after it is relied on.
+//!   The exported program declares its variables in the order of [`offset`], with the
+//!   table last, so a host (a test, or `hpl` later) reads `state`, `energy`, the LED arguments
+//!   and the edge log at `description.user_variables_start() + offset::…`, exactly as for the
+//!   hosted program. The table holds `3 · N` words for `N` steps (not [`MAX_STEPS`]), so
+//!   nothing after it is relied on.
 //! - **The table is constant data in the program** (`var steps[3N] = [...]`, one commented line
 //!   per step), and the rule's constants are initialised variables: a teacher can read them,
 //!   and change a speed or the energy by hand. The Aseba compiler turns the initialiser into
 //!   one immediate and one store per word, so the init event executes about `6 N + 55`
-//!   instructions (counted from the compiler's code templates): about 820 for the largest table
-//!   of 128 steps, under the playground's budget of 1000 per event (the real Thymio's firmware
-//!   lets an event finish instead of killing it), and about 115 for a child's 10 steps. The
-//!   `motor` handler executes at most about 210 instructions per tick, like the hosted one.
-//! - **Behaviour as the hosted program, tick by tick**: the next segment starts in the tick
-//!   after the last one ended (both motor targets at once), energy is accounted in that same
-//!   tick from the current targets and `prox.ground.delta`, and stopping (end of the table, zero
-//!   energy) writes 0 to both motor targets. Differences: there is no host, so there is no
-//!   watchdog (`watchdog_on` is 0 and the word is kept only for the layout); the program starts
-//!   in the init event; the centre button stops it (state [`RobotState::Stopped`], motors 0)
-//!   and the forward button starts it again from the first step with full energy (the
-//!   playground fires button events only on mouse clicks, so the simulator tests cannot press
-//!   them; the handlers are compiled there but not run). The init
-//!   event does not show the LEDs: the first `motor` tick, 10 ms later, does. As in the hosted
-//!   program, a segment of 0 ticks lasts one tick, and durations beyond `i16::MAX` ticks are
-//!   cut to it ([`step_program::table_words`]).
+//!   instructions (counted from the compiler's code templates): within the playground's budget
+//!   of 1000 per event for the largest table of [`MAX_STEPS`] steps (the real Thymio's
+//!   firmware lets an event finish instead of killing it). The `motor` handler executes at most
+//!   about 210 instructions per tick, like the hosted one.
+//! - **Behaviour as the hosted program, tick by tick** (both are built from the same blocks of
+//!   [`definition`]): the next segment starts in the tick after the last one ended (both motor
+//!   targets at once), energy is accounted in that same tick from the current targets and
+//!   `prox.ground.delta`, and stopping (end of the table, zero energy) writes 0 to both motor
+//!   targets. Differences: there is no host, so there is no watchdog (`watchdog_on` is 0 and the
+//!   word is kept only for the layout); the program starts in the init event; the centre button
+//!   stops it (state [`RobotState::Stopped`], motors 0) and the forward button starts it again
+//!   from the first step with full energy (the playground fires button events only on mouse
+//!   clicks, so the simulator tests cannot press them; the handlers are compiled there but not
+//!   run). The init event does not show the LEDs: the first `motor` tick, 10 ms later, does.
+//!   As in the hosted program, a segment of 0 ticks lasts one tick, and durations beyond
+//!   `i16::MAX` ticks are cut to it ([`table_words`](crate::host::table_words)).
 //! - **Aseba compiler pitfalls avoided.** `step` is a keyword (the counter is `current_step`);
 //!   `abs` is a unary operator, written `abs(x)`; the compiler turns a division by a constant
 //!   power of two into an arithmetic shift, which rounds negative values down where C division
@@ -61,14 +55,16 @@
 //!   and a paragraph on what the robot does; each step of the table is commented with its
 //!   symbol, wheel speeds and duration.
 //!
-//! [`RobotState::Stopped`]: crate::step_program::RobotState::Stopped
+//! [`RobotState::Stopped`]: crate::host::RobotState::Stopped
 
 use std::fmt::Write as _;
 
 use hpl_core::motion::MAX_MOTOR_UNITS;
 use hpl_core::{EnergyMeter, EnergyRule, Program, Segment};
 
-use crate::step_program::{self, RobotState, offset};
+use crate::definition;
+use crate::host::{MAX_STEPS, offset};
+use crate::tree;
 
 /// The node name Aseba Studio uses for a Thymio II.
 pub const NODE_NAME: &str = "thymio-II";
@@ -82,7 +78,7 @@ pub enum AeslError {
     TooManySteps {
         /// Steps in the program.
         steps: usize,
-        /// The most the robot holds ([`step_program::MAX_STEPS`]).
+        /// The most the robot holds ([`MAX_STEPS`]).
         max: u16,
     },
     /// A motor target beyond the Thymio's ±500.
@@ -107,7 +103,7 @@ pub enum AeslError {
 /// into the comment at the top of the source.
 ///
 /// # Errors
-/// [`AeslError::TooManySteps`] beyond [`step_program::MAX_STEPS`] segments,
+/// [`AeslError::TooManySteps`] beyond [`MAX_STEPS`] segments,
 /// [`AeslError::SpeedOutOfRange`] for a motor target beyond ±500, and
 /// [`AeslError::InvalidRule`] when [`EnergyRule::validate`] refuses the rule.
 pub fn export(
@@ -128,10 +124,10 @@ pub fn source(
     rule: &EnergyRule,
     program_text: &str,
 ) -> Result<String, AeslError> {
-    if segments.len() > usize::from(step_program::MAX_STEPS) {
+    if segments.len() > usize::from(MAX_STEPS) {
         return Err(AeslError::TooManySteps {
             steps: segments.len(),
-            max: step_program::MAX_STEPS,
+            max: MAX_STEPS,
         });
     }
     for (i, s) in segments.iter().enumerate() {
@@ -146,10 +142,11 @@ pub fn source(
     }
     rule.validate().map_err(AeslError::InvalidRule)?;
 
+    let program = definition::standalone(segments, rule);
     let mut out = String::new();
     header(&mut out, segments, rule, program_text);
-    declarations(&mut out, segments, rule, program_text);
-    out.push_str(&code(rule));
+    declarations(&mut out, &program, segments, program_text);
+    out.push_str(&crate::source::code(&program));
     Ok(out)
 }
 
@@ -293,173 +290,55 @@ fn wrap_comment(out: &mut String, text: &str) {
     out.push('\n');
 }
 
-/// The variables, in the order of [`step_program::offset`], and the step table.
-fn declarations(out: &mut String, segments: &[Segment], rule: &EnergyRule, program_text: &str) {
-    let words = step_program::rule_words(rule, false);
-    let word = |o: u16| words[usize::from(o - offset::WHITE)];
-    let n = segments.len();
-    // Each line: (offset it must land at, declaration, comment).
-    let lines: [(u16, String, String); 26] = [
-        (
-            offset::STATE,
-            "var state".into(),
-            format!(
-                "{} driving, {} finished, {} out of energy, {} stopped by the centre button",
-                RobotState::Running as i16,
-                RobotState::Done as i16,
-                RobotState::OutOfEnergy as i16,
-                RobotState::Stopped as i16
-            ),
-        ),
-        (
-            offset::STEP,
-            "var current_step".into(),
-            "steps started so far (1 = the first is driving)".into(),
-        ),
-        (
-            offset::REMAINING,
-            "var ticks_left".into(),
-            "ticks left in the current step".into(),
-        ),
-        (offset::ENERGY, "var energy".into(), "energy left".into()),
-        (
-            offset::CARRY,
-            "var carry".into(),
-            "cost not yet taken from the energy".into(),
-        ),
-        (
-            offset::CLOCK,
-            "var clock".into(),
-            "ticks since the start".into(),
-        ),
-        (
-            offset::WATCHDOG,
-            "var watchdog = 0".into(),
-            "unused: no computer watches this program".into(),
-        ),
-        (
-            offset::N_STEPS,
-            format!("var n_steps = {n}"),
-            "steps in the table below".into(),
-        ),
-        (
-            offset::LEFT,
-            "var speed_left".into(),
-            "the current left wheel speed".into(),
-        ),
-        (
-            offset::RIGHT,
-            "var speed_right".into(),
-            "the current right wheel speed".into(),
-        ),
-        (
-            offset::WHITE,
-            format!("var ground_white = {}", word(offset::WHITE)),
-            "energy rule: ground sensor reading on white".into(),
-        ),
-        (
-            offset::RANGE,
-            format!("var ground_range = {}", word(offset::RANGE)),
-            "energy rule: reading on white minus reading on black".into(),
-        ),
-        (
-            offset::DARK_EXTRA,
-            format!("var dark_extra = {}", word(offset::DARK_EXTRA)),
-            "energy rule: black costs 1 + dark_extra times as much as white".into(),
-        ),
-        (
-            offset::COST_PER_ENERGY,
-            format!("var cost_per_energy = {}", word(offset::COST_PER_ENERGY)),
-            "energy rule: cost units per unit of energy".into(),
-        ),
-        (
-            offset::EIGHTH,
-            format!("var energy_eighth = {}", word(offset::EIGHTH)),
-            "an eighth of the full energy: one light of the ring".into(),
-        ),
-        (
-            offset::GREEN_ABOVE,
-            format!("var green_above = {}", word(offset::GREEN_ABOVE)),
-            "the top light is green above this energy".into(),
-        ),
-        (
-            offset::YELLOW_ABOVE,
-            format!("var yellow_above = {}", word(offset::YELLOW_ABOVE)),
-            "yellow above this one, red at or below it".into(),
-        ),
-        (
-            offset::DARK_BELOW,
-            format!("var dark_below = {}", word(offset::DARK_BELOW)),
-            "edge log: a ground sensor is on dark ground below this reading".into(),
-        ),
-        (
-            offset::LIGHT_ABOVE,
-            format!("var light_above = {}", word(offset::LIGHT_ABOVE)),
-            "edge log: and on light ground again above this one".into(),
-        ),
-        (
-            offset::WATCHDOG_ON,
-            format!("var watchdog_on = {}", word(offset::WATCHDOG_ON)),
-            "0: no watchdog".into(),
-        ),
-        (
-            offset::TMP,
-            format!("var scratch[{}]", offset::TOP - offset::TMP),
-            "working space".into(),
-        ),
-        (
-            offset::TOP,
-            format!("var top_light[{}]", offset::CIRCLE - offset::TOP),
-            "the top light's red, green, blue (0 to 32)".into(),
-        ),
-        (
-            offset::CIRCLE,
-            format!("var ring_lights[{}]", offset::DARK - offset::CIRCLE),
-            "the eight lights of the ring (0 or 32)".into(),
-        ),
-        (
-            offset::DARK,
-            format!("var on_dark[{}]", offset::N_EDGES - offset::DARK),
-            "1 while the left / right ground sensor is on dark ground".into(),
-        ),
-        (
-            offset::N_EDGES,
-            "var n_edges".into(),
-            "light/dark edges logged so far".into(),
-        ),
-        (
-            offset::EDGES,
-            format!("var edges[{}]", offset::TABLE - offset::EDGES),
-            "edge log: (clock, kind) pairs; kind = 2 * sensor, + 1 when it became dark".into(),
-        ),
-    ];
+/// The variables, in the order of [`offset`], and the step table.
+fn declarations(
+    out: &mut String,
+    program: &tree::Program,
+    segments: &[Segment],
+    program_text: &str,
+) {
+    let (table, rest) = program
+        .declarations
+        .split_last()
+        .expect("the program has variables");
+    debug_assert_eq!(table.offset, offset::TABLE);
+    let lines: Vec<(String, &str)> = rest
+        .iter()
+        .map(|d| {
+            let (name, _, _) = definition::variable(d.offset);
+            let mut decl = format!("var {name}");
+            if d.size > 1 {
+                let _ = write!(decl, "[{}]", d.size);
+            }
+            if let [v] = d.init.as_slice() {
+                let _ = write!(decl, " = {v}");
+            }
+            (decl, d.about.as_str())
+        })
+        .collect();
     out.push_str("# ---- Variables ----\n");
-    let width = lines.iter().map(|(_, d, _)| d.len()).max().unwrap_or(0);
-    let mut at = 0u16;
-    for (o, decl, comment) in &lines {
-        debug_assert_eq!(*o, at, "{decl} is out of place");
-        let _ = writeln!(out, "{decl:width$}  # {comment}");
-        at += declared_size(decl);
+    let width = lines.iter().map(|(d, _)| d.len()).max().unwrap_or(0);
+    for (decl, about) in &lines {
+        let _ = writeln!(out, "{decl:width$}  # {about}");
     }
-    debug_assert_eq!(at, offset::TABLE);
 
     // The step table: (left, right, ticks) per step, one commented line each, with the
     // step's symbol when the program text names one per step.
+    let n = segments.len();
+    if n == 0 {
+        out.push_str("var steps[3] = [0, 0, 0]  # no steps: the program has nothing to drive\n\n");
+        return;
+    }
     let names: Option<Vec<&'static str>> = Program::parse(program_text)
         .ok()
         .filter(|p| p.symbols.len() == n)
         .map(|p| p.symbols.iter().map(|s| s.id()).collect());
-    let table = step_program::table_words(segments);
-    if table.is_empty() {
-        out.push_str("var steps[3] = [0, 0, 0]  # no steps: the program has nothing to drive\n\n");
-        return;
-    }
     let _ = writeln!(
         out,
         "\n# The steps: left wheel speed, right wheel speed, duration in ticks.\nvar steps[{}] = [",
-        table.len()
+        table.size
     );
-    for (i, t) in table.chunks(3).enumerate() {
+    for (i, t) in table.init.chunks(3).enumerate() {
         let sep = if i + 1 == n { " " } else { "," };
         let name = names
             .as_ref()
@@ -475,158 +354,6 @@ fn declarations(out: &mut String, segments: &[Segment], rule: &EnergyRule, progr
         );
     }
     out.push_str("]\n\n");
-}
-
-/// Words a `var` line declares.
-fn declared_size(decl: &str) -> u16 {
-    match (decl.find('['), decl.find(']')) {
-        (Some(a), Some(b)) => decl[a + 1..b].parse().expect("a literal size"),
-        _ => 1,
-    }
-}
-
-/// The init code, the subroutines and the event handlers.
-fn code(rule: &EnergyRule) -> String {
-    let running = RobotState::Running as i16;
-    let done = RobotState::Done as i16;
-    let empty = RobotState::OutOfEnergy as i16;
-    let stopped = RobotState::Stopped as i16;
-    let capacity = rule.capacity;
-    let max_edges = step_program::MAX_EDGES;
-    let edge_log = |sensor: u16| {
-        format!(
-            "\tif on_dark[{sensor}] == 0 then\n\
-             \t\tif prox.ground.delta[{sensor}] < dark_below then\n\
-             \t\t\ton_dark[{sensor}] = 1\n\
-             \t\t\tscratch[1] = {to_dark}\n\
-             \t\t\tcallsub log_edge\n\
-             \t\tend\n\
-             \telseif prox.ground.delta[{sensor}] > light_above then\n\
-             \t\ton_dark[{sensor}] = 0\n\
-             \t\tscratch[1] = {to_light}\n\
-             \t\tcallsub log_edge\n\
-             \tend\n",
-            to_dark = 2 * sensor + 1,
-            to_light = 2 * sensor,
-        )
-    };
-    let mut ring = String::new();
-    for i in 0..8 {
-        let _ = writeln!(
-            ring,
-            "\tif scratch[0] > {i} then\n\t\tring_lights[{i}] = 32\n\telse\n\t\tring_lights[{i}] = 0\n\tend"
-        );
-    }
-    format!(
-        "# ---- At the start: drive the program at once ----\n\
-         callsub restart\n\
-         \n\
-         # Both wheels stop (the robot keeps its last speeds otherwise).\n\
-         sub stop_motors\n\
-         \tspeed_left = 0\n\
-         \tspeed_right = 0\n\
-         \tmotor.left.target = 0\n\
-         \tmotor.right.target = 0\n\
-         \n\
-         # Back to the first step with full energy, and go.\n\
-         sub restart\n\
-         \tcurrent_step = 0\n\
-         \tticks_left = 0\n\
-         \tenergy = {capacity}\n\
-         \tcarry = 0\n\
-         \tclock = 0\n\
-         \tn_edges = 0\n\
-         \ton_dark = [0, 0]\n\
-         \tcallsub stop_motors\n\
-         \tstate = {running}\n\
-         \n\
-         # Adds (clock, scratch[1]) to the edge log while it has room.\n\
-         sub log_edge\n\
-         \tif n_edges < {max_edges} then\n\
-         \t\tedges[n_edges * 2] = clock\n\
-         \t\tedges[n_edges * 2 + 1] = scratch[1]\n\
-         \t\tn_edges = n_edges + 1\n\
-         \tend\n\
-         \n\
-         # One tick of driving: the step table, the energy, the edge log.\n\
-         sub drive\n\
-         \t# When the current step is over, start the next one, or finish after the last.\n\
-         \tif ticks_left <= 0 then\n\
-         \t\tif current_step >= n_steps then\n\
-         \t\t\tstate = {done}\n\
-         \t\t\tcallsub stop_motors\n\
-         \t\t\treturn\n\
-         \t\tend\n\
-         \t\tscratch[0] = current_step * 3\n\
-         \t\tspeed_left = steps[scratch[0]]\n\
-         \t\tspeed_right = steps[scratch[0] + 1]\n\
-         \t\tticks_left = steps[scratch[0] + 2]\n\
-         \t\tcurrent_step = current_step + 1\n\
-         \t\tmotor.left.target = speed_left\n\
-         \t\tmotor.right.target = speed_right\n\
-         \tend\n\
-         \tticks_left = ticks_left - 1\n\
-         \tclock = clock + 1\n\
-         \t# How dark is the ground under the robot, in sixteenths (0 white ... 16 black)?\n\
-         \tscratch[0] = (ground_white - (prox.ground.delta[0] + prox.ground.delta[1]) / 2) * 16 / ground_range\n\
-         \tif scratch[0] < 0 then\n\
-         \t\tscratch[0] = 0\n\
-         \tend\n\
-         \tif scratch[0] > 16 then\n\
-         \t\tscratch[0] = 16\n\
-         \tend\n\
-         \t# The cost of this tick: the wheels' travel times 16 on white, more on dark ground.\n\
-         \t# Every cost_per_energy of cost takes one unit of energy.\n\
-         \tcarry = carry + (abs(speed_left) + abs(speed_right)) / 16 * (16 + dark_extra * scratch[0])\n\
-         \tenergy = energy - carry / cost_per_energy\n\
-         \tcarry = carry % cost_per_energy\n\
-         \tif energy <= 0 then\n\
-         \t\tenergy = 0\n\
-         \t\tstate = {empty}\n\
-         \t\tcallsub stop_motors\n\
-         \t\treturn\n\
-         \tend\n\
-         \t# Log the light/dark edges under each ground sensor.\n\
-         {left_log}{right_log}\
-         \n\
-         # The energy on the lights: the ring in eighths, the top light green, yellow or red.\n\
-         sub show_energy\n\
-         \tscratch[0] = (energy + energy_eighth - 1) / energy_eighth\n\
-         {ring}\
-         \tif energy > green_above then\n\
-         \t\ttop_light = [0, 32, 0]\n\
-         \telseif energy > yellow_above then\n\
-         \t\ttop_light = [32, 32, 0]\n\
-         \telse\n\
-         \t\ttop_light = [32, 0, 0]\n\
-         \tend\n\
-         \tcall leds.top(top_light[0], top_light[1], top_light[2])\n\
-         \tcall leds.circle(ring_lights[0], ring_lights[1], ring_lights[2], ring_lights[3], \
-         ring_lights[4], ring_lights[5], ring_lights[6], ring_lights[7])\n\
-         \n\
-         # ---- Events ----\n\
-         # 100 times a second, while driving.\n\
-         onevent motor\n\
-         \tif state == {running} then\n\
-         \t\tcallsub drive\n\
-         \t\tcallsub show_energy\n\
-         \tend\n\
-         \n\
-         # The centre button stops the robot.\n\
-         onevent button.center\n\
-         \tif button.center == 1 then\n\
-         \t\tstate = {stopped}\n\
-         \t\tcallsub stop_motors\n\
-         \tend\n\
-         \n\
-         # The forward button starts the program again from the beginning.\n\
-         onevent button.forward\n\
-         \tif button.forward == 1 then\n\
-         \t\tcallsub restart\n\
-         \tend\n",
-        left_log = edge_log(0),
-        right_log = edge_log(1),
-    )
 }
 
 #[cfg(test)]
@@ -853,7 +580,7 @@ mod tests {
             cost_per_energy: 32,
         };
         let src = source(&segments, &other, &text).unwrap();
-        let words = step_program::rule_words(&other, false);
+        let words = crate::host::rule_words(&other, false);
         for needle in [
             "var ground_white = 900 ".to_owned(),
             "var ground_range = 800 ".to_owned(),
@@ -870,6 +597,14 @@ mod tests {
         }
         assert!(prose(&src).contains("twice as much on black ground as on white"));
         assert!(prose(&src).contains("starts with 8000 units of energy"));
+    }
+
+    /// Words a `var` line declares.
+    fn declared_size(decl: &str) -> u16 {
+        match (decl.find('['), decl.find(']')) {
+            (Some(a), Some(b)) => decl[a + 1..b].parse().expect("a literal size"),
+            _ => 1,
+        }
     }
 
     /// The compiler allocates user variables in declaration order: the declarations must put
@@ -909,9 +644,9 @@ mod tests {
         }
         assert_eq!(at, offset::TABLE + 9);
         // The largest table still fits the playground Thymio's user memory.
-        let d = crate::test_support::playground_description();
+        let d = hpl_robot_testkit::playground_description();
         let free = d.variables_size() - d.user_variables_start();
-        assert!(offset::TABLE + 3 * step_program::MAX_STEPS <= free);
+        assert!(offset::TABLE + 3 * MAX_STEPS <= free);
     }
 
     #[test]
@@ -962,9 +697,9 @@ mod tests {
     fn too_many_steps_bad_speeds_and_bad_rules_are_refused() {
         let rule = EnergyRule::default();
         let up = motion::segment_for(Symbol::Up, &RobotProfile::default());
-        let max = vec![up; usize::from(step_program::MAX_STEPS)];
+        let max = vec![up; usize::from(MAX_STEPS)];
         assert!(export(&max, &rule, "").is_ok());
-        let over = vec![up; usize::from(step_program::MAX_STEPS) + 1];
+        let over = vec![up; usize::from(MAX_STEPS) + 1];
         assert_eq!(
             export(&over, &rule, ""),
             Err(AeslError::TooManySteps {

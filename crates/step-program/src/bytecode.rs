@@ -1,5 +1,6 @@
-//! A small assembler for the Aseba VM (protocol 5), so that programs can be uploaded with
-//! [`Node::upload_bytecode`](crate::Node::upload_bytecode) without the Aseba compiler.
+//! A small assembler for the Aseba VM (protocol 5), so that programs can be uploaded (with
+//! `hpl-robot`'s `Node::upload_bytecode`) without the Aseba compiler. It is written by hand
+//! because no Rust crate assembles Aseba bytecode.
 //!
 //! The encodings, the event vector table and the gotchas follow
 //! `shared/reference/aseba/BYTECODE.md` (sections 2–5, 7, 11 and 13):
@@ -19,7 +20,7 @@
 //!   memory. The stack depth is *not* tracked.
 //!
 //! ```
-//! use hpl_robot::bytecode::{Assembler, BinaryOp, Instruction::*};
+//! use hpl_step_program::bytecode::{Assembler, BinaryOp, Instruction::*};
 //!
 //! // onevent motor: ticks = ticks + 1
 //! let ticks = 74;
@@ -28,7 +29,7 @@
 //! asm.extend([Load(ticks), SmallImmediate(1), Binary(BinaryOp::Add), Store(ticks), Stop]);
 //! let program = asm.assemble()?;
 //! assert_eq!(program.words(), [3, 0xFFF0, 3, 0x304A, 0x1001, 0x8002, 0x404A, 0x0000]);
-//! # Ok::<(), hpl_robot::bytecode::AsmError>(())
+//! # Ok::<(), hpl_step_program::bytecode::AsmError>(())
 //! ```
 
 use std::collections::BTreeSet;

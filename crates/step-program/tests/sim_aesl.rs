@@ -15,16 +15,15 @@ use std::time::{Duration, Instant};
 use hpl_aseba::Message;
 use hpl_core::{EnergyRule, Program, RobotProfile, Symbol, motion};
 use hpl_robot::Node;
-use hpl_robot::aesl;
-use hpl_robot::sim::Simulator;
-use hpl_robot::step_program::{self, RobotState, offset};
+use hpl_robot_testkit::Playground;
+use hpl_step_program::aesl;
+use hpl_step_program::{MAX_STEPS, RobotState, offset, table_words};
 
-mod playground;
-use playground::{connect, ground, pose, predicted_on_white, simulator, world};
+use hpl_robot_testkit::helpers::{connect, ground, launch, pose, predicted_on_white, world};
 
 /// Writes the `.aesl` file into the simulator's folder and loads it with Aseba's own
 /// `asebamassloader`, through the switch. Returns the number of bytecode words it reports.
-fn load(sim: &Simulator, aesl_text: &str) -> usize {
+fn load(sim: &Playground, aesl_text: &str) -> usize {
     let file = sim.dir().join("exported.aesl");
     std::fs::write(&file, aesl_text).unwrap();
     let target = format!("tcp:127.0.0.1;{}", sim.switch_port());
@@ -87,7 +86,7 @@ fn vm_errors(node: &mut Node, errors: &mut Vec<Message>) {
 /// `start`; returns the final pose and the time from `start` to the end of the motion (to
 /// 0.1 s).
 fn wait_until_still(
-    sim: &Simulator,
+    sim: &Playground,
     node: &mut Node,
     errors: &mut Vec<Message>,
     from: motion::Pose,
@@ -140,7 +139,7 @@ fn an_exported_program_drives_by_itself_to_the_ideal_pose_with_the_predicted_ene
     let rule = EnergyRule::default();
     let file = aesl::export(&segments, &rule, &program.to_string()).unwrap();
 
-    let sim = simulator(&world(180.0, 180.0, start, None));
+    let sim = launch(&world(180.0, 180.0, start, None));
     // Connected first, to hear every VM error report of the run.
     let mut node = connect(&sim);
     let base = node.description().user_variables_start();
@@ -205,7 +204,7 @@ fn an_exported_program_stops_when_the_energy_runs_out() {
         ..EnergyRule::default()
     };
     let file = aesl::export(&segments, &rule, "up up up").unwrap();
-    let sim = simulator(&world(200.0, 60.0, start, Some(png)));
+    let sim = launch(&world(200.0, 60.0, start, Some(png)));
     let mut node = connect(&sim);
     let base = node.description().user_variables_start();
     let mut errors = Vec::new();
@@ -256,14 +255,14 @@ fn the_largest_exported_table_fits_the_init_budget() {
     let symbols: Vec<Symbol> = cycle
         .iter()
         .cycle()
-        .take(usize::from(step_program::MAX_STEPS))
+        .take(usize::from(MAX_STEPS))
         .copied()
         .collect();
     let program = Program::new(symbols);
     let segments = motion::segments(&program.symbols, &profile);
     let file = aesl::export(&segments, &EnergyRule::default(), &program.to_string()).unwrap();
     let start = motion::Pose::new_deg(100.0, 100.0, 0.0);
-    let sim = simulator(&world(200.0, 200.0, start, None));
+    let sim = launch(&world(200.0, 200.0, start, None));
     let mut node = connect(&sim);
     let base = node.description().user_variables_start();
     let mut errors = Vec::new();
@@ -272,7 +271,7 @@ fn the_largest_exported_table_fits_the_init_budget() {
     vm_errors(&mut node, &mut errors);
     let header = node.read_memory(base, offset::TABLE).unwrap();
     let table = node
-        .read_memory(base + offset::TABLE, 3 * step_program::MAX_STEPS)
+        .read_memory(base + offset::TABLE, 3 * MAX_STEPS)
         .unwrap();
     println!(
         "128-step export: {words} bytecode words of {}; then: state {}, step {}, clock {}",
@@ -283,7 +282,7 @@ fn the_largest_exported_table_fits_the_init_budget() {
     );
     assert!(errors.is_empty(), "VM errors: {errors:?}");
     // Init ran to its end: the whole table is there and the program is driving.
-    assert_eq!(table, step_program::table_words(&segments));
+    assert_eq!(table, table_words(&segments));
     assert_eq!(header[usize::from(offset::N_STEPS)], 128);
     assert_eq!(
         header[usize::from(offset::STATE)],

@@ -1,6 +1,6 @@
-//! Test support: a real, headless Aseba playground with one simulated Thymio II.
+//! A real, headless Aseba playground with one simulated Thymio II, for tests.
 //!
-//! [`Simulator::start`] writes a `.playground` world (one `thymio2` on a white ground) into a
+//! [`Playground::start`] writes a `.playground` world (one `thymio2` on a white ground) into a
 //! fresh temporary folder and starts, each under `timeout` so that nothing outlives a crashed
 //! test by long:
 //! 1. a private D-Bus session bus (`dbus-daemon --session`) on a unix socket in that folder;
@@ -10,15 +10,15 @@
 //!    on some connect/disconnect races;
 //! 3. `asebaswitch -p SWITCH 'tcp:127.0.0.1;PORT'` in front of it, because the playground
 //!    serves a single client and segfaults when clients come and go, while the switch serves
-//!    any number. Clients connect to [`Simulator::address`], the switch.
+//!    any number. Clients connect to [`Playground::address`], the switch.
 //!
-//! The ground-truth pose of the robot ([`Simulator::pose`], in cm and radians) is read over
+//! The ground-truth pose of the robot ([`Playground::pose`], in cm and radians) is read over
 //! D-Bus with `gdbus` (interface `ch.epfl.mobots.EnkiWorld` on `/world`, then the properties
 //! `x`, `y`, `angle` of `ch.epfl.mobots.EnkiPhysicalObject`), which keeps a Rust D-Bus library
 //! out of the dependencies.
 //!
 //! **Safety.** The playground always listens on `0.0.0.0` (its `tcpin:port=N` is hard-coded).
-//! [`Simulator::start`] therefore refuses to run unless the process is in a private network
+//! [`Playground::start`] therefore refuses to run unless the process is in a private network
 //! namespace whose only interface is the loopback (`/proc/self/net/dev`), and checks that the
 //! loopback is up. `scripts/sim/run-tests.sh` provides such a namespace
 //! (`unshare --net --pid --fork --kill-child --mount-proc`, then `ip link set lo up`); the PID
@@ -26,7 +26,7 @@
 //! processes are put in their own process groups and stopped by group id on `drop`: SIGTERM,
 //! then SIGKILL after a grace period; nothing is stopped by name.
 //!
-//! Ports are picked free on the loopback for every simulator, so consecutive simulators never
+//! Ports are picked free on the loopback for every playground, so consecutive playgrounds never
 //! race for a port still in TIME_WAIT.
 
 use std::cell::OnceCell;
@@ -44,7 +44,7 @@ use std::time::{Duration, Instant};
 use nix::sys::signal::{Signal, killpg};
 use nix::unistd::Pid;
 
-use crate::address::RobotAddress;
+use hpl_robot::RobotAddress;
 
 /// The playground's D-Bus service name.
 pub const DBUS_SERVICE: &str = "ch.epfl.mobots.AsebaPlayground";
@@ -52,7 +52,7 @@ pub const DBUS_SERVICE: &str = "ch.epfl.mobots.AsebaPlayground";
 /// The D-Bus interface of a physical object (properties `x`, `y`, `angle`).
 pub const DBUS_OBJECT_INTERFACE: &str = "ch.epfl.mobots.EnkiPhysicalObject";
 
-/// The tools a simulator needs on `PATH`.
+/// The tools a playground needs on `PATH`.
 pub const TOOLS: [&str; 5] = [
     "timeout",
     "dbus-daemon",
@@ -127,7 +127,7 @@ impl World {
         };
         format!(
             "<!DOCTYPE aseba-playground>\n\
-             <!-- Written by hpl-robot's simulator harness. Units: cm, radians. -->\n\
+             <!-- Written by hpl-robot-testkit. Units: cm, radians. -->\n\
              <aseba-playground>\n\
              \t<color name=\"white\" r=\"1.0\" g=\"1.0\" b=\"1.0\" />\n\
              \t<world w=\"{w}\" h=\"{h}\" color=\"white\"{texture} />\n\
@@ -139,9 +139,9 @@ impl World {
     }
 }
 
-/// How to run a simulator.
+/// How to run a playground.
 #[derive(Debug, Clone, PartialEq)]
-pub struct SimConfig {
+pub struct PlaygroundConfig {
     /// The world.
     pub world: World,
     /// Upper bound on every process's life (passed to `timeout`).
@@ -150,9 +150,9 @@ pub struct SimConfig {
     pub startup_timeout: Duration,
 }
 
-impl Default for SimConfig {
+impl Default for PlaygroundConfig {
     fn default() -> Self {
-        SimConfig {
+        PlaygroundConfig {
             world: World::default(),
             max_lifetime: Duration::from_secs(600),
             startup_timeout: Duration::from_secs(20),
@@ -160,10 +160,10 @@ impl Default for SimConfig {
     }
 }
 
-/// What can go wrong with the simulator.
+/// What can go wrong with the playground.
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
-pub enum SimError {
+pub enum PlaygroundError {
     /// The process is not in a private network namespace.
     #[error(
         "refusing to start asebaplayground (it listens on 0.0.0.0) outside a private network namespace: \
@@ -224,9 +224,9 @@ pub enum SimError {
     },
 }
 
-fn io_err(what: impl Into<String>) -> impl FnOnce(io::Error) -> SimError {
+fn io_err(what: impl Into<String>) -> impl FnOnce(io::Error) -> PlaygroundError {
     let what = what.into();
-    move |source| SimError::Io { what, source }
+    move |source| PlaygroundError::Io { what, source }
 }
 
 /// One process started under `timeout`, in its own process group.
@@ -243,10 +243,10 @@ impl Process {
         log_tail(&self.log)
     }
 
-    fn check_running(&mut self) -> Result<(), SimError> {
+    fn check_running(&mut self) -> Result<(), PlaygroundError> {
         match self.child.try_wait() {
             Ok(None) => Ok(()),
-            Ok(Some(status)) => Err(SimError::Exited {
+            Ok(Some(status)) => Err(PlaygroundError::Exited {
                 what: self.name.to_owned(),
                 status,
                 log: self.log_tail(),
@@ -287,7 +287,7 @@ impl Process {
 /// A running playground with one Thymio II behind an `asebaswitch`. See the
 /// [module docs](self). Everything is stopped and the folder removed on drop.
 #[derive(Debug)]
-pub struct Simulator {
+pub struct Playground {
     /// Processes in start order (bus, playground, switch); stopped in reverse.
     processes: Vec<Process>,
     dbus_address: String,
@@ -299,35 +299,35 @@ pub struct Simulator {
     dir: tempfile::TempDir,
 }
 
-impl Simulator {
-    /// Starts a simulator for `world` with the default limits.
+impl Playground {
+    /// Starts a playground for `world` with the default limits.
     ///
     /// # Errors
     /// As [`start_with`](Self::start_with).
-    pub fn start(world: &World) -> Result<Simulator, SimError> {
-        Simulator::start_with(&SimConfig {
+    pub fn start(world: &World) -> Result<Playground, PlaygroundError> {
+        Playground::start_with(&PlaygroundConfig {
             world: world.clone(),
-            ..SimConfig::default()
+            ..PlaygroundConfig::default()
         })
     }
 
-    /// Starts a simulator.
+    /// Starts a playground.
     ///
     /// # Errors
-    /// [`SimError::NotIsolated`] outside a private network namespace, [`SimError::LoopbackDown`],
-    /// [`SimError::MissingTool`], and [`SimError::Exited`] or [`SimError::StartTimeout`] (with
+    /// [`PlaygroundError::NotIsolated`] outside a private network namespace, [`PlaygroundError::LoopbackDown`],
+    /// [`PlaygroundError::MissingTool`], and [`PlaygroundError::Exited`] or [`PlaygroundError::StartTimeout`] (with
     /// the process's log) if a process does not come up. Whatever was started is stopped again.
-    pub fn start_with(config: &SimConfig) -> Result<Simulator, SimError> {
+    pub fn start_with(config: &PlaygroundConfig) -> Result<Playground, PlaygroundError> {
         ensure_isolated()?;
         for tool in TOOLS {
             if find_on_path(tool).is_none() {
-                return Err(SimError::MissingTool(tool.to_owned()));
+                return Err(PlaygroundError::MissingTool(tool.to_owned()));
             }
         }
         let dir = tempfile::Builder::new()
             .prefix("hpl-sim-")
             .tempdir()
-            .map_err(io_err("creating the simulator's folder"))?;
+            .map_err(io_err("creating the playground's folder"))?;
         let root = dir.path().to_owned();
         for sub in ["xdg", "home"] {
             let path = root.join(sub);
@@ -343,7 +343,7 @@ impl Simulator {
             }
         };
         let bus = root.join("bus");
-        let mut sim = Simulator {
+        let mut sim = Playground {
             processes: Vec::new(),
             dbus_address: format!("unix:path={}", bus.display()),
             playground_port,
@@ -418,7 +418,7 @@ impl Simulator {
         &self.dbus_address
     }
 
-    /// The simulator's folder (world file, logs, runtime dirs).
+    /// The playground's folder (world file, logs, runtime dirs).
     pub fn dir(&self) -> &Path {
         self.dir.path()
     }
@@ -432,8 +432,8 @@ impl Simulator {
     /// playground aborts on a VM assertion, for example).
     ///
     /// # Errors
-    /// [`SimError::Exited`] with the log of the first one that ended.
-    pub fn check_running(&mut self) -> Result<(), SimError> {
+    /// [`PlaygroundError::Exited`] with the log of the first one that ended.
+    pub fn check_running(&mut self) -> Result<(), PlaygroundError> {
         self.processes
             .iter_mut()
             .try_for_each(Process::check_running)
@@ -450,13 +450,13 @@ impl Simulator {
     /// The robot's ground-truth pose, read over D-Bus.
     ///
     /// # Errors
-    /// [`SimError::DBus`] if the playground does not answer or the answer cannot be read.
-    pub fn pose(&self) -> Result<Pose, SimError> {
+    /// [`PlaygroundError::DBus`] if the playground does not answer or the answer cannot be read.
+    pub fn pose(&self) -> Result<Pose, PlaygroundError> {
         let object = self.robot_object()?;
         let method = "org.freedesktop.DBus.Properties.GetAll";
         let out = self.gdbus(&object, method, &[DBUS_OBJECT_INTERFACE])?;
         let field = |name: &str| {
-            variant_double(&out, name).ok_or_else(|| SimError::DBus {
+            variant_double(&out, name).ok_or_else(|| PlaygroundError::DBus {
                 call: method.to_owned(),
                 detail: format!("no double {name:?} in {out:?}"),
             })
@@ -471,8 +471,8 @@ impl Simulator {
     /// Moves the robot (teleports it; its wheels keep their speeds).
     ///
     /// # Errors
-    /// [`SimError::DBus`] if the playground does not answer.
-    pub fn set_pose(&self, pose: Pose) -> Result<(), SimError> {
+    /// [`PlaygroundError::DBus`] if the playground does not answer.
+    pub fn set_pose(&self, pose: Pose) -> Result<(), PlaygroundError> {
         let object = self.robot_object()?;
         for (name, value) in [("x", pose.x), ("y", pose.y), ("angle", pose.angle)] {
             self.gdbus(
@@ -487,7 +487,7 @@ impl Simulator {
     /// The D-Bus object path of the (first) Thymio, looked up once. The playground registers
     /// its D-Bus objects around the time its port opens, so the lookup is retried for up to
     /// 5 s.
-    fn robot_object(&self) -> Result<String, SimError> {
+    fn robot_object(&self) -> Result<String, PlaygroundError> {
         if let Some(path) = self.robot_object.get() {
             return Ok(path.clone());
         }
@@ -504,7 +504,7 @@ impl Simulator {
                     std::thread::sleep(Duration::from_millis(100));
                 }
                 Ok((None, out)) => {
-                    return Err(SimError::DBus {
+                    return Err(PlaygroundError::DBus {
                         call: "PhysicalObjectsByType(\"Thymio2\")".to_owned(),
                         detail: format!("no Thymio2 in the world: {out:?}"),
                     });
@@ -513,7 +513,7 @@ impl Simulator {
             }
         };
         let out = self.gdbus("/world", "ch.epfl.mobots.EnkiWorld.PhysicalObject", &[&id])?;
-        let path = first_quoted(&out).ok_or_else(|| SimError::DBus {
+        let path = first_quoted(&out).ok_or_else(|| PlaygroundError::DBus {
             call: format!("PhysicalObject({id:?})"),
             detail: format!("no object path in {out:?}"),
         })?;
@@ -521,7 +521,7 @@ impl Simulator {
     }
 
     /// `gdbus call` on the private bus, bounded by `timeout 10`.
-    fn gdbus(&self, object: &str, method: &str, args: &[&str]) -> Result<String, SimError> {
+    fn gdbus(&self, object: &str, method: &str, args: &[&str]) -> Result<String, PlaygroundError> {
         let output = Command::new("timeout")
             .args(["10", "gdbus", "call", "--session", "--dest", DBUS_SERVICE])
             .args(["--object-path", object, "--method", method])
@@ -529,12 +529,12 @@ impl Simulator {
             .env("DBUS_SESSION_BUS_ADDRESS", &self.dbus_address)
             .stdin(Stdio::null())
             .output()
-            .map_err(|e| SimError::DBus {
+            .map_err(|e| PlaygroundError::DBus {
                 call: method.to_owned(),
                 detail: format!("cannot run gdbus: {e}"),
             })?;
         if !output.status.success() {
-            return Err(SimError::DBus {
+            return Err(PlaygroundError::DBus {
                 call: method.to_owned(),
                 detail: format!(
                     "gdbus {}: {}",
@@ -552,7 +552,7 @@ impl Simulator {
         name: &'static str,
         lifetime: Duration,
         argv: &[&str],
-    ) -> Result<(), SimError> {
+    ) -> Result<(), PlaygroundError> {
         let root = self.dir.path();
         let log = root.join(format!("{name}.log"));
         let out = File::create(&log).map_err(io_err(format!("creating {}", log.display())))?;
@@ -587,8 +587,8 @@ impl Simulator {
         name: &str,
         deadline: Instant,
         after: Duration,
-        mut ready: impl FnMut(&Simulator) -> bool,
-    ) -> Result<(), SimError> {
+        mut ready: impl FnMut(&Playground) -> bool,
+    ) -> Result<(), PlaygroundError> {
         loop {
             if ready(self) {
                 return Ok(());
@@ -597,7 +597,7 @@ impl Simulator {
                 last.check_running()?;
             }
             if Instant::now() >= deadline {
-                return Err(SimError::StartTimeout {
+                return Err(PlaygroundError::StartTimeout {
                     what: name.to_owned(),
                     after,
                     log: self.log(name).unwrap_or_default(),
@@ -608,7 +608,7 @@ impl Simulator {
     }
 }
 
-impl Drop for Simulator {
+impl Drop for Playground {
     fn drop(&mut self) {
         while let Some(mut process) = self.processes.pop() {
             process.stop();
@@ -617,7 +617,7 @@ impl Drop for Simulator {
 }
 
 /// Refuses to go on unless the only network interface is the loopback, and the loopback works.
-fn ensure_isolated() -> Result<(), SimError> {
+fn ensure_isolated() -> Result<(), PlaygroundError> {
     let dev =
         fs::read_to_string("/proc/self/net/dev").map_err(io_err("reading /proc/self/net/dev"))?;
     let interfaces: Vec<String> = dev
@@ -628,7 +628,7 @@ fn ensure_isolated() -> Result<(), SimError> {
         .filter(|name| name != "lo")
         .collect();
     if !interfaces.is_empty() {
-        return Err(SimError::NotIsolated { interfaces });
+        return Err(PlaygroundError::NotIsolated { interfaces });
     }
     let probe = || -> io::Result<()> {
         let listener = TcpListener::bind((Ipv4Addr::LOCALHOST, 0))?;
@@ -636,11 +636,11 @@ fn ensure_isolated() -> Result<(), SimError> {
         TcpStream::connect_timeout(&addr, Duration::from_secs(1))?;
         Ok(())
     };
-    probe().map_err(SimError::LoopbackDown)
+    probe().map_err(PlaygroundError::LoopbackDown)
 }
 
 /// A TCP port free on the loopback right now.
-fn free_port() -> Result<u16, SimError> {
+fn free_port() -> Result<u16, PlaygroundError> {
     TcpListener::bind(SocketAddr::from((Ipv4Addr::LOCALHOST, 0)))
         .and_then(|l| l.local_addr())
         .map(|a| a.port())
@@ -746,8 +746,8 @@ mod tests {
             .filter_map(|l| l.split_once(':'))
             .all(|(name, _)| name.trim() == "lo");
         if !only_lo {
-            let err = Simulator::start(&World::default()).unwrap_err();
-            assert!(matches!(err, SimError::NotIsolated { .. }), "{err}");
+            let err = Playground::start(&World::default()).unwrap_err();
+            assert!(matches!(err, PlaygroundError::NotIsolated { .. }), "{err}");
             assert!(err.to_string().contains("scripts/sim/run-tests.sh"));
         }
     }

@@ -1,46 +1,48 @@
-//! Helpers for the tests against the real Aseba playground (`tests/sim*.rs`): starting the
-//! simulator and connecting to it, ground-truth poses, worlds with a ground texture, and the
-//! energy the rule predicts on white ground.
-
-#![allow(dead_code)] // each test file uses a part of this module
+//! What the tests against the playground share: starting it (only where
+//! `scripts/sim/run-tests.sh` allows), connecting to it, ground-truth poses as
+//! [`motion::Pose`]s, worlds with a ground texture, and the energy the rule predicts on white
+//! ground.
 
 use std::sync::atomic::AtomicBool;
 use std::time::Duration;
 
 use hpl_core::{EnergyMeter, EnergyRule, Segment, motion};
 use hpl_robot::Node;
-use hpl_robot::sim::{self, Simulator, World};
 
+use crate::playground::{self, Playground, World};
+
+/// How long a test waits for the robot's answers.
 pub const TIMEOUT: Duration = Duration::from_secs(5);
 
 /// Starts the playground on `world`; panics unless `HPL_SIM=1` (set by
 /// `scripts/sim/run-tests.sh` inside a private network namespace).
-pub fn simulator(world: &World) -> Simulator {
+pub fn launch(world: &World) -> Playground {
     if std::env::var("HPL_SIM").as_deref() != Ok("1") {
         panic!(
             "the simulator tests need the Aseba playground inside a private network namespace: \
              run `bash scripts/sim/run-tests.sh` (it sets HPL_SIM=1)"
         );
     }
-    Simulator::start(world).unwrap_or_else(|e| panic!("cannot start the simulator: {e}"))
+    Playground::start(world).unwrap_or_else(|e| panic!("cannot start the playground: {e}"))
 }
 
-pub fn connect(sim: &Simulator) -> Node {
+/// Connects to the playground's robot through its switch; panics with the playground's log.
+pub fn connect(sim: &Playground) -> Node {
     Node::connect(&sim.address(), TIMEOUT).unwrap_or_else(|e| {
         panic!(
-            "cannot connect to the simulator: {e}\nplayground log:\n{}",
+            "cannot connect to the playground: {e}\nplayground log:\n{}",
             sim.log("asebaplayground").unwrap_or_default()
         )
     })
 }
 
 /// The ground-truth pose as the playground gives it.
-pub fn playground_pose(sim: &Simulator) -> sim::Pose {
+pub fn playground_pose(sim: &Playground) -> playground::Pose {
     sim.pose().unwrap_or_else(|e| panic!("pose: {e}"))
 }
 
 /// The ground-truth pose, as a [`motion::Pose`].
-pub fn pose(sim: &Simulator) -> motion::Pose {
+pub fn pose(sim: &Playground) -> motion::Pose {
     let p = playground_pose(sim);
     motion::Pose {
         x: p.x,
@@ -50,14 +52,15 @@ pub fn pose(sim: &Simulator) -> motion::Pose {
 }
 
 /// A [`motion::Pose`] as the playground's pose.
-pub fn sim_pose(p: motion::Pose) -> sim::Pose {
-    sim::Pose {
+pub fn sim_pose(p: motion::Pose) -> playground::Pose {
+    playground::Pose {
         x: p.x,
         y: p.y,
         angle: p.theta,
     }
 }
 
+/// A world of `width × height` cm with the robot at `start`, on `ground_png` (white if `None`).
 pub fn world(width: f64, height: f64, start: motion::Pose, ground_png: Option<Vec<u8>>) -> World {
     World {
         width,
@@ -78,7 +81,7 @@ pub fn ground(width_cm: u32, height_cm: u32, dark: impl Fn(f64, f64) -> bool) ->
     });
     let mut png = Vec::new();
     img.write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
-        .unwrap();
+        .expect("encoding a PNG into memory does not fail");
     png
 }
 

@@ -1,6 +1,6 @@
 //! `hpl calibrate` against the real Aseba playground: the calibration strip as the ground
 //! texture (the same drawing as the printed one, [`Strip::ground_png`]), the robot at the
-//! strip's start, the whole measurement through [`calibration::calibrate`].
+//! strip's start, the whole measurement through [`hpl_calibration::calibrate`].
 //!
 //! The playground's own figures (shared/reference/aseba/README.md, measured from the
 //! ground-truth pose): 0.331–0.332 mm/s per motor unit, 0.4045–0.4047 °/s per unit when
@@ -14,15 +14,12 @@
 
 use std::time::Duration;
 
+use hpl_calibration::{Calibration, CalibrationError, CalibrationOptions, Pass, Strip};
 use hpl_core::RobotProfile;
 use hpl_robot::Node;
-use hpl_robot::calibration::{
-    self, Calibration, CalibrationError, CalibrationOptions, Pass, Strip,
-};
-use hpl_robot::sim::{Pose, Simulator, World};
+use hpl_robot_testkit::{Playground, Pose, World};
 
-mod playground;
-use playground::{connect, never, simulator};
+use hpl_robot_testkit::helpers::{connect, launch, never};
 
 /// White ground around the strip, so that the arena's walls stay clear of the robot.
 const MARGIN_CM: f64 = 10.0;
@@ -84,7 +81,7 @@ fn check(c: &Calibration, what: &str) {
     assert_eq!(profile.wheel_base_cm, c.wheel_base_cm);
 }
 
-fn assert_stopped(node: &mut Node, sim: &Simulator) {
+fn assert_stopped(node: &mut Node, sim: &Playground) {
     assert_eq!(node.get_variable("motor.left.target").unwrap(), [0]);
     assert_eq!(node.get_variable("motor.right.target").unwrap(), [0]);
     let a = sim.pose().unwrap();
@@ -99,10 +96,10 @@ fn calibration_on_the_strip_measures_the_playgrounds_speed_and_turn_rate() {
     let strip = Strip::default();
     let world = strip_world(&strip, 0.0, 0.0, 0.0);
     let start = world.robot;
-    let sim = simulator(&world);
+    let sim = launch(&world);
     let mut node = connect(&sim);
     let options = CalibrationOptions::default();
-    let c = calibration::calibrate(&mut node, &strip, &options, &never(), |m| {
+    let c = hpl_calibration::calibrate(&mut node, &strip, &options, &never(), |m| {
         println!("  calibrate: {m}")
     })
     .unwrap_or_else(|e| panic!("calibration failed: {e}"));
@@ -132,14 +129,14 @@ fn a_robot_placed_a_little_off_still_calibrates() {
     // 5 mm ahead of the line, 6 mm right of the centre, turned 3° left; one round, shorter spins.
     let strip = Strip::default();
     let world = strip_world(&strip, 0.5, -0.6, 3.0);
-    let sim = simulator(&world);
+    let sim = launch(&world);
     let mut node = connect(&sim);
     let options = CalibrationOptions {
         drive_rounds: 1,
         spin_turns: 2.5,
         ..CalibrationOptions::default()
     };
-    let c = calibration::calibrate(&mut node, &strip, &options, &never(), |_| {})
+    let c = hpl_calibration::calibrate(&mut node, &strip, &options, &never(), |_| {})
         .unwrap_or_else(|e| panic!("calibration failed: {e}"));
     check(&c, "robot placed 5 mm ahead, 6 mm right, 3° left");
     let forward = &c.passes[0];
@@ -153,9 +150,9 @@ fn a_robot_placed_a_little_off_still_calibrates() {
 fn a_robot_beside_the_strip_is_told_so_and_left_stopped() {
     // 7.5 cm left of the centre line: the sensors pass above the bars.
     let strip = Strip::default();
-    let sim = simulator(&strip_world(&strip, 0.0, 7.5, 0.0));
+    let sim = launch(&strip_world(&strip, 0.0, 7.5, 0.0));
     let mut node = connect(&sim);
-    let err = calibration::calibrate(
+    let err = hpl_calibration::calibrate(
         &mut node,
         &strip,
         &CalibrationOptions::default(),
