@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
-# Runs the simulator tests of hpl-robot (crates/robot/tests/sim*.rs) and of the hpl command
-# (crates/cli/tests/sim_cli.rs) against a real, headless
-# Aseba playground. The playground listens on 0.0.0.0, so the tests run inside private network
+# Runs the simulator tests against a real, headless Aseba playground: the driver's
+# (crates/robot/tests/sim*.rs), the .aesl export's (crates/step-program/tests/sim_aesl.rs),
+# calibration's (crates/calibration/tests/sim_calibrate.rs) and the hpl command's
+# (crates/cli/tests/sim_cli.rs), with the harness of crates/robot-testkit. The playground listens on 0.0.0.0, so the tests run inside private network
 # and PID namespaces: only the loopback exists there, and every process started inside is
 # killed when the run ends (unshare --kill-child, PID namespace), whatever happens.
 #
@@ -19,9 +20,13 @@ for tool in asebaplayground asebaswitch dbus-daemon gdbus unshare ip timeout; do
   }
 done
 
+# One cargo command for all suites, the same outside (build) and inside (run, offline), so that
+# nothing is rebuilt inside the namespace.
+tests=(-p hpl-robot -p hpl-step-program -p hpl-calibration -p hpl-cli
+  --test sim --test sim_runs --test sim_aesl --test sim_calibrate --test sim_cli)
+
 echo "== building the simulator tests"
-cargo test -p hpl-robot --test sim --test sim_runs --test sim_aesl --test sim_calibrate --no-run
-cargo test -p hpl-cli --test sim_cli --no-run
+cargo test "${tests[@]}" --no-run
 
 # Root can make namespaces directly; others need a user namespace that maps them to root.
 userns=()
@@ -35,5 +40,4 @@ echo "== running the simulator tests in a private network namespace"
 timeout 600 unshare "${userns[@]}" --net --pid --fork --kill-child --mount-proc \
   bash -c "set -euo pipefail
     ip link set lo up
-    HPL_SIM=1 cargo test --offline -p hpl-robot --test sim --test sim_runs --test sim_aesl --test sim_calibrate -- --ignored --test-threads=1 --nocapture $filter
-    HPL_SIM=1 cargo test --offline -p hpl-cli --test sim_cli -- --ignored --test-threads=1 --nocapture $filter"
+    HPL_SIM=1 cargo test --offline ${tests[*]} -- --ignored --test-threads=1 --nocapture $filter"

@@ -2,7 +2,7 @@
 //!
 //! Thymios differ from robot to robot (wheel wear, tyres, motor constants, the floor), and the
 //! playground's Thymio differs from all of them. [`calibrate`] measures the two numbers of a
-//! [`RobotProfile`] that carry those differences, `mm_per_s_per_unit` and the effective
+//! [`RobotProfile`](hpl_core::RobotProfile) that carry those differences, `mm_per_s_per_unit` and the effective
 //! `wheel_base_cm`, with nothing but the robot's own ground sensors and a sheet of paper.
 //!
 //! ```no_run

@@ -108,9 +108,9 @@ pub struct Bar {
 }
 
 /// The default bars: (leading edge, width) in cm. Irregular on purpose (see the module docs):
-/// chosen by a search that minimised the worst speed error from time quantisation over step
-/// lengths of 1.2 to 3 mm (the playground at speeds 120 to 300) and 3 to 9 mm (a real Thymio's
-/// 10 Hz ground sensors), for robots that see the first 5 or 6 bars.
+/// they keep the worst speed error from time quantisation small over step lengths of 1.2 to
+/// 3 mm (the playground at speeds 120 to 300) and 3 to 9 mm (a real Thymio's 10 Hz ground
+/// sensors), for robots that see the first 5 or 6 bars.
 const DEFAULT_BARS: [(f64, f64); 7] = [
     (10.0, 1.1),
     (12.6, 1.3),

@@ -7,7 +7,7 @@
 //! with a message saying so (and `Playground::start` refuses to start outside a private
 //! namespace in any case).
 //!
-//! Each test starts its own simulator (about 0.5 s), so the tests do not depend on each other's
+//! Each test starts its own playground (about 0.5 s), so the tests do not depend on each other's
 //! robot. Motions are timed on the robot, with a bytecode program that counts the 100 Hz
 //! `motor` event, because simulated time runs at about 0.986 of wall time. Measured figures are
 //! printed (run with `--nocapture`, as the script does).
@@ -22,7 +22,7 @@ use hpl_step_program::bytecode::{Assembler, BinaryOp, Instruction::*};
 
 use hpl_robot_testkit::helpers::{connect, launch, playground_pose};
 
-/// Speed 1 on a playground Thymio is 0.332 mm/s (README: 200 → 6.636 cm/s measured).
+/// Speed 1 on a playground Thymio is 0.332 mm/s (`shared/reference/aseba/README.md`).
 const CM_PER_S_PER_UNIT: f64 = 0.0332;
 
 /// `onevent motor: ticks = ticks + 1`, plus, when `speed` is given,

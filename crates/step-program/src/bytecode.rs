@@ -729,7 +729,7 @@ pub struct Program {
 }
 
 impl Program {
-    /// The words, ready for [`Node::upload_bytecode`](crate::Node::upload_bytecode).
+    /// The words, ready for `hpl-robot`'s `Node::upload_bytecode`.
     pub fn words(&self) -> &[u16] {
         &self.words
     }

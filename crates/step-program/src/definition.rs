@@ -18,7 +18,7 @@
 //! Stopping always writes 0 to both motor targets (Aseba's Stop does not).
 //!
 //! The program comes in two forms, built from the same blocks:
-//! - **hosted** (uploaded by `hpl-robot`'s runner, assembled by [`crate::assemble`]): it idles
+//! - **hosted** (uploaded by `hpl-robot`'s runner, assembled by [`crate::assemble()`]): it idles
 //!   after `init` until the host writes a table and sets `state` to running; a host watchdog
 //!   ([`watchdog`]) stops the robot when the host stops writing it back, and a host asks for a
 //!   stop by writing `state = Stopped`, which the robot carries out on every tick, so that one

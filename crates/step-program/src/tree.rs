@@ -1,6 +1,6 @@
 //! A small language for programs on the robot: the words they read and write, expressions,
 //! statements, subroutines and event handlers. The step program is written in it once
-//! ([`crate::definition`]); [`crate::assemble`] turns it into VM bytecode and
+//! ([`crate::definition`]); [`crate::assemble()`] turns it into VM bytecode and
 //! [`crate::source`] into Aseba source text, so the two renderings cannot say different things.
 //!
 //! It holds only what the step program needs: 16-bit words, `+ - * / %`, `abs`, the six

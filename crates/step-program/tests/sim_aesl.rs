@@ -1,11 +1,11 @@
 //! Exported `.aesl` programs against the real Aseba playground: the file is compiled and
 //! loaded by Aseba's own `asebamassloader` (through the switch), runs with no host, and must
-//! end where the ideal geometry says, with the energy the rule predicts; running out of energy
-//! stops it; and the largest table fits the playground's 1000-instruction budget of the init
-//! event.
+//! end where the ideal geometry says, with the energy the rule predicts, and where the uploaded
+//! bytecode of the same steps ends in the same world; running out of energy stops it; and the
+//! largest table fits the playground's 1000-instruction budget of the init event.
 //!
-//! Like `tests/sim_runs.rs`, these are `#[ignore]`d and run by `scripts/sim/run-tests.sh`
-//! inside a private network namespace. Measured figures are printed (`--nocapture`).
+//! These are `#[ignore]`d and run by `scripts/sim/run-tests.sh` inside a private network
+//! namespace. Measured figures are printed (`--nocapture`).
 
 #![cfg(target_os = "linux")]
 
@@ -15,11 +15,12 @@ use std::time::{Duration, Instant};
 use hpl_aseba::Message;
 use hpl_core::{EnergyRule, Program, RobotProfile, Symbol, motion};
 use hpl_robot::Node;
+use hpl_robot::runner::{Outcome, RunOptions, StepRunner};
 use hpl_robot_testkit::Playground;
 use hpl_step_program::aesl;
 use hpl_step_program::{MAX_STEPS, RobotState, offset, table_words};
 
-use hpl_robot_testkit::helpers::{connect, ground, launch, pose, predicted_on_white, world};
+use hpl_robot_testkit::helpers::{connect, ground, launch, never, pose, predicted_on_white, world};
 
 /// Writes the `.aesl` file into the simulator's folder and loads it with Aseba's own
 /// `asebamassloader`, through the switch. Returns the number of bytecode words it reports.
@@ -190,6 +191,78 @@ fn an_exported_program_drives_by_itself_to_the_ideal_pose_with_the_predicted_ene
     assert_eq!(vars[circle..circle + 8], rule.circle_leds(energy));
     assert_eq!(node.get_variable("motor.left.target").unwrap(), [0]);
     assert_eq!(node.get_variable("motor.right.target").unwrap(), [0]);
+}
+
+/// The two renderings of the step program on the same steps in the same world: the uploaded
+/// bytecode, driven by the runner, and the exported file, compiled by Aseba's own compiler and
+/// running by itself. They tick the same table on the robot's clock and account energy from
+/// the same targets and readings; what differs is only where in the playground's 30 ms physics
+/// step each one starts.
+#[test]
+#[ignore = "needs the Aseba playground in a private network namespace: run scripts/sim/run-tests.sh"]
+fn the_exported_file_and_the_uploaded_bytecode_end_at_the_same_pose_and_energy() {
+    let profile = RobotProfile::default();
+    let text = "up forward_left rotate_right up rotate_left forward_right down rotate_right";
+    let program: Program = text.parse().unwrap();
+    let start = motion::Pose::new_deg(60.0, 60.0, 0.0);
+    let segments = motion::segments(&program.symbols, &profile);
+    let ticks: u32 = segments.iter().map(|s| u32::from(s.ticks)).sum();
+    let options = RunOptions::default();
+    let rule = options.rule.clone();
+    let the_world = || world(180.0, 180.0, start, None);
+
+    // The bytecode, uploaded and driven by the host.
+    let (uploaded, uploaded_energy) = {
+        let sim = launch(&the_world());
+        let mut node = connect(&sim);
+        let runner = StepRunner::upload(&mut node, options).unwrap();
+        let report = runner.run(&mut node, &segments, &never(), |_| {}).unwrap();
+        assert_eq!(report.outcome, Outcome::Finished, "{report:?}");
+        assert_eq!(u32::from(report.last.clock), ticks);
+        std::thread::sleep(Duration::from_millis(300));
+        (pose(&sim), report.last.energy)
+    };
+
+    // The exported file, loaded by asebamassloader, in a fresh playground.
+    let file = aesl::export(&segments, &rule, &program.to_string()).unwrap();
+    let sim = launch(&the_world());
+    let mut node = connect(&sim);
+    let base = node.description().user_variables_start();
+    let mut errors = Vec::new();
+    let t0 = Instant::now();
+    load(&sim, &file);
+    let bound = Duration::from_secs_f64(f64::from(ticks) / 100.0 / 0.9 + 20.0);
+    let (exported, _) = wait_until_still(&sim, &mut node, &mut errors, start, (t0, bound));
+    let vars = node.read_memory(base, offset::TABLE).unwrap();
+    let at = |o: u16| vars[usize::from(o)];
+    assert!(errors.is_empty(), "VM errors: {errors:?}");
+    assert_eq!(at(offset::STATE), RobotState::Done as i16);
+    assert_eq!(i32::from(at(offset::CLOCK)), ticks as i32);
+
+    let dist = exported.distance(&uploaded);
+    let heading = exported.heading_error_deg(&uploaded);
+    let exported_energy = at(offset::ENERGY);
+    println!(
+        "the same 8 steps uploaded and exported: uploaded ended at ({:.2}, {:.2}, {:.2}°) with \
+         energy {uploaded_energy}, exported at ({:.2}, {:.2}, {:.2}°) with energy \
+         {exported_energy}: {dist:.3} cm and {heading:.3}° apart, energy {} apart",
+        uploaded.x,
+        uploaded.y,
+        uploaded.theta_deg(),
+        exported.x,
+        exported.y,
+        exported.theta_deg(),
+        (i32::from(uploaded_energy) - i32::from(exported_energy)).abs(),
+    );
+    // A start up to two ticks apart within a physics step moves each segment's end by at most
+    // one step: a few millimetres and a few tenths of a degree over 8 segments.
+    assert!(dist < 1.0, "{dist} cm apart");
+    assert!(heading < 1.5, "{heading}° apart");
+    let used = i32::from(rule.capacity) - i32::from(uploaded_energy);
+    assert!(
+        (i32::from(uploaded_energy) - i32::from(exported_energy)).abs() <= used / 100,
+        "energy {uploaded_energy} uploaded, {exported_energy} exported"
+    );
 }
 
 #[test]
