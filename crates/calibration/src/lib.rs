@@ -2,8 +2,9 @@
 //!
 //! Thymios differ from robot to robot (wheel wear, tyres, motor constants, the floor), and the
 //! playground's Thymio differs from all of them. [`calibrate`] measures the two numbers of a
-//! [`RobotProfile`](hpl_core::RobotProfile) that carry those differences, `mm_per_s_per_unit` and the effective
-//! `wheel_base_cm`, with nothing but the robot's own ground sensors and a sheet of paper.
+//! [`RobotProfile`](hpl_core::RobotProfile) that carry those differences, `mm_per_s_per_unit`
+//! and the effective `wheel_base_cm`, with nothing but the robot's own ground sensors and a
+//! sheet of paper.
 //!
 //! ```no_run
 //! use std::sync::atomic::AtomicBool;
@@ -32,10 +33,10 @@
 //! - [`fit`]: what the edges say (pure functions): the speed of each pass, the turn rate, and
 //!   the profile they make ([`Calibration`]).
 //!
-//! **Safety.** The runs go through [`StepRunner::run`](hpl_robot::runner::StepRunner::run), which leaves the motors at 0 on every
-//! path (success, error, cancel). During calibration the energy rule keeps only its white and
-//! black readings (the edge thresholds): black costs no extra and energy drains slowly, so that
-//! a long spin never runs out.
+//! **Safety.** The runs go through [`StepRunner::run`](hpl_robot::runner::StepRunner::run),
+//! which leaves the motors at 0 on every path (success, error, cancel). During calibration the
+//! energy rule keeps only its white and black readings (the edge thresholds): black costs no
+//! extra and energy drains slowly, so that a long spin never runs out.
 
 #![deny(missing_docs)]
 

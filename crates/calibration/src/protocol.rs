@@ -1,10 +1,9 @@
-//! The measurement: the step-table runs on the robot.
-//!
+//! The measurement: six step-table runs on the robot.
 //!
 //! The robot starts with its wheel axle on the start line, facing along the strip, and executes
-//! six tables (by default) with [`StepRunner`], each timed by the robot's own 100 Hz clock
-//! and each returning the log of ground-sensor edges (light → dark and dark → light, per sensor, with the tick): the
-//! host never times anything.
+//! six tables (by default) with [`StepRunner`], each timed by the robot's own 100 Hz clock and
+//! each returning the log of ground-sensor edges (light → dark and dark → light, per sensor,
+//! with the tick): the host never times anything.
 //!
 //! 1. **Forward** at `S` (the cruise speed by default) over the bars, for a duration planned
 //!    from the prior profile so that even a robot 25 % faster than the prior stops on the paper

@@ -1,11 +1,11 @@
 //! The calibration strip's geometry: the paper, the speed bars, the turn mark, and where the
 //! robot's ground sensors pass.
 //!
-//! [`Strip`] is the one definition of the paper: [`Strip::render_png`] ([`crate::picture`]) prints
-//! it, [`Strip::ground_png`] makes the simulator's ground texture from the same drawing, and the
-//! fits read the bar positions from the same fields. The default strip is 40 × 18 cm and fits an
-//! A3 landscape page at 100 % (printers keep about 5 mm of margin, so a full 42 cm would not
-//! print). In strip coordinates `x` runs along the robot's path from the start line and `y` to
+//! [`Strip`] is the one definition of the paper: [`Strip::render_png`] ([`crate::picture`])
+//! prints it, [`Strip::ground_png`] makes the simulator's ground texture from the same drawing,
+//! and the fits read the bar positions from the same fields. The default strip is 40 × 18 cm
+//! and fits an A3 landscape page at 100 % (printers keep about 5 mm of margin, so a full 42 cm
+//! would not print). In strip coordinates `x` runs along the robot's path from the start line and `y` to
 //! the robot's left:
 //!
 //! ```text

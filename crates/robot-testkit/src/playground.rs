@@ -314,9 +314,10 @@ impl Playground {
     /// Starts a playground.
     ///
     /// # Errors
-    /// [`PlaygroundError::NotIsolated`] outside a private network namespace, [`PlaygroundError::LoopbackDown`],
-    /// [`PlaygroundError::MissingTool`], and [`PlaygroundError::Exited`] or [`PlaygroundError::StartTimeout`] (with
-    /// the process's log) if a process does not come up. Whatever was started is stopped again.
+    /// [`PlaygroundError::NotIsolated`] outside a private network namespace,
+    /// [`PlaygroundError::LoopbackDown`], [`PlaygroundError::MissingTool`], and
+    /// [`PlaygroundError::Exited`] or [`PlaygroundError::StartTimeout`] (with the process's log)
+    /// if a process does not come up. Whatever was started is stopped again.
     pub fn start_with(config: &PlaygroundConfig) -> Result<Playground, PlaygroundError> {
         ensure_isolated()?;
         for tool in TOOLS {

@@ -6,10 +6,11 @@
 //! Every handler runs well under the playground's 1000-instruction budget (about 200
 //! instructions per tick).
 //!
-//! Each statement becomes the instructions the Aseba compiler would write for it, with two
-//! choices of this crate: subroutines are written out where they are called (with their
-//! argument as a constant), and an `if` that ends a branch jumps straight to where that
-//! branch ends.
+//! Each statement becomes a fixed, short sequence of instructions: operands are pushed left to
+//! right and then combined, a condition is a branch past the code it guards, and an array
+//! write pushes the value before the index. Subroutines are written out where they are called
+//! (their argument becomes a constant), and an `if` that ends a branch jumps straight to where
+//! that branch ends.
 
 use hpl_aseba::NodeDescription;
 

@@ -25,7 +25,8 @@
 //!
 //! let program: Program = "up rotate_left up".parse().unwrap();
 //! let segments = motion::segments(&program.symbols, &RobotProfile::default());
-//! let file = hpl_step_program::aesl::export(&segments, &EnergyRule::default(), "up rotate_left up")?;
+//! let rule = EnergyRule::default();
+//! let file = hpl_step_program::aesl::export(&segments, &rule, "up rotate_left up")?;
 //! assert!(file.contains("onevent motor"));
 //! # Ok::<(), hpl_step_program::aesl::AeslError>(())
 //! ```
