@@ -13,6 +13,9 @@ pub enum CalibrationError {
     /// The options or the strip are not usable.
     #[error("invalid calibration settings: {0}")]
     Invalid(String),
+    /// The strip's picture could not be drawn.
+    #[error(transparent)]
+    Print(#[from] hpl_print::PrintError),
     /// The caller cancelled; the robot was stopped.
     #[error("calibration cancelled; the robot is stopped")]
     Cancelled,

@@ -1,11 +1,29 @@
 //! The strip's picture: [`Strip::render_png`] for the printer (true to scale, with labels, the
-//! arrow and a 10 cm scale bar) and [`Strip::ground_png`] for the simulator's ground (the same
-//! drawing without the labels). A pixel is painted when its centre lies in a shape, with the
-//! same half-open test as [`Strip::is_dark`], so the picture is dark exactly where the fits
-//! expect it.
+//! arrow and a 10 cm scale bar), drawn on `hpl-print`'s canvas, and [`Strip::ground_png`] for
+//! the simulator's ground (the same marks without the labels). A pixel is painted when its
+//! centre lies in a shape, with the same half-open test as [`Strip::is_dark`], so the picture
+//! is dark exactly where the fits expect it.
+//!
+//! The ground texture is computed pixel by pixel over an [`image::GrayImage`] rather than drawn
+//! on a [`Canvas`]: its pixels are a hair off square, so that whole pixels cover the playground's
+//! ground exactly, and a canvas has one resolution for both axes.
 
 use crate::CalibrationError;
 use crate::strip::{Rect, Strip, sensor_circle_radius_cm};
+use hpl_print::Canvas;
+use image::{GrayImage, Luma};
+
+/// Grey of the guides (outline, start line, centre line): light enough that a ground sensor
+/// reads it as white.
+const GUIDE: u8 = 150;
+/// Width of the guide lines, cm.
+const LINE_CM: f64 = 0.05;
+/// Height of the title's capital letters, cm.
+const TITLE_CAPS_CM: f64 = 0.56;
+/// Height of the instructions' capital letters, cm.
+const TEXT_CAPS_CM: f64 = 0.35;
+/// Height of the capital letters of "START", under the arrow, cm.
+const START_CAPS_CM: f64 = 0.49;
 
 impl Strip {
     /// The printable strip as a PNG at `dpi` (300 for a printer), true to scale: the image is
@@ -14,7 +32,7 @@ impl Strip {
     ///
     /// # Errors
     /// [`CalibrationError::Invalid`] for a strip that does not [`validate`](Self::validate) or a
-    /// `dpi` outside 30..=1200.
+    /// `dpi` outside 30..=1200; [`CalibrationError::Print`] for a picture too large to draw.
     pub fn render_png(&self, dpi: f64) -> Result<Vec<u8>, CalibrationError> {
         self.validate().map_err(CalibrationError::Invalid)?;
         if !(30.0..=1200.0).contains(&dpi) {
@@ -22,23 +40,26 @@ impl Strip {
                 "dpi must be within 30..=1200, not {dpi}"
             )));
         }
-        let ppc = dpi / 2.54;
         let paper = self.paper_rect();
-        let mut canvas = Canvas::new(paper, ppc, ppc);
-        self.draw(&mut canvas, true);
-        Ok(canvas.into_png(ppc))
+        let canvas = Canvas::at_dpi(paper.x1 - paper.x0, paper.y1 - paper.y0, dpi, Luma([255]))?;
+        let mut page = Page { canvas, paper };
+        for (rect, shade) in self.marks() {
+            page.fill(rect, shade);
+        }
+        self.draw_labels(&mut page);
+        Ok(page.canvas.to_png()?)
     }
 
-    /// The strip as a ground texture for the Aseba playground: the same drawing without the
-    /// labels, on white ground `margin_cm` wide all around (so that the arena's walls stay clear
-    /// of the robot), at `px_per_cm` (about 20 for the simulator's sensors). The image covers
-    /// [`ground_size_cm`](Self::ground_size_cm); the robot starts at
+    /// The strip as a ground texture for the Aseba playground: the same marks without the
+    /// labels, on white ground `margin_cm` wide all around (so that the arena's walls stay
+    /// clear of the robot), at `px_per_cm` (about 20 for the simulator's sensors). The image
+    /// covers [`ground_size_cm`](Self::ground_size_cm) in whole pixels; the robot starts at
     /// [`ground_start_cm`](Self::ground_start_cm) facing +x. Row 0 is the top (the largest y),
     /// as the playground expects.
     ///
     /// # Errors
     /// [`CalibrationError::Invalid`] for a strip that does not validate, a negative margin or a
-    /// resolution outside 2..=100 px/cm.
+    /// resolution outside 2..=100 px/cm; [`CalibrationError::Print`] for a texture too large.
     pub fn ground_png(&self, px_per_cm: f64, margin_cm: f64) -> Result<Vec<u8>, CalibrationError> {
         self.validate().map_err(CalibrationError::Invalid)?;
         if !(2.0..=100.0).contains(&px_per_cm) || !(0.0..=500.0).contains(&margin_cm) {
@@ -53,61 +74,61 @@ impl Strip {
             y0: p.y0 - margin_cm,
             y1: p.y1 + margin_cm,
         };
-        // Whole pixels that cover the area exactly (pixels a hair off square).
-        let w = ((area.x1 - area.x0) * px_per_cm).round().max(1.0);
-        let h = ((area.y1 - area.y0) * px_per_cm).round().max(1.0);
-        let mut canvas = Canvas::new(area, w / (area.x1 - area.x0), h / (area.y1 - area.y0));
-        self.draw(&mut canvas, false);
-        Ok(canvas.into_png(px_per_cm))
+        let (width_cm, height_cm) = (area.x1 - area.x0, area.y1 - area.y0);
+        hpl_print::check_size(width_cm, height_cm, px_per_cm)?;
+        // Whole pixels that cover the area exactly.
+        let w = (width_cm * px_per_cm).round().max(1.0);
+        let h = (height_cm * px_per_cm).round().max(1.0);
+        let (px_per_cm_x, px_per_cm_y) = (w / width_cm, h / height_cm);
+        let marks = self.marks();
+        let texture = GrayImage::from_fn(w as u32, h as u32, |col, row| {
+            let x = area.x0 + (f64::from(col) + 0.5) / px_per_cm_x;
+            let y = area.y1 - (f64::from(row) + 0.5) / px_per_cm_y;
+            Luma([shade_at(&marks, x, y)])
+        });
+        Ok(hpl_print::png::encode(&texture, Some(px_per_cm * 2.54))?)
     }
 
-    /// Draws the strip; `labels` adds the text, the arrow and the scale bar.
-    fn draw(&self, c: &mut Canvas, labels: bool) {
-        const GUIDE: u8 = 150;
-        const LINE: f64 = 0.05;
+    /// The marks both pictures share, in painting order (a later mark covers an earlier one):
+    /// the paper's outline, the start line and its ticks, the dashed centre line, and what the
+    /// sensors see (the turn mark and the bars).
+    fn marks(&self) -> Vec<(Rect, u8)> {
         let p = self.paper_rect();
         let r = sensor_circle_radius_cm();
+        let mut marks = Vec::new();
         // Outline of the paper, to cut along and to measure.
-        c.fill(
+        for side in [
             Rect {
-                x1: p.x0 + LINE,
+                x1: p.x0 + LINE_CM,
                 ..p
             },
-            GUIDE,
-        );
-        c.fill(
             Rect {
-                x0: p.x1 - LINE,
+                x0: p.x1 - LINE_CM,
                 ..p
             },
-            GUIDE,
-        );
-        c.fill(
             Rect {
-                y1: p.y0 + LINE,
+                y1: p.y0 + LINE_CM,
                 ..p
             },
-            GUIDE,
-        );
-        c.fill(
             Rect {
-                y0: p.y1 - LINE,
+                y0: p.y1 - LINE_CM,
                 ..p
             },
-            GUIDE,
-        );
+        ] {
+            marks.push((side, GUIDE));
+        }
         // Start line, thin grey across the strip; black ticks at its ends, beyond the spin circle.
-        c.fill(
+        marks.push((
             Rect {
-                x0: -LINE / 2.0,
-                x1: LINE / 2.0,
+                x0: -LINE_CM / 2.0,
+                x1: LINE_CM / 2.0,
                 ..p
             },
             GUIDE,
-        );
+        ));
         let tick = (p.y1 - (r + 1.3)).clamp(0.0, 0.5);
         for (y0, y1) in [(p.y1 - tick, p.y1), (p.y0, p.y0 + tick)] {
-            c.fill(
+            marks.push((
                 Rect {
                     x0: -0.1,
                     x1: 0.1,
@@ -115,36 +136,35 @@ impl Strip {
                     y1,
                 },
                 0,
-            );
+            ));
         }
         // Dashed centre line.
         let mut x = p.x0 + 0.5;
         while x < p.x1 - 0.5 {
-            c.fill(
+            marks.push((
                 Rect {
                     x0: x,
                     x1: (x + 0.6).min(p.x1 - 0.5),
-                    y0: -LINE / 2.0,
-                    y1: LINE / 2.0,
+                    y0: -LINE_CM / 2.0,
+                    y1: LINE_CM / 2.0,
                 },
                 GUIDE,
-            );
+            ));
             x += 1.0;
         }
         // What the sensors see.
-        c.fill(self.turn_mark_rect(), 0);
+        marks.push((self.turn_mark_rect(), 0));
         for i in 0..self.bars.len() {
-            c.fill(self.bar_rect(i), 0);
+            marks.push((self.bar_rect(i), 0));
         }
-        if labels {
-            self.draw_labels(c);
-        }
+        marks
     }
 
-    fn draw_labels(&self, c: &mut Canvas) {
+    /// The arrow, the text and the scale bar of the printed strip.
+    fn draw_labels(&self, page: &mut Page) {
         let p = self.paper_rect();
         // The arrow, inside the disc the sensors never visit (radius < 5 cm around the start).
-        c.fill(
+        page.fill(
             Rect {
                 x0: -3.5,
                 x1: 2.2,
@@ -153,7 +173,7 @@ impl Strip {
             },
             0,
         );
-        c.fill_where(
+        page.fill_where(
             Rect {
                 x0: 2.0,
                 x1: 4.2,
@@ -163,34 +183,32 @@ impl Strip {
             |x, y| y.abs() <= (4.2 - x) * 0.5,
             0,
         );
-        c.text(-3.5, -0.8, 0.07, "START");
+        page.text(-3.5, -0.8, START_CAPS_CM, "START");
         // Text and the scale bar, above and below the bars' band, clear of the spin circle.
         let left = self.bars[0].x_cm - 1.0;
-        let big = 0.08;
-        let small = 0.05;
         let mut y = p.y1 - 0.35;
-        c.text(left, y, big, "HPL CALIBRATION STRIP");
-        y -= 7.0 * big + 0.3;
-        c.text(
+        page.text(left, y, TITLE_CAPS_CM, "HPL CALIBRATION STRIP");
+        y -= TITLE_CAPS_CM + 0.3;
+        page.text(
             left,
             y,
-            small,
+            TEXT_CAPS_CM,
             &format!(
-                "PRINT AT 100 % (NO FIT TO PAGE): THIS STRIP IS {} X {} CM.",
+                "PRINT AT 100 % (NO FIT TO PAGE): THIS STRIP IS {} × {} CM.",
                 cm(self.length_cm()),
                 cm(self.height_cm)
             ),
         );
-        y -= 7.0 * small + 0.25;
-        c.text(
+        y -= TEXT_CAPS_CM + 0.25;
+        page.text(
             left,
             y,
-            small,
+            TEXT_CAPS_CM,
             "CHECK WITH A RULER THAT THE SCALE BAR BELOW IS 10 CM LONG.",
         );
         // Scale bar: 10 cm, a tick every centimetre.
         let top = -self.bar_length_cm / 2.0 - 0.6;
-        c.fill(
+        page.fill(
             Rect {
                 x0: left,
                 x1: left + 10.0,
@@ -202,7 +220,7 @@ impl Strip {
         for i in 0..=10 {
             let x = left + f64::from(i);
             let long = if i % 5 == 0 { 0.45 } else { 0.3 };
-            c.fill(
+            page.fill(
                 Rect {
                     x0: x - 0.02,
                     x1: x + 0.02,
@@ -212,22 +230,31 @@ impl Strip {
                 0,
             );
         }
-        c.text(left + 10.4, top + 0.05, small, "10 CM");
+        page.text(left + 10.4, top + 0.05, TEXT_CAPS_CM, "10 CM");
         let mut y = top - 0.75;
-        c.text(
+        page.text(
             left,
             y,
-            small,
+            TEXT_CAPS_CM,
             "PUT THE ROBOT'S WHEEL AXLE ON THE START LINE (LEFT), CENTRED,",
         );
-        y -= 7.0 * small + 0.25;
-        c.text(
+        y -= TEXT_CAPS_CM + 0.25;
+        page.text(
             left,
             y,
-            small,
+            TEXT_CAPS_CM,
             "FACING THE ARROW. KEEP THE BLACK MARKS UNCOVERED, THE PAPER FLAT.",
         );
     }
+}
+
+/// The shade at (x, y) cm of the marks painted in order: the last one there, or white.
+fn shade_at(marks: &[(Rect, u8)], x: f64, y: f64) -> u8 {
+    marks
+        .iter()
+        .rev()
+        .find(|(rect, _)| rect.contains(x, y))
+        .map_or(255, |&(_, shade)| shade)
 }
 
 /// A length in cm for a label: "40", or "40.5".
@@ -239,159 +266,46 @@ fn cm(v: f64) -> String {
     }
 }
 
-/// A grey image over an area of strip coordinates; a pixel is painted when its centre lies in
-/// the shape (the same half-open test as [`Strip::is_dark`]).
-struct Canvas {
-    img: image::GrayImage,
-    area: Rect,
-    ppc_x: f64,
-    ppc_y: f64,
+/// The printed page in strip coordinates: `hpl-print`'s canvas (cm from the paper's top-left
+/// corner, y down) seen from the start line, y up.
+struct Page {
+    canvas: Canvas<Luma<u8>>,
+    paper: Rect,
 }
 
-impl Canvas {
-    fn new(area: Rect, ppc_x: f64, ppc_y: f64) -> Canvas {
-        let w = ((area.x1 - area.x0) * ppc_x).round().max(1.0) as u32;
-        let h = ((area.y1 - area.y0) * ppc_y).round().max(1.0) as u32;
-        Canvas {
-            img: image::GrayImage::from_pixel(w, h, image::Luma([255])),
-            area,
-            ppc_x,
-            ppc_y,
-        }
+impl Page {
+    fn fill(&mut self, rect: Rect, shade: u8) {
+        self.fill_where(rect, |_, _| true, shade);
     }
 
-    /// The strip coordinates of the centre of pixel (column, row).
-    fn centre(&self, col: u32, row: u32) -> (f64, f64) {
-        (
-            self.area.x0 + (f64::from(col) + 0.5) / self.ppc_x,
-            self.area.y1 - (f64::from(row) + 0.5) / self.ppc_y,
-        )
+    /// Paints the pixels whose centre lies in `rect` and satisfies `inside` (both in strip
+    /// coordinates).
+    fn fill_where(&mut self, rect: Rect, inside: impl Fn(f64, f64) -> bool, shade: u8) {
+        let p = self.paper;
+        // The rectangle on the canvas, a pixel larger all round: the flip turns its half-open
+        // edges around, and the test in strip coordinates decides.
+        let pixel = 1.0 / self.canvas.px_per_cm();
+        let bounds = hpl_print::Rect {
+            x0: rect.x0 - p.x0 - pixel,
+            y0: p.y1 - rect.y1 - pixel,
+            x1: rect.x1 - p.x0 + pixel,
+            y1: p.y1 - rect.y0 + pixel,
+        };
+        self.canvas.fill_where(
+            bounds,
+            |cx, cy| {
+                let (x, y) = (p.x0 + cx, p.y1 - cy);
+                rect.contains(x, y) && inside(x, y)
+            },
+            Luma([shade]),
+        );
     }
 
-    fn fill(&mut self, rect: Rect, value: u8) {
-        self.fill_where(rect, |_, _| true, value);
-    }
-
-    /// Paints the pixels whose centre lies in `rect` and satisfies `inside`.
-    fn fill_where(&mut self, rect: Rect, inside: impl Fn(f64, f64) -> bool, value: u8) {
-        let (w, h) = self.img.dimensions();
-        let col = |x: f64| ((x - self.area.x0) * self.ppc_x).floor();
-        let row = |y: f64| ((self.area.y1 - y) * self.ppc_y).floor();
-        let c0 = (col(rect.x0) - 1.0).clamp(0.0, f64::from(w)) as u32;
-        let c1 = (col(rect.x1) + 2.0).clamp(0.0, f64::from(w)) as u32;
-        let r0 = (row(rect.y1) - 1.0).clamp(0.0, f64::from(h)) as u32;
-        let r1 = (row(rect.y0) + 2.0).clamp(0.0, f64::from(h)) as u32;
-        for r in r0..r1 {
-            for c in c0..c1 {
-                let (x, y) = self.centre(c, r);
-                if rect.contains(x, y) && inside(x, y) {
-                    self.img.put_pixel(c, r, image::Luma([value]));
-                }
-            }
-        }
-    }
-
-    /// Black text in the 5 × 7 font, `px` cm per font pixel, the top-left corner at (x, y).
-    fn text(&mut self, x: f64, y: f64, px: f64, text: &str) {
-        for (i, ch) in text.chars().enumerate() {
-            let rows = glyph(ch);
-            let gx = x + (6 * i) as f64 * px;
-            for (r, bits) in rows.iter().enumerate() {
-                for col in 0..5 {
-                    if bits & (0x10 >> col) != 0 {
-                        let x0 = gx + f64::from(col) * px;
-                        let y1 = y - r as f64 * px;
-                        self.fill(
-                            Rect {
-                                x0,
-                                x1: x0 + px,
-                                y0: y1 - px,
-                                y1,
-                            },
-                            0,
-                        );
-                    }
-                }
-            }
-        }
-    }
-
-    /// The PNG, with a `pHYs` chunk saying `ppc` pixels per centimetre.
-    fn into_png(self, ppc: f64) -> Vec<u8> {
-        let ppm = (ppc * 100.0).round() as u32;
-        let mut out = Vec::new();
-        let mut encoder = png::Encoder::new(&mut out, self.img.width(), self.img.height());
-        encoder.set_color(png::ColorType::Grayscale);
-        encoder.set_depth(png::BitDepth::Eight);
-        encoder.set_pixel_dims(Some(png::PixelDimensions {
-            xppu: ppm,
-            yppu: ppm,
-            unit: png::Unit::Meter,
-        }));
-        let mut writer = encoder
-            .write_header()
-            .expect("encoding a PNG into memory does not fail");
-        writer
-            .write_image_data(self.img.as_raw())
-            .and_then(|()| writer.finish())
-            .expect("encoding a PNG into memory does not fail");
-        out
-    }
-}
-
-/// The 5 × 7 glyph of a character (rows top to bottom, bit 4 the leftmost column); lower case
-/// prints as upper case, unknown characters as '?'.
-fn glyph(ch: char) -> [u8; 7] {
-    match ch.to_ascii_uppercase() {
-        'A' => [0x0E, 0x11, 0x11, 0x1F, 0x11, 0x11, 0x11],
-        'B' => [0x1E, 0x11, 0x11, 0x1E, 0x11, 0x11, 0x1E],
-        'C' => [0x0E, 0x11, 0x10, 0x10, 0x10, 0x11, 0x0E],
-        'D' => [0x1C, 0x12, 0x11, 0x11, 0x11, 0x12, 0x1C],
-        'E' => [0x1F, 0x10, 0x10, 0x1E, 0x10, 0x10, 0x1F],
-        'F' => [0x1F, 0x10, 0x10, 0x1E, 0x10, 0x10, 0x10],
-        'G' => [0x0E, 0x11, 0x10, 0x17, 0x11, 0x11, 0x0F],
-        'H' => [0x11, 0x11, 0x11, 0x1F, 0x11, 0x11, 0x11],
-        'I' => [0x0E, 0x04, 0x04, 0x04, 0x04, 0x04, 0x0E],
-        'J' => [0x07, 0x02, 0x02, 0x02, 0x02, 0x12, 0x0C],
-        'K' => [0x11, 0x12, 0x14, 0x18, 0x14, 0x12, 0x11],
-        'L' => [0x10, 0x10, 0x10, 0x10, 0x10, 0x10, 0x1F],
-        'M' => [0x11, 0x1B, 0x15, 0x15, 0x11, 0x11, 0x11],
-        'N' => [0x11, 0x11, 0x19, 0x15, 0x13, 0x11, 0x11],
-        'O' => [0x0E, 0x11, 0x11, 0x11, 0x11, 0x11, 0x0E],
-        'P' => [0x1E, 0x11, 0x11, 0x1E, 0x10, 0x10, 0x10],
-        'Q' => [0x0E, 0x11, 0x11, 0x11, 0x15, 0x12, 0x0D],
-        'R' => [0x1E, 0x11, 0x11, 0x1E, 0x14, 0x12, 0x11],
-        'S' => [0x0F, 0x10, 0x10, 0x0E, 0x01, 0x01, 0x1E],
-        'T' => [0x1F, 0x04, 0x04, 0x04, 0x04, 0x04, 0x04],
-        'U' => [0x11, 0x11, 0x11, 0x11, 0x11, 0x11, 0x0E],
-        'V' => [0x11, 0x11, 0x11, 0x11, 0x11, 0x0A, 0x04],
-        'W' => [0x11, 0x11, 0x11, 0x15, 0x15, 0x15, 0x0A],
-        'X' => [0x11, 0x11, 0x0A, 0x04, 0x0A, 0x11, 0x11],
-        'Y' => [0x11, 0x11, 0x11, 0x0A, 0x04, 0x04, 0x04],
-        'Z' => [0x1F, 0x01, 0x02, 0x04, 0x08, 0x10, 0x1F],
-        '0' => [0x0E, 0x11, 0x13, 0x15, 0x19, 0x11, 0x0E],
-        '1' => [0x04, 0x0C, 0x04, 0x04, 0x04, 0x04, 0x0E],
-        '2' => [0x0E, 0x11, 0x01, 0x02, 0x04, 0x08, 0x1F],
-        '3' => [0x1F, 0x02, 0x04, 0x02, 0x01, 0x11, 0x0E],
-        '4' => [0x02, 0x06, 0x0A, 0x12, 0x1F, 0x02, 0x02],
-        '5' => [0x1F, 0x10, 0x1E, 0x01, 0x01, 0x11, 0x0E],
-        '6' => [0x06, 0x08, 0x10, 0x1E, 0x11, 0x11, 0x0E],
-        '7' => [0x1F, 0x01, 0x02, 0x04, 0x08, 0x08, 0x08],
-        '8' => [0x0E, 0x11, 0x11, 0x0E, 0x11, 0x11, 0x0E],
-        '9' => [0x0E, 0x11, 0x11, 0x0F, 0x01, 0x02, 0x0C],
-        ' ' => [0; 7],
-        '.' => [0, 0, 0, 0, 0, 0x0C, 0x0C],
-        ',' => [0, 0, 0, 0, 0x0C, 0x04, 0x08],
-        '%' => [0x18, 0x19, 0x02, 0x04, 0x08, 0x13, 0x03],
-        '-' => [0, 0, 0, 0x1F, 0, 0, 0],
-        ':' => [0, 0x0C, 0x0C, 0, 0x0C, 0x0C, 0],
-        '/' => [0, 0x01, 0x02, 0x04, 0x08, 0x10, 0],
-        '\'' => [0x0C, 0x04, 0x08, 0, 0, 0, 0],
-        '(' => [0x02, 0x04, 0x08, 0x08, 0x08, 0x04, 0x02],
-        ')' => [0x08, 0x04, 0x02, 0x02, 0x02, 0x04, 0x08],
-        '+' => [0, 0x04, 0x04, 0x1F, 0x04, 0x04, 0],
-        '=' => [0, 0, 0x1F, 0, 0x1F, 0, 0],
-        _ => [0x0E, 0x11, 0x01, 0x02, 0x04, 0, 0x04],
+    /// Black text, its capitals `cap_height_cm` tall with their top-left corner at (x, y).
+    fn text(&mut self, x: f64, y: f64, cap_height_cm: f64, text: &str) {
+        let p = self.paper;
+        self.canvas
+            .text_caps((x - p.x0, p.y1 - y), cap_height_cm, text, Luma([0]));
     }
 }
 
@@ -442,6 +356,40 @@ mod tests {
         assert_eq!(px(0.0, 7.3), 0);
         assert_eq!(px(12.0, 2.0), 255);
         assert_eq!(px(0.0, -3.0), 150);
+    }
+
+    #[test]
+    fn the_labels_are_set_at_their_size_where_they_belong() {
+        let s = Strip::default();
+        let ppc: f64 = 300.0 / 2.54;
+        let img = decode(&s.render_png(300.0).unwrap());
+        // The title's ink, in the band above the first line of instructions.
+        let (mut cols, mut rows) = (Vec::new(), Vec::new());
+        for (c, r, px) in img.enumerate_pixels() {
+            let x = (f64::from(c) + 0.5) / ppc - s.behind_cm;
+            let y = s.height_cm / 2.0 - (f64::from(r) + 0.5) / ppc;
+            if px.0[0] < 128 && (7.9..8.8).contains(&y) && (8.0..30.0).contains(&x) {
+                cols.push(x);
+                rows.push(y);
+            }
+        }
+        let min = |v: &[f64]| v.iter().copied().fold(f64::INFINITY, f64::min);
+        let max = |v: &[f64]| v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let (top, height) = (max(&rows), max(&rows) - min(&rows));
+        assert!(
+            (top - 8.65).abs() < 0.03,
+            "the title's capitals start at {top:.3} cm"
+        );
+        assert!(
+            (height - TITLE_CAPS_CM).abs() < 0.03,
+            "they are {height:.3} cm tall"
+        );
+        // "HPL CALIBRATION STRIP": 21 characters from the bars' left, about 10 cm.
+        let (left, right) = (min(&cols), max(&cols));
+        assert!(
+            (left - 9.0).abs() < 0.1 && (18.0..20.0).contains(&right),
+            "{left}..{right}"
+        );
     }
 
     /// Where the sensors can pass (the drive's band, the spin ring), the print is black exactly

@@ -26,7 +26,7 @@
 //!    directions averages out a robot that turns one way faster than the other, and separate
 //!    runs give each direction the whole 32-entry edge log.
 //!
-//! # The fits
+//! What the edge logs say is worked out in [`crate::fit`].
 
 use std::fmt;
 use std::sync::atomic::{AtomicBool, Ordering};

@@ -5,8 +5,8 @@
 //! prints it, [`Strip::ground_png`] makes the simulator's ground texture from the same drawing,
 //! and the fits read the bar positions from the same fields. The default strip is 40 × 18 cm
 //! and fits an A3 landscape page at 100 % (printers keep about 5 mm of margin, so a full 42 cm
-//! would not print). In strip coordinates `x` runs along the robot's path from the start line and `y` to
-//! the robot's left:
+//! would not print). In strip coordinates `x` runs along the robot's path from the start line
+//! and `y` to the robot's left:
 //!
 //! ```text
 //!  y  -9       0 start line      10                              28.1    31  x
@@ -38,6 +38,7 @@
 //!   printer did not scale the page (a uniformly scaled strip would bias the speed by the same
 //!   factor, which no measurement on the robot can detect). Black ink only appears where no
 //!   sensor passes; the grey lines are 0.5 mm thin, far below what a ground sensor's footprint
+//!   (about 1 cm) sees as dark. Both are tested on the rendered image.
 
 /// How far ahead of the wheel axle the Thymio's ground sensors are, in cm (Enki's model,
 /// `Thymio2.cpp`).
@@ -362,5 +363,14 @@ mod tests {
             Err(CalibrationError::Invalid(_))
         ));
         assert!(Strip::default().render_png(5.0).is_err());
+        // 10 m of strip at 100 px/cm is more than a picture may be.
+        let too_large = Strip {
+            ahead_cm: 1000.0,
+            ..Strip::default()
+        };
+        assert!(matches!(
+            too_large.ground_png(100.0, 0.0),
+            Err(CalibrationError::Print(_))
+        ));
     }
 }

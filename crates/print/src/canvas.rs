@@ -4,6 +4,7 @@
 //! Points are placed on the pixel grid as `(cm × px/cm)` in `f32` (lines) or rounded to whole
 //! pixels (circles, text); filled shapes paint every pixel whose centre lies inside them.
 
+use crate::font::capitals;
 use crate::{PrintError, PrintPixel, check_size, font};
 use ab_glyph::{Font, ScaleFont};
 use image::ImageBuffer;
@@ -216,6 +217,20 @@ impl<P: PrintPixel> Canvas<P> {
     pub fn text(&mut self, top_left: (f64, f64), size_cm: f64, text: &str, colour: P) {
         let (x, y) = self.pixel(top_left);
         self.text_px(x, y, self.px(size_cm), text, colour);
+    }
+
+    /// Text sized and placed by its capital letters, on one line: capitals `cap_height_cm`
+    /// tall with their top at `top_left`, as a label is laid out on paper (the font's own
+    /// space above the capitals left out).
+    pub fn text_caps(&mut self, top_left: (f64, f64), cap_height_cm: f64, text: &str, colour: P) {
+        let (top, height) = capitals();
+        let size_cm = cap_height_cm / height;
+        self.text(
+            (top_left.0, top_left.1 - top * size_cm),
+            size_cm,
+            text,
+            colour,
+        );
     }
 
     /// Text of `size_cm` standing on `bottom_left`: its em box ends there.
@@ -510,6 +525,24 @@ mod tests {
             y0 >= 40 && y1 < 60,
             "{y0}..{y1}: the text stands on y = 3 cm"
         );
+    }
+
+    #[test]
+    fn capitals_are_drawn_at_their_height_from_their_top() {
+        let mut c = blank(10.0, 4.0, 50.0);
+        c.text_caps((1.0, 1.0), 1.0, "HELL", BLACK);
+        let ink = dark(c.image());
+        let (y0, y1) = (
+            ink.iter().map(|p| p.1).min().unwrap(),
+            ink.iter().map(|p| p.1).max().unwrap(),
+        );
+        // Rows 50 to 99 at 50 px/cm, give or take the rounding of a pixel.
+        assert!(
+            (49..=51).contains(&y0) && (98..=100).contains(&y1),
+            "{y0}..{y1}"
+        );
+        let x0 = ink.iter().map(|p| p.0).min().unwrap();
+        assert!((50..60).contains(&x0), "{x0}");
     }
 
     #[test]
