@@ -1,296 +1,264 @@
-//! Per-card glyph extraction at pixel resolution.
+//! Reading a photo of cards: each card the layout found is redone at pixel resolution, and
+//! gives at most one glyph.
 //!
 //! The layout finds cards as block regions; a block-level interior (the region eroded by one
 //! block, itself already short of the edge blocks) loses two blocks per side, which on a small
-//! card clipped the glyph. Here each card is redone at pixel level:
+//! card clips the glyph. So each card is redone at pixel level:
 //!
-//! 1. **Card pixels**: within the card's region dilated by one block, pixels brighter than the
-//!    midpoint between the table level and the card level; the component of those overlapping
-//!    the region most, holes filled (the ink on the card is a hole of its bright paper), eroded
-//!    by `max(2, 2.5·u)` px so the card's anti-aliased edge and the table never count as ink.
-//!    Before that, the bright pixels are closed (a square of `max(2, 1.5·u)` px radius): the
-//!    grid of a squared card, when darker than the midpoint, cut the card into cells, one of
-//!    which was taken for the card, and the glyph was lost (seeds 6 and 7: card symbols missed
-//!    124 → 111 and 70 → 64, cards read exactly 47 → 49 and 52 → 53 of 97 and 96).
-//!    A card less than 20 levels brighter than the table (a pastel card on a tablecloth's
-//!    white checks) is taken as its block region instead, which the layout has already cut
-//!    free of the table.
-//!    Bright table bits that join the card through the one-block ring (white checks of a
-//!    tablecloth) are cut off by an opening with a square of ¾ block radius. Then the card is
-//!    its convex hull: a stroke running into the card's edge opened the glyph to the outside,
-//!    and the hole filling took the glyph and the paper inside a loop for table (seeds 6 and 7:
-//!    cards read exactly 53 → 56 and 57 → 64, card symbols missed 83 → 77 and 51 → 40).
-//! 2. **Per-card binarisation** of the strength blurred over 3×3 (`preprocess::blur121`): the
-//!    hysteresis thresholds come from the histogram of the card's own pixels (a gridded card
-//!    next to a plain one no longer raises the plain card's thresholds, and a faint pencil card
-//!    keeps its strokes). A card that gives only specks is binarised again with the paper's
-//!    noise measured on the clean side of its histogram, and if still blank, once more at
-//!    [`LAST_TRY_SHARE`] of its first thresholds: the grid of a densely squared card can hold
-//!    both thresholds above a pencil glyph.
-//! 3. **Rulings** of a squared or lined card are removed: thin (≤ `max(3, 2.5·u)` px) lines
+//! 1. **Card pixels** ([`card_mask`]): within the card's region dilated by one block, pixels
+//!    brighter than the midpoint between the table level and the card level; the 4-connected
+//!    piece of those overlapping the region most, holes filled (the ink on the card is a hole
+//!    of its bright paper), eroded by `max(2, 2.5·u)` px so the card's anti-aliased edge and
+//!    the table never count as ink. Before that, the bright pixels are closed (a square of
+//!    `max(2, 1.5·u)` px radius): the grid of a squared card, when darker than the midpoint,
+//!    would cut the card into cells, one of which would be taken for the card. A card less than
+//!    20 levels brighter than the table (a pastel card on a tablecloth's white checks) is taken
+//!    as its block region instead, which the layout has already cut free of the table. Bright
+//!    table bits that join the card through the one-block ring (white checks of a tablecloth)
+//!    are cut off by an opening with a square of ¾ block radius. Then the card is its convex
+//!    hull: a stroke running into the card's edge opens the glyph to the outside, and the hole
+//!    filling would take the glyph and the paper inside a loop for table.
+//! 2. **Per-card binarisation** ([`binarise_card`]) of the strength blurred over 3×3
+//!    (`filters::binomial`): the hysteresis thresholds come from the histogram of the card's
+//!    own pixels (a gridded card next to a plain one does not raise the plain card's
+//!    thresholds, and a faint pencil card keeps its strokes). A card that gives only specks is
+//!    binarised again with the paper's noise measured on the clean side of its histogram, and if
+//!    still blank, once more at [`LAST_TRY_SHARE`] of its first thresholds: the grid of a densely
+//!    squared card can hold both thresholds above a pencil glyph.
+//! 3. **Rulings** of a squared or lined card are removed: thin (≤ `max(5, 5·u)` px) lines
 //!    across ≥ 60 % of the card, and only where at least 3 parallel ones are found (a single
 //!    long straight line is the arrow's shaft).
-//! 4. Components: specks dropped, and ink lying mostly within one block of the card's outline
-//!    (its edge, or table showing at it) dropped; the rest grouped by gaps (as on crops), and the group with
-//!    the most ink is the card's glyph. No "long thin" rule: the pixel mask keeps the card's
-//!    edge out, and a pencil shaft is long and thin.
+//! 4. **The glyph** ([`glyph_on_card`]): specks dropped, and ink lying mostly within one block
+//!    of the card's outline (its edge, or table showing at it) dropped; the rest grouped by gaps
+//!    (as on crops), and the group with the most ink is the card's glyph. No "long thin" rule:
+//!    the pixel mask keeps the card's edge out, and a pencil shaft is long and thin.
 
-use crate::extrema::{Extreme, running_extreme};
+use crate::analyse::{FirstLook, found_page};
+use crate::filters::binomial::blur121;
+use crate::filters::components::{Labels, label};
+use crate::filters::extrema::{max_filter, min_filter};
+use crate::filters::flood::{fill_holes, label4};
+use crate::filters::hysteresis::hysteresis;
+use crate::filters::morphology::{close3_in_place, dilate3, erode_square, open_square};
 use crate::layout::Card;
-use crate::{components, preprocess, rulings, segment};
-use hpl_core::BBox;
+use crate::page::Page;
+use crate::plane::Plane;
+use crate::preprocess::binarise::{RELAXED_FLOORS, thresholds, thresholds_clean_side};
+use crate::rulings::remove_rulings_with;
+use crate::segment::{Group, merge_groups, on_outline};
+use hpl_core::{BBox, LayoutMode};
 use image::{GrayImage, RgbImage};
 use imageproc::drawing::draw_polygon_mut;
 use imageproc::geometry::convex_hull;
 use imageproc::point::Point;
 
+/// Share of a card's first thresholds used for the last binarisation of a card that gives no
+/// glyph (see docs/notes-vision.md for how it was chosen).
+pub(crate) const LAST_TRY_SHARE: f64 = 0.6;
+
+/// Largest share of a card's pixels the last try may ink: on a blank card with paper grain and
+/// JPEG noise the lowered thresholds ink most of it (about four fifths), where a glyph with the
+/// card's grid inks well under half.
+pub(crate) const LAST_TRY_MAX_INK: f64 = 0.5;
+
+/// Reads the cards of a photo: each card's glyph, in reading order of the cards.
+pub(crate) fn read_cards(rgb: &RgbImage, look: &FirstLook) -> Page {
+    let (w, h) = (rgb.width() as usize, rgb.height() as usize);
+    let mut ink = Plane::new(w, h, 0u8);
+    let mut rejected = Vec::new();
+    let mut found = Vec::new();
+    for card in &look.layout.cards {
+        let strength = &look.strength.strength;
+        let Some(cg) = card_glyph(rgb, strength, card, look.strength.blocks.block, look.unit)
+        else {
+            continue;
+        };
+        let (cx, cy) = (cg.crop.x0 as usize, cg.crop.y0 as usize);
+        for (y, row) in cg.ink.rows().enumerate() {
+            for (o, &v) in ink.row_mut(cy + y)[cx..].iter_mut().zip(row) {
+                if v != 0 {
+                    *o = 1;
+                }
+            }
+        }
+        rejected.extend(cg.rejected.iter().copied());
+        found.push((card.bbox, cg.bbox, cg.mask));
+    }
+    found_page(LayoutMode::Cards, found, &ink, rejected)
+}
+
 /// The glyph of one card.
-pub struct CardGlyph {
+pub(crate) struct CardGlyph {
     /// Working-image box of the glyph's ink.
     pub bbox: BBox,
     /// Tight mask (255 = ink).
     pub mask: GrayImage,
     /// Rejected marks (working-image boxes).
     pub rejected: Vec<BBox>,
-    /// The card's binarised ink (crop at `crop`).
-    pub ink: Vec<u8>,
+    /// The glyph's ink over the card's crop (1 = ink).
+    pub ink: Plane<u8>,
     /// The crop (working-image box) that `ink` covers.
     pub crop: BBox,
 }
 
-/// Extracts the glyph of `card`; `None` when the card holds no ink.
-pub fn card_glyph(
+/// Extracts the glyph of `card` (its maps in blocks of `block` px) from the photo and its ink
+/// strength; `None` when the card holds no ink. `unit` is the photo's long side / 1600.
+pub(crate) fn card_glyph(
     rgb: &RgbImage,
-    strength: &[u8],
+    strength: &Plane<u8>,
     card: &Card,
     block: usize,
-    bw: usize,
-    bh: usize,
     unit: f64,
 ) -> Option<CardGlyph> {
-    let (w, h) = (rgb.width() as usize, rgb.height() as usize);
-    // Region dilated by one block (8-neighbourhood).
-    let mut dil = vec![0u8; bw * bh];
-    for y in 0..bh {
-        for x in 0..bw {
-            if card.region[y * bw + x] == 0 {
-                continue;
-            }
-            for yy in y.saturating_sub(1)..=(y + 1).min(bh - 1) {
-                for xx in x.saturating_sub(1)..=(x + 1).min(bw - 1) {
-                    dil[yy * bw + xx] = 1;
-                }
-            }
-        }
-    }
-    let (mut bx0, mut by0, mut bx1, mut by1) = (usize::MAX, usize::MAX, 0, 0);
-    for y in 0..bh {
-        for x in 0..bw {
-            if dil[y * bw + x] != 0 {
-                bx0 = bx0.min(x);
-                by0 = by0.min(y);
-                bx1 = bx1.max(x + 1);
-                by1 = by1.max(y + 1);
-            }
-        }
-    }
-    if bx0 == usize::MAX {
-        return None;
-    }
+    let near = dilate3(&card.region);
+    let crop = card_crop(&near, block, rgb)?;
+    let mask = card_mask(rgb, card, &near, crop, block, unit)?;
+    let (x0, y0) = (crop.x0 as usize, crop.y0 as usize);
+    let st = blur121(&strength.crop(x0, y0, crop.width() as usize, crop.height() as usize));
+    let ink = binarise_card(&st, &mask, unit)?;
+    glyph_on_card(&ink, &mask, block, unit, crop)
+}
+
+/// The working-image box of the blocks set in `near` (the card's region dilated by one block),
+/// clipped to the photo; `None` when it is smaller than 4 px either way.
+fn card_crop(near: &Plane<u8>, block: usize, rgb: &RgbImage) -> Option<BBox> {
+    let (bx0, by0, bx1, by1) = near.bounds(|&v| v != 0)?;
     let (x0, y0) = (bx0 * block, by0 * block);
-    let (x1, y1) = ((bx1 * block).min(w), (by1 * block).min(h));
-    let (cw, ch) = (x1 - x0, y1 - y0);
-    if cw < 4 || ch < 4 {
+    let x1 = (bx1 * block).min(rgb.width() as usize);
+    let y1 = (by1 * block).min(rgb.height() as usize);
+    if x1 - x0 < 4 || y1 - y0 < 4 {
         return None;
     }
-    // 1. Card pixels. A card hardly brighter than the table (a pastel card on white checks)
-    // cannot be told from it pixel by pixel: its block region stands for it.
-    let t = card.table + 0.5 * (card.level - card.table);
-    let clear = card.level - card.table >= 20.0;
-    let data = rgb.as_raw();
-    let mut bright = vec![0u8; cw * ch];
-    let mut core = vec![false; cw * ch];
-    for y in 0..ch {
-        let gy = y0 + y;
-        for x in 0..cw {
-            let gx = x0 + x;
-            let bi = (gy / block) * bw + gx / block;
-            if dil[bi] == 0 {
-                continue;
-            }
-            let p = &data[(gy * w + gx) * 3..(gy * w + gx) * 3 + 3];
-            let l = (p[0] as f64 + 2.0 * p[1] as f64 + p[2] as f64) / 4.0;
-            if (clear && l >= t) || (!clear && card.region[bi] != 0) {
-                bright[y * cw + x] = 1;
-            }
-            core[y * cw + x] = card.region[bi] != 0;
-        }
-    }
-    // Rulings and grid lines printed on the card, and its ink, are darker than the midpoint and
-    // would cut the bright area into cells (on a squared card the component below was one
-    // square of the grid, and the glyph was lost). A closing bridges dark lines up to
-    // `2·bridge` px wide without moving the card's outline.
-    if clear {
-        let bridge = (1.5 * unit).round().max(2.0) as usize;
-        let grown = running_extreme(&bright, cw, ch, bridge, Extreme::Max);
-        let closed = running_extreme(&grown, cw, ch, bridge, Extreme::Min);
-        for (i, (b, c)) in bright.iter_mut().zip(closed).enumerate() {
-            let (gx, gy) = (x0 + i % cw, y0 + i / cw);
-            *b = c & dil[(gy / block) * bw + gx / block];
-        }
-    }
-    // The bright 4-component overlapping the region most.
-    let mut comp = vec![0u32; cw * ch];
-    let mut best = (0u32, 0usize);
-    let mut next = 1u32;
-    let mut stack = Vec::new();
-    for start in 0..cw * ch {
-        if bright[start] == 0 || comp[start] != 0 {
-            continue;
-        }
-        let id = next;
-        next += 1;
-        comp[start] = id;
-        stack.push(start);
-        let mut overlap = 0usize;
-        while let Some(i) = stack.pop() {
-            overlap += core[i] as usize;
-            let (x, y) = (i % cw, i / cw);
-            let mut push = |j: usize| {
-                if bright[j] != 0 && comp[j] == 0 {
-                    comp[j] = id;
-                    stack.push(j);
-                }
-            };
-            if x > 0 {
-                push(i - 1);
-            }
-            if x + 1 < cw {
-                push(i + 1);
-            }
-            if y > 0 {
-                push(i - cw);
-            }
-            if y + 1 < ch {
-                push(i + cw);
-            }
-        }
-        if overlap > best.1 {
-            best = (id, overlap);
-        }
-    }
-    if best.0 == 0 {
-        return None;
-    }
-    // Fill holes: what the crop border cannot reach through non-card pixels.
-    let mut outside = vec![false; cw * ch];
-    for x in 0..cw {
-        stack.push(x);
-        stack.push((ch - 1) * cw + x);
-    }
-    for y in 0..ch {
-        stack.push(y * cw);
-        stack.push(y * cw + cw - 1);
-    }
-    while let Some(i) = stack.pop() {
-        if outside[i] || comp[i] == best.0 {
-            continue;
-        }
-        outside[i] = true;
-        let (x, y) = (i % cw, i / cw);
-        if x > 0 {
-            stack.push(i - 1);
-        }
-        if x + 1 < cw {
-            stack.push(i + 1);
-        }
-        if y > 0 {
-            stack.push(i - cw);
-        }
-        if y + 1 < ch {
-            stack.push(i + cw);
-        }
-    }
-    let mut mask: Vec<u8> = outside.iter().map(|&o| (!o) as u8).collect();
+    Some(BBox::new(x0 as u32, y0 as u32, x1 as u32, y1 as u32))
+}
+
+/// Step 1: the card's own pixels within `crop` (1 = card), short of its edge (see the module
+/// docs); `None` when no bright piece overlaps the card's region.
+fn card_mask(
+    rgb: &RgbImage,
+    card: &Card,
+    near: &Plane<u8>,
+    crop: BBox,
+    block: usize,
+    unit: f64,
+) -> Option<Plane<u8>> {
+    let (bright, core) = bright_pixels(rgb, card, near, crop, block, unit);
+    let piece = best_overlap(&bright, &core)?;
+    let mut mask = fill_holes(&piece);
     // Bright bits of the table just outside the card (white checks of a tablecloth) may join
     // the card through the one-block ring; an opening of the filled card by a square wider
     // than that ring cuts them off, and the largest piece left is the card.
-    preprocess::open_square(&mut mask, cw, ch, (block * 3).div_ceil(4));
-    let mut mask = largest_component(&mask, cw, ch);
+    open_square(&mut mask, (block * 3).div_ceil(4));
+    let mut mask = largest_component(&mask);
     // A card is a (rotated) rectangle. A stroke that runs into the card's edge opens the glyph
     // to the outside, and the hole filling above then takes the glyph, and the paper it
-    // encloses, for table (seed 6, page 179: a felt-tip loop whose tail touches the edge kept 81
-    // ink pixels). The card's convex hull puts them back.
-    fill_convex_hull(&mut mask, cw, ch);
+    // encloses, for table; the card's convex hull puts them back.
+    fill_convex_hull(&mut mask);
+    // Eroded so that the card's anti-aliased edge never counts as ink (and to nothing within
+    // that distance of the crop's border).
     let r = (2.5 * unit).round().max(2.0) as usize;
-    for _ in 0..r {
-        mask = preprocess::erode3(&mask, cw, ch);
-    }
-    // Erosion at the crop border: the clamped window keeps border pixels; clear them.
+    Some(erode_square(&mask, r))
+}
+
+/// The crop's bright pixels (brighter than the midpoint between the table and the card), and
+/// its pixels in the card's block region (`core`). A card hardly brighter than the table (a
+/// pastel card on white checks) cannot be told from it pixel by pixel: its block region stands
+/// for its bright pixels.
+fn bright_pixels(
+    rgb: &RgbImage,
+    card: &Card,
+    near: &Plane<u8>,
+    crop: BBox,
+    block: usize,
+    unit: f64,
+) -> (Plane<u8>, Plane<bool>) {
+    let (x0, y0) = (crop.x0 as usize, crop.y0 as usize);
+    let (cw, ch) = (crop.width() as usize, crop.height() as usize);
+    let t = card.table + 0.5 * (card.level - card.table);
+    let clear = card.level - card.table >= 20.0;
+    let block_of = |x: usize, y: usize| ((x0 + x) / block, (y0 + y) / block);
+    let mut bright = Plane::new(cw, ch, 0u8);
+    let mut core = Plane::new(cw, ch, false);
     for y in 0..ch {
         for x in 0..cw {
-            if x < r || y < r || x + r >= cw || y + r >= ch {
-                mask[y * cw + x] = 0;
+            let b = block_of(x, y);
+            if near[b] == 0 {
+                continue;
             }
+            let p = rgb.get_pixel((x0 + x) as u32, (y0 + y) as u32).0;
+            let l = (p[0] as f64 + 2.0 * p[1] as f64 + p[2] as f64) / 4.0;
+            let in_region = card.region[b] != 0;
+            if (clear && l >= t) || (!clear && in_region) {
+                bright[(x, y)] = 1;
+            }
+            core[(x, y)] = in_region;
         }
     }
-    // 2. Per-card binarisation.
-    let mut st = vec![0u8; cw * ch];
-    for y in 0..ch {
-        st[y * cw..(y + 1) * cw].copy_from_slice(&strength[(y0 + y) * w + x0..][..cw]);
+    // Rulings and grid lines printed on the card, and its ink, are darker than the midpoint and
+    // would cut the bright area into cells. A closing bridges dark lines up to `2·bridge` px
+    // wide without moving the card's outline.
+    if clear {
+        let bridge = (1.5 * unit).round().max(2.0) as usize;
+        let closed = min_filter(&max_filter(&bright, bridge), bridge);
+        bright = Plane::from_fn(cw, ch, |x, y| closed[(x, y)] & near[block_of(x, y)]);
     }
-    // The strength is blurred over 3×3 before binarising (grain and JPEG noise broke faint
-    // strokes; on 2 × 200 synthetic photos, seeds 7 and 6, cards read exactly 52 → 52 of 96
-    // and 40 → 47 of 97).
-    let st = preprocess::blur121(&st, cw, ch);
+    (bright, core)
+}
+
+/// The 4-connected piece of `bright` overlapping `core` most (the first of equals), as a mask;
+/// `None` when none overlaps it.
+fn best_overlap(bright: &Plane<u8>, core: &Plane<bool>) -> Option<Plane<u8>> {
+    let (labels, count) = label4(bright);
+    let mut overlap = vec![0usize; count as usize + 1];
+    for (&l, &c) in labels.as_slice().iter().zip(core.as_slice()) {
+        overlap[l as usize] += usize::from(c);
+    }
+    let mut best = (0u32, 0usize);
+    for (l, &o) in overlap.iter().enumerate().skip(1) {
+        if o > best.1 {
+            best = (l as u32, o);
+        }
+    }
+    (best.0 != 0).then(|| labels.map(|&l| u8::from(l == best.0)))
+}
+
+/// Steps 2 and 3: the card's ink (1 = ink) from its blurred strength `st` over the card's
+/// `mask`, rulings removed; thresholds from the card's own histogram, lowered when they leave
+/// the card blank (see the module docs). `None` when the mask holds no pixel.
+fn binarise_card(st: &Plane<u8>, mask: &Plane<u8>, unit: f64) -> Option<Plane<u8>> {
     let mut hist = [0u32; 256];
-    for (v, &m) in st.iter().zip(&mask) {
+    for (&v, &m) in st.as_slice().iter().zip(mask.as_slice()) {
         if m != 0 {
-            hist[*v as usize] += 1;
+            hist[v as usize] += 1;
         }
     }
     if hist.iter().all(|&c| c == 0) {
         return None;
     }
-    // 3. Rulings of a squared or lined card (after binarising, below).
-    let (mut mx0, mut my0, mut mx1, mut my1) = (cw, ch, 0, 0);
-    for y in 0..ch {
-        for x in 0..cw {
-            if mask[y * cw + x] != 0 {
-                mx0 = mx0.min(x);
-                my0 = my0.min(y);
-                mx1 = mx1.max(x + 1);
-                my1 = my1.max(y + 1);
-            }
-        }
-    }
-    if mx1 <= mx0 {
-        return None;
-    }
+    let (mx0, my0, mx1, my1) = mask.bounds(|&m| m != 0)?;
     let thin = (5.0 * unit).round().max(5.0) as usize;
-    let binarise = |(low, high): (u8, u8)| -> Vec<u8> {
-        let ink = preprocess::hysteresis(&st, cw, ch, low, high);
-        let mut ink = ink;
-        preprocess::close3_in_place(&mut ink, &mut vec![0u8; cw * ch], cw, ch);
-        for (v, &m) in ink.iter_mut().zip(&mask) {
+    let binarise = |(low, high): (u8, u8)| -> Plane<u8> {
+        let mut ink = hysteresis(st, low, high);
+        let (w, h) = st.dimensions();
+        close3_in_place(&mut ink, &mut Plane::new(w, h, 0));
+        for (v, &m) in ink.as_mut_slice().iter_mut().zip(mask.as_slice()) {
             if m == 0 {
                 *v = 0;
             }
         }
-        rulings::remove_rulings_with(&mut ink, cw, ch, (mx1 - mx0, my1 - my0), 0.6, thin, 3);
+        remove_rulings_with(&mut ink, (mx1 - mx0, my1 - my0), 0.6, thin, 3);
         ink
     };
-    let speck = (10.0 * unit * unit).max(3.0);
+    let speck = speck_area(unit);
     let total = hist.iter().map(|&c| c as u64).sum::<u64>();
-    let first = preprocess::thresholds(&hist, total, preprocess::RELAXED_FLOORS);
+    let first = thresholds(&hist, total, RELAXED_FLOORS);
     let mut ink = binarise(first);
     // Nothing but specks left: on a squared card the grid can raise the thresholds above a
-    // pencil glyph (seed 7, page 158: 47/83 and 65/112, with no ink found on two cards). The
-    // card is binarised again with the paper's noise measured on its clean side. Doing so on
-    // every card binarised more of the grid and lost more glyphs than it found (seeds 6 and 7:
-    // card symbols missed 77 → 90 and 40 → 55).
-    if set_pixels(&ink) < speck {
-        let clean = preprocess::thresholds_clean_side(&hist, total, preprocess::RELAXED_FLOORS);
+    // pencil glyph. The card is binarised again with the paper's noise measured on its clean
+    // side (doing so on every card binarises more of the grid and loses more glyphs than it
+    // finds).
+    if (ink.count_set() as f64) < speck {
+        let clean = thresholds_clean_side(&hist, total, RELAXED_FLOORS);
         if clean < first {
             ink = binarise(clean);
         }
@@ -298,40 +266,58 @@ pub fn card_glyph(
     // Still nothing: a last try at [`LAST_TRY_SHARE`] of the first thresholds. On a densely
     // squared card the grid widens even the clean side of the histogram, and both thresholds
     // can lie above a faint glyph; lowered, the grid binarises too, but as lines the ruling
-    // removal clears, and the glyph is what stays. Only cards that would
-    // otherwise be dropped as blank are affected, and the try is kept only when it inks at most
-    // [`LAST_TRY_MAX_INK`] of the card: on a blank card it is the paper's grain that binarises,
-    // nearly all over.
-    if set_pixels(&ink) < speck {
+    // removal clears, and the glyph is what stays. Only cards that would otherwise be dropped
+    // as blank are affected, and the try is kept only when it inks at most
+    // [`LAST_TRY_MAX_INK`] of the card: on a blank card it is the paper's grain that
+    // binarises, nearly all over.
+    if (ink.count_set() as f64) < speck {
         let lowered = (
-            lowered_threshold(first.0, preprocess::RELAXED_FLOORS.0),
-            lowered_threshold(first.1, preprocess::RELAXED_FLOORS.1),
+            lowered_threshold(first.0, RELAXED_FLOORS.0),
+            lowered_threshold(first.1, RELAXED_FLOORS.1),
         );
         if lowered < first {
             let retry = binarise(lowered);
-            if set_pixels(&retry) <= LAST_TRY_MAX_INK * set_pixels(&mask) {
+            if retry.count_set() as f64 <= LAST_TRY_MAX_INK * mask.count_set() as f64 {
                 ink = retry;
             }
         }
     }
-    // 4. Components.
-    let labels = components::label(&ink, cw, ch);
-    let mut rejected = Vec::new();
+    Some(ink)
+}
+
+/// The area below which a mark is a speck.
+fn speck_area(unit: f64) -> f64 {
+    (10.0 * unit * unit).max(3.0)
+}
+
+/// `threshold` × [`LAST_TRY_SHARE`], never below `floor`.
+fn lowered_threshold(threshold: u8, floor: f64) -> u8 {
+    (threshold as f64 * LAST_TRY_SHARE).max(floor) as u8
+}
+
+/// Step 4: the card's glyph among the marks of its `ink`, in the working image (the card's
+/// crop is `crop`); `None` when no mark is left.
+fn glyph_on_card(
+    ink: &Plane<u8>,
+    mask: &Plane<u8>,
+    block: usize,
+    unit: f64,
+    crop: BBox,
+) -> Option<CardGlyph> {
+    let labels = label(ink);
     let shift = |b: &BBox| {
         BBox::new(
-            b.x0 + x0 as u32,
-            b.y0 + y0 as u32,
-            b.x1 + x0 as u32,
-            b.y1 + y0 as u32,
+            b.x0 + crop.x0,
+            b.y0 + crop.y0,
+            b.x1 + crop.x0,
+            b.y1 + crop.y0,
         )
     };
+    let mut rejected = Vec::new();
     // Ink hugging the card's outline (its edge or the table showing at it) is not the glyph:
     // a component with most of its pixels within one block of the outline is dropped.
-    let inner = {
-        let e = preprocess::window_pass(&mask, cw, ch, block, true, true);
-        preprocess::window_pass(&e, cw, ch, block, false, true)
-    };
-    let hugging = segment::on_outline(&labels, &inner);
+    let hugging = on_outline(&labels, &erode_square(mask, block));
+    let speck = speck_area(unit);
     let mut groups = Vec::new();
     for (k, c) in labels.components.iter().enumerate() {
         if (c.area as f64) < speck {
@@ -341,19 +327,19 @@ pub fn card_glyph(
             rejected.push(shift(&c.bbox));
             continue;
         }
-        groups.push(segment::Group {
+        groups.push(Group {
             bbox: c.bbox,
             area: c.area as u64,
             members: vec![k as u32 + 1],
         });
     }
     // Strokes of the glyph join; scattered grid fragments and smudges stay apart, and the
-    // card's glyph is the group with the most ink.
-    let groups = segment::merge_groups(groups, 0.3, None);
-    let best_i = (0..groups.len()).max_by_key(|&i| groups[i].area)?;
+    // card's glyph is the group with the most ink (the last of equals).
+    let groups = merge_groups(groups, 0.3, None);
+    let best = (0..groups.len()).max_by_key(|&i| groups[i].area)?;
     let mut keep = vec![false; labels.components.len() + 1];
     for (i, g) in groups.iter().enumerate() {
-        if i == best_i {
+        if i == best {
             for &m in &g.members {
                 keep[m as usize] = true;
             }
@@ -361,60 +347,35 @@ pub fn card_glyph(
             rejected.push(shift(&g.bbox));
         }
     }
-    let bbox = Some(groups[best_i].bbox);
-    let b = bbox?;
+    let b = groups[best].bbox;
+    Some(CardGlyph {
+        bbox: shift(&b),
+        mask: kept_mask(&labels, &keep, b),
+        rejected,
+        ink: labels.labels.map(|&l| u8::from(l != 0 && keep[l as usize])),
+        crop,
+    })
+}
+
+/// The tight mask (255 = ink) over box `b` of the labels `keep` holds.
+fn kept_mask(labels: &Labels, keep: &[bool], b: BBox) -> GrayImage {
     let mut out = GrayImage::new(b.width(), b.height());
     for y in b.y0..b.y1 {
         for x in b.x0..b.x1 {
-            let l = labels.labels[y as usize * cw + x as usize];
+            let l = labels.labels[(x as usize, y as usize)];
             if l != 0 && keep[l as usize] {
                 out.put_pixel(x - b.x0, y - b.y0, image::Luma([255]));
             }
         }
     }
-    let kept: Vec<u8> = labels
-        .labels
-        .iter()
-        .map(|&l| (l != 0 && keep[l as usize]) as u8)
-        .collect();
-    Some(CardGlyph {
-        bbox: shift(&b),
-        mask: out,
-        rejected,
-        ink: kept,
-        crop: BBox::new(x0 as u32, y0 as u32, x1 as u32, y1 as u32),
-    })
-}
-
-/// Share of a card's first thresholds used for the last binarisation of a card that gave no
-/// glyph. Chosen on seeds 6 and 7 among 0.5–0.8, before the ink limit below was added (cards
-/// read exactly 69/77 before; 73/78 at 0.5, 75/78 at 0.6 and 0.7, 74/78 at 0.8; card symbols
-/// missed 77/37 → 69/33 at 0.6, extra marks 17/12 → 19/13, 19/12 with the limit); checked on
-/// seeds 8 and 9 (photos read exactly 130 → 132 and 135 → 136, with or without the limit).
-/// A second try at 0.4 after this one changed nothing on seeds 6 and 7.
-pub const LAST_TRY_SHARE: f64 = 0.6;
-
-/// Largest share of a card's pixels the last try may ink. Of the 15 last tries on seeds 6 and 7,
-/// 13 inked 3–16 % of their card and one 42 % (seed 6, page 159, read right with it); the 15th
-/// inked 78 % and made a false glyph (seed 7, page 51); a blank card with paper grain and JPEG
-/// noise (a test) gives 82 %.
-pub const LAST_TRY_MAX_INK: f64 = 0.5;
-
-/// The number of set pixels of a binary map.
-fn set_pixels(map: &[u8]) -> f64 {
-    map.iter().filter(|&&v| v != 0).count() as f64
-}
-
-/// `threshold` × [`LAST_TRY_SHARE`], never below `floor`.
-fn lowered_threshold(threshold: u8, floor: f64) -> u8 {
-    (threshold as f64 * LAST_TRY_SHARE).max(floor) as u8
+    out
 }
 
 /// Sets every pixel inside the convex hull of the mask's pixels (the hull of each row's first
 /// and last pixel, drawn filled).
-fn fill_convex_hull(mask: &mut [u8], w: usize, h: usize) {
+fn fill_convex_hull(mask: &mut Plane<u8>) {
     let mut ends = Vec::new();
-    for (y, row) in mask.chunks_exact(w).enumerate().take(h) {
+    for (y, row) in mask.rows().enumerate() {
         if let (Some(a), Some(b)) = (
             row.iter().position(|&m| m != 0),
             row.iter().rposition(|&m| m != 0),
@@ -427,21 +388,22 @@ fn fill_convex_hull(mask: &mut [u8], w: usize, h: usize) {
     if hull.len() < 3 {
         return;
     }
+    let (w, h) = mask.dimensions();
     let mut canvas = GrayImage::new(w as u32, h as u32);
     draw_polygon_mut(&mut canvas, &hull, image::Luma([1]));
-    for (m, &c) in mask.iter_mut().zip(canvas.as_raw()) {
+    for (m, &c) in mask.as_mut_slice().iter_mut().zip(canvas.as_raw()) {
         *m |= c;
     }
 }
 
-/// The largest (8-connected) component of a binary mask.
-fn largest_component(mask: &[u8], w: usize, h: usize) -> Vec<u8> {
-    let labels = components::label(mask, w, h);
+/// The largest (8-connected) component of a binary mask (the last of equals).
+fn largest_component(mask: &Plane<u8>) -> Plane<u8> {
+    let labels = label(mask);
     let Some(best) = (0..labels.components.len()).max_by_key(|&k| labels.components[k].area) else {
-        return vec![0; w * h];
+        return mask.map(|_| 0);
     };
     let best = best as u32 + 1;
-    labels.labels.iter().map(|&l| u8::from(l == best)).collect()
+    labels.labels.map(|&l| u8::from(l == best))
 }
 
 #[cfg(test)]
@@ -449,38 +411,25 @@ mod tests {
     use super::*;
 
     #[test]
-    fn opening_cuts_a_thin_strip_off_a_square() {
-        let (w, h) = (40, 30);
-        let mut m = vec![0u8; w * h];
-        for y in 5..25 {
-            for x in 5..25 {
-                m[y * w + x] = 1;
-            }
-        }
-        // A 4-px strip leaving the square to the right.
-        for y in 12..16 {
-            for x in 25..38 {
-                m[y * w + x] = 1;
-            }
-        }
-        preprocess::open_square(&mut m, w, h, 3);
-        assert_eq!(m[14 * w + 32], 0, "the strip is cut off");
-        assert_eq!(m[14 * w + 14], 1, "the square stays");
-        assert_eq!(m[5 * w + 5], 1, "square corners survive a square opening");
-        let kept = m.iter().filter(|&&v| v != 0).count();
-        assert_eq!(kept, 400);
+    fn largest_component_keeps_only_the_biggest() {
+        let m = Plane::from_fn(10, 4, |x, y| {
+            u8::from((x, y) == (0, 0) || y == 2 && (4..9).contains(&x))
+        });
+        let l = largest_component(&m);
+        assert_eq!(l[(0, 0)], 0);
+        assert_eq!(l.count_set(), 5);
     }
 
     #[test]
-    fn largest_component_keeps_only_the_biggest() {
-        let (w, h) = (10, 4);
-        let mut m = vec![0u8; w * h];
-        m[0] = 1;
-        for x in 4..9 {
-            m[2 * w + x] = 1;
-        }
-        let l = largest_component(&m, w, h);
-        assert_eq!(l[0], 0);
-        assert_eq!(l.iter().filter(|&&v| v != 0).count(), 5);
+    fn the_convex_hull_fills_a_notch() {
+        // A square with a notch cut into its right side: the hull closes the notch.
+        let mut m = Plane::from_fn(20, 20, |x, y| {
+            u8::from(
+                (2..18).contains(&x) && (2..18).contains(&y) && !(x >= 12 && (8..12).contains(&y)),
+            )
+        });
+        fill_convex_hull(&mut m);
+        assert_eq!(m[(15, 10)], 1);
+        assert_eq!(m[(19, 10)], 0);
     }
 }

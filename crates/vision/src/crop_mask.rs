@@ -29,173 +29,158 @@
 //!    around its glyph, so what reaches the border is a shadow, a ruling end or the table) unless
 //!    that would leave nothing — but only when at least a quarter of the component's pixels lie
 //!    in the border band (a twelfth of the short side): a loop on squared paper stays joined to
-//!    the border by a grid line's remnant or its own tail, and was dropped whole, leaving a
-//!    fragment or nothing. Measured with the shipped model on 3000 synthetic glyphs of a
-//!    development seed (5): 93.96 % → 95.06 % (a tenth: 95.03 %, a sixth: 94.93 %, a third:
-//!    95.13 %). The held-out seed 2 had been looked at for three of these shares before the
-//!    development set was made (within 0.1 % of each other there).
+//!    the border by a grid line's remnant or its own tail, and dropping it whole would leave a
+//!    fragment or nothing.
 
-use crate::VisionError;
-use crate::extrema::{Extreme, running_extreme};
+use crate::error::VisionError;
+use crate::filters::extrema::{Extreme, running_extreme};
+use crate::filters::flood::label4;
+use crate::plane::Plane;
 use hpl_core::BBox;
 use image::{GrayImage, Luma, RgbImage};
 
 /// Smallest `high` threshold on relative darkening (16 % darker than the paper).
-pub const MIN_HIGH: f32 = 0.16;
+pub(crate) const MIN_HIGH: f32 = 0.16;
 /// Smallest `low` threshold.
-pub const MIN_LOW: f32 = 0.07;
+pub(crate) const MIN_LOW: f32 = 0.07;
 /// A component touching the crop's border is border junk when at least this share
 /// (numerator, denominator) of its pixels lies in the border band (see the module docs).
-pub const BORDER_JUNK_SHARE: (usize, usize) = (1, 4);
+pub(crate) const BORDER_JUNK_SHARE: (usize, usize) = (1, 4);
 /// A ruling runs across at least this share of the crop.
-pub const RULING_SPAN: f32 = 0.6;
+pub(crate) const RULING_SPAN: f32 = 0.6;
 
-/// Relative darkening per pixel, in `[0, 1]`.
+/// Relative darkening per pixel, in `[0, 1]`, row after row: the ink strength of steps 1–2 of
+/// the module docs.
 pub fn ink_strength(rgb: &RgbImage) -> Vec<f32> {
+    strength_plane(rgb).into_vec()
+}
+
+/// [`ink_strength`] as a plane.
+fn strength_plane(rgb: &RgbImage) -> Plane<f32> {
     let (w, h) = (rgb.width() as usize, rgb.height() as usize);
     let r = (w.min(h) / 12).max(4);
-    let mut strength = vec![0.0f32; w * h];
+    let mut strength = Plane::new(w, h, 0.0f32);
     for c in 0..3 {
-        let plane: Vec<f32> = rgb.pixels().map(|p| p.0[c] as f32).collect();
-        let dilated = running_extreme(&plane, w, h, r, Extreme::Max);
-        let closed = running_extreme(&dilated, w, h, r, Extreme::Min);
-        for i in 0..w * h {
-            let bg = closed[i].max(24.0);
-            let s = ((bg - plane[i]) / bg).clamp(0.0, 1.0);
-            strength[i] = strength[i].max(s);
+        let plane = Plane::from_vec(w, h, rgb.pixels().map(|p| p.0[c] as f32).collect());
+        let dilated = running_extreme(&plane, r, Extreme::Max);
+        let closed = running_extreme(&dilated, r, Extreme::Min);
+        let values = plane.as_slice().iter().zip(closed.as_slice());
+        for (s, (&v, &bg)) in strength.as_mut_slice().iter_mut().zip(values) {
+            let bg = bg.max(24.0);
+            *s = s.max(((bg - v) / bg).clamp(0.0, 1.0));
         }
     }
     strength
 }
 
-/// Otsu's threshold of values in `[0, 1]` (256 bins).
-fn otsu(values: &[f32]) -> f32 {
-    let mut hist = [0u64; 256];
-    for &v in values {
-        hist[(v * 255.0).round().clamp(0.0, 255.0) as usize] += 1;
-    }
-    let total = values.len() as f64;
-    let sum_all: f64 = hist
-        .iter()
-        .enumerate()
-        .map(|(i, &c)| i as f64 * c as f64)
-        .sum();
-    let (mut w0, mut sum0, mut best, mut best_t) = (0.0, 0.0, -1.0, 0usize);
-    for (t, &c) in hist.iter().enumerate() {
-        w0 += c as f64;
-        sum0 += t as f64 * c as f64;
-        let w1 = total - w0;
-        if w0 == 0.0 || w1 == 0.0 {
-            continue;
-        }
-        let (m0, m1) = (sum0 / w0, (sum_all - sum0) / w1);
-        let between = w0 * w1 * (m0 - m1) * (m0 - m1);
-        if between > best {
-            best = between;
-            best_t = t;
-        }
-    }
-    (best_t as f32 + 0.5) / 255.0
+/// Otsu's threshold of values in `[0, 1]`, on 256 bins: imageproc's level of the values as
+/// bytes, at the middle of its bin.
+fn otsu(values: &Plane<f32>) -> f32 {
+    let bytes = values.map(|&v| (v * 255.0).round().clamp(0.0, 255.0) as u8);
+    (imageproc::contrast::otsu_level(&bytes.into_gray()) as f32 + 0.5) / 255.0
 }
 
-/// 4-connected labels of `on`; returns (labels with 0 = background, component count).
-fn label(on: &[bool], w: usize, h: usize) -> (Vec<u32>, u32) {
-    let mut labels = vec![0u32; w * h];
-    let mut next = 0u32;
-    let mut stack = Vec::new();
-    for start in 0..w * h {
-        if !on[start] || labels[start] != 0 {
-            continue;
-        }
-        next += 1;
-        labels[start] = next;
-        stack.push(start);
-        while let Some(i) = stack.pop() {
-            let (x, y) = (i % w, i / w);
-            let mut visit = |j: usize| {
-                if on[j] && labels[j] == 0 {
-                    labels[j] = next;
-                    stack.push(j);
-                }
-            };
-            if x > 0 {
-                visit(i - 1);
-            }
-            if x + 1 < w {
-                visit(i + 1);
-            }
-            if y > 0 {
-                visit(i - w);
-            }
-            if y + 1 < h {
-                visit(i + w);
-            }
-        }
-    }
-    (labels, next)
-}
-
-/// Clears thin pixels of long near-horizontal and near-vertical straight lines.
-fn remove_rulings(ink: &mut [bool], faint: &[bool], w: usize, h: usize) {
-    let max_thickness = (w.min(h) / 25).max(2) as i64;
+/// Clears the thin pixels of long near-horizontal and near-vertical straight lines that run
+/// from border to border (see the module docs), found on the more permissive `faint` map.
+fn remove_rulings(ink: &mut Plane<bool>, faint: &Plane<bool>) {
     for vertical in [false, true] {
-        // Along = the line's direction, across = the other axis.
-        let (along_len, across_len) = if vertical { (h, w) } else { (w, h) };
-        let at = |a: usize, c: usize| if vertical { c + a * w } else { a + c * w };
         for step in -8i32..=8 {
-            let slope = (step as f64).to_radians().tan();
-            // Offset of pixel (a, c) on the line family of this slope: c - slope·a.
-            let span = (slope.abs() * along_len as f64).ceil() as i64;
-            let bins = across_len as i64 + 2 * span + 1;
-            let mut count = vec![0u32; bins as usize];
-            // Ink of each line in the first and last twelfth of the crop: a ruling runs on
-            // through both margins, a glyph's stroke (crossed by rulings there) does not.
-            let edge = along_len / 12 + 1;
-            let mut near_start = vec![0usize; bins as usize];
-            let mut near_end = vec![0usize; bins as usize];
-            for a in 0..along_len {
-                for c in 0..across_len {
-                    if faint[at(a, c)] {
-                        let off = ((c as f64 - slope * a as f64).round() as i64 + span) as usize;
-                        count[off] += 1;
-                        if a < edge {
-                            near_start[off] += 1;
-                        } else if a + edge >= along_len {
-                            near_end[off] += 1;
-                        }
+            let lines = Lines::new(ink.dimensions(), vertical, step);
+            for off in lines.rulings(faint) {
+                lines.clear_thin(ink, off);
+            }
+        }
+    }
+}
+
+/// The family of parallel lines of one slope, for [`remove_rulings`]: along = the lines'
+/// direction, across = the other axis, a line's offset `c − slope·a` at pixel `(a, c)`.
+struct Lines {
+    vertical: bool,
+    slope: f64,
+    along_len: usize,
+    across_len: usize,
+    /// The shift that makes offsets non-negative.
+    span: i64,
+    /// Thickest run across a line that is cleared.
+    max_thickness: i64,
+}
+
+impl Lines {
+    fn new((w, h): (usize, usize), vertical: bool, step: i32) -> Lines {
+        let (along_len, across_len) = if vertical { (h, w) } else { (w, h) };
+        let slope = (step as f64).to_radians().tan();
+        Lines {
+            vertical,
+            slope,
+            along_len,
+            across_len,
+            span: (slope.abs() * along_len as f64).ceil() as i64,
+            max_thickness: (w.min(h) / 25).max(2) as i64,
+        }
+    }
+
+    /// The pixel `(x, y)` at `a` along and `c` across.
+    fn at(&self, a: usize, c: usize) -> (usize, usize) {
+        if self.vertical { (c, a) } else { (a, c) }
+    }
+
+    /// The offsets of the lines that `faint` covers over [`RULING_SPAN`] of their length and
+    /// that run on through both margins (the first and last twelfth of the crop): a ruling
+    /// does, a glyph's stroke (crossed by rulings there) does not.
+    fn rulings(&self, faint: &Plane<bool>) -> Vec<i64> {
+        let bins = (self.across_len as i64 + 2 * self.span + 1) as usize;
+        let mut count = vec![0u32; bins];
+        let edge = self.along_len / 12 + 1;
+        let mut near_start = vec![0usize; bins];
+        let mut near_end = vec![0usize; bins];
+        for a in 0..self.along_len {
+            for c in 0..self.across_len {
+                if faint[self.at(a, c)] {
+                    let off =
+                        ((c as f64 - self.slope * a as f64).round() as i64 + self.span) as usize;
+                    count[off] += 1;
+                    if a < edge {
+                        near_start[off] += 1;
+                    } else if a + edge >= self.along_len {
+                        near_end[off] += 1;
                     }
                 }
             }
-            let needed = (RULING_SPAN * along_len as f32) as u32;
-            for (off, &n) in count.iter().enumerate() {
-                if n < needed || near_start[off] * 2 < edge || near_end[off] * 2 < edge {
+        }
+        let needed = (RULING_SPAN * self.along_len as f32) as u32;
+        (0..bins)
+            .filter(|&off| {
+                count[off] >= needed && near_start[off] * 2 >= edge && near_end[off] * 2 >= edge
+            })
+            .map(|off| off as i64 - self.span)
+            .collect()
+    }
+
+    /// Clears the ink runs across the line of offset `off` that are thinner than
+    /// `max_thickness`; a stroke crossing the ruling keeps its pixels where it is thicker.
+    fn clear_thin(&self, ink: &mut Plane<bool>, off: i64) {
+        let (across, limit) = (self.across_len as i64, self.max_thickness);
+        for a in 0..self.along_len {
+            let centre = (off as f64 + self.slope * a as f64).round() as i64;
+            // The projection bin is ±1 px wide: look for the line's pixel around it.
+            for c in centre - 1..=centre + 1 {
+                if c < 0 || c >= across || !ink[self.at(a, c as usize)] {
                     continue;
                 }
-                let off = off as i64 - span;
-                for a in 0..along_len {
-                    let centre = (off as f64 + slope * a as f64).round() as i64;
-                    // The projection bin is ±1 px wide: look for the line's pixel around it.
-                    for c in centre - 1..=centre + 1 {
-                        if c < 0 || c >= across_len as i64 || !ink[at(a, c as usize)] {
-                            continue;
-                        }
-                        // Measure the ink run across the line through (a, c); clear it if thin.
-                        let mut lo = c;
-                        while lo > 0 && ink[at(a, (lo - 1) as usize)] && c - lo <= max_thickness {
-                            lo -= 1;
-                        }
-                        let mut hi = c;
-                        while hi + 1 < across_len as i64
-                            && ink[at(a, (hi + 1) as usize)]
-                            && hi - c <= max_thickness
-                        {
-                            hi += 1;
-                        }
-                        if hi - lo < max_thickness {
-                            for cc in lo..=hi {
-                                ink[at(a, cc as usize)] = false;
-                            }
-                        }
+                // Measure the ink run across the line through (a, c); clear it if thin.
+                let set = |ink: &Plane<bool>, c: i64| ink[self.at(a, c as usize)];
+                let mut lo = c;
+                while lo > 0 && set(ink, lo - 1) && c - lo <= limit {
+                    lo -= 1;
+                }
+                let mut hi = c;
+                while hi + 1 < across && set(ink, hi + 1) && hi - c <= limit {
+                    hi += 1;
+                }
+                if hi - lo < limit {
+                    for cc in lo..=hi {
+                        ink[self.at(a, cc as usize)] = false;
                     }
                 }
             }
@@ -213,110 +198,118 @@ pub fn glyph_mask_in_crop(rgb: &RgbImage, inner: Option<BBox>) -> Result<GrayIma
     if w < 3 || h < 3 {
         return Err(VisionError::NoInk);
     }
-    let strength = ink_strength(rgb);
+    let strength = strength_plane(rgb);
     let high = otsu(&strength).max(MIN_HIGH);
     let low = (high / 2.0).max(MIN_LOW);
-    let weak: Vec<bool> = strength.iter().map(|&s| s > low).collect();
-    let (labels, n) = label(&weak, w, h);
-    let mut strong = vec![false; n as usize + 1];
-    for (i, &s) in strength.iter().enumerate() {
-        if s > high {
-            strong[labels[i] as usize] = true;
-        }
-    }
-    let mut ink: Vec<bool> = labels
-        .iter()
-        .map(|&l| l != 0 && strong[l as usize])
-        .collect();
+    let mut ink = hysteresis4(&strength, low, high);
     // Rulings are found on a more permissive mask: a faint ruling is broken into dashes at the
     // ink threshold, but still runs border to border just above the paper's grain.
-    let faint: Vec<bool> = strength.iter().map(|&s| s > low * 0.75).collect();
-    remove_rulings(&mut ink, &faint, w, h);
-
-    let (labels, n) = label(&ink, w, h);
-    let n = n as usize;
-    let mut area = vec![0usize; n + 1];
-    let mut touches_border = vec![false; n + 1];
-    // Pixels within the border band (a twelfth of the short side): a component that touches
-    // the border with only a stub is not border junk.
-    let band = (w.min(h) / 12).max(2);
-    let mut in_band = vec![0usize; n + 1];
-    let mut touches_inner = vec![false; n + 1];
-    let inner = inner.map(|b| {
-        let pad = (b.width().max(b.height()) / 20) as i64;
-        (
-            b.x0 as i64 - pad,
-            b.y0 as i64 - pad,
-            b.x1 as i64 + pad,
-            b.y1 as i64 + pad,
-        )
-    });
-    for (i, &l) in labels.iter().enumerate() {
-        if l == 0 {
-            continue;
-        }
-        let l = l as usize;
-        let (x, y) = ((i % w) as i64, (i / w) as i64);
-        area[l] += 1;
-        if x == 0 || y == 0 || x == w as i64 - 1 || y == h as i64 - 1 {
-            touches_border[l] = true;
-        }
-        let b = band as i64;
-        if x < b || y < b || x >= w as i64 - b || y >= h as i64 - b {
-            in_band[l] += 1;
-        }
-        if let Some((x0, y0, x1, y1)) = inner
-            && x >= x0
-            && x < x1
-            && y >= y0
-            && y < y1
-        {
-            touches_inner[l] = true;
-        }
-    }
+    remove_rulings(&mut ink, &strength.map(|&s| s > low * 0.75));
+    let (labels, n) = label4(&ink.map(|&v| u8::from(v)));
+    let marks = Marks::of(&labels, n as usize, inner);
     let speck = (w * h / 500).max(6);
-    let keep_pass = |skip_border: bool| -> Vec<bool> {
-        (0..=n)
-            .map(|l| {
-                l != 0
-                    && area[l] >= speck
-                    && match inner {
-                        Some(_) => touches_inner[l],
-                        None => {
-                            !(skip_border
-                                && touches_border[l]
-                                && in_band[l] * BORDER_JUNK_SHARE.1
-                                    >= area[l] * BORDER_JUNK_SHARE.0)
-                        }
-                    }
-            })
-            .collect()
-    };
-    let mut keep = keep_pass(true);
+    let mut keep = marks.kept(speck, inner.is_some(), true);
     if !keep.iter().any(|&k| k) {
-        keep = keep_pass(false);
+        keep = marks.kept(speck, inner.is_some(), false);
     }
-    let (mut x0, mut y0, mut x1, mut y1) = (w, h, 0, 0);
-    for (i, &l) in labels.iter().enumerate() {
-        if keep[l as usize] {
-            let (x, y) = (i % w, i / w);
-            x0 = x0.min(x);
-            y0 = y0.min(y);
-            x1 = x1.max(x + 1);
-            y1 = y1.max(y + 1);
-        }
-    }
-    if x1 <= x0 {
-        return Err(VisionError::NoInk);
-    }
+    let (x0, y0, x1, y1) = labels
+        .bounds(|&l| keep[l as usize])
+        .ok_or(VisionError::NoInk)?;
     Ok(GrayImage::from_fn(
         (x1 - x0) as u32,
         (y1 - y0) as u32,
         |x, y| {
-            let i = (y as usize + y0) * w + x as usize + x0;
-            Luma([if keep[labels[i] as usize] { 255 } else { 0 }])
+            let l = labels[(x as usize + x0, y as usize + y0)];
+            Luma([if keep[l as usize] { 255 } else { 0 }])
         },
     ))
+}
+
+/// Pixels above `low` 4-connected to a pixel above `high` (`high > low`).
+fn hysteresis4(strength: &Plane<f32>, low: f32, high: f32) -> Plane<bool> {
+    let (labels, n) = label4(&strength.map(|&s| u8::from(s > low)));
+    let mut strong = vec![false; n as usize + 1];
+    for (&l, &s) in labels.as_slice().iter().zip(strength.as_slice()) {
+        if s > high {
+            strong[l as usize] = true;
+        }
+    }
+    labels.map(|&l| l != 0 && strong[l as usize])
+}
+
+/// Per component (by label, 0 = none): its area, whether it touches the crop's border, its
+/// pixels in the border band (a twelfth of the short side), whether it touches the inner box.
+struct Marks {
+    area: Vec<usize>,
+    touches_border: Vec<bool>,
+    in_band: Vec<usize>,
+    touches_inner: Vec<bool>,
+}
+
+impl Marks {
+    fn of(labels: &Plane<u32>, n: usize, inner: Option<BBox>) -> Marks {
+        let (w, h) = labels.dimensions();
+        let mut marks = Marks {
+            area: vec![0; n + 1],
+            touches_border: vec![false; n + 1],
+            in_band: vec![0; n + 1],
+            touches_inner: vec![false; n + 1],
+        };
+        let band = (w.min(h) / 12).max(2);
+        // The inner box, widened by a twentieth of its size.
+        let inner = inner.map(|b| {
+            let pad = (b.width().max(b.height()) / 20) as i64;
+            (
+                b.x0 as i64 - pad,
+                b.y0 as i64 - pad,
+                b.x1 as i64 + pad,
+                b.y1 as i64 + pad,
+            )
+        });
+        for (y, row) in labels.rows().enumerate() {
+            for (x, &l) in row.iter().enumerate() {
+                if l == 0 {
+                    continue;
+                }
+                let l = l as usize;
+                marks.area[l] += 1;
+                if x == 0 || y == 0 || x == w - 1 || y == h - 1 {
+                    marks.touches_border[l] = true;
+                }
+                if x < band || y < band || x + band >= w || y + band >= h {
+                    marks.in_band[l] += 1;
+                }
+                let (x, y) = (x as i64, y as i64);
+                if let Some((x0, y0, x1, y1)) = inner
+                    && x >= x0
+                    && x < x1
+                    && y >= y0
+                    && y < y1
+                {
+                    marks.touches_inner[l] = true;
+                }
+            }
+        }
+        marks
+    }
+
+    /// Which labels are kept: no specks; with an inner box, the components touching it;
+    /// without, all but border junk when `skip_border`.
+    fn kept(&self, speck: usize, has_inner: bool, skip_border: bool) -> Vec<bool> {
+        (0..self.area.len())
+            .map(|l| {
+                let junk = self.touches_border[l]
+                    && self.in_band[l] * BORDER_JUNK_SHARE.1 >= self.area[l] * BORDER_JUNK_SHARE.0;
+                l != 0
+                    && self.area[l] >= speck
+                    && if has_inner {
+                        self.touches_inner[l]
+                    } else {
+                        !(skip_border && junk)
+                    }
+            })
+            .collect()
+    }
 }
 
 #[cfg(test)]
@@ -429,7 +422,53 @@ mod tests {
     fn otsu_splits_two_levels() {
         let mut v = vec![0.05f32; 900];
         v.extend(vec![0.6f32; 100]);
-        let t = otsu(&v);
+        let t = otsu(&Plane::from_vec(100, 10, v));
         assert!(t > 0.05 && t < 0.6, "{t}");
+    }
+
+    /// Otsu's level by its definition: the first threshold of the largest between-class
+    /// variance `w₀·w₁·(m₀ − m₁)·(m₀ − m₁)` of the 256-bin histogram.
+    fn naive_otsu(values: &[f32]) -> f32 {
+        let mut hist = [0u64; 256];
+        for &v in values {
+            hist[(v * 255.0).round().clamp(0.0, 255.0) as usize] += 1;
+        }
+        let total = values.len() as f64;
+        let sum_all: f64 = hist
+            .iter()
+            .enumerate()
+            .map(|(i, &c)| i as f64 * c as f64)
+            .sum();
+        let (mut w0, mut sum0, mut best, mut best_t) = (0.0, 0.0, -1.0, 0usize);
+        for (t, &c) in hist.iter().enumerate() {
+            w0 += c as f64;
+            sum0 += t as f64 * c as f64;
+            let w1 = total - w0;
+            if w0 == 0.0 || w1 == 0.0 {
+                continue;
+            }
+            let (m0, m1) = (sum0 / w0, (sum_all - sum0) / w1);
+            let between = w0 * w1 * (m0 - m1) * (m0 - m1);
+            if between > best {
+                best = between;
+                best_t = t;
+            }
+        }
+        (best_t as f32 + 0.5) / 255.0
+    }
+
+    proptest::proptest! {
+        #[test]
+        fn otsu_is_the_definition(
+            values in proptest::collection::vec(0.0f32..=1.0, 1..400),
+            levels in 2u32..40,
+        ) {
+            // Values on a few levels too, where thresholds tie.
+            let coarse: Vec<f32> = values.iter().map(|&v| (v * levels as f32).round() / levels as f32).collect();
+            for v in [values, coarse] {
+                let n = v.len();
+                proptest::prop_assert_eq!(otsu(&Plane::from_vec(n, 1, v.clone())), naive_otsu(&v));
+            }
+        }
     }
 }

@@ -6,27 +6,20 @@
 //! - The pixel count is read from the header and checked against [`LoadOptions::max_pixels`]
 //!   *before* any pixel buffer is allocated (a "decompression bomb" costs nothing). The `image`
 //!   decoders are also given an allocation limit as a second line of defence.
-//! - The working size ([`crate::working_long_side_for`]): a photo is halved as often as its
-//!   long side stays at least [`LoadOptions::min_long_side`] (at most three times), then brought
-//!   down to [`LoadOptions::working_long_side`] if it is still longer. JPEGs (the phone case)
-//!   are halved in the DCT domain, which skips most of the IDCT and colour-conversion work
-//!   and the memory traffic: with the defaults (both 1600) a 4032×3024 photo is decoded at 1/2
-//!   (2016×1512) and the rest done with an area filter (cheap, and exact enough for
-//!   binarisation). Reduced scales go through `hpl-jpeg` (its entropy decoding is faster, and
-//!   it renders beside the decoding on the other core: 22 ms against `jpeg-decoder`'s 37 ms for
-//!   that photo at 1/2); full size, and anything `hpl-jpeg` does not read (progressive, CMYK,
-//!   …) or finds damaged, through `jpeg-decoder`, then `image`.
+//! - The working size ([`working_long_side_for`]): a photo is halved as often as its long side
+//!   stays at least [`LoadOptions::min_long_side`] (at most three times), then brought down to
+//!   [`LoadOptions::working_long_side`] if it is still longer. JPEGs (the phone case) are halved
+//!   in the DCT domain, which skips most of the IDCT and colour-conversion work and the memory
+//!   traffic: with the defaults (both 1600) a 4032×3024 photo is decoded at 1/2 (2016×1512) and
+//!   the rest done with an area filter (cheap, and exact enough for binarisation). Reduced
+//!   scales go through `hpl-jpeg` (its entropy decoding is faster than `jpeg-decoder`'s, and it
+//!   renders beside the decoding on the other core); full size, and anything `hpl-jpeg` does
+//!   not read (progressive, CMYK, …) or finds damaged, through `jpeg-decoder`, then `image`.
 //!
-//!   Why not smaller, measured with `page_report` on synthetic phone photos (4032×3024 or
-//!   3024×4032 JPEGs; `--working 1008` reads them at 1/4, 1008×756, with no resampling; the
-//!   benchmark's `hpl read` then takes 177 ms instead of 303, still more than the 157 ms of a
-//!   full-size decode, on a slow host): programs read exactly at 1008 px against 1600 px,
-//!   seed 13: 44 against 39 of 58; seed 14: 40 against 45 of 60; seed 15: 40 against 46 of 60
-//!   (one photo unreadable at 1008). Symbols missed over the three: 119 against 97, extra marks
-//!   77 against 56, almost all of the difference on sheets (cards: 58 exact at both). So
-//!   it is not the default working size. It is the reader's *first look* at a large photo
-//!   (`hpl_reader::Reader::first_look`), kept when the model is sure of every symbol, and the
-//!   photo is read again at the default size otherwise.
+//!   A smaller working size (1008 px for that photo, decoded at 1/4 with no resampling) reads
+//!   faster but misses more symbols, almost all on sheets, so it is not the default. It is the
+//!   reader's *first look* at a large photo (`hpl_reader::Reader::first_look`), kept when the
+//!   model is sure of every symbol; the photo is read again at the default size otherwise.
 //! - EXIF orientation is honoured: for JPEGs the APP1 block is parsed by
 //!   `image::metadata::Orientation::from_exif_chunk`; for other formats the `image` decoder
 //!   reports it. The rotation is applied *after* downscaling (same result, less work).
@@ -35,14 +28,16 @@
 //!   than a request to send the photo again.
 //! - Every decoder call runs under `catch_unwind`, so a decoder bug on hostile input becomes a
 //!   [`VisionError::Decode`], never a panic in the caller.
-use crate::{LoadOptions, Photo, VisionError};
+use crate::error::VisionError;
+use crate::photo::{LoadOptions, Photo, denominator, working_long_side_for};
 use image::metadata::Orientation;
 use image::{DynamicImage, ImageDecoder, ImageFormat, ImageReader, RgbImage};
 use rayon::prelude::*;
 use std::io::Cursor;
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
-/// Decodes `bytes` into a [`Photo`]; see [`crate::load_photo`].
+/// Decodes a photo from memory: format guessed from the bytes, size checked from the header
+/// before decoding, EXIF orientation applied, downscaled to the working size.
 pub fn load_photo(bytes: &[u8], options: &LoadOptions) -> Result<Photo, VisionError> {
     if bytes.is_empty() {
         return Err(VisionError::Empty);
@@ -76,7 +71,7 @@ pub fn load_photo(bytes: &[u8], options: &LoadOptions) -> Result<Photo, VisionEr
     }
 }
 
-/// Reads a file after checking its size; see [`crate::load_photo_file`].
+/// Reads and decodes a photo file; the file size is checked before reading.
 pub fn load_photo_file(
     path: &std::path::Path,
     options: &LoadOptions,
@@ -84,7 +79,8 @@ pub fn load_photo_file(
     load_photo(&read_photo_bytes(path, options)?, options)
 }
 
-/// Reads a photo file's bytes after checking its size; see [`crate::read_photo_bytes`].
+/// Reads a photo file's bytes, undecoded; the file size is checked (against
+/// [`LoadOptions::max_bytes`]) before reading.
 pub fn read_photo_bytes(
     path: &std::path::Path,
     options: &LoadOptions,
@@ -120,17 +116,6 @@ fn guarded<T>(f: impl FnOnce() -> Result<T, VisionError>) -> Result<T, VisionErr
             "the picture is damaged and could not be read".to_string(),
         )),
     }
-}
-
-/// How many times (as a power of two: 1, 2, 4 or 8) a photo whose long side is `long` is
-/// reduced: the largest factor that keeps the long side at least
-/// `min(min_long_side, working_long_side)`.
-pub(crate) fn denominator(long: u32, options: &LoadOptions) -> u32 {
-    let target = options.min_long_side.min(options.working_long_side).max(1);
-    [8u32, 4, 2]
-        .into_iter()
-        .find(|d| long.div_ceil(*d) >= target)
-        .unwrap_or(1)
 }
 
 /// The DCT scale denominator for a JPEG of this size (see [`denominator`]).
@@ -211,28 +196,7 @@ fn decode_jpeg_decoder(bytes: &[u8], options: &LoadOptions) -> Result<Photo, Vis
             .map_err(|e| VisionError::Decode(format!("damaged or truncated JPEG: {e}")))?;
         let (w, h) = (info.width as u32, info.height as u32);
         let n = w as usize * h as usize;
-        let rgb: Vec<u8> = match info.pixel_format {
-            jpeg_decoder::PixelFormat::RGB24 => pixels,
-            jpeg_decoder::PixelFormat::L8 => pixels.iter().flat_map(|&v| [v, v, v]).collect(),
-            jpeg_decoder::PixelFormat::L16 => pixels
-                .chunks_exact(2)
-                .flat_map(|c| {
-                    let v = c[0];
-                    [v, v, v]
-                })
-                .collect(),
-            jpeg_decoder::PixelFormat::CMYK32 => pixels
-                .chunks_exact(4)
-                .flat_map(|c| {
-                    let k = c[3] as u32;
-                    [
-                        (c[0] as u32 * k / 255) as u8,
-                        (c[1] as u32 * k / 255) as u8,
-                        (c[2] as u32 * k / 255) as u8,
-                    ]
-                })
-                .collect(),
-        };
+        let rgb = rgb_of(pixels, info.pixel_format);
         if rgb.len() < n * 3 {
             return Err(VisionError::Decode("damaged JPEG data".to_string()));
         }
@@ -246,6 +210,32 @@ fn decode_jpeg_decoder(bytes: &[u8], options: &LoadOptions) -> Result<Photo, Vis
             .unwrap_or(Orientation::NoTransforms);
         Ok(finish(img, fw, fh, orientation, options))
     })
+}
+
+/// `jpeg-decoder`'s pixels of `format` as RGB bytes.
+fn rgb_of(pixels: Vec<u8>, format: jpeg_decoder::PixelFormat) -> Vec<u8> {
+    match format {
+        jpeg_decoder::PixelFormat::RGB24 => pixels,
+        jpeg_decoder::PixelFormat::L8 => pixels.iter().flat_map(|&v| [v, v, v]).collect(),
+        jpeg_decoder::PixelFormat::L16 => pixels
+            .chunks_exact(2)
+            .flat_map(|c| {
+                let v = c[0];
+                [v, v, v]
+            })
+            .collect(),
+        jpeg_decoder::PixelFormat::CMYK32 => pixels
+            .chunks_exact(4)
+            .flat_map(|c| {
+                let k = c[3] as u32;
+                [
+                    (c[0] as u32 * k / 255) as u8,
+                    (c[1] as u32 * k / 255) as u8,
+                    (c[2] as u32 * k / 255) as u8,
+                ]
+            })
+            .collect(),
+    }
 }
 
 fn decode_generic(
@@ -282,8 +272,8 @@ fn decode_generic(
     })
 }
 
-/// An upright decoded image → working photo.
-pub fn from_rgb(img: RgbImage, options: &LoadOptions) -> Photo {
+/// Makes a [`Photo`] from an already decoded upright image (downscaled like [`load_photo`]).
+pub fn photo_from_rgb(img: RgbImage, options: &LoadOptions) -> Photo {
     let (w, h) = img.dimensions();
     finish(img, w, h, Orientation::NoTransforms, options)
 }
@@ -296,7 +286,7 @@ fn finish(
     orientation: Orientation,
     options: &LoadOptions,
 ) -> Photo {
-    let target = crate::working_long_side_for(full_w.max(full_h), options);
+    let target = working_long_side_for(full_w.max(full_h), options);
     let long = img.width().max(img.height());
     let img = if long > target {
         let f = target as f64 / long as f64;
@@ -335,7 +325,7 @@ fn finish(
 ///
 /// The mean is rounded as `(sum + n / 2) / n`, with the division done as a multiplication by
 /// a reciprocal from a table (one per pixel count `n`; exact while `n < 4096`, see
-/// [`Reciprocal`]): three integer divisions per output pixel were most of this step's time.
+/// [`Reciprocal`]): three integer divisions per output pixel would be most of this step's time.
 pub(crate) fn downscale(src: &RgbImage, nw: u32, nh: u32) -> RgbImage {
     let (sw, sh) = (src.width() as usize, src.height() as usize);
     let (nw_u, nh_u) = (nw as usize, nh as usize);

@@ -15,78 +15,118 @@ pub fn reading_order(boxes: &[BBox]) -> Vec<(usize, usize)> {
     if boxes.is_empty() {
         return Vec::new();
     }
-    let centres: Vec<(f64, f64)> = boxes.iter().map(|b| b.center()).collect();
-    let mut heights: Vec<f64> = boxes.iter().map(|b| b.height().max(1) as f64).collect();
-    heights.sort_by(|a, b| a.total_cmp(b));
-    let hmed = heights[heights.len() / 2];
+    let page = Layout::of(boxes);
     let mut assigned = vec![false; boxes.len()];
     let mut rows: Vec<Vec<usize>> = Vec::new();
+    // The top-most unassigned glyph seeds each row.
     loop {
         let seed = (0..boxes.len())
             .filter(|&i| !assigned[i])
-            .min_by(|&a, &b| centres[a].1.total_cmp(&centres[b].1));
+            .min_by(|&a, &b| page.centres[a].1.total_cmp(&page.centres[b].1));
         let Some(seed) = seed else { break };
+        rows.push(page.chain_row(seed, &mut assigned));
+    }
+    page.in_order(rows)
+}
+
+/// The glyphs' boxes and centres, and their median height.
+struct Layout<'a> {
+    boxes: &'a [BBox],
+    centres: Vec<(f64, f64)>,
+    median_height: f64,
+}
+
+impl Layout<'_> {
+    fn of(boxes: &[BBox]) -> Layout<'_> {
+        let mut heights: Vec<f64> = boxes.iter().map(|b| b.height().max(1) as f64).collect();
+        heights.sort_by(|a, b| a.total_cmp(b));
+        Layout {
+            boxes,
+            centres: boxes.iter().map(|b| b.center()).collect(),
+            median_height: heights[heights.len() / 2],
+        }
+    }
+
+    /// The row that `seed` starts: grown to the right, then to the left, one nearest neighbour
+    /// at a time (the closest glyph in x whose centre lies within half a typical height of the
+    /// row's fitted line there), sorted by x.
+    fn chain_row(&self, seed: usize, assigned: &mut [bool]) -> Vec<usize> {
+        let centres = &self.centres;
         assigned[seed] = true;
         let mut row = vec![seed];
         for dir in [1.0f64, -1.0] {
-            loop {
-                let end = *row
-                    .iter()
-                    .max_by(|&&a, &&b| (dir * centres[a].0).total_cmp(&(dir * centres[b].0)))
-                    .expect("row is not empty");
-                let (slope, icpt) = fit(&row, &centres);
-                let (ex, _) = centres[end];
-                let mut best: Option<(usize, f64)> = None;
-                for j in 0..boxes.len() {
-                    if assigned[j] {
-                        continue;
-                    }
-                    let (cx, cy) = centres[j];
-                    let dx = dir * (cx - ex);
-                    if dx <= 0.0 {
-                        continue;
-                    }
-                    let pred = icpt + slope * cx;
-                    let tol =
-                        0.5 * hmed.max((boxes[end].height() + boxes[j].height()) as f64 / 2.0);
-                    if (cy - pred).abs() <= tol && best.is_none_or(|(_, d)| dx < d) {
-                        best = Some((j, dx));
-                    }
-                }
-                match best {
-                    Some((j, _)) => {
-                        assigned[j] = true;
-                        row.push(j);
-                    }
-                    None => break,
-                }
+            while let Some(j) = self.next_in_row(&row, dir, assigned) {
+                assigned[j] = true;
+                row.push(j);
             }
         }
         row.sort_by(|&a, &b| centres[a].0.total_cmp(&centres[b].0));
-        rows.push(row);
+        row
     }
-    let mid_x = {
-        let mut xs: Vec<f64> = centres.iter().map(|c| c.0).collect();
-        xs.sort_by(|a, b| a.total_cmp(b));
-        xs[xs.len() / 2]
-    };
-    let mut keyed: Vec<(f64, Vec<usize>)> = rows
-        .into_iter()
-        .map(|r| {
-            let (s, c) = fit(&r, &centres);
-            // Clamp the slope's influence: rows slope only a little.
-            let y = c + s * mid_x;
-            let mean = r.iter().map(|&i| centres[i].1).sum::<f64>() / r.len() as f64;
-            let y = if (y - mean).abs() > hmed { mean } else { y };
-            (y, r)
-        })
-        .collect();
-    keyed.sort_by(|a, b| a.0.total_cmp(&b.0));
-    keyed
-        .into_iter()
-        .enumerate()
-        .flat_map(|(ri, (_, r))| r.into_iter().map(move |i| (i, ri)))
-        .collect()
+
+    /// The unassigned glyph nearest beyond the row's end in direction `dir` whose centre lies
+    /// on the row's line.
+    fn next_in_row(&self, row: &[usize], dir: f64, assigned: &[bool]) -> Option<usize> {
+        let (centres, boxes) = (&self.centres, self.boxes);
+        let end = *row
+            .iter()
+            .max_by(|&&a, &&b| (dir * centres[a].0).total_cmp(&(dir * centres[b].0)))
+            .expect("row is not empty");
+        let (slope, icpt) = fit(row, centres);
+        let (ex, _) = centres[end];
+        let mut best: Option<(usize, f64)> = None;
+        for j in 0..boxes.len() {
+            if assigned[j] {
+                continue;
+            }
+            let (cx, cy) = centres[j];
+            let dx = dir * (cx - ex);
+            if dx <= 0.0 {
+                continue;
+            }
+            let pred = icpt + slope * cx;
+            let tol = 0.5
+                * self
+                    .median_height
+                    .max((boxes[end].height() + boxes[j].height()) as f64 / 2.0);
+            if (cy - pred).abs() <= tol && best.is_none_or(|(_, d)| dx < d) {
+                best = Some((j, dx));
+            }
+        }
+        best.map(|(j, _)| j)
+    }
+
+    /// The rows sorted by the height of their fitted line at the middle of the page, as
+    /// `(glyph, row)` in reading order.
+    fn in_order(&self, rows: Vec<Vec<usize>>) -> Vec<(usize, usize)> {
+        let centres = &self.centres;
+        let mid_x = {
+            let mut xs: Vec<f64> = centres.iter().map(|c| c.0).collect();
+            xs.sort_by(|a, b| a.total_cmp(b));
+            xs[xs.len() / 2]
+        };
+        let mut keyed: Vec<(f64, Vec<usize>)> = rows
+            .into_iter()
+            .map(|r| {
+                let (s, c) = fit(&r, centres);
+                // Clamp the slope's influence: rows slope only a little.
+                let y = c + s * mid_x;
+                let mean = r.iter().map(|&i| centres[i].1).sum::<f64>() / r.len() as f64;
+                let y = if (y - mean).abs() > self.median_height {
+                    mean
+                } else {
+                    y
+                };
+                (y, r)
+            })
+            .collect();
+        keyed.sort_by(|a, b| a.0.total_cmp(&b.0));
+        keyed
+            .into_iter()
+            .enumerate()
+            .flat_map(|(ri, (_, r))| r.into_iter().map(move |i| (i, ri)))
+            .collect()
+    }
 }
 
 /// Least-squares line `y = icpt + slope·x` through the centres (slope 0 for one point, and

@@ -6,36 +6,37 @@
 //!   average (area / length) is a ruling fragment, margin line or paper edge: rejected.
 //! * **Giant marks**: a single component longer than `GIANT_FRAC` (35 %) of the sheet's extent
 //!   is never a glyph (the table showing along the frame when the sheet fills it, a hand): it
-//!   is rejected before grouping, because a mark that big reaches every arrow with its own
-//!   gap. On seed 6, page 93 it chained all 13 arrows into one rejected group; seeds 6–9:
-//!   sheet symbols missed 61 → 48 on seed 6, the other three unchanged.
+//!   is rejected before grouping, because a mark that big reaches every arrow with its own gap
+//!   and chains a whole page of arrows into one rejected group.
 //! * **Grouping**: an arrow is often several strokes (a head that does not touch its shaft, a
 //!   loop with a separate head). Groups are merged, repeatedly until stable, when the Euclidean
 //!   gap between their boxes is at most `0.15 × max(size)` (+1 px), where size is the longer box
 //!   side, capped at `0.2 ×` the typical glyph size once that is known. Children leave gaps of
 //!   at least about 25 % of a glyph between arrows, so neighbours in a row stay apart, while a
 //!   detached head (a few pixels away) or a head inside a loop (boxes overlap) joins its glyph.
-//!   A group that grows too big to be a glyph (> 3.5·S, or a large share of the sheet) was
+//!   A group that grows too big to be a glyph (> 3.5·S, or a large share of the sheet) is
 //!   chained up through a shadow's edge or grid remnants; its members are grouped again with
 //!   the gap scaled by each piece's own size (`regroup_by_piece`), so the arrows it swallowed
 //!   come back instead of being rejected with it.
 //! * **Distractors** are judged against the typical glyph size `S`, the median of group sizes
 //!   weighted by box area (so many specks, dots or title letters cannot define `S`), over
 //!   the groups no flatter than 3:1 (a printed title or a glyph chained to a ruling remnant is
-//!   wide and flat, and set `S` so high that every arrow was rejected as too small):
+//!   wide and flat, and would set `S` so high that every arrow is rejected as too small):
 //!   groups smaller than `0.35·S` (tiny marks, dots far from anything), larger than `3.5·S`
 //!   (blobs, hands, shadows), more elongated than 12:1 (lines), or a printed title — a wide, low
 //!   group (width ≥ 2.5 × height, height < 0.7·S) made of at least 3 separate marks, or a
 //!   line of ≥ 3 small marks with aligned tops and bottoms (title letters grouped one by one)
 //!   — and solid masses filling > 60 % of their box (smudges, blots) are rejected.
 
-use crate::components::{Component, Labels};
+use crate::filters::components::{Component, Labels};
+use crate::filters::runs::Run;
+use crate::plane::Plane;
 use hpl_core::BBox;
 use image::GrayImage;
 
 /// A group of components forming one glyph.
 #[derive(Debug, Clone)]
-pub struct Group {
+pub(crate) struct Group {
     /// Union of the member boxes.
     pub bbox: BBox,
     /// Total ink pixels.
@@ -54,7 +55,7 @@ fn gap(a: &BBox, b: &BBox) -> f64 {
 }
 
 /// Result of sheet segmentation.
-pub struct Segmented {
+pub(crate) struct Segmented {
     /// Accepted glyph groups (unordered).
     pub glyphs: Vec<Group>,
     /// Rejected boxes.
@@ -62,7 +63,7 @@ pub struct Segmented {
 }
 
 /// Groups `groups` in place by proximity (see module docs). `k` is the gap factor.
-pub fn merge_groups(mut groups: Vec<Group>, k: f64, cap: Option<f64>) -> Vec<Group> {
+pub(crate) fn merge_groups(mut groups: Vec<Group>, k: f64, cap: Option<f64>) -> Vec<Group> {
     loop {
         let mut merged = false;
         groups.sort_by_key(|g| g.bbox.x0);
@@ -102,7 +103,7 @@ pub fn merge_groups(mut groups: Vec<Group>, k: f64, cap: Option<f64>) -> Vec<Gro
 }
 
 /// Median of group sizes weighted by box area (big marks count more than specks or letters).
-pub fn typical_size(groups: &[Group]) -> f64 {
+pub(crate) fn typical_size(groups: &[Group]) -> f64 {
     if groups.is_empty() {
         return 0.0;
     }
@@ -124,12 +125,12 @@ pub fn typical_size(groups: &[Group]) -> f64 {
 
 /// Share of the sheet's longer extent above which a group is never a glyph (children's
 /// arrows on a sheet stay well below a third of it).
-pub const GIANT_FRAC: f64 = 0.35;
+pub(crate) const GIANT_FRAC: f64 = 0.35;
 
 /// [`typical_size`] over the groups that can be glyphs (size ≤ [`GIANT_FRAC`] of `span`): one
 /// grid-sized or shadow-sized group must not set the typical size (it weighs by box area and
 /// would get every real arrow rejected as too small). Falls back to all groups.
-pub fn typical_size_bounded(groups: &[Group], span: f64) -> f64 {
+pub(crate) fn typical_size_bounded(groups: &[Group], span: f64) -> f64 {
     // Wide, flat groups (a printed title, a glyph chained to a ruling remnant) are not
     // glyph-shaped and must not set the size either: a glyph's box is rarely flatter than 3:1
     // (tall thin ↑ and ↓ are narrow, so they weigh little anyway).
@@ -149,24 +150,41 @@ pub fn typical_size_bounded(groups: &[Group], span: f64) -> f64 {
 }
 
 /// Segments a sheet: components → groups → accepted glyphs and rejected distractors.
-pub fn segment_sheet(
+/// `on_outline` says which components hug the sheet's outline.
+pub(crate) fn segment_sheet(
     labels: &Labels,
     unit: f64,
     extent: (u32, u32),
     gap_factor: f64,
     on_outline: &[bool],
 ) -> Segmented {
+    let span = extent.0.max(extent.1) as f64;
+    let (marks, mut rejected) = sort_marks(labels, unit, span, on_outline);
+    let groups = group_marks(labels, marks, gap_factor, span);
+    let (glyphs, distractors) = judge_groups(groups, span);
+    rejected.extend(distractors);
+    Segmented { glyphs, rejected }
+}
+
+/// The components that may be (part of) a glyph, each a group of its own, and the boxes of
+/// those that are not: giant marks, lines, grid remnants and ink on the sheet's outline
+/// (specks are dropped silently).
+fn sort_marks(
+    labels: &Labels,
+    unit: f64,
+    span: f64,
+    on_outline: &[bool],
+) -> (Vec<Group>, Vec<BBox>) {
     let speck = (10.0 * unit * unit).max(3.0);
     let mut rejected = Vec::new();
     let mut groups = Vec::new();
-    let span = extent.0.max(extent.1) as f64;
     let grid = grid_fragments(labels, unit);
     for (k, c) in labels.components.iter().enumerate() {
         if (c.area as f64) < speck {
             continue;
         }
         // One mark bigger than any glyph (the table along the frame, when the sheet fills it)
-        // is set aside before grouping: its own size made its gap reach every arrow.
+        // is set aside before grouping: its own size would make its gap reach every arrow.
         let giant = size(&c.bbox) > GIANT_FRAC * span;
         if giant || is_line(c, unit, span) || grid[k] || on_outline.get(k).copied().unwrap_or(false)
         {
@@ -179,16 +197,22 @@ pub fn segment_sheet(
             members: vec![k as u32 + 1],
         });
     }
-    let groups = merge_groups(groups, gap_factor, None);
+    (groups, rejected)
+}
+
+/// The marks grouped into glyphs by their gaps: merged, merged again with the gap capped by
+/// the typical size, and the groups too big to be one glyph regrouped piece by piece.
+fn group_marks(labels: &Labels, marks: Vec<Group>, gap_factor: f64, span: f64) -> Vec<Group> {
+    let groups = merge_groups(marks, gap_factor, None);
     let s = typical_size_bounded(&groups, span);
     // Second pass with the cap (does nothing unless the first pass over-reached, which it
     // cannot undo; the cap matters for groups formed from now on).
     let groups = merge_groups(groups, gap_factor, Some(0.2 * s + 1.0));
     let s = typical_size_bounded(&groups, span);
-    // A group too big to be one glyph was chained up through a shadow's edge or grid remnants:
+    // A group too big to be one glyph is chained up through a shadow's edge or grid remnants:
     // its members are grouped again, each merge judged by the pieces' own sizes.
     let cap = 0.2 * s + 1.0;
-    let groups: Vec<Group> = groups
+    groups
         .into_iter()
         .flat_map(|g| {
             let sz = size(&g.bbox);
@@ -198,10 +222,16 @@ pub fn segment_sheet(
                 vec![g]
             }
         })
-        .collect();
+        .collect()
+}
+
+/// The groups that are glyphs, and the boxes of the distractors, judged against the typical
+/// glyph size (see the module docs).
+fn judge_groups(groups: Vec<Group>, span: f64) -> (Vec<Group>, Vec<BBox>) {
     let s = typical_size_bounded(&groups, span);
     let text = text_line_members(&groups, s);
     let mut glyphs = Vec::new();
+    let mut rejected = Vec::new();
     for (gi, g) in groups.into_iter().enumerate() {
         let sz = size(&g.bbox);
         let (w, h) = (g.bbox.width() as f64, g.bbox.height() as f64);
@@ -218,7 +248,7 @@ pub fn segment_sheet(
             glyphs.push(g);
         }
     }
-    Segmented { glyphs, rejected }
+    (glyphs, rejected)
 }
 
 /// Groups the members of `g` again, merging two groups when their gap is at most `k` times the
@@ -269,26 +299,23 @@ fn regroup_by_piece(labels: &Labels, g: &Group, k: f64, cap: f64) -> Vec<Group> 
 /// Per component of `labels`, whether most of its pixels lie outside `inner` (a pixel mask of
 /// the region shrunk by a margin): ink hugging a sheet's or card's outline is its edge, or the
 /// table showing at it, not a glyph.
-pub fn on_outline(labels: &Labels, inner: &[u8]) -> Vec<bool> {
-    let w = labels.width;
+pub(crate) fn on_outline(labels: &Labels, inner: &Plane<u8>) -> Vec<bool> {
     outline_by(labels, |run| {
-        let row = run.y as usize * w;
-        let pixels = &inner[row + run.x0 as usize..row + run.x1 as usize];
+        let pixels = &inner.row(run.y as usize)[run.x0 as usize..run.x1 as usize];
         pixels.iter().filter(|&&m| m != 0).count() as u64
     })
 }
 
-/// [`on_outline`] with the region given in blocks (`inner_blocks`, `bw` blocks of `block` px
-/// across): the same as with the pixel mask that repeats each block's value over its pixels,
-/// without making that mask.
-pub fn on_outline_blocks(
+/// [`on_outline`] with the region given in blocks of `block` px (`inner_blocks`): the same as
+/// with the pixel mask that repeats each block's value over its pixels, without making that
+/// mask.
+pub(crate) fn on_outline_blocks(
     labels: &Labels,
-    inner_blocks: &[u8],
-    bw: usize,
+    inner_blocks: &Plane<u8>,
     block: usize,
 ) -> Vec<bool> {
     outline_by(labels, |run| {
-        let blocks = &inner_blocks[(run.y as usize / block) * bw..];
+        let blocks = inner_blocks.row(run.y as usize / block);
         (run.x0 as usize..run.x1 as usize)
             .filter(|&x| blocks[x / block] != 0)
             .count() as u64
@@ -297,7 +324,7 @@ pub fn on_outline_blocks(
 
 /// Whether each component has fewer than half its pixels inside, `inside(run)` counting a
 /// run's. Only the ink's runs are visited, not the whole label picture.
-fn outline_by(labels: &Labels, inside: impl Fn(&crate::runs::Run) -> u64) -> Vec<bool> {
+fn outline_by(labels: &Labels, inside: impl Fn(&Run) -> u64) -> Vec<bool> {
     let mut count = vec![0u64; labels.components.len() + 1];
     for (run, &l) in labels.runs.iter().zip(&labels.run_labels) {
         count[l as usize] += inside(run);
@@ -319,8 +346,7 @@ fn outline_by(labels: &Labels, inside: impl Fn(&crate::runs::Run) -> u64) -> Vec
 /// with a ruler must survive on a plain sheet.
 fn grid_fragments(labels: &Labels, unit: f64) -> Vec<bool> {
     let n = labels.components.len();
-    let w = labels.width;
-    if w == 0 || n == 0 {
+    if labels.labels.width() == 0 || n == 0 {
         return vec![false; n];
     }
     let long = (10.0 * unit).max(6.0) as u16;
@@ -358,34 +384,34 @@ fn grid_fragments(labels: &Labels, unit: f64) -> Vec<bool> {
 ///
 /// A run of inked pixels along a row or a column never leaves its component (4-neighbours are
 /// 8-neighbours), so each component is measured inside its own box, on a copy of its pixels:
-/// no picture-sized run maps, and no column-wise walk over the whole label picture (which took
-/// 6 ms on a page of 13 components).
+/// no picture-sized run maps, and no column-wise walk over the whole label picture.
 fn line_pixel_counts(labels: &Labels, long: u16, thin: u16) -> (Vec<u32>, Vec<u32>) {
     let n = labels.components.len();
-    let (w, lab) = (labels.width, &labels.labels);
     let mut hl = vec![0u32; n];
     let mut vl = vec![0u32; n];
-    let mut mine = Vec::new();
-    let mut hrun = Vec::new();
-    let mut vrun = Vec::new();
     for (k, c) in labels.components.iter().enumerate() {
         let b = c.bbox;
-        let (bw, bh) = (b.width() as usize, b.height() as usize);
         let label = k as u32 + 1;
-        mine.clear();
+        let (x0, x1) = (b.x0 as usize, b.x1 as usize);
+        let mut mine = Vec::with_capacity((x1 - x0) * b.height() as usize);
         for y in b.y0 as usize..b.y1 as usize {
-            let row = &lab[y * w + b.x0 as usize..y * w + b.x1 as usize];
-            mine.extend(row.iter().map(|&l| l == label));
+            mine.extend(labels.labels.row(y)[x0..x1].iter().map(|&l| l == label));
         }
-        run_lengths(&mine, bw, bh, true, &mut hrun);
-        run_lengths(&mine, bw, bh, false, &mut vrun);
-        for i in 0..bw * bh {
-            if !mine[i] {
+        let mine = Plane::from_vec(x1 - x0, b.height() as usize, mine);
+        let hrun = run_lengths(&mine, true);
+        let vrun = run_lengths(&mine, false);
+        for ((&mine, &h), &v) in mine
+            .as_slice()
+            .iter()
+            .zip(hrun.as_slice())
+            .zip(vrun.as_slice())
+        {
+            if !mine {
                 continue;
             }
-            if hrun[i] >= long && vrun[i] <= thin {
+            if h >= long && v <= thin {
                 hl[k] += 1;
-            } else if vrun[i] >= long && hrun[i] <= thin {
+            } else if v >= long && h <= thin {
                 vl[k] += 1;
             }
         }
@@ -393,19 +419,13 @@ fn line_pixel_counts(labels: &Labels, long: u16, thin: u16) -> (Vec<u32>, Vec<u3
     (hl, vl)
 }
 
-/// Gives each pixel of the `bw × bh` mask `mine` the length of its run of set pixels along its
-/// row (`along_rows`) or its column, 0 outside (lengths capped at `u16::MAX`).
-fn run_lengths(mine: &[bool], bw: usize, bh: usize, along_rows: bool, out: &mut Vec<u16>) {
-    out.clear();
-    out.resize(bw * bh, 0);
+/// Gives each pixel of the mask `mine` the length of its run of set pixels along its row
+/// (`along_rows`) or its column, 0 outside (lengths capped at `u16::MAX`).
+fn run_lengths(mine: &Plane<bool>, along_rows: bool) -> Plane<u16> {
+    let (bw, bh) = mine.dimensions();
+    let mut out = Plane::new(bw, bh, 0u16);
     let (lines, len) = if along_rows { (bh, bw) } else { (bw, bh) };
-    let at = |line: usize, k: usize| {
-        if along_rows {
-            line * bw + k
-        } else {
-            k * bw + line
-        }
-    };
+    let at = |line: usize, k: usize| if along_rows { (k, line) } else { (line, k) };
     for line in 0..lines {
         let mut k = 0;
         while k < len {
@@ -423,6 +443,7 @@ fn run_lengths(mine: &[bool], bw: usize, bh: usize, along_rows: bool, out: &mut 
             }
         }
     }
+    out
 }
 
 /// Grid remnants are also at least a third of the page's sizeable components: a page of a
@@ -431,11 +452,8 @@ fn run_lengths(mine: &[bool], bw: usize, bh: usize, along_rows: bool, out: &mut 
 const GRID_MIN_SHARE_INV: usize = 3;
 
 /// A group longer than this many times its width is a stray line, not an arrow. A ↑ or ↓ with
-/// a narrow head, or whose barbs binarise faintly, is long and thin: of the 986 straight arrows
-/// drawn on the photos of seeds 6 and 7, the median box is 3.2:1, 1 in 100 is beyond 9.5:1 and
-/// 2 are beyond 12:1. At 9:1 (before) such shafts were thrown away as lines; at 12:1 the sheets
-/// of seed 6 read 69 times exactly instead of 66 (seed 7: 57 either way, 2 fewer missed). A
-/// ruler-straight stray stroke is thinner still.
+/// a narrow head, or whose barbs binarise faintly, is long and thin (1 straight arrow in 100 is
+/// beyond 9.5:1); a ruler-straight stray stroke is thinner still.
 const ELONGATED_RATIO: f64 = 12.0;
 
 /// A group wider than this many times its height is not an arrow either: none of the six is
@@ -453,11 +471,8 @@ const TITLE_SLOPE: f64 = 0.18;
 /// Printed text: at least 3 small marks (height < 0.6·S, and either size < S or a whole word:
 /// width ≥ 2.5 × height) of equal height (within 20 %) whose centres lie on a line of at most
 /// 10° ([`TITLE_SLOPE`], to within 20 % of their height), each within 2.5 heights of the next —
-/// letters or words of a title line. Hand-drawn arrows in a row neither share exact tops and
-/// bottoms nor are all that small. (Letters that blur into words made marks wider than S, and
-/// a title's long words were read as arrows: seed 6, page 101. Counting words, the sheets of
-/// seeds 6–9 read exactly 71/64/66/69 → 73/67/68/70 times, extra symbols 63/53/42/46 →
-/// 51/46/37/42, none more missed.)
+/// letters or words of a title line (letters that blur into words make marks wider than S).
+/// Hand-drawn arrows in a row neither share exact tops and bottoms nor are all that small.
 fn text_line_members(groups: &[Group], s: f64) -> Vec<bool> {
     let n = groups.len();
     let small: Vec<bool> = groups
@@ -513,14 +528,13 @@ fn is_line(c: &Component, unit: f64, span: f64) -> bool {
 }
 
 /// The tight mask of a group (255 = ink of its members).
-pub fn group_mask(labels: &Labels, g: &Group) -> GrayImage {
+pub(crate) fn group_mask(labels: &Labels, g: &Group) -> GrayImage {
     let b = g.bbox;
     let mut set: Vec<u32> = g.members.clone();
     set.sort_unstable();
     let mut img = GrayImage::new(b.width(), b.height());
-    let w = labels.width;
     for y in b.y0..b.y1 {
-        let row = &labels.labels[y as usize * w..(y as usize + 1) * w];
+        let row = labels.labels.row(y as usize);
         for x in b.x0..b.x1 {
             let l = row[x as usize];
             if l != 0 && set.binary_search(&l).is_ok() {
@@ -582,14 +596,14 @@ mod tests {
         // square and 8 px apart: merging by the union's size chains the whole row into one
         // page-wide group; regrouping by piece size gives the two glyphs back.
         let (w, h) = (320, 100);
-        let mut ink = vec![0u8; w * h];
+        let mut ink = Plane::new(w, h, 0u8);
         let mut square = |x0: usize| {
             for t in 0..40 {
                 for d in 0..3 {
-                    ink[(20 + d) * w + x0 + t] = 1;
-                    ink[(57 + d) * w + x0 + t] = 1;
-                    ink[(20 + t) * w + x0 + d] = 1;
-                    ink[(20 + t) * w + x0 + 37 + d] = 1;
+                    ink[(x0 + t, 20 + d)] = 1;
+                    ink[(x0 + t, 57 + d)] = 1;
+                    ink[(x0 + d, 20 + t)] = 1;
+                    ink[(x0 + 37 + d, 20 + t)] = 1;
                 }
             }
         };
@@ -599,12 +613,12 @@ mod tests {
         while x + 12 <= 255 {
             for xx in x..x + 12 {
                 for y in 39..42 {
-                    ink[y * w + xx] = 1;
+                    ink[(xx, y)] = 1;
                 }
             }
             x += 12 + 8;
         }
-        let labels = crate::components::label(&ink, w, h);
+        let labels = crate::filters::components::label(&ink);
         let singles: Vec<Group> = labels
             .components
             .iter()
@@ -633,8 +647,8 @@ mod tests {
         // narrow head makes its box 11:1 (children's narrow heads and faint barbs do that), and
         // a bare 3 px line as long, 37:1.
         let (w, h) = (600, 300);
-        let mut ink = vec![0u8; w * h];
-        let mut put = |x: usize, y: usize| ink[y * w + x] = 1;
+        let mut ink = Plane::new(w, h, 0u8);
+        let mut put = |x: usize, y: usize| ink[(x, y)] = 1;
         for x0 in [40, 120, 200] {
             for t in 0..40 {
                 for d in 0..3 {
@@ -668,7 +682,7 @@ mod tests {
                 put(450 + d, 80 + t);
             }
         }
-        let labels = crate::components::label(&ink, w, h);
+        let labels = crate::filters::components::label(&ink);
         let seg = segment_sheet(&labels, 1.0, (w as u32, h as u32), 0.15, &[]);
         let arrow = seg
             .glyphs
@@ -690,32 +704,22 @@ mod tests {
         // page 93). A band is far bigger than any glyph, so its own gap reached the arrows and
         // chained all of them into one group the size of the page, which was rejected whole.
         let (w, h) = (600, 400);
-        let mut ink = vec![0u8; w * h];
-        for y in 0..h {
-            for x in 0..14 {
-                ink[y * w + x] = 1;
-            }
-        }
-        for y in h - 14..h {
-            for x in 0..w {
-                ink[y * w + x] = 1;
-            }
-        }
+        let mut ink = Plane::from_fn(w, h, |x, y| u8::from(x < 14 || y >= h - 14));
         for x0 in [34, 114, 194] {
             for t in 0..40 {
                 for d in 0..3 {
-                    ink[(300 + d) * w + x0 + t] = 1;
-                    ink[(357 + d) * w + x0 + t] = 1;
+                    ink[(x0 + t, 300 + d)] = 1;
+                    ink[(x0 + t, 357 + d)] = 1;
                 }
             }
             for t in 0..60 {
                 for d in 0..3 {
-                    ink[(300 + t) * w + x0 + d] = 1;
-                    ink[(300 + t) * w + x0 + 37 + d] = 1;
+                    ink[(x0 + d, 300 + t)] = 1;
+                    ink[(x0 + 37 + d, 300 + t)] = 1;
                 }
             }
         }
-        let labels = crate::components::label(&ink, w, h);
+        let labels = crate::filters::components::label(&ink);
         let seg = segment_sheet(&labels, 1.0, (w as u32, h as u32), 0.15, &[]);
         let mut xs: Vec<u32> = seg.glyphs.iter().map(|g| g.bbox.x0).collect();
         xs.sort_unstable();
@@ -732,15 +736,13 @@ mod tests {
             bits in proptest::collection::vec(proptest::prelude::any::<bool>(), 40 * 40),
             blocks in proptest::collection::vec(proptest::prelude::any::<bool>(), 40 * 40),
         ) {
-            let ink: Vec<u8> = bits[..w * h].iter().map(|&b| u8::from(b)).collect();
+            let ink = Plane::from_fn(w, h, |x, y| u8::from(bits[y * w + x]));
             let (bw, bh) = (w.div_ceil(block), h.div_ceil(block));
-            let inner_blocks: Vec<u8> = blocks[..bw * bh].iter().map(|&b| u8::from(b)).collect();
-            let inner: Vec<u8> = (0..w * h)
-                .map(|i| inner_blocks[(i / w / block) * bw + (i % w) / block])
-                .collect();
-            let labels = crate::components::label(&ink, w, h);
+            let inner_blocks = Plane::from_fn(bw, bh, |x, y| u8::from(blocks[y * bw + x]));
+            let inner = Plane::from_fn(w, h, |x, y| inner_blocks[(x / block, y / block)]);
+            let labels = crate::filters::components::label(&ink);
             let mut inside = vec![0u64; labels.components.len() + 1];
-            for (&l, &m) in labels.labels.iter().zip(&inner) {
+            for (&l, &m) in labels.labels.as_slice().iter().zip(inner.as_slice()) {
                 if l != 0 && m != 0 {
                     inside[l as usize] += 1;
                 }
@@ -753,7 +755,7 @@ mod tests {
                 .collect();
             proptest::prop_assert_eq!(&super::on_outline(&labels, &inner), &want);
             proptest::prop_assert_eq!(
-                &super::on_outline_blocks(&labels, &inner_blocks, bw, block),
+                &super::on_outline_blocks(&labels, &inner_blocks, block),
                 &want
             );
         }
@@ -766,9 +768,9 @@ mod tests {
             bits in proptest::collection::vec(proptest::prelude::any::<bool>(), 40 * 40),
             long in 2u16..8, thin in 1u16..4,
         ) {
-            let ink: Vec<u8> = bits[..w * h].iter().map(|&b| u8::from(b)).collect();
-            let labels = crate::components::label(&ink, w, h);
-            let lab = &labels.labels;
+            let ink = Plane::from_fn(w, h, |x, y| u8::from(bits[y * w + x]));
+            let labels = crate::filters::components::label(&ink);
+            let lab = labels.labels.as_slice();
             let run = |horizontal: bool| {
                 let mut out = vec![0u16; w * h];
                 let (lines, len) = if horizontal { (h, w) } else { (w, h) };

@@ -17,9 +17,11 @@
 //! - Written by hand: imageproc's grey morphology works on `u8` images only, with a structuring
 //!   element walked pixel by pixel, and the glyph masks filter `f32` planes.
 
+use crate::plane::Plane;
+
 /// Which extreme a window keeps.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Extreme {
+pub(crate) enum Extreme {
     /// Grey dilation.
     Max,
     /// Grey erosion.
@@ -27,7 +29,7 @@ pub enum Extreme {
 }
 
 /// Values a running extreme can be taken over.
-pub trait Level: Copy + PartialOrd {
+pub(crate) trait Level: Copy + PartialOrd {
     /// The value no pixel is beyond: the padding past the picture's edges.
     fn identity(extreme: Extreme) -> Self;
 }
@@ -117,45 +119,43 @@ fn running_line<T: Level>(
     }
 }
 
-/// Running extreme of a `w × h` row-major plane over the `(2r + 1)²` window around each pixel,
-/// clipped to the plane.
-pub fn running_extreme<T: Level>(
-    plane: &[T],
-    w: usize,
-    h: usize,
-    r: usize,
-    extreme: Extreme,
-) -> Vec<T> {
-    assert_eq!(plane.len(), w * h, "plane size");
+/// Running extreme of a plane over the `(2r + 1)²` window around each pixel, clipped to the
+/// plane.
+pub(crate) fn running_extreme<T: Level>(plane: &Plane<T>, r: usize, extreme: Extreme) -> Plane<T> {
+    let (w, h) = plane.dimensions();
     let id = T::identity(extreme);
     let mut scratch = Scratch {
         padded: Vec::new(),
         forward: Vec::new(),
         backward: Vec::new(),
     };
-    let mut rows = vec![id; w * h];
-    for y in 0..h {
-        running_line(
-            &plane[y * w..(y + 1) * w],
-            &mut rows[y * w..(y + 1) * w],
-            r,
-            extreme,
-            &mut scratch,
-        );
+    let mut rows = Plane::new(w, h, id);
+    for (line, out) in plane.rows().zip(rows.rows_mut()) {
+        running_line(line, out, r, extreme, &mut scratch);
     }
-    let mut out = vec![id; w * h];
+    let mut out = Plane::new(w, h, id);
     let mut column = vec![id; h];
     let mut filtered = vec![id; h];
     for x in 0..w {
         for y in 0..h {
-            column[y] = rows[y * w + x];
+            column[y] = rows[(x, y)];
         }
         running_line(&column, &mut filtered, r, extreme, &mut scratch);
         for y in 0..h {
-            out[y * w + x] = filtered[y];
+            out[(x, y)] = filtered[y];
         }
     }
     out
+}
+
+/// Grey dilation of a byte plane by a `(2r + 1)²` square, clipped to the plane.
+pub(crate) fn max_filter(src: &Plane<u8>, r: usize) -> Plane<u8> {
+    running_extreme(src, r, Extreme::Max)
+}
+
+/// Grey erosion of a byte plane by a `(2r + 1)²` square, clipped to the plane.
+pub(crate) fn min_filter(src: &Plane<u8>, r: usize) -> Plane<u8> {
+    running_extreme(src, r, Extreme::Min)
 }
 
 #[cfg(test)]
@@ -164,20 +164,17 @@ mod tests {
     use proptest::prelude::*;
 
     /// The direct definition: every pixel of the clipped window.
-    fn naive<T: Level>(plane: &[T], w: usize, h: usize, r: usize, extreme: Extreme) -> Vec<T> {
-        let mut out = vec![T::identity(extreme); w * h];
-        for y in 0..h {
-            for x in 0..w {
-                let mut v = T::identity(extreme);
-                for yy in y.saturating_sub(r)..=(y + r).min(h - 1) {
-                    for xx in x.saturating_sub(r)..=(x + r).min(w - 1) {
-                        v = pick(extreme, v, plane[yy * w + xx]);
-                    }
+    fn naive<T: Level>(plane: &Plane<T>, r: usize, extreme: Extreme) -> Plane<T> {
+        let (w, h) = plane.dimensions();
+        Plane::from_fn(w, h, |x, y| {
+            let mut v = T::identity(extreme);
+            for yy in y.saturating_sub(r)..=(y + r).min(h - 1) {
+                for xx in x.saturating_sub(r)..=(x + r).min(w - 1) {
+                    v = pick(extreme, v, plane[(xx, yy)]);
                 }
-                out[y * w + x] = v;
             }
-        }
-        out
+            v
+        })
     }
 
     proptest! {
@@ -189,7 +186,8 @@ mod tests {
             max in any::<bool>(),
         ) {
             let e = if max { Extreme::Max } else { Extreme::Min };
-            prop_assert_eq!(running_extreme(&plane, w, h, r, e), naive(&plane, w, h, r, e));
+            let plane = Plane::from_vec(w, h, plane);
+            prop_assert_eq!(running_extreme(&plane, r, e), naive(&plane, r, e));
         }
 
         #[test]
@@ -200,20 +198,21 @@ mod tests {
             max in any::<bool>(),
         ) {
             let e = if max { Extreme::Max } else { Extreme::Min };
-            prop_assert_eq!(running_extreme(&plane, w, h, r, e), naive(&plane, w, h, r, e));
+            let plane = Plane::from_vec(w, h, plane);
+            prop_assert_eq!(running_extreme(&plane, r, e), naive(&plane, r, e));
         }
     }
 
     #[test]
     fn a_single_bright_pixel_grows_into_a_square() {
         let (w, h) = (9, 7);
-        let mut plane = vec![0u8; w * h];
-        plane[3 * w + 4] = 200;
-        let out = running_extreme(&plane, w, h, 2, Extreme::Max);
+        let mut plane = Plane::new(w, h, 0u8);
+        plane[(4, 3)] = 200;
+        let out = max_filter(&plane, 2);
         for y in 0..h {
             for x in 0..w {
                 let inside = (2..=6).contains(&x) && (1..=5).contains(&y);
-                assert_eq!(out[y * w + x], if inside { 200 } else { 0 }, "({x}, {y})");
+                assert_eq!(out[(x, y)], if inside { 200 } else { 0 }, "({x}, {y})");
             }
         }
     }

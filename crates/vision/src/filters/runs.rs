@@ -12,6 +12,8 @@
 //! - Written by hand: imageproc's `connected_components` labels pixel by pixel and returns an
 //!   image to scan again; this is a few dozen lines shared by the labelling and the hysteresis.
 
+use crate::plane::Plane;
+
 /// A run of "on" pixels: row `y`, columns `x0 .. x1`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) struct Run {
@@ -35,18 +37,17 @@ fn root(parent: &mut [u32], mut r: u32) -> u32 {
     r
 }
 
-/// The 8-connected pieces of the non-zero pixels of `on`, a `w × h` picture (row-major).
+/// The 8-connected pieces of the non-zero pixels of `on`.
 ///
 /// A row's runs are found eight pixels at a time where it is blank (one `u64` compared with
-/// zero): most of a page is paper, and a pixel-by-pixel test there was most of the time of the
+/// zero): most of a page is paper, and a pixel by pixel test there is most of the time of the
 /// sheet's hysteresis.
-pub(crate) fn pieces(on: &[u8], w: usize, h: usize) -> Pieces {
-    assert!(on.len() >= w * h, "the picture is {w} × {h}");
+pub(crate) fn pieces(on: &Plane<u8>) -> Pieces {
+    let w = on.width();
     let mut runs: Vec<Run> = Vec::new();
     let mut parent: Vec<u32> = Vec::new();
     let mut above = 0..0;
-    for y in 0..h {
-        let row = &on[y * w..(y + 1) * w];
+    for (y, row) in on.rows().enumerate() {
         let start = runs.len();
         let mut j = above.start;
         let mut x = 0;
@@ -101,16 +102,16 @@ pub(crate) fn pieces(on: &[u8], w: usize, h: usize) -> Pieces {
 #[cfg(test)]
 mod tests {
     use super::pieces;
+    use crate::plane::Plane;
 
     #[test]
     fn diagonal_touches_join_and_gaps_do_not() {
         // Two runs touching only at a corner are one piece; a run two columns off is another.
-        let w = 6;
-        let on = [
+        let on = vec![
             1, 1, 0, 0, 0, 1, //
             0, 0, 1, 0, 0, 0, //
         ];
-        let p = pieces(&on, w, 2);
+        let p = pieces(&Plane::from_vec(6, 2, on));
         assert_eq!(p.runs.len(), 3);
         assert_eq!(p.first, vec![0, 1, 0]);
     }

@@ -1,16 +1,18 @@
 //! Connected components of a binary buffer (8-connectivity), with per-component statistics.
 //!
-//! The pieces are found on runs of inked pixels (`crate::runs`), and the labels, boxes and areas
+//! The pieces are found on runs of inked pixels ([`crate::filters::runs`]), and the labels, boxes and areas
 //! are filled in run by run. Components are numbered in the raster order of their first pixel,
 //! as a classic pixel-by-pixel two-pass labelling numbers them (a property test checks the two
 //! agree). imageproc's `connected_components` would label pixel by pixel and return an image we
 //! would have to scan again for statistics.
 
+use crate::filters::runs::{Run, pieces};
+use crate::plane::Plane;
 use hpl_core::BBox;
 
 /// One connected component.
 #[derive(Debug, Clone, Copy)]
-pub struct Component {
+pub(crate) struct Component {
     /// Tight box around the component's pixels.
     pub bbox: BBox,
     /// Number of pixels.
@@ -18,24 +20,22 @@ pub struct Component {
 }
 
 /// Labels of every pixel (0 = background, `k + 1` = component `k`) and the components.
-pub struct Labels {
-    /// Width of the labelled buffer.
-    pub width: usize,
+pub(crate) struct Labels {
     /// Per-pixel labels.
-    pub labels: Vec<u32>,
+    pub labels: Plane<u32>,
     /// Components, indexed by label − 1.
     pub components: Vec<Component>,
     /// The runs of ink pixels the components are made of, in raster order.
-    pub runs: Vec<crate::runs::Run>,
+    pub runs: Vec<Run>,
     /// The label of each run.
     pub run_labels: Vec<u32>,
 }
 
-/// Labels the non-zero pixels of `ink` (`width × height`, row-major).
-pub fn label(ink: &[u8], width: usize, height: usize) -> Labels {
-    let pieces = crate::runs::pieces(ink, width, height);
-    let mut labels = vec![0u32; width * height];
-    // Components are numbered by their first run, in raster order (see `crate::runs`).
+/// Labels the non-zero pixels of `ink`.
+pub(crate) fn label(ink: &Plane<u8>) -> Labels {
+    let pieces = pieces(ink);
+    let mut labels = Plane::new(ink.width(), ink.height(), 0u32);
+    // Components are numbered by their first run, in raster order (see [`crate::filters::runs`]).
     let mut number = vec![0u32; pieces.runs.len()];
     let mut comps: Vec<Component> = Vec::new();
     for (r, (run, &first)) in pieces.runs.iter().zip(&pieces.first).enumerate() {
@@ -60,11 +60,9 @@ pub fn label(ink: &[u8], width: usize, height: usize) -> Labels {
         b.x0 = b.x0.min(run.x0);
         b.x1 = b.x1.max(run.x1);
         b.y1 = run.y + 1;
-        let row = run.y as usize * width;
-        labels[row + run.x0 as usize..row + run.x1 as usize].fill(l);
+        labels.row_mut(run.y as usize)[run.x0 as usize..run.x1 as usize].fill(l);
     }
     Labels {
-        width,
         labels,
         components: comps,
         runs: pieces.runs,
@@ -168,9 +166,9 @@ mod tests {
             noise in proptest::collection::vec(0.0f64..1.0, 40 * 30)
         ) {
             let ink: Vec<u8> = noise[..w * h].iter().map(|&v| u8::from(v < density)).collect();
-            let got = label(&ink, w, h);
+            let got = label(&Plane::from_vec(w, h, ink.clone()));
             let (labels, comps) = two_pass(&ink, w, h);
-            prop_assert_eq!(&got.labels, &labels);
+            prop_assert_eq!(got.labels.as_slice(), &labels[..]);
             let got: Vec<(BBox, u32)> = got.components.iter().map(|c| (c.bbox, c.area)).collect();
             prop_assert_eq!(got, comps);
         }
@@ -179,20 +177,19 @@ mod tests {
     #[test]
     fn labels_u_shape_as_one() {
         // A "U": two arms joined at the bottom must be one component.
-        let w = 5;
-        let ink = [
+        let ink = vec![
             1, 0, 0, 0, 1, //
             1, 0, 0, 0, 1, //
             1, 1, 1, 1, 1, //
             0, 0, 0, 0, 0, //
             0, 1, 0, 0, 1, //
         ];
-        let l = label(&ink, w, 5);
+        let l = label(&Plane::from_vec(5, 5, ink));
         assert_eq!(l.components.len(), 3);
         assert_eq!(l.components[0].area, 9);
         assert_eq!(l.components[0].bbox, BBox::new(0, 0, 5, 3));
         // Diagonal neighbours connect.
-        let ink = [1, 0, 0, 1];
-        assert_eq!(label(&ink, 2, 2).components.len(), 1);
+        let ink = Plane::from_vec(2, 2, vec![1, 0, 0, 1]);
+        assert_eq!(label(&ink).components.len(), 1);
     }
 }

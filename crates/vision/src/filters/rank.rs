@@ -16,7 +16,7 @@
 ///
 /// # Panics
 /// When `k >= values.len()`.
-pub fn kth_smallest(values: &[u8], k: usize) -> u8 {
+pub(crate) fn kth_smallest(values: &[u8], k: usize) -> u8 {
     assert!(k < values.len(), "rank {k} of {} values", values.len());
     let mut coarse = [0u32; 16];
     for &v in values {
