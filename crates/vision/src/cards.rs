@@ -53,7 +53,8 @@ use imageproc::geometry::convex_hull;
 use imageproc::point::Point;
 
 /// Share of a card's first thresholds used for the last binarisation of a card that gives no
-/// glyph (see docs/notes-vision.md for how it was chosen).
+/// glyph: low enough for a faint glyph under a dense grid, high enough that the paper's grain
+/// stays below it.
 pub(crate) const LAST_TRY_SHARE: f64 = 0.6;
 
 /// Largest share of a card's pixels the last try may ink: on a blank card with paper grain and

@@ -700,9 +700,9 @@ mod tests {
 
     #[test]
     fn the_table_along_the_frame_does_not_swallow_the_arrows() {
-        // A sheet that fills the frame leaves the table as thick bands along its edges (seed 6,
-        // page 93). A band is far bigger than any glyph, so its own gap reached the arrows and
-        // chained all of them into one group the size of the page, which was rejected whole.
+        // A sheet that fills the frame leaves the table as thick bands along its edges. A band is
+        // far bigger than any glyph, so its own gap would reach the arrows and chain all of them
+        // into one group the size of the page, rejected whole.
         let (w, h) = (600, 400);
         let mut ink = Plane::from_fn(w, h, |x, y| u8::from(x < 14 || y >= h - 14));
         for x0 in [34, 114, 194] {
@@ -729,7 +729,7 @@ mod tests {
     proptest::proptest! {
         /// Whether a component hugs the outline comes out the same from the block map as from
         /// the pixel mask that repeats it, and the pixel mask's count over runs is the count
-        /// over the label picture (the way it was done before).
+        /// over the label picture.
         #[test]
         fn outline_by_blocks_matches_the_pixel_mask(
             w in 1usize..40, h in 1usize..40, block in 1usize..6,
@@ -761,7 +761,7 @@ mod tests {
         }
 
         /// Counting line pixels component by component inside their boxes gives what runs over
-        /// the whole picture give (the way it was done before).
+        /// the whole picture give.
         #[test]
         fn line_pixels_by_component_match_the_picture_wide_count(
             w in 1usize..40, h in 1usize..40,

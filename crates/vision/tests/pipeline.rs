@@ -309,9 +309,9 @@ fn glyph_mask_from_crop() {
 }
 
 /// Four cards on a dark table: a plain one, two squared ones whose grid is darker than the
-/// midpoint between card and table (it used to cut the card into cells, one of which was taken
-/// for the card), and one with a faint pencil arrow, too faint to count as ink evidence in the
-/// layout (it used to be taken for a blank patch).
+/// midpoint between card and table (it would cut the card into cells, one of which would be
+/// taken for the card), and one with a faint pencil arrow, too faint to count as ink evidence in
+/// the layout (a blank patch, by that evidence alone).
 #[test]
 fn squared_and_faintly_drawn_cards() {
     let mut img = grey_table();
@@ -359,9 +359,9 @@ fn squared_and_faintly_drawn_cards() {
     assert_cards_read(img, &truth, 0.6);
 }
 
-/// Three cards whose loop has a tail running into the card's left edge: the stroke opened the
-/// loop to the table, and the card's outline (its bright pixels with their holes filled) lost
-/// the loop and the paper inside it, so that the glyph was cut to a few specks.
+/// Three cards whose loop has a tail running into the card's left edge: the stroke opens the
+/// loop to the table, and the card's outline (its bright pixels with their holes filled) loses
+/// the loop and the paper inside it, until the card's convex hull gives them back.
 #[test]
 fn a_stroke_that_runs_into_the_card_edge_keeps_its_glyph() {
     let mut img = grey_table();

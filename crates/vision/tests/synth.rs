@@ -75,8 +75,7 @@ fn synthetic_pages_match_ground_truth() {
          recall {recall:.3}, precision {precision:.3}, extra {}",
         found_total - matched
     );
-    // Floors just below the measured figures (recall 0.964, exact 34/40, order 33/40,
-    // mode 40/40 on 2026-12-16), so regressions fail.
+    // Floors a little below what the pipeline reads on these pages, so that regressions fail.
     assert!(recall >= 0.95, "recall {recall:.3}");
     assert!(exact >= 32, "exact-count {exact}/{pages}");
     assert!(order_ok >= 31, "order {order_ok}/{pages}");
@@ -124,116 +123,6 @@ fn glyph_masks_cover_the_whole_arrow() {
     assert!(short.len() <= 11, "small masks on {} seeds", short.len());
 }
 
-/// Time of `analyse` on 1600-px pages (release: `cargo test --release -- --ignored timing`).
-#[test]
-#[ignore]
-fn timing() {
-    for (seed, mode) in [(3u64, LayoutMode::Sheet), (3, LayoutMode::Cards)] {
-        let (img, _) = hpl_synth::render_page(seed, Some(mode));
-        let photo = photo_from_rgb(img, &LoadOptions::default());
-        let t = std::time::Instant::now();
-        let runs = 5;
-        for _ in 0..runs {
-            let _ = analyse(&photo, None).unwrap();
-        }
-        println!(
-            "{mode:?}: analyse {:.1} ms",
-            t.elapsed().as_secs_f64() * 1000.0 / runs as f64
-        );
-    }
-}
-
-/// Writes synthetic pages and their ink maps to `$HPL_DUMP` for inspection
-/// (`HPL_SEEDS=s1,s2 HPL_MODE=sheet|cards`).
-#[test]
-#[ignore]
-fn dump_pages() {
-    let dir = std::env::var("HPL_DUMP").unwrap_or_else(|_| "/tmp/hpl_dump".to_string());
-    std::fs::create_dir_all(&dir).unwrap();
-    let seeds: Vec<u64> = std::env::var("HPL_SEEDS")
-        .unwrap_or_else(|_| "3,4,5".to_string())
-        .split(',')
-        .map(|s| s.trim().parse().unwrap())
-        .collect();
-    let mode = match std::env::var("HPL_MODE").as_deref() {
-        Ok("sheet") => Some(LayoutMode::Sheet),
-        Ok("cards") => Some(LayoutMode::Cards),
-        _ => None,
-    };
-    for seed in seeds {
-        let (img, gt) = hpl_synth::render_page(seed, mode);
-        let photo = photo_from_rgb(img, &LoadOptions::default());
-        let page = analyse(&photo, None).unwrap();
-        let mut rgb = photo.rgb.clone();
-        let mut draw = |b: &BBox, c: [u8; 3]| {
-            for x in b.x0..b.x1.min(rgb.width()) {
-                for y in [b.y0, b.y1.saturating_sub(1)] {
-                    if y < rgb.height() {
-                        rgb.put_pixel(x, y, image::Rgb(c));
-                    }
-                }
-            }
-            for y in b.y0..b.y1.min(rgb.height()) {
-                for x in [b.x0, b.x1.saturating_sub(1)] {
-                    if x < rgb.width() {
-                        rgb.put_pixel(x, y, image::Rgb(c));
-                    }
-                }
-            }
-        };
-        for t in &gt.symbols {
-            draw(&t.bbox, [0, 200, 0]);
-        }
-        for g in &page.glyphs {
-            draw(&g.bbox, [255, 0, 0]);
-        }
-        for r in &page.rejected {
-            draw(r, [0, 0, 255]);
-        }
-        rgb.save(format!("{dir}/page{seed}.png")).unwrap();
-        page.ink.save(format!("{dir}/ink{seed}.png")).unwrap();
-        // Optional zoomed crop (`HPL_CROP=x,y,w,h`, working-image pixels) of page and ink.
-        if let Ok(c) = std::env::var("HPL_CROP") {
-            let v: Vec<u32> = c.split(',').map(|s| s.trim().parse().unwrap()).collect();
-            let (x, y) = (v[0].min(rgb.width() - 1), v[1].min(rgb.height() - 1));
-            let (cw, ch) = (v[2].min(rgb.width() - x), v[3].min(rgb.height() - y));
-            let a = image::imageops::crop_imm(&rgb, x, y, cw, ch).to_image();
-            let ink_rgb = image::DynamicImage::ImageLuma8(page.ink.clone()).to_rgb8();
-            let b = image::imageops::crop_imm(&ink_rgb, x, y, cw, ch).to_image();
-            let mut both = image::RgbImage::new(cw, ch * 2);
-            image::imageops::replace(&mut both, &a, 0, 0);
-            image::imageops::replace(&mut both, &b, 0, ch as i64);
-            both.save(format!("{dir}/crop{seed}.png")).unwrap();
-        }
-    }
-}
-
-/// Writes `render_glyph` crops next to their masks to `$HPL_DUMP/glyph{seed}.png`
-/// (`HPL_SEEDS=s1,s2`).
-#[test]
-#[ignore]
-fn dump_glyphs() {
-    let dir = std::env::var("HPL_DUMP").unwrap_or_else(|_| "/tmp/hpl_dump".to_string());
-    std::fs::create_dir_all(&dir).unwrap();
-    let seeds: Vec<u64> = std::env::var("HPL_SEEDS")
-        .unwrap_or_else(|_| "46,70,76".to_string())
-        .split(',')
-        .map(|s| s.trim().parse().unwrap())
-        .collect();
-    for seed in seeds {
-        let sym = hpl_core::Symbol::ALL[seed as usize % 6];
-        let img = hpl_synth::render_glyph(sym, seed);
-        let (w, h) = img.dimensions();
-        let mut both = image::RgbImage::new(w * 2, h);
-        image::imageops::replace(&mut both, &img, 0, 0);
-        if let Ok(m) = glyph_mask_from_image(&img) {
-            let m = image::DynamicImage::ImageLuma8(m).to_rgb8();
-            image::imageops::replace(&mut both, &m, w as i64, 0);
-        }
-        both.save(format!("{dir}/glyph{seed}.png")).unwrap();
-    }
-}
-
 /// Page `index` of the set `hpl synth sheets --seed SET` writes, remade from its seed and
 /// JPEG-encoded as the set was, and analysed: the page, its glyph boxes in the photo's pixels,
 /// and the ground truth.
@@ -264,8 +153,8 @@ fn assert_found(truth: &[hpl_core::TruthSymbol], boxes: &[BBox], iou: f64) {
     }
 }
 
-/// Page 158 of the seed-7 set: two of its four cards are squared and drawn in pencil, and
-/// their grid raised the cards' thresholds above the pencil, so both came out blank.
+/// Page 158 of the seed-7 set: two of its four cards are squared and drawn in pencil, and their
+/// grid raises the cards' first thresholds above the pencil; both glyphs are found.
 #[test]
 fn pencil_on_squared_cards_of_seed_7_page_158() {
     let (page, boxes, gt) = remade_page(7, 158);
@@ -275,9 +164,9 @@ fn pencil_on_squared_cards_of_seed_7_page_158() {
     assert_found(&gt.symbols[..2], &boxes, 0.4);
 }
 
-/// Page 41 of the seed-6 set: a pencil ↰ on a squared card came out blank, its thresholds
-/// above the pencil both as first measured and as measured on the clean side of the card's
-/// histogram. The last, lowered binarisation finds it.
+/// Page 41 of the seed-6 set: a pencil ↰ on a squared card whose thresholds lie above the
+/// pencil both as first measured and as measured on the clean side of the card's histogram.
+/// The last, lowered binarisation finds it.
 #[test]
 fn pencil_on_a_squared_card_of_seed_6_page_41_is_found() {
     let (page, boxes, gt) = remade_page(6, 41);
@@ -287,9 +176,9 @@ fn pencil_on_a_squared_card_of_seed_6_page_41_is_found() {
 }
 
 /// Page 172 of the seed-6 set: pencil on squared paper in a dim photo. The grid is a fifth of
-/// the sheet's pixels and widened the paper's measured noise until the seed threshold (133)
-/// lay above the pencil (80–110): of the five arrows only fragments were found. With the noise
-/// measured on the clean side of the histogram the two loops are found whole.
+/// the sheet's pixels and widens the paper's noise, measured on the whole histogram, until the
+/// seed threshold lies above the pencil. With the noise measured on the clean side of the
+/// histogram the two loops are found whole.
 #[test]
 fn pencil_on_squared_sheet_of_seed_6_page_172() {
     let (page, boxes, gt) = remade_page(6, 172);
@@ -300,8 +189,8 @@ fn pencil_on_squared_sheet_of_seed_6_page_172() {
 }
 
 /// Page 135 of the seed-7 set: a squared sheet on a blue table, its top half in a shadow. The
-/// lit part looked like a card, and the "card" held no glyph, so the photo came out as "no
-/// arrows found"; the second reading, as a sheet, finds its arrows.
+/// lit part looks like a card, and the "card" holds no glyph; the second reading, as a sheet,
+/// finds its arrows.
 #[test]
 fn a_sheet_half_in_shadow_is_not_left_unread_as_an_empty_card() {
     let (page, boxes, gt) = remade_page(7, 135);

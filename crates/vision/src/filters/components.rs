@@ -1,10 +1,10 @@
 //! Connected components of a binary buffer (8-connectivity), with per-component statistics.
 //!
-//! The pieces are found on runs of inked pixels ([`crate::filters::runs`]), and the labels, boxes and areas
-//! are filled in run by run. Components are numbered in the raster order of their first pixel,
-//! as a classic pixel-by-pixel two-pass labelling numbers them (a property test checks the two
-//! agree). imageproc's `connected_components` would label pixel by pixel and return an image we
-//! would have to scan again for statistics.
+//! The pieces are found on runs of inked pixels ([`crate::filters::runs`]), and the labels,
+//! boxes and areas are filled in run by run. Components are numbered in the raster order of
+//! their first pixel, as a classic pixel-by-pixel two-pass labelling numbers them (a property
+//! test checks the two agree). Written by hand: imageproc's `connected_components` labels pixel
+//! by pixel and returns an image to scan again for the statistics.
 
 use crate::filters::runs::{Run, pieces};
 use crate::plane::Plane;

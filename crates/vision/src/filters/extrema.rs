@@ -7,8 +7,8 @@
 //!   running extreme to each block's end. Any window of length `k` spans at most two blocks, so
 //!   its extreme is one pick between the backward value at its start and the forward value at
 //!   its end: three comparisons per pixel instead of `k`. The glyph masks close each crop with a
-//!   radius of 1/12 of its side (a 25-px window on a 300-px crop), where the direct loop was the
-//!   largest single cost of reading a photo.
+//!   radius of 1/12 of its side (a 25-px window on a 300-px crop), where the direct loop would
+//!   be the largest single cost of reading a photo.
 //! - **Borders** behave as if the picture were padded with the identity of the pick (−∞ for a
 //!   maximum), so a window near an edge covers only the pixels inside the picture, exactly like
 //!   the direct loop it replaces (`naive` in the tests).

@@ -12,9 +12,10 @@
 //!   [`flood`]: 4-connected regions and hole filling.
 //! - [`transpose`]: rows become columns.
 //!
-//! Where `imageproc` does the same operation with the same result it is used (the 4-connected
-//! labelling in [`flood`], Otsu's level in `crop_mask`); each hand-written module says in its
-//! docs why it is not `imageproc`'s.
+//! `imageproc` does some of these too: its Otsu level is used (in `crop_mask`); where its
+//! result is the same but it is measurably slower (binary morphology, 4-connected labelling),
+//! the property tests check that it gives the same result, and each module's docs say why it is
+//! hand-written.
 
 pub(crate) mod binomial;
 pub(crate) mod box_mean;

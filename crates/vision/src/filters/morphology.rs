@@ -97,23 +97,13 @@ pub(crate) fn erode_cross(mask: &Plane<u8>) -> Plane<u8> {
 /// Erosion by a `(2r + 1)²` square, the outside of the plane counting as paper: 1 where the
 /// whole window lies inside the plane and is set, else 0.
 pub(crate) fn erode_square(mask: &Plane<u8>, r: usize) -> Plane<u8> {
-    square_pass(
-        &square_pass(mask, r, Axis::Rows, Pick::All),
-        r,
-        Axis::Columns,
-        Pick::All,
-    )
+    columns_pass(&rows_pass(mask, r, Pick::All), r, Pick::All)
 }
 
 /// Dilation by a `(2r + 1)²` square, the window clipped to the plane: 1 where any pixel of it
 /// is set, else 0.
 pub(crate) fn dilate_square(mask: &Plane<u8>, r: usize) -> Plane<u8> {
-    square_pass(
-        &square_pass(mask, r, Axis::Rows, Pick::Any),
-        r,
-        Axis::Columns,
-        Pick::Any,
-    )
+    columns_pass(&rows_pass(mask, r, Pick::Any), r, Pick::Any)
 }
 
 /// Opening by a `(2r + 1)²` square ([`erode_square`], then [`dilate_square`]): parts of the
@@ -126,12 +116,6 @@ pub(crate) fn open_square(mask: &mut Plane<u8>, r: usize) {
 }
 
 #[derive(Clone, Copy, PartialEq, Eq)]
-enum Axis {
-    Rows,
-    Columns,
-}
-
-#[derive(Clone, Copy, PartialEq, Eq)]
 enum Pick {
     /// Every pixel of the window, all inside the plane (erosion).
     All,
@@ -139,33 +123,61 @@ enum Pick {
     Any,
 }
 
-/// One axis of a square's erosion or dilation: the `(2r + 1)` window along `axis` around each
-/// pixel, by prefix sums of the set pixels.
-fn square_pass(src: &Plane<u8>, r: usize, axis: Axis, pick: Pick) -> Plane<u8> {
+impl Pick {
+    /// The pick of a window of `2r + 1` around position `k` of a line `len` long, holding
+    /// `ones` set pixels inside the line.
+    #[inline]
+    fn of(self, ones: u32, k: usize, r: usize, len: usize) -> u8 {
+        u8::from(match self {
+            Pick::All => k >= r && k + r < len && ones as usize == 2 * r + 1,
+            Pick::Any => ones > 0,
+        })
+    }
+}
+
+/// The `(2r + 1)` window along each row, by prefix sums of the set pixels.
+fn rows_pass(src: &Plane<u8>, r: usize, pick: Pick) -> Plane<u8> {
     let (w, h) = src.dimensions();
-    let (len, lines) = match axis {
-        Axis::Rows => (w, h),
-        Axis::Columns => (h, w),
-    };
-    let at = |line: usize, k: usize| match axis {
-        Axis::Rows => (k, line),
-        Axis::Columns => (line, k),
-    };
     let mut out = Plane::new(w, h, 0u8);
-    let mut prefix = vec![0u32; len + 1];
-    for line in 0..lines {
-        for k in 0..len {
-            prefix[k + 1] = prefix[k] + u32::from(src[at(line, k)] != 0);
+    let mut prefix = vec![0u32; w + 1];
+    for (row, o) in src.rows().zip(out.rows_mut()) {
+        for (k, &v) in row.iter().enumerate() {
+            prefix[k + 1] = prefix[k] + u32::from(v != 0);
         }
-        for k in 0..len {
-            let lo = k.saturating_sub(r);
-            let hi = (k + r + 1).min(len);
-            let ones = prefix[hi] - prefix[lo];
-            let v = match pick {
-                Pick::All => k >= r && k + r < len && ones as usize == 2 * r + 1,
-                Pick::Any => ones > 0,
-            };
-            out[at(line, k)] = u8::from(v);
+        for (k, o) in o.iter_mut().enumerate() {
+            let ones = prefix[(k + r + 1).min(w)] - prefix[k.saturating_sub(r)];
+            *o = pick.of(ones, k, r, w);
+        }
+    }
+    out
+}
+
+/// The `(2r + 1)` window along each column: the set pixels of the window's rows, counted in a
+/// running sum per column that gains the row entering the window and loses the row leaving it,
+/// row by row.
+fn columns_pass(src: &Plane<u8>, r: usize, pick: Pick) -> Plane<u8> {
+    let (w, h) = src.dimensions();
+    let mut out = Plane::new(w, h, 0u8);
+    let mut ones = vec![0u32; w];
+    let add = |ones: &mut [u32], row: &[u8]| {
+        for (n, &v) in ones.iter_mut().zip(row) {
+            *n += u32::from(v != 0);
+        }
+    };
+    for y in 0..r.min(h) {
+        add(&mut ones, src.row(y));
+    }
+    for y in 0..h {
+        if y + r < h {
+            add(&mut ones, src.row(y + r));
+        }
+        if y > r {
+            for (n, &v) in ones.iter_mut().zip(src.row(y - r - 1)) {
+                *n -= u32::from(v != 0);
+            }
+        }
+        for (o, &n) in out.row_mut(y).iter_mut().zip(&ones) {
+            *o = pick.of(n, y, r, h);
         }
     }
     out
@@ -233,7 +245,8 @@ mod tests {
         ) {
             let src = Plane::from_fn(w, h, |x, y| u8::from(bits[y * 20 + x]));
             let want = Plane::from_fn(w, h, |x, y| {
-                let near = [(x, y), (x.wrapping_sub(1), y), (x + 1, y), (x, y.wrapping_sub(1)), (x, y + 1)];
+                let (l, u) = (x.wrapping_sub(1), y.wrapping_sub(1));
+                let near = [(x, y), (l, y), (x + 1, y), (x, u), (x, y + 1)];
                 u8::from(near.iter().all(|&(nx, ny)| nx < w && ny < h && src[(nx, ny)] != 0))
             });
             prop_assert_eq!(erode_cross(&src), want);
@@ -254,5 +267,68 @@ mod tests {
         assert_eq!(m[(14, 14)], 1, "the square stays");
         assert_eq!(m[(5, 5)], 1, "square corners survive a square opening");
         assert_eq!(m.count_set(), 400);
+    }
+}
+
+#[cfg(test)]
+mod against_imageproc {
+    use super::*;
+    use imageproc::distance_transform::Norm;
+    use proptest::prelude::*;
+    use std::time::Instant;
+
+    fn random_mask(w: usize, h: usize, seed: u32) -> Plane<u8> {
+        let mut state = seed;
+        Plane::from_fn(w, h, |_, _| {
+            state = state.wrapping_mul(1_103_515_245).wrapping_add(12345);
+            u8::from((state >> 16).is_multiple_of(5))
+        })
+    }
+
+    fn same(ours: &Plane<u8>, theirs: &image::GrayImage) -> bool {
+        (ours.as_slice().iter().zip(theirs.as_raw())).all(|(&a, &b)| (a != 0) == (b != 0))
+    }
+
+    proptest! {
+        /// imageproc's closing and erosion by the 3×3 square (`Norm::LInf`, 1) give what these
+        /// give: the choice between them is one of speed only.
+        #[test]
+        fn imageproc_gives_the_same_3x3_closing_and_erosion(
+            w in 1usize..40, h in 1usize..40, seed in any::<u32>()
+        ) {
+            let src = random_mask(w, h, seed);
+            let gray = src.map(|&v| v * 255).into_gray();
+            let mut closed = src.clone();
+            close3_in_place(&mut closed, &mut Plane::new(w, h, 0));
+            prop_assert!(same(&closed, &imageproc::morphology::close(&gray, Norm::LInf, 1)));
+            prop_assert!(same(&erode3(&src), &imageproc::morphology::erode(&gray, Norm::LInf, 1)));
+        }
+    }
+
+    /// The reason these are not imageproc's: on a page's binary map the 3×3 closing here is
+    /// many times faster. Prints both times:
+    /// `cargo test --release -p hpl-vision --lib imageproc -- --ignored --nocapture`.
+    #[test]
+    #[ignore]
+    fn the_page_closing_is_faster_than_imageprocs() {
+        for (w, h) in [(1008usize, 756usize), (1600, 1200)] {
+            let src = random_mask(w, h, 1);
+            let gray = src.map(|&v| v * 255).into_gray();
+            let n = 20;
+            let t = Instant::now();
+            for _ in 0..n {
+                let mut ours = src.clone();
+                close3_in_place(&mut ours, &mut Plane::new(w, h, 0));
+                std::hint::black_box(ours);
+            }
+            let ours = t.elapsed().as_secs_f64() * 1000.0 / n as f64;
+            let t = Instant::now();
+            for _ in 0..n {
+                std::hint::black_box(imageproc::morphology::close(&gray, Norm::LInf, 1));
+            }
+            let theirs = t.elapsed().as_secs_f64() * 1000.0 / n as f64;
+            println!("{w}×{h} closing: {ours:.2} ms here, {theirs:.2} ms with imageproc");
+            assert!(ours < theirs / 2.0, "{ours:.2} ms against {theirs:.2} ms");
+        }
     }
 }

@@ -5,11 +5,10 @@
 //! - **Two-level histogram.** The values are counted into 16 coarse bins by their high nibble;
 //!   the bin that holds rank `k` is found, and only its values are counted again by their low
 //!   nibble. Two passes over the values and two scans of 16 counters, with no data-dependent
-//!   swaps. The paper estimate takes about 180 000 such ranks per sheet photo (each block's upper
-//!   quartile and a median over a window of blocks, in three channels), on sets of about 64
-//!   values, where `select_nth_unstable` was a tenth of the time of reading a photo.
+//!   swaps.
 //! - **Exact**: the answer is the value `select_nth_unstable(k)` would put at `k` (the property
-//!   test checks it), so the results of the pipeline do not change.
+//!   test checks it), so it stands for a sort wherever the pipeline ranks bytes (the quartile of
+//!   a block cut by the picture's edge, the typical offset of the paper estimates).
 //! - Written by hand: no crate offers a counting selection on bytes; it is a few lines.
 
 /// The value of rank `k` (0-based) among `values`, as if they were sorted ascending.

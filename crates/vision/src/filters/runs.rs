@@ -1,4 +1,4 @@
-//! 8-connected pieces of a binary picture, found on runs.
+//! 8-connected (or 4-connected) pieces of a binary picture, found on runs.
 //!
 //! Design choices:
 //! - A row's pixels that are "on" form runs; each run is joined to the runs of the row above
@@ -37,12 +37,31 @@ fn root(parent: &mut [u32], mut r: u32) -> u32 {
     r
 }
 
+/// How pixels touch.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Connectivity {
+    /// Through a side.
+    Four,
+    /// Through a side or a corner.
+    Eight,
+}
+
 /// The 8-connected pieces of the non-zero pixels of `on`.
+pub(crate) fn pieces(on: &Plane<u8>) -> Pieces {
+    pieces_with(on, Connectivity::Eight)
+}
+
+/// The pieces of the non-zero pixels of `on`, their pixels touching as `connectivity` says.
 ///
 /// A row's runs are found eight pixels at a time where it is blank (one `u64` compared with
 /// zero): most of a page is paper, and a pixel by pixel test there is most of the time of the
 /// sheet's hysteresis.
-pub(crate) fn pieces(on: &Plane<u8>) -> Pieces {
+pub(crate) fn pieces_with(on: &Plane<u8>, connectivity: Connectivity) -> Pieces {
+    // How far past a run's ends a run above may end or start and still touch it.
+    let reach = match connectivity {
+        Connectivity::Four => 0,
+        Connectivity::Eight => 1,
+    };
     let w = on.width();
     let mut runs: Vec<Run> = Vec::new();
     let mut parent: Vec<u32> = Vec::new();
@@ -75,13 +94,13 @@ pub(crate) fn pieces(on: &Plane<u8>) -> Pieces {
                 x1: x as u32,
             });
             parent.push(id);
-            // The runs above touching columns x0 − 1 ..= x end after x0 − 1 and start at or
-            // before x; runs are in column order, so the scan only moves on.
-            while j < above.end && (runs[j].x1 as usize) < x0 {
+            // The runs above touching columns x0 − reach .. x + reach end after x0 − reach and
+            // start before x + reach; runs are in column order, so the scan only moves on.
+            while j < above.end && runs[j].x1 as usize + reach <= x0 {
                 j += 1;
             }
             let mut k = j;
-            while k < above.end && runs[k].x0 as usize <= x {
+            while k < above.end && (runs[k].x0 as usize) < x + reach {
                 let (a, b) = (root(&mut parent, id), root(&mut parent, k as u32));
                 if a != b {
                     parent[a.max(b) as usize] = a.min(b);
