@@ -8,7 +8,7 @@
 //!    lower of that and a median of block quartiles), colour-aware ink strength, hysteresis
 //!    binarisation with a global contrast floor (thresholds measured tile by tile on a sheet),
 //!    3×3 closing, halos cut mark by mark.
-//! 3. `layout` — sheet vs cards from the low-resolution block maps ([`analyse`] chooses).
+//! 3. `layout` — sheet vs cards from the low-resolution block maps ([`analyse()`] chooses).
 //! 4. `sheet` or `cards` — the two readings, over the shared steps of `analyse`: a sheet is
 //!    binarised as a whole, its rulings divided out (`rulings`: restricted Hough, cross-runs no
 //!    thicker than the line's own), then segmented (`segment`: stroke grouping, distractor
