@@ -33,7 +33,6 @@
 //!    (as on crops), and the group with the most ink is the card's glyph. No "long thin" rule:
 //!    the pixel mask keeps the card's edge out, and a pencil shaft is long and thin.
 
-use crate::analyse::{FirstLook, found_page};
 use crate::filters::binomial::blur121;
 use crate::filters::components::{Labels, label};
 use crate::filters::extrema::{max_filter, min_filter};
@@ -41,7 +40,8 @@ use crate::filters::flood::{fill_holes, label4};
 use crate::filters::hysteresis::hysteresis;
 use crate::filters::morphology::{close3_in_place, dilate3, erode_square, open_square};
 use crate::layout::Card;
-use crate::page::Page;
+use crate::look::FirstLook;
+use crate::page::{Page, found_page};
 use crate::plane::Plane;
 use crate::preprocess::binarise::{RELAXED_FLOORS, thresholds, thresholds_clean_side};
 use crate::rulings::remove_rulings_with;

@@ -8,12 +8,13 @@
 //!    lower of that and a median of block quartiles), colour-aware ink strength, hysteresis
 //!    binarisation with a global contrast floor (thresholds measured tile by tile on a sheet),
 //!    3×3 closing, halos cut mark by mark.
-//! 3. `layout` — sheet vs cards from the low-resolution block maps ([`analyse()`] chooses).
-//! 4. `sheet` or `cards` — the two readings, over the shared steps of `analyse`: a sheet is
-//!    binarised as a whole, its rulings divided out (`rulings`: restricted Hough, cross-runs no
-//!    thicker than the line's own), then segmented (`segment`: stroke grouping, distractor
-//!    rejection); each card is redone at pixel resolution (card pixels and their convex hull,
-//!    per-card thresholds, grid removal, the card's glyph).
+//! 3. `layout` — the sheet and the cards on the low-resolution block maps. Steps 2–3 are the
+//!    first look (`look`) that both readings share; [`analyse()`] then picks one.
+//! 4. `sheet` or `cards` — the two readings: a sheet is binarised as a whole, its rulings
+//!    divided out (`rulings`: restricted Hough, cross-runs no thicker than the line's own), then
+//!    segmented (`segment`: stroke grouping, distractor rejection); each card is redone at pixel
+//!    resolution (card pixels and their convex hull, per-card thresholds, grid removal, the
+//!    card's glyph).
 //! 5. `order` — reading order by row chaining ([`reading_order`]).
 //!
 //! Beside the page: `crop_mask` makes the mask of one glyph from a colour crop around it
@@ -37,6 +38,7 @@ mod decode;
 mod error;
 mod filters;
 mod layout;
+mod look;
 mod order;
 mod page;
 mod photo;

@@ -1,5 +1,8 @@
-//! [`Page`] and [`Glyph`]: what the analysis of a photo finds.
+//! [`Page`] and [`Glyph`]: what the analysis of a photo finds, and how a reading puts them
+//! together.
 
+use crate::order::reading_order;
+use crate::plane::Plane;
 use hpl_core::{BBox, LayoutMode};
 use image::GrayImage;
 
@@ -25,4 +28,33 @@ pub struct Page {
     pub ink: GrayImage,
     /// Boxes of marks dropped as noise or distractors, for the overlay.
     pub rejected: Vec<BBox>,
+}
+
+/// The page a reading ends with: the glyphs found, each as the box it is ordered by, its own
+/// box and its mask, put in reading order; the ink map (non-zero = ink) as a picture; the boxes
+/// of the marks rejected.
+pub(crate) fn found_page(
+    mode: LayoutMode,
+    found: Vec<(BBox, BBox, GrayImage)>,
+    ink: &Plane<u8>,
+    rejected: Vec<BBox>,
+) -> Page {
+    let boxes: Vec<BBox> = found.iter().map(|f| f.0).collect();
+    let mut found: Vec<Option<(BBox, GrayImage)>> = found
+        .into_iter()
+        .map(|(_, bbox, mask)| Some((bbox, mask)))
+        .collect();
+    let glyphs = reading_order(&boxes)
+        .into_iter()
+        .map(|(idx, row)| {
+            let (bbox, mask) = found[idx].take().expect("each glyph comes once");
+            Glyph { bbox, mask, row }
+        })
+        .collect();
+    Page {
+        mode,
+        glyphs,
+        ink: ink.map(|&v| if v != 0 { 255 } else { 0 }).into_gray(),
+        rejected,
+    }
 }

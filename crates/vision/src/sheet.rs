@@ -1,10 +1,10 @@
 //! Reading a photo of a sheet: the sheet's strength, its rulings divided out, binarised tile by
 //! tile, its halos trimmed, what rulings remain cleared, then segmented into glyphs.
 
-use crate::analyse::{FirstLook, found_page};
 use crate::filters::components::label;
 use crate::filters::morphology::erode3;
-use crate::page::Page;
+use crate::look::FirstLook;
+use crate::page::{Page, found_page};
 use crate::plane::Plane;
 use crate::preprocess::binarise::{
     FLOORS, HALO_SHARE, THRESHOLD_TILES, binarise_tiled, masked_hist, thresholds_clean_side,
