@@ -1,23 +1,22 @@
-//! AdaBoost, multi-class SAMME (Zhu, Zou, Rosset & Hastie 2009) over shallow `linfa-trees` trees.
+//! AdaBoost, multi-class SAMME (Zhu, Zou, Rosset & Hastie 2009) over shallow trees
+//! ([`crate::tree`]).
 //!
-//! `linfa-ensemble` 0.8.1 implements SAMME, but its fitted `AdaBoost` has no serde support and
-//! predicts classes only, so it is written here over `tree::grow` (which accepts sample
-//! weights). Each of up to [`ADABOOST_ROUNDS`] rounds fits a depth-[`ADABOOST_DEPTH`] tree on
-//! the current weights, computes its weighted error `err`, and gets
+//! Each of up to [`ADABOOST_ROUNDS`] rounds fits a depth-[`ADABOOST_DEPTH`] tree on the
+//! current sample weights, computes its weighted error `err`, and gets
 //! `alpha = ln((1 - err) / err) + ln(K - 1)` (`K` = classes present); misclassified samples'
 //! weights are multiplied by `exp(alpha)` and renormalised. A round whose error is no better
 //! than chance (`err >= 1 - 1/K`) stops boosting; a perfect tree (`err = 0`) is kept with a
-//! large finite weight and stops it too.
+//! large finite weight and stops it too. It is written here over the tree grower rather than
+//! taken from `linfa-ensemble`, whose fitted `AdaBoost` predicts classes only and cannot be
+//! stored.
 //!
 //! Probabilities are the normalised weighted vote, `p_k = sum_m alpha_m [h_m(x) = k] / sum_m
 //! alpha_m` — scikit-learn's SAMME decision function before its softmax. Its argmax is the SAMME
 //! prediction, it sums to 1 and it is 0 for classes no tree predicts.
 
-use crate::ClassifyError;
-use crate::tree::{CompactTree, GrowParams, grow};
+use crate::params::{ParamError, Params, invalid};
+use crate::tree::{CompactTree, put_trees, take_trees};
 use hpl_core::SYMBOL_COUNT;
-use ndarray::{Array1, Array2};
-use serde::{Deserialize, Serialize};
 
 /// Maximum number of boosting rounds.
 pub const ADABOOST_ROUNDS: usize = 100;
@@ -25,7 +24,7 @@ pub const ADABOOST_ROUNDS: usize = 100;
 pub const ADABOOST_DEPTH: usize = 3;
 
 /// A fitted SAMME ensemble.
-#[derive(Debug, Clone, Serialize, Deserialize)]
+#[derive(Debug, Clone)]
 pub struct AdaBoostModel {
     /// Weak learners.
     pub trees: Vec<CompactTree>,
@@ -40,69 +39,6 @@ pub fn samme_alpha(err: f64, k: usize) -> f64 {
 }
 
 impl AdaBoostModel {
-    pub(crate) fn fit(
-        x: &Array2<f64>,
-        y: &Array1<usize>,
-        rounds: usize,
-        depth: usize,
-    ) -> Result<Self, ClassifyError> {
-        let n = x.nrows();
-        let k = {
-            let mut seen = [false; SYMBOL_COUNT];
-            y.iter().for_each(|&c| seen[c] = true);
-            seen.iter().filter(|&&s| s).count()
-        };
-        let params = GrowParams {
-            max_depth: depth,
-            min_leaf: 1e-6,
-        };
-        let rows: Vec<Vec<f64>> = x.outer_iter().map(|r| r.to_vec()).collect();
-        // Weights scaled to sum to n, so linfa's split limits (in weight units) behave as counts.
-        let mut w = vec![1.0f64; n];
-        let mut model = AdaBoostModel {
-            trees: Vec::new(),
-            alphas: Vec::new(),
-        };
-        for _ in 0..rounds {
-            let wf = Array1::from_iter(w.iter().map(|&v| v as f32));
-            let tree = grow(x, y, Some(&wf), params, None)?;
-            let miss: Vec<bool> = rows
-                .iter()
-                .zip(y)
-                .map(|(r, &c)| tree.predict(r) != c)
-                .collect();
-            let total: f64 = w.iter().sum();
-            let err = miss
-                .iter()
-                .zip(&w)
-                .filter(|(m, _)| **m)
-                .map(|(_, w)| w)
-                .sum::<f64>()
-                / total;
-            if err >= 1.0 - 1.0 / k as f64 {
-                if model.trees.is_empty() {
-                    model.trees.push(tree);
-                    model.alphas.push(1.0);
-                }
-                break;
-            }
-            let alpha = samme_alpha(err, k);
-            model.trees.push(tree);
-            model.alphas.push(alpha);
-            if err <= 0.0 {
-                break;
-            }
-            for (wi, m) in w.iter_mut().zip(&miss) {
-                if *m {
-                    *wi *= alpha.exp();
-                }
-            }
-            let s: f64 = w.iter().sum();
-            w.iter_mut().for_each(|v| *v *= n as f64 / s);
-        }
-        Ok(model)
-    }
-
     pub(crate) fn proba(&self, x: &[f64]) -> [f64; SYMBOL_COUNT] {
         let mut p = [0.0; SYMBOL_COUNT];
         for (t, a) in self.trees.iter().zip(&self.alphas) {
@@ -114,11 +50,107 @@ impl AdaBoostModel {
         }
         p
     }
+
+    pub(crate) fn put(&self, p: &mut Params, prefix: &str) {
+        put_trees(p, &format!("{prefix}trees."), &self.trees);
+        p.put_f64(
+            format!("{prefix}alphas"),
+            vec![self.alphas.len()],
+            self.alphas.clone(),
+        );
+    }
+
+    pub(crate) fn take(p: &mut Params, prefix: &str, d: usize) -> Result<Self, ParamError> {
+        let trees = take_trees(p, &format!("{prefix}trees."), d)?;
+        let name = format!("{prefix}alphas");
+        let (_, alphas) = p.take_f64(&name, &[Some(trees.len())])?;
+        if alphas.is_empty() {
+            return Err(invalid(&name, "no rounds"));
+        }
+        Ok(AdaBoostModel { trees, alphas })
+    }
+}
+
+#[cfg(feature = "fit")]
+mod training {
+    use super::{AdaBoostModel, samme_alpha};
+    use crate::ClassifyError;
+    use crate::tree::{GrowParams, grow};
+    use hpl_core::SYMBOL_COUNT;
+    use ndarray::{Array1, Array2};
+
+    impl AdaBoostModel {
+        pub(crate) fn fit(
+            x: &Array2<f64>,
+            y: &Array1<usize>,
+            rounds: usize,
+            depth: usize,
+        ) -> Result<Self, ClassifyError> {
+            let n = x.nrows();
+            let k = {
+                let mut seen = [false; SYMBOL_COUNT];
+                y.iter().for_each(|&c| seen[c] = true);
+                seen.iter().filter(|&&s| s).count()
+            };
+            let params = GrowParams {
+                max_depth: depth,
+                min_leaf: 1e-6,
+            };
+            let rows: Vec<Vec<f64>> = x.outer_iter().map(|r| r.to_vec()).collect();
+            // Weights scaled to sum to n, so the grower's split limits (in weight units) behave as
+            // counts.
+            let mut w = vec![1.0f64; n];
+            let mut model = AdaBoostModel {
+                trees: Vec::new(),
+                alphas: Vec::new(),
+            };
+            for _ in 0..rounds {
+                let wf = Array1::from_iter(w.iter().map(|&v| v as f32));
+                let tree = grow(x, y, Some(&wf), params, None)?;
+                let miss: Vec<bool> = rows
+                    .iter()
+                    .zip(y)
+                    .map(|(r, &c)| tree.predict(r) != c)
+                    .collect();
+                let total: f64 = w.iter().sum();
+                let err = miss
+                    .iter()
+                    .zip(&w)
+                    .filter(|(m, _)| **m)
+                    .map(|(_, w)| w)
+                    .sum::<f64>()
+                    / total;
+                if err >= 1.0 - 1.0 / k as f64 {
+                    if model.trees.is_empty() {
+                        model.trees.push(tree);
+                        model.alphas.push(1.0);
+                    }
+                    break;
+                }
+                let alpha = samme_alpha(err, k);
+                model.trees.push(tree);
+                model.alphas.push(alpha);
+                if err <= 0.0 {
+                    break;
+                }
+                for (wi, m) in w.iter_mut().zip(&miss) {
+                    if *m {
+                        *wi *= alpha.exp();
+                    }
+                }
+                let s: f64 = w.iter().sum();
+                w.iter_mut().for_each(|v| *v *= n as f64 / s);
+            }
+            Ok(model)
+        }
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    #[cfg(feature = "fit")]
+    use ndarray::{Array1, Array2};
 
     #[test]
     fn samme_alpha_by_hand() {
@@ -130,6 +162,7 @@ mod tests {
         assert!(samme_alpha(5.0 / 6.0, 6).abs() < 1e-12);
     }
 
+    #[cfg(feature = "fit")]
     #[test]
     fn first_round_weights_by_hand() {
         // 1-D, 4 points, classes 0,1,2,0; a stump can isolate only one interval cut.
@@ -142,6 +175,7 @@ mod tests {
         assert!((m.alphas[0] - 2f64.ln()).abs() < 1e-9, "{:?}", m.alphas);
     }
 
+    #[cfg(feature = "fit")]
     #[test]
     fn boosting_beats_a_single_stump_on_an_interval() {
         // Class 1 in the middle of a line, 0 on both sides: one stump cannot fit it,

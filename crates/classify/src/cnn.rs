@@ -17,32 +17,23 @@
 //!
 //! Three 3×3 convolutions (16, 32, 64 channels, zero padding), each followed by ReLU and 2×2
 //! max-pooling, then a 128-unit ReLU layer with dropout [`CNN_DROPOUT`] in training and a
-//! 6-way output: about 150 000 weights. Trained on the cross-entropy loss with candle-nn's AdamW
-//! (learning rate [`CNN_LR`], divided by ten for the last third of the epochs, weight decay
-//! 1e-4) on mini-batches of [`CNN_BATCH`]. Each epoch every image is shifted by a random whole
-//! number of pixels (up to [`CNN_MAX_SHIFT`] each way), so that where a segmentation box cuts a
-//! glyph matters less. Mirroring
-//! images with their labels (↻↔↺, ↱↔↰) and turning loops by quarter turns, exact symmetries of
-//! the task, were tried and dropped: with the same 16 epochs the network's F1 on ↻/↺ fell from
-//! 0.86 to 0.82 on held-out synthetic glyphs. Weights are initialised from the seeded ChaCha RNG (uniform in
-//! `±1/sqrt(fan_in)`, PyTorch's default) and the batch order and shifts come from the same RNG,
-//! so training is deterministic on the CPU device.
+//! 6-way output: about 150 000 weights. Trained (with the `fit` feature) on the cross-entropy
+//! loss with candle-nn's AdamW (learning rate [`CNN_LR`], divided by ten for the last third of
+//! the epochs, weight decay 1e-4) on mini-batches of [`CNN_BATCH`]. Each epoch every image is
+//! shifted by a random whole number of pixels (up to [`CNN_MAX_SHIFT`] each way), so that where
+//! a segmentation box cuts a glyph matters less. Weights are initialised from the seeded ChaCha
+//! RNG (uniform in `±1/sqrt(fan_in)`, PyTorch's default) and the batch order and shifts come
+//! from the same RNG, so training is deterministic on the CPU device.
 //!
-//! Inference is plain Rust over the stored `Vec<f32>` weights (about 2.5 M multiply-adds,
-//! 0.4 ms), so reading a photo needs no candle tensors; a test checks that it agrees with
-//! candle's forward pass. The convolutions sum runs of 16 outputs of two output planes in
-//! registers over every tap (see `conv3x3`), in the order of the direct loop, so the values
-//! are the same to the bit: 554 → about 390 µs a network on this machine's SSE2 build. An AVX
-//! build of the same loop (`target_feature`, eight lanes, no fused multiply-add) was no faster
-//! here and was dropped.
+//! # Inference
+//!
+//! Plain Rust over the stored `Vec<f32>` weights (about 2.5 M multiply-adds a glyph), so
+//! reading a photo needs no candle tensors; a test checks that it agrees with candle's forward
+//! pass. The convolutions sum runs of 16 outputs of two output planes in registers over every
+//! tap (see `conv3x3`), in the order of the direct loop, so the values are the same to the bit.
 
-use crate::ClassifyError;
-use candle_core::{DType, Device, Tensor, Var};
-use candle_nn::{AdamW, Optimizer, ParamsAdamW};
+use crate::params::{ParamError, Params, invalid};
 use hpl_core::SYMBOL_COUNT;
-use rand::{RngExt, SeedableRng, seq::SliceRandom};
-use rand_chacha::ChaCha8Rng;
-use serde::{Deserialize, Serialize};
 
 /// Side of the input planes.
 pub const CNN_SIDE: usize = 32;
@@ -66,7 +57,7 @@ pub const CNN_MAX_SHIFT: i64 = 2;
 pub const CNN_EPOCHS: usize = 16;
 
 /// One 3×3 convolution with zero padding: `out × in × 3 × 3` weights, row-major.
-#[derive(Debug, Clone, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Conv {
     /// Input channels.
     pub channels_in: usize,
@@ -79,7 +70,7 @@ pub struct Conv {
 }
 
 /// A fitted network.
-#[derive(Debug, Clone, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct CnnModel {
     /// The convolutions, input first.
     pub convs: Vec<Conv>,
@@ -89,203 +80,7 @@ pub struct CnnModel {
     pub present: [bool; SYMBOL_COUNT],
 }
 
-fn backend(e: candle_core::Error) -> ClassifyError {
-    ClassifyError::Backend(format!("cnn: {e}"))
-}
-
-/// `image` shifted by `(dx, dy)` pixels in every plane, zeros shifted in.
-fn shifted(image: &[f32], dx: i64, dy: i64) -> Vec<f32> {
-    let s = CNN_SIDE as i64;
-    let mut out = vec![0.0; image.len()];
-    for c in 0..CNN_CHANNELS {
-        let plane = c * CNN_SIDE * CNN_SIDE;
-        for y in 0..s {
-            let sy = y - dy;
-            if !(0..s).contains(&sy) {
-                continue;
-            }
-            for x in 0..s {
-                let sx = x - dx;
-                if (0..s).contains(&sx) {
-                    out[plane + (y * s + x) as usize] = image[plane + (sy * s + sx) as usize];
-                }
-            }
-        }
-    }
-    out
-}
-
-/// Training settings.
-#[derive(Debug, Clone, Copy)]
-pub struct CnnParams {
-    /// Passes over the training images.
-    pub epochs: usize,
-    /// Seed of the initialisation, batch order and shifts.
-    pub seed: u64,
-}
-
-impl Default for CnnParams {
-    fn default() -> Self {
-        CnnParams {
-            epochs: CNN_EPOCHS,
-            seed: 1,
-        }
-    }
-}
-
-struct Vars {
-    convs: Vec<(Var, Var)>,
-    dense: Vec<(Var, Var)>,
-}
-
-impl Vars {
-    fn all(&self) -> Vec<Var> {
-        self.convs
-            .iter()
-            .chain(&self.dense)
-            .flat_map(|(w, b)| [w.clone(), b.clone()])
-            .collect()
-    }
-
-    /// Logits for a batch `(n, CNN_CHANNELS, CNN_SIDE, CNN_SIDE)`.
-    fn forward(&self, x: &Tensor, dropout: Option<f32>) -> candle_core::Result<Tensor> {
-        let mut h = x.clone();
-        for (w, b) in &self.convs {
-            let c = b.as_tensor().dims1()?;
-            h = h
-                .conv2d(w.as_tensor(), 1, 1, 1, 1)?
-                .broadcast_add(&b.as_tensor().reshape((1, c, 1, 1))?)?
-                .relu()?
-                .max_pool2d(2)?;
-        }
-        h = h.flatten_from(1)?;
-        let last = self.dense.len() - 1;
-        for (l, (w, b)) in self.dense.iter().enumerate() {
-            h = h.matmul(w.as_tensor())?.broadcast_add(b.as_tensor())?;
-            if l < last {
-                h = h.relu()?;
-                if let Some(p) = dropout {
-                    h = candle_nn::ops::dropout(&h, p)?;
-                }
-            }
-        }
-        Ok(h)
-    }
-}
-
 impl CnnModel {
-    /// Fits a network on `images` (each [`CNN_INPUT_LEN`] values) with class indices `labels`;
-    /// `progress` is called after every epoch with the epoch number (from 1) and its mean loss.
-    pub fn fit(
-        images: &[Vec<f32>],
-        labels: &[usize],
-        params: CnnParams,
-        progress: &dyn Fn(usize, f64),
-    ) -> Result<CnnModel, ClassifyError> {
-        let present =
-            crate::validate_rows(images, labels, Some(CNN_INPUT_LEN), |v: f32| v.is_finite())?;
-        let dev = Device::Cpu;
-        let mut rng = ChaCha8Rng::seed_from_u64(params.seed);
-        let mut uniform = |len: usize, fan_in: usize| -> Vec<f32> {
-            let bound = 1.0 / (fan_in as f32).sqrt();
-            (0..len).map(|_| rng.random_range(-bound..bound)).collect()
-        };
-        let var = |v: Vec<f32>, shape: &[usize]| -> Result<Var, ClassifyError> {
-            let t = Tensor::from_vec(v, shape, &dev).map_err(backend)?;
-            Var::from_tensor(&t).map_err(backend)
-        };
-        let mut convs = Vec::new();
-        let mut cin = CNN_CHANNELS;
-        for &cout in &CNN_CONV_CHANNELS {
-            let fan_in = cin * 9;
-            let w = var(uniform(cout * cin * 9, fan_in), &[cout, cin, 3, 3])?;
-            let b = var(uniform(cout, fan_in), &[cout])?;
-            convs.push((w, b));
-            cin = cout;
-        }
-        let side = CNN_SIDE >> CNN_CONV_CHANNELS.len();
-        let flat = cin * side * side;
-        let mut dense = Vec::new();
-        for (fi, fo) in [(flat, CNN_HIDDEN), (CNN_HIDDEN, SYMBOL_COUNT)] {
-            let w = var(uniform(fi * fo, fi), &[fi, fo])?;
-            let b = var(uniform(fo, fi), &[fo])?;
-            dense.push((w, b));
-        }
-        let vars = Vars { convs, dense };
-        let mut opt = AdamW::new(
-            vars.all(),
-            ParamsAdamW {
-                lr: CNN_LR,
-                weight_decay: 1e-4,
-                ..Default::default()
-            },
-        )
-        .map_err(backend)?;
-        let mut order: Vec<usize> = (0..images.len()).collect();
-        let mut rng = ChaCha8Rng::seed_from_u64(params.seed ^ 0x5eed);
-        for epoch in 0..params.epochs {
-            if epoch == params.epochs * 2 / 3 {
-                opt.set_learning_rate(CNN_LR / 10.0);
-            }
-            order.shuffle(&mut rng);
-            let (mut loss_sum, mut batches) = (0.0, 0usize);
-            for batch in order.chunks(CNN_BATCH) {
-                let mut flat = Vec::with_capacity(batch.len() * CNN_INPUT_LEN);
-                for &i in batch {
-                    let dx = rng.random_range(-CNN_MAX_SHIFT..=CNN_MAX_SHIFT);
-                    let dy = rng.random_range(-CNN_MAX_SHIFT..=CNN_MAX_SHIFT);
-                    flat.extend(shifted(&images[i], dx, dy));
-                }
-                let yb: Vec<u32> = batch.iter().map(|&i| labels[i] as u32).collect();
-                let xb =
-                    Tensor::from_vec(flat, (batch.len(), CNN_CHANNELS, CNN_SIDE, CNN_SIDE), &dev)
-                        .map_err(backend)?;
-                let yb = Tensor::from_vec(yb, batch.len(), &dev).map_err(backend)?;
-                let logits = vars.forward(&xb, Some(CNN_DROPOUT)).map_err(backend)?;
-                let loss = candle_nn::loss::cross_entropy(&logits, &yb).map_err(backend)?;
-                opt.backward_step(&loss).map_err(backend)?;
-                loss_sum += loss.to_scalar::<f32>().map_err(backend)? as f64;
-                batches += 1;
-            }
-            progress(epoch + 1, loss_sum / batches.max(1) as f64);
-        }
-        let to_vec = |v: &Var| -> Result<Vec<f32>, ClassifyError> {
-            v.as_tensor()
-                .to_dtype(DType::F32)
-                .and_then(|t| t.flatten_all())
-                .and_then(|t| t.to_vec1::<f32>())
-                .map_err(backend)
-        };
-        let mut model = CnnModel {
-            convs: Vec::new(),
-            dense: Vec::new(),
-            present,
-        };
-        let mut cin = CNN_CHANNELS;
-        for ((w, b), &cout) in vars.convs.iter().zip(&CNN_CONV_CHANNELS) {
-            model.convs.push(Conv {
-                channels_in: cin,
-                channels_out: cout,
-                weights: to_vec(w)?,
-                bias: to_vec(b)?,
-            });
-            cin = cout;
-        }
-        for ((w, b), (fi, fo)) in vars
-            .dense
-            .iter()
-            .zip([(flat, CNN_HIDDEN), (CNN_HIDDEN, SYMBOL_COUNT)])
-        {
-            model.dense.push(crate::mlp::Dense {
-                fan_in: fi,
-                fan_out: fo,
-                weights: to_vec(w)?,
-                bias: to_vec(b)?,
-            });
-        }
-        Ok(model)
-    }
-
     /// Output logits for one image ([`CNN_INPUT_LEN`] values; shorter input is zero-padded).
     pub fn logits(&self, image: &[f32]) -> Vec<f32> {
         let mut h: Vec<f32> = image
@@ -337,6 +132,68 @@ impl CnnModel {
             out.iter_mut().for_each(|p| *p /= sum);
         }
         out
+    }
+
+    /// Writes the network under `prefix`: `classes_present`, `conv{k}.weights`
+    /// (`out × in × 3 × 3`) and `.bias`, and the dense layers as `dense{k}.`.
+    pub fn put_params(&self, p: &mut Params, prefix: &str) {
+        p.put_flags(format!("{prefix}classes_present"), &self.present);
+        for (k, conv) in self.convs.iter().enumerate() {
+            p.put_f32(
+                format!("{prefix}conv{k}.weights"),
+                vec![conv.channels_out, conv.channels_in, 3, 3],
+                conv.weights.clone(),
+            );
+            p.put_f32(
+                format!("{prefix}conv{k}.bias"),
+                vec![conv.channels_out],
+                conv.bias.clone(),
+            );
+        }
+        crate::mlp::put_layers(p, &format!("{prefix}dense"), &self.dense);
+    }
+
+    /// Reads a network [`CnnModel::put_params`] wrote: convolutions from [`CNN_CHANNELS`] inputs, each
+    /// taking the one before's outputs, then dense layers from the pooled planes to one output
+    /// per class.
+    pub fn take_params(p: &mut Params, prefix: &str) -> Result<CnnModel, ParamError> {
+        let present = p.take_flags(&format!("{prefix}classes_present"))?;
+        let mut convs: Vec<Conv> = Vec::new();
+        let mut side = CNN_SIDE;
+        while p.contains(&format!("{prefix}conv{}.weights", convs.len())) {
+            let name = format!("{prefix}conv{}.weights", convs.len());
+            if side < 2 {
+                return Err(invalid(
+                    &name,
+                    "more convolutions than the image has pixels for",
+                ));
+            }
+            let channels_in = convs.last().map_or(CNN_CHANNELS, |c| c.channels_out);
+            let (shape, weights) =
+                p.take_f32(&name, &[None, Some(channels_in), Some(3), Some(3)])?;
+            let channels_out = shape[0];
+            let (_, bias) = p.take_f32(
+                &format!("{prefix}conv{}.bias", convs.len()),
+                &[Some(channels_out)],
+            )?;
+            convs.push(Conv {
+                channels_in,
+                channels_out,
+                weights,
+                bias,
+            });
+            side /= 2;
+        }
+        let Some(last) = convs.last() else {
+            return Err(ParamError::Missing(format!("{prefix}conv0.weights")));
+        };
+        let flat = last.channels_out * side * side;
+        let dense = crate::mlp::take_layers(p, &format!("{prefix}dense"), flat)?;
+        Ok(CnnModel {
+            convs,
+            dense,
+            present,
+        })
     }
 }
 
@@ -479,9 +336,235 @@ fn max_pool2(input: &[f32], channels: usize, side: usize) -> Vec<f32> {
     out
 }
 
+#[cfg(feature = "fit")]
+pub use training::CnnParams;
+
+#[cfg(feature = "fit")]
+mod training {
+    use super::{
+        CNN_BATCH, CNN_CHANNELS, CNN_CONV_CHANNELS, CNN_DROPOUT, CNN_EPOCHS, CNN_HIDDEN,
+        CNN_INPUT_LEN, CNN_LR, CNN_MAX_SHIFT, CNN_SIDE, CnnModel, Conv,
+    };
+    use crate::ClassifyError;
+    use candle_core::{DType, Device, Tensor, Var};
+    use candle_nn::{AdamW, Optimizer, ParamsAdamW};
+    use hpl_core::SYMBOL_COUNT;
+    use rand::{RngExt, SeedableRng, seq::SliceRandom};
+    use rand_chacha::ChaCha8Rng;
+
+    fn backend(e: candle_core::Error) -> ClassifyError {
+        ClassifyError::Backend(format!("cnn: {e}"))
+    }
+
+    /// `image` shifted by `(dx, dy)` pixels in every plane, zeros shifted in.
+    pub(super) fn shifted(image: &[f32], dx: i64, dy: i64) -> Vec<f32> {
+        let s = CNN_SIDE as i64;
+        let mut out = vec![0.0; image.len()];
+        for c in 0..CNN_CHANNELS {
+            let plane = c * CNN_SIDE * CNN_SIDE;
+            for y in 0..s {
+                let sy = y - dy;
+                if !(0..s).contains(&sy) {
+                    continue;
+                }
+                for x in 0..s {
+                    let sx = x - dx;
+                    if (0..s).contains(&sx) {
+                        out[plane + (y * s + x) as usize] = image[plane + (sy * s + sx) as usize];
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    /// Training settings.
+    #[derive(Debug, Clone, Copy)]
+    pub struct CnnParams {
+        /// Passes over the training images.
+        pub epochs: usize,
+        /// Seed of the initialisation, batch order and shifts.
+        pub seed: u64,
+    }
+
+    impl Default for CnnParams {
+        fn default() -> Self {
+            CnnParams {
+                epochs: CNN_EPOCHS,
+                seed: 1,
+            }
+        }
+    }
+
+    pub(super) struct Vars {
+        pub(super) convs: Vec<(Var, Var)>,
+        pub(super) dense: Vec<(Var, Var)>,
+    }
+
+    impl Vars {
+        fn all(&self) -> Vec<Var> {
+            self.convs
+                .iter()
+                .chain(&self.dense)
+                .flat_map(|(w, b)| [w.clone(), b.clone()])
+                .collect()
+        }
+
+        /// Logits for a batch `(n, CNN_CHANNELS, CNN_SIDE, CNN_SIDE)`.
+        pub(super) fn forward(
+            &self,
+            x: &Tensor,
+            dropout: Option<f32>,
+        ) -> candle_core::Result<Tensor> {
+            let mut h = x.clone();
+            for (w, b) in &self.convs {
+                let c = b.as_tensor().dims1()?;
+                h = h
+                    .conv2d(w.as_tensor(), 1, 1, 1, 1)?
+                    .broadcast_add(&b.as_tensor().reshape((1, c, 1, 1))?)?
+                    .relu()?
+                    .max_pool2d(2)?;
+            }
+            h = h.flatten_from(1)?;
+            let last = self.dense.len() - 1;
+            for (l, (w, b)) in self.dense.iter().enumerate() {
+                h = h.matmul(w.as_tensor())?.broadcast_add(b.as_tensor())?;
+                if l < last {
+                    h = h.relu()?;
+                    if let Some(p) = dropout {
+                        h = candle_nn::ops::dropout(&h, p)?;
+                    }
+                }
+            }
+            Ok(h)
+        }
+    }
+
+    impl CnnModel {
+        /// Fits a network on `images` (each [`CNN_INPUT_LEN`] values) with class indices `labels`;
+        /// `progress` is called after every epoch with the epoch number (from 1) and its mean loss.
+        pub fn fit(
+            images: &[Vec<f32>],
+            labels: &[usize],
+            params: CnnParams,
+            progress: &dyn Fn(usize, f64),
+        ) -> Result<CnnModel, ClassifyError> {
+            let present =
+                crate::validate_rows(images, labels, Some(CNN_INPUT_LEN), |v: f32| v.is_finite())?;
+            let dev = Device::Cpu;
+            let mut rng = ChaCha8Rng::seed_from_u64(params.seed);
+            let mut uniform = |len: usize, fan_in: usize| -> Vec<f32> {
+                let bound = 1.0 / (fan_in as f32).sqrt();
+                (0..len).map(|_| rng.random_range(-bound..bound)).collect()
+            };
+            let var = |v: Vec<f32>, shape: &[usize]| -> Result<Var, ClassifyError> {
+                let t = Tensor::from_vec(v, shape, &dev).map_err(backend)?;
+                Var::from_tensor(&t).map_err(backend)
+            };
+            let mut convs = Vec::new();
+            let mut cin = CNN_CHANNELS;
+            for &cout in &CNN_CONV_CHANNELS {
+                let fan_in = cin * 9;
+                let w = var(uniform(cout * cin * 9, fan_in), &[cout, cin, 3, 3])?;
+                let b = var(uniform(cout, fan_in), &[cout])?;
+                convs.push((w, b));
+                cin = cout;
+            }
+            let side = CNN_SIDE >> CNN_CONV_CHANNELS.len();
+            let flat = cin * side * side;
+            let mut dense = Vec::new();
+            for (fi, fo) in [(flat, CNN_HIDDEN), (CNN_HIDDEN, SYMBOL_COUNT)] {
+                let w = var(uniform(fi * fo, fi), &[fi, fo])?;
+                let b = var(uniform(fo, fi), &[fo])?;
+                dense.push((w, b));
+            }
+            let vars = Vars { convs, dense };
+            let mut opt = AdamW::new(
+                vars.all(),
+                ParamsAdamW {
+                    lr: CNN_LR,
+                    weight_decay: 1e-4,
+                    ..Default::default()
+                },
+            )
+            .map_err(backend)?;
+            let mut order: Vec<usize> = (0..images.len()).collect();
+            let mut rng = ChaCha8Rng::seed_from_u64(params.seed ^ 0x5eed);
+            for epoch in 0..params.epochs {
+                if epoch == params.epochs * 2 / 3 {
+                    opt.set_learning_rate(CNN_LR / 10.0);
+                }
+                order.shuffle(&mut rng);
+                let (mut loss_sum, mut batches) = (0.0, 0usize);
+                for batch in order.chunks(CNN_BATCH) {
+                    let mut flat = Vec::with_capacity(batch.len() * CNN_INPUT_LEN);
+                    for &i in batch {
+                        let dx = rng.random_range(-CNN_MAX_SHIFT..=CNN_MAX_SHIFT);
+                        let dy = rng.random_range(-CNN_MAX_SHIFT..=CNN_MAX_SHIFT);
+                        flat.extend(shifted(&images[i], dx, dy));
+                    }
+                    let yb: Vec<u32> = batch.iter().map(|&i| labels[i] as u32).collect();
+                    let xb = Tensor::from_vec(
+                        flat,
+                        (batch.len(), CNN_CHANNELS, CNN_SIDE, CNN_SIDE),
+                        &dev,
+                    )
+                    .map_err(backend)?;
+                    let yb = Tensor::from_vec(yb, batch.len(), &dev).map_err(backend)?;
+                    let logits = vars.forward(&xb, Some(CNN_DROPOUT)).map_err(backend)?;
+                    let loss = candle_nn::loss::cross_entropy(&logits, &yb).map_err(backend)?;
+                    opt.backward_step(&loss).map_err(backend)?;
+                    loss_sum += loss.to_scalar::<f32>().map_err(backend)? as f64;
+                    batches += 1;
+                }
+                progress(epoch + 1, loss_sum / batches.max(1) as f64);
+            }
+            let to_vec = |v: &Var| -> Result<Vec<f32>, ClassifyError> {
+                v.as_tensor()
+                    .to_dtype(DType::F32)
+                    .and_then(|t| t.flatten_all())
+                    .and_then(|t| t.to_vec1::<f32>())
+                    .map_err(backend)
+            };
+            let mut model = CnnModel {
+                convs: Vec::new(),
+                dense: Vec::new(),
+                present,
+            };
+            let mut cin = CNN_CHANNELS;
+            for ((w, b), &cout) in vars.convs.iter().zip(&CNN_CONV_CHANNELS) {
+                model.convs.push(Conv {
+                    channels_in: cin,
+                    channels_out: cout,
+                    weights: to_vec(w)?,
+                    bias: to_vec(b)?,
+                });
+                cin = cout;
+            }
+            for ((w, b), (fi, fo)) in vars
+                .dense
+                .iter()
+                .zip([(flat, CNN_HIDDEN), (CNN_HIDDEN, SYMBOL_COUNT)])
+            {
+                model.dense.push(crate::mlp::Dense {
+                    fan_in: fi,
+                    fan_out: fo,
+                    weights: to_vec(w)?,
+                    bias: to_vec(b)?,
+                });
+            }
+            Ok(model)
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
+    #[cfg(feature = "fit")]
+    use super::training::{Vars, shifted};
     use super::*;
+    #[cfg(feature = "fit")]
+    use candle_core::{Device, Tensor, Var};
 
     /// The direct loop the unfolded product replaced: the reference it must equal.
     fn conv3x3_direct(input: &[f32], conv: &Conv, side: usize) -> Vec<f32> {
@@ -564,6 +647,63 @@ mod tests {
         }
     }
 
+    /// A network of the shipped shape with made-up weights.
+    fn made_up_network() -> CnnModel {
+        let value = |i: usize| ((i * 37 % 101) as f32 - 50.5) / 500.0;
+        let mut convs = Vec::new();
+        let mut cin = CNN_CHANNELS;
+        for &cout in &CNN_CONV_CHANNELS {
+            convs.push(Conv {
+                channels_in: cin,
+                channels_out: cout,
+                weights: (0..cout * cin * 9).map(value).collect(),
+                bias: (0..cout).map(value).collect(),
+            });
+            cin = cout;
+        }
+        let flat = cin * (CNN_SIDE >> CNN_CONV_CHANNELS.len()).pow(2);
+        let dense = [(flat, CNN_HIDDEN), (CNN_HIDDEN, SYMBOL_COUNT)]
+            .map(|(fan_in, fan_out)| crate::mlp::Dense {
+                fan_in,
+                fan_out,
+                weights: (0..fan_in * fan_out).map(|i| value(i + 7)).collect(),
+                bias: (0..fan_out).map(value).collect(),
+            })
+            .to_vec();
+        CnnModel {
+            convs,
+            dense,
+            present: [true, true, false, true, true, true],
+        }
+    }
+
+    #[test]
+    fn a_stored_network_comes_back_and_a_wrong_one_is_refused() {
+        let net = made_up_network();
+        let mut p = Params::new();
+        net.put_params(&mut p, "cnn.");
+        let back = CnnModel::take_params(&mut p.clone(), "cnn.").unwrap();
+        assert_eq!(
+            (&back.convs, &back.dense, back.present),
+            (&net.convs, &net.dense, net.present)
+        );
+        let image: Vec<f32> = (0..CNN_INPUT_LEN).map(|i| (i % 7) as f32 / 7.0).collect();
+        assert_eq!(back.predict_proba(&image), net.predict_proba(&image));
+        assert_eq!(back.predict_proba(&image)[2], 0.0);
+        // The second convolution's inputs no longer match the first's outputs.
+        let (_, w) = p
+            .take_f32("cnn.conv1.weights", &[None, None, None, None])
+            .unwrap();
+        p.put_f32(
+            "cnn.conv1.weights",
+            vec![32, 8, 3, 3],
+            w[..32 * 8 * 9].to_vec(),
+        );
+        let err = CnnModel::take_params(&mut p, "cnn.").unwrap_err();
+        assert!(err.to_string().contains("cnn.conv1.weights"), "{err}");
+    }
+
+    #[cfg(feature = "fit")]
     /// Two classes a convolution separates at once: a bar in the top half or in the bottom half.
     fn bars(n: usize) -> (Vec<Vec<f32>>, Vec<usize>) {
         let mut images = Vec::new();
@@ -584,6 +724,7 @@ mod tests {
         (images, labels)
     }
 
+    #[cfg(feature = "fit")]
     #[test]
     fn learns_top_from_bottom_and_masks_absent_classes() {
         let (images, labels) = bars(256);
@@ -608,6 +749,7 @@ mod tests {
         assert!(right >= 39, "{right}/41 right");
     }
 
+    #[cfg(feature = "fit")]
     #[test]
     fn plain_inference_matches_candle_forward() {
         let (images, labels) = bars(64);
@@ -663,6 +805,7 @@ mod tests {
         }
     }
 
+    #[cfg(feature = "fit")]
     #[test]
     fn shifting_moves_ink_and_fills_zeros() {
         let mut im = vec![0.0f32; CNN_INPUT_LEN];
@@ -673,6 +816,7 @@ mod tests {
         assert_eq!(shifted(&im, 40, 0).iter().sum::<f32>(), 0.0);
     }
 
+    #[cfg(feature = "fit")]
     #[test]
     fn bad_training_input_is_refused() {
         let (images, labels) = bars(4);

@@ -1,8 +1,7 @@
-//! Evaluation: the confusion matrix of the study's tables and a stratified train/test split.
+//! Evaluation: the confusion matrix of the study's tables and (with the `fit` feature) a
+//! stratified train/test split.
 
 use hpl_core::{SYMBOL_COUNT, Symbol};
-use rand::{SeedableRng, seq::SliceRandom};
-use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 use std::fmt::Write;
 
@@ -147,13 +146,15 @@ impl ConfusionMatrix {
 /// Seeded stratified split of `0..y.len()` into `(train, test)`: within each class the indices
 /// are shuffled and `round(train_fraction * n_class)` go to train (`train_fraction` is clamped
 /// to `[0, 1]`). Both lists are sorted.
+#[cfg(feature = "fit")]
 pub fn stratified_split(y: &[usize], train_fraction: f64, seed: u64) -> (Vec<usize>, Vec<usize>) {
     let frac = if train_fraction.is_nan() {
         0.0
     } else {
         train_fraction.clamp(0.0, 1.0)
     };
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    use rand::{SeedableRng, seq::SliceRandom};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
     let max = y.iter().copied().max().map_or(0, |m| m + 1);
     let (mut train, mut test) = (Vec::new(), Vec::new());
     for c in 0..max {
@@ -229,6 +230,7 @@ mod tests {
         assert!(lines[8].starts_with("macro-F1: "));
     }
 
+    #[cfg(feature = "fit")]
     #[test]
     fn split_is_stratified_and_seeded() {
         let y: Vec<usize> = (0..100).map(|i| if i < 80 { 0 } else { 3 }).collect();

@@ -1,20 +1,21 @@
 //! The seven classifiers of the EPFL study behind one interface, plus evaluation.
 //!
-//! [`fit`] trains a [`ClassifierKind`] on fixed-length feature vectors with class indices
-//! `0..SYMBOL_COUNT` ([`hpl_core::Symbol::index`]) and returns a [`FittedClassifier`], a serde
-//! value (the app stores models as JSON) that gives class probabilities over all
-//! `SYMBOL_COUNT` classes; classes absent from training get probability 0.
+//! A [`FittedClassifier`] gives class probabilities over all `SYMBOL_COUNT` classes
+//! ([`hpl_core::Symbol::index`]) for a fixed-length feature vector; classes absent from training
+//! get probability 0. It predicts with plain Rust over plain numbers, and it is stored as named
+//! arrays ([`params`]), so reading a photo needs no machine-learning framework.
+//!
+//! Training is behind the `fit` feature (off by default; it brings linfa, candle, ndarray and
+//! rand): [`fit`] trains a [`ClassifierKind`] on feature vectors with class indices,
+//! `cnn::CnnModel::fit` the glyph network, and [`stratified_split`] splits a data set. Each
+//! method's fitting sits in its module beside its prediction, which it must match.
 //!
 //! One module per method, each explaining its choices and hyperparameters:
-//! [`tree`] (linfa-trees, leaf frequencies), [`forest`] (bagged linfa trees), [`adaboost`]
-//! (SAMME over linfa trees), [`svm`] (linfa-svm RBF, one-vs-all), [`mlp`] (candle), [`knn`]
-//! (linfa-nn), [`bayes`] (linfa-bayes Gaussian NB); [`standardise`] for z-scores and [`eval`]
-//! for the confusion matrix and stratified splits.
-//!
-//! Everything is deterministic for a given seed, with one caveat inherited from `linfa-trees`
-//! 0.8.1: it sums class frequencies in `HashMap` order, so two candidate splits whose Gini
-//! scores are equal in exact arithmetic may be ranked differently from run to run. With
-//! continuous features such exact ties are rare.
+//! [`tree`] (CART grown here, leaf frequencies), [`forest`] (bagged trees), [`adaboost`]
+//! (SAMME over shallow trees), [`svm`] (linfa-svm RBF, one-vs-all), [`mlp`] (candle),
+//! [`knn`] (exact linear search), [`bayes`] (Gaussian NB); [`cnn`] for the glyph network,
+//! [`standardise`] for z-scores and [`eval`] for the confusion matrix. Fitting is deterministic
+//! for a given seed.
 
 #![deny(missing_docs)]
 
@@ -25,21 +26,23 @@ pub mod eval;
 pub mod forest;
 pub mod knn;
 pub mod mlp;
+pub mod params;
 pub mod standardise;
 pub mod svm;
 pub mod tree;
 
-pub use eval::{ConfusionMatrix, stratified_split};
+pub use eval::ConfusionMatrix;
+#[cfg(feature = "fit")]
+pub use eval::stratified_split;
+pub use params::{ParamError, Params};
 
 use hpl_core::SYMBOL_COUNT;
-use ndarray::{Array1, Array2};
 use rayon::prelude::*;
-use serde::{Deserialize, Serialize};
 use std::fmt;
 use std::str::FromStr;
 
 /// The seven methods compared by the study.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum ClassifierKind {
     /// Single CART decision tree.
     DecisionTree,
@@ -152,7 +155,7 @@ impl FromStr for ClassifierKind {
     }
 }
 
-/// Why a classifier could not be trained.
+/// Why a classifier could not be trained (with the `fit` feature).
 #[derive(Debug, thiserror::Error)]
 pub enum ClassifyError {
     /// No training rows.
@@ -203,8 +206,7 @@ pub enum ClassifyError {
     Backend(String),
 }
 
-#[derive(Debug, Clone, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
+#[derive(Debug, Clone)]
 enum Model {
     DecisionTree(tree::TreeModel),
     Svm(svm::SvmModel),
@@ -215,8 +217,9 @@ enum Model {
     NaiveBayes(bayes::BayesModel),
 }
 
-/// A trained classifier of any kind; serialise it with serde (e.g. `serde_json`).
-#[derive(Debug, Clone, Serialize, Deserialize)]
+/// A trained classifier of any kind; stored as named arrays with
+/// [`FittedClassifier::put_params`].
+#[derive(Debug, Clone)]
 pub struct FittedClassifier {
     kind: ClassifierKind,
     n_features: usize,
@@ -235,10 +238,12 @@ pub(crate) fn argmax(p: &[f64]) -> usize {
     best
 }
 
+#[cfg(feature = "fit")]
 fn validate(x: &[Vec<f64>], y: &[usize]) -> Result<[bool; SYMBOL_COUNT], ClassifyError> {
     validate_rows(x, y, None, f64::is_finite)
 }
 
+#[cfg(feature = "fit")]
 /// Checks training rows (all of length `width`, or of the first row's length when `None`) and
 /// labels, and returns which classes occur.
 pub(crate) fn validate_rows<T: Copy>(
@@ -285,12 +290,14 @@ pub(crate) fn validate_rows<T: Copy>(
     Ok(present)
 }
 
-fn to_arrays(x: &[Vec<f64>], y: &[usize]) -> (Array2<f64>, Array1<usize>) {
+#[cfg(feature = "fit")]
+fn to_arrays(x: &[Vec<f64>], y: &[usize]) -> (ndarray::Array2<f64>, ndarray::Array1<usize>) {
     let d = x[0].len();
-    let xm = Array2::from_shape_fn((x.len(), d), |(i, j)| x[i][j]);
-    (xm, Array1::from(y.to_vec()))
+    let xm = ndarray::Array2::from_shape_fn((x.len(), d), |(i, j)| x[i][j]);
+    (xm, ndarray::Array1::from(y.to_vec()))
 }
 
+#[cfg(feature = "fit")]
 /// Trains a classifier of the given kind.
 ///
 /// `x`: rows of equal length, all finite; `y`: class indices in `0..SYMBOL_COUNT` (some classes
@@ -354,6 +361,62 @@ impl FittedClassifier {
         self.present
     }
 
+    /// Writes the classifier under `prefix`: `classes_present` (one flag per class) and its
+    /// method's arrays. The kind and the feature count are not written: the file keeps them
+    /// in its header, and [`FittedClassifier::take_params`] is given them.
+    pub fn put_params(&self, p: &mut Params, prefix: &str) {
+        p.put_flags(format!("{prefix}classes_present"), &self.present);
+        match &self.model {
+            Model::DecisionTree(m) => m.put(p, prefix),
+            Model::Svm(m) => m.put(p, prefix),
+            Model::Mlp(m) => m.put(p, prefix),
+            Model::Knn(m) => m.put(p, prefix),
+            Model::RandomForest(m) => m.put(p, prefix),
+            Model::AdaBoost(m) => m.put(p, prefix),
+            Model::NaiveBayes(m) => m.put(p, prefix),
+        }
+    }
+
+    /// Rebuilds a classifier of `kind` on `n_features` features from what
+    /// [`FittedClassifier::put_params`] wrote, taking its arrays out of `p`.
+    pub fn take_params(
+        kind: ClassifierKind,
+        n_features: usize,
+        p: &mut Params,
+        prefix: &str,
+    ) -> Result<FittedClassifier, ParamError> {
+        let flags = format!("{prefix}classes_present");
+        let present: [bool; SYMBOL_COUNT] = p.take_flags(&flags)?;
+        if present.iter().filter(|&&c| c).count() < 2 {
+            return Err(params::invalid(&flags, "fewer than two classes"));
+        }
+        if n_features == 0 {
+            return Err(params::invalid(&flags, "a classifier of no features"));
+        }
+        let d = n_features;
+        let model = match kind {
+            ClassifierKind::DecisionTree => {
+                Model::DecisionTree(tree::TreeModel::take(p, prefix, d)?)
+            }
+            ClassifierKind::Svm => Model::Svm(svm::SvmModel::take(p, prefix, d)?),
+            ClassifierKind::Mlp => Model::Mlp(mlp::MlpModel::take(p, prefix, d)?),
+            ClassifierKind::Knn => Model::Knn(knn::KnnModel::take(p, prefix, d)?),
+            ClassifierKind::RandomForest => {
+                Model::RandomForest(forest::ForestModel::take(p, prefix, d)?)
+            }
+            ClassifierKind::AdaBoost => {
+                Model::AdaBoost(adaboost::AdaBoostModel::take(p, prefix, d)?)
+            }
+            ClassifierKind::NaiveBayes => Model::NaiveBayes(bayes::BayesModel::take(p, prefix, d)?),
+        };
+        Ok(FittedClassifier {
+            kind,
+            n_features,
+            present,
+            model,
+        })
+    }
+
     /// Probabilities over the `SYMBOL_COUNT` classes, summing to 1; classes absent from training
     /// get 0. A non-finite model output (not expected) falls back to uniform over present
     /// classes.
@@ -372,7 +435,7 @@ impl FittedClassifier {
             Model::DecisionTree(m) => m.proba(x),
             Model::Svm(m) => m.proba(x),
             Model::Mlp(m) => m.proba(x),
-            Model::Knn(m) => m.proba(x).unwrap_or([f64::NAN; SYMBOL_COUNT]),
+            Model::Knn(m) => m.proba(x),
             Model::RandomForest(m) => m.proba(x),
             Model::AdaBoost(m) => m.proba(x),
             Model::NaiveBayes(m) => m.proba(x),

@@ -6,18 +6,13 @@
 //! initialised from the seeded ChaCha RNG (uniform in `±1/sqrt(fan_in)`, PyTorch's `Linear`
 //! default) and put into candle `Var`s with `Tensor::from_vec`, and the batch order is shuffled
 //! with the same RNG, so training is deterministic on the CPU device. The trained weights are
-//! stored as plain `Vec<f32>` (row-major `fan_in × fan_out`) and inference is plain matrix
+//! kept as plain `Vec<f32>` (row-major `fan_in × fan_out`) and inference is plain matrix
 //! multiplication, with no candle tensors. Classes absent from training are masked out of the
 //! softmax by the caller.
 
-use crate::ClassifyError;
+use crate::params::{ParamError, Params, invalid};
 use crate::standardise::Standardiser;
-use candle_core::{DType, Device, Tensor, Var};
-use candle_nn::{AdamW, Optimizer, ParamsAdamW};
 use hpl_core::SYMBOL_COUNT;
-use rand::{RngExt, SeedableRng, seq::SliceRandom};
-use rand_chacha::ChaCha8Rng;
-use serde::{Deserialize, Serialize};
 
 /// Hidden layer widths.
 pub const MLP_HIDDEN: [usize; 2] = [128, 64];
@@ -29,7 +24,7 @@ pub const MLP_BATCH: usize = 64;
 pub const MLP_LR: f64 = 0.01;
 
 /// One dense layer: `y = x W + b`.
-#[derive(Debug, Clone, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Dense {
     /// Input width.
     pub fan_in: usize,
@@ -42,7 +37,7 @@ pub struct Dense {
 }
 
 /// A fitted MLP.
-#[derive(Debug, Clone, Serialize, Deserialize)]
+#[derive(Debug, Clone)]
 pub struct MlpModel {
     /// Feature scaling fitted on the training rows.
     pub standardiser: Standardiser,
@@ -50,98 +45,72 @@ pub struct MlpModel {
     pub layers: Vec<Dense>,
 }
 
-fn backend(e: candle_core::Error) -> ClassifyError {
-    ClassifyError::Backend(format!("mlp: {e}"))
+impl Dense {
+    /// Writes the layer as `{prefix}weights` (`fan_in × fan_out`) and `{prefix}bias`.
+    pub(crate) fn put(&self, p: &mut Params, prefix: &str) {
+        p.put_f32(
+            format!("{prefix}weights"),
+            vec![self.fan_in, self.fan_out],
+            self.weights.clone(),
+        );
+        p.put_f32(
+            format!("{prefix}bias"),
+            vec![self.fan_out],
+            self.bias.clone(),
+        );
+    }
+
+    /// Reads a layer [`Dense::put`] wrote, taking `fan_in` inputs.
+    pub(crate) fn take(p: &mut Params, prefix: &str, fan_in: usize) -> Result<Dense, ParamError> {
+        let (shape, weights) = p.take_f32(&format!("{prefix}weights"), &[Some(fan_in), None])?;
+        let fan_out = shape[1];
+        let (_, bias) = p.take_f32(&format!("{prefix}bias"), &[Some(fan_out)])?;
+        Ok(Dense {
+            fan_in,
+            fan_out,
+            weights,
+            bias,
+        })
+    }
+}
+
+/// Writes layers as `{prefix}0.`, `{prefix}1.`, …
+pub(crate) fn put_layers(p: &mut Params, prefix: &str, layers: &[Dense]) {
+    for (k, layer) in layers.iter().enumerate() {
+        layer.put(p, &format!("{prefix}{k}."));
+    }
+}
+
+/// Reads the layers [`put_layers`] wrote, the first taking `fan_in` inputs, each the one before's
+/// outputs, and the last giving one output per class.
+pub(crate) fn take_layers(
+    p: &mut Params,
+    prefix: &str,
+    fan_in: usize,
+) -> Result<Vec<Dense>, ParamError> {
+    let mut layers: Vec<Dense> = Vec::new();
+    while p.contains(&format!("{prefix}{}.weights", layers.len())) {
+        let inputs = layers.last().map_or(fan_in, |l| l.fan_out);
+        layers.push(Dense::take(
+            p,
+            &format!("{prefix}{}.", layers.len()),
+            inputs,
+        )?);
+    }
+    match layers.last() {
+        Some(last) if last.fan_out == SYMBOL_COUNT => Ok(layers),
+        Some(last) => Err(invalid(
+            &format!("{prefix}{}.weights", layers.len() - 1),
+            format!(
+                "{} outputs, expected one per class ({SYMBOL_COUNT})",
+                last.fan_out
+            ),
+        )),
+        None => Err(ParamError::Missing(format!("{prefix}0.weights"))),
+    }
 }
 
 impl MlpModel {
-    pub(crate) fn fit(
-        x: &[Vec<f64>],
-        y: &[usize],
-        seed: u64,
-        epochs: usize,
-    ) -> Result<Self, ClassifyError> {
-        let dev = Device::Cpu;
-        let mut rng = ChaCha8Rng::seed_from_u64(seed);
-        let standardiser = Standardiser::fit(x);
-        let d = standardiser.dim();
-        let z: Vec<Vec<f32>> = x
-            .iter()
-            .map(|r| {
-                standardiser
-                    .transform(r)
-                    .into_iter()
-                    .map(|v| v as f32)
-                    .collect()
-            })
-            .collect();
-        let widths: Vec<usize> = std::iter::once(d)
-            .chain(MLP_HIDDEN)
-            .chain(std::iter::once(SYMBOL_COUNT))
-            .collect();
-        let mut vars = Vec::new();
-        for w in widths.windows(2) {
-            let (fi, fo) = (w[0], w[1]);
-            let bound = 1.0 / (fi as f32).sqrt();
-            let mut init = |len: usize| -> Vec<f32> {
-                (0..len).map(|_| rng.random_range(-bound..bound)).collect()
-            };
-            let wt = Tensor::from_vec(init(fi * fo), (fi, fo), &dev).map_err(backend)?;
-            let bt = Tensor::from_vec(init(fo), fo, &dev).map_err(backend)?;
-            vars.push(Var::from_tensor(&wt).map_err(backend)?);
-            vars.push(Var::from_tensor(&bt).map_err(backend)?);
-        }
-        let params = ParamsAdamW {
-            lr: MLP_LR,
-            weight_decay: 1e-2,
-            ..Default::default()
-        };
-        let mut opt = AdamW::new(vars.clone(), params).map_err(backend)?;
-        let mut order: Vec<usize> = (0..x.len()).collect();
-        for _ in 0..epochs {
-            order.shuffle(&mut rng);
-            for batch in order.chunks(MLP_BATCH) {
-                let flat: Vec<f32> = batch.iter().flat_map(|&i| z[i].iter().copied()).collect();
-                let xb = Tensor::from_vec(flat, (batch.len(), d), &dev).map_err(backend)?;
-                let yb: Vec<u32> = batch.iter().map(|&i| y[i] as u32).collect();
-                let yb = Tensor::from_vec(yb, batch.len(), &dev).map_err(backend)?;
-                let mut h = xb;
-                let n_layers = vars.len() / 2;
-                for (l, pair) in vars.chunks(2).enumerate() {
-                    h = h
-                        .matmul(pair[0].as_tensor())
-                        .and_then(|t| t.broadcast_add(pair[1].as_tensor()))
-                        .map_err(backend)?;
-                    if l + 1 < n_layers {
-                        h = h.relu().map_err(backend)?;
-                    }
-                }
-                let loss = candle_nn::loss::cross_entropy(&h, &yb).map_err(backend)?;
-                opt.backward_step(&loss).map_err(backend)?;
-            }
-        }
-        let mut layers = Vec::new();
-        for (pair, w) in vars.chunks(2).zip(widths.windows(2)) {
-            let weights = pair[0]
-                .as_tensor()
-                .to_dtype(DType::F32)
-                .and_then(|t| t.flatten_all())
-                .and_then(|t| t.to_vec1::<f32>())
-                .map_err(backend)?;
-            let bias = pair[1].as_tensor().to_vec1::<f32>().map_err(backend)?;
-            layers.push(Dense {
-                fan_in: w[0],
-                fan_out: w[1],
-                weights,
-                bias,
-            });
-        }
-        Ok(MlpModel {
-            standardiser,
-            layers,
-        })
-    }
-
     /// Output logits for one raw (unstandardised) feature vector.
     pub fn logits(&self, x: &[f64]) -> Vec<f64> {
         let mut h: Vec<f64> = self.standardiser.transform(x);
@@ -166,5 +135,122 @@ impl MlpModel {
         let mut out = [0.0; SYMBOL_COUNT];
         out.copy_from_slice(&p[..SYMBOL_COUNT]);
         out
+    }
+
+    pub(crate) fn put(&self, p: &mut Params, prefix: &str) {
+        self.standardiser.put(p, &format!("{prefix}standardiser."));
+        put_layers(p, &format!("{prefix}layer"), &self.layers);
+    }
+
+    pub(crate) fn take(p: &mut Params, prefix: &str, d: usize) -> Result<Self, ParamError> {
+        Ok(MlpModel {
+            standardiser: Standardiser::take(p, &format!("{prefix}standardiser."), d)?,
+            layers: take_layers(p, &format!("{prefix}layer"), d)?,
+        })
+    }
+}
+
+#[cfg(feature = "fit")]
+mod training {
+    use super::{Dense, MLP_BATCH, MLP_HIDDEN, MLP_LR, MlpModel};
+    use crate::ClassifyError;
+    use crate::standardise::Standardiser;
+    use candle_core::{DType, Device, Tensor, Var};
+    use candle_nn::{AdamW, Optimizer, ParamsAdamW};
+    use hpl_core::SYMBOL_COUNT;
+    use rand::{RngExt, SeedableRng, seq::SliceRandom};
+    use rand_chacha::ChaCha8Rng;
+
+    fn backend(e: candle_core::Error) -> ClassifyError {
+        ClassifyError::Backend(format!("mlp: {e}"))
+    }
+
+    impl MlpModel {
+        pub(crate) fn fit(
+            x: &[Vec<f64>],
+            y: &[usize],
+            seed: u64,
+            epochs: usize,
+        ) -> Result<Self, ClassifyError> {
+            let dev = Device::Cpu;
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            let standardiser = Standardiser::fit(x);
+            let d = standardiser.dim();
+            let z: Vec<Vec<f32>> = x
+                .iter()
+                .map(|r| {
+                    standardiser
+                        .transform(r)
+                        .into_iter()
+                        .map(|v| v as f32)
+                        .collect()
+                })
+                .collect();
+            let widths: Vec<usize> = std::iter::once(d)
+                .chain(MLP_HIDDEN)
+                .chain(std::iter::once(SYMBOL_COUNT))
+                .collect();
+            let mut vars = Vec::new();
+            for w in widths.windows(2) {
+                let (fi, fo) = (w[0], w[1]);
+                let bound = 1.0 / (fi as f32).sqrt();
+                let mut init = |len: usize| -> Vec<f32> {
+                    (0..len).map(|_| rng.random_range(-bound..bound)).collect()
+                };
+                let wt = Tensor::from_vec(init(fi * fo), (fi, fo), &dev).map_err(backend)?;
+                let bt = Tensor::from_vec(init(fo), fo, &dev).map_err(backend)?;
+                vars.push(Var::from_tensor(&wt).map_err(backend)?);
+                vars.push(Var::from_tensor(&bt).map_err(backend)?);
+            }
+            let params = ParamsAdamW {
+                lr: MLP_LR,
+                weight_decay: 1e-2,
+                ..Default::default()
+            };
+            let mut opt = AdamW::new(vars.clone(), params).map_err(backend)?;
+            let mut order: Vec<usize> = (0..x.len()).collect();
+            for _ in 0..epochs {
+                order.shuffle(&mut rng);
+                for batch in order.chunks(MLP_BATCH) {
+                    let flat: Vec<f32> = batch.iter().flat_map(|&i| z[i].iter().copied()).collect();
+                    let xb = Tensor::from_vec(flat, (batch.len(), d), &dev).map_err(backend)?;
+                    let yb: Vec<u32> = batch.iter().map(|&i| y[i] as u32).collect();
+                    let yb = Tensor::from_vec(yb, batch.len(), &dev).map_err(backend)?;
+                    let mut h = xb;
+                    let n_layers = vars.len() / 2;
+                    for (l, pair) in vars.chunks(2).enumerate() {
+                        h = h
+                            .matmul(pair[0].as_tensor())
+                            .and_then(|t| t.broadcast_add(pair[1].as_tensor()))
+                            .map_err(backend)?;
+                        if l + 1 < n_layers {
+                            h = h.relu().map_err(backend)?;
+                        }
+                    }
+                    let loss = candle_nn::loss::cross_entropy(&h, &yb).map_err(backend)?;
+                    opt.backward_step(&loss).map_err(backend)?;
+                }
+            }
+            let mut layers = Vec::new();
+            for (pair, w) in vars.chunks(2).zip(widths.windows(2)) {
+                let weights = pair[0]
+                    .as_tensor()
+                    .to_dtype(DType::F32)
+                    .and_then(|t| t.flatten_all())
+                    .and_then(|t| t.to_vec1::<f32>())
+                    .map_err(backend)?;
+                let bias = pair[1].as_tensor().to_vec1::<f32>().map_err(backend)?;
+                layers.push(Dense {
+                    fan_in: w[0],
+                    fan_out: w[1],
+                    weights,
+                    bias,
+                });
+            }
+            Ok(MlpModel {
+                standardiser,
+                layers,
+            })
+        }
     }
 }

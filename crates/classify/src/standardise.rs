@@ -5,10 +5,10 @@
 //! scale, so each of these models carries a [`Standardiser`] fitted on its own training data and
 //! applies it at prediction time. Trees, forests and AdaBoost split on thresholds and need none.
 
-use serde::{Deserialize, Serialize};
+use crate::params::{ParamError, Params, invalid};
 
 /// Mean and standard deviation of every feature, fitted on training rows.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Standardiser {
     /// Per-feature mean.
     pub mean: Vec<f64>,
@@ -62,7 +62,26 @@ impl Standardiser {
             .collect()
     }
 
+    /// Writes the means and deviations as `{prefix}mean` and `{prefix}std`.
+    pub(crate) fn put(&self, p: &mut Params, prefix: &str) {
+        let d = self.dim();
+        p.put_f64(format!("{prefix}mean"), vec![d], self.mean.clone());
+        p.put_f64(format!("{prefix}std"), vec![d], self.std.clone());
+    }
+
+    /// Reads what [`Standardiser::put`] wrote, for `d` features; a deviation must be positive.
+    pub(crate) fn take(p: &mut Params, prefix: &str, d: usize) -> Result<Self, ParamError> {
+        let (_, mean) = p.take_f64(&format!("{prefix}mean"), &[Some(d)])?;
+        let name = format!("{prefix}std");
+        let (_, std) = p.take_f64(&name, &[Some(d)])?;
+        if let Some(s) = std.iter().find(|s| !(**s > 0.0 && s.is_finite())) {
+            return Err(invalid(&name, format!("deviation {s} is not positive")));
+        }
+        Ok(Standardiser { mean, std })
+    }
+
     /// Standardises many rows into a row-major `ndarray` matrix.
+    #[cfg(feature = "fit")]
     pub fn transform_matrix(&self, x: &[Vec<f64>]) -> ndarray::Array2<f64> {
         let d = self.dim();
         let mut out = ndarray::Array2::zeros((x.len(), d));
@@ -86,7 +105,18 @@ mod tests {
         assert_eq!(s.mean, vec![2.0, 5.0]);
         assert_eq!(s.std, vec![1.0, 1.0]);
         assert_eq!(s.transform(&[3.0, 5.0]), vec![1.0, 0.0]);
-        let m = s.transform_matrix(&x);
+        let mut p = Params::new();
+        s.put(&mut p, "s.");
+        assert!(Standardiser::take(&mut p.clone(), "s.", 3).is_err());
+        assert_eq!(Standardiser::take(&mut p, "s.", 2).unwrap(), s);
+    }
+
+    #[cfg(feature = "fit")]
+    #[test]
+    fn a_matrix_is_standardised_row_by_row() {
+        let x = vec![vec![1.0, 5.0], vec![3.0, 5.0]];
+        let m = Standardiser::fit(&x).transform_matrix(&x);
         assert_eq!(m[(0, 0)], -1.0);
+        assert_eq!(m[(1, 0)], 1.0);
     }
 }

@@ -1,6 +1,9 @@
-//! Shared synthetic benchmark for all seven classifiers.
+//! Shared synthetic benchmark for all seven classifiers (needs the `fit` feature).
+#![cfg(feature = "fit")]
 
-use hpl_classify::{ClassifierKind, ClassifyError, ConfusionMatrix, fit, stratified_split};
+use hpl_classify::{
+    ClassifierKind, ClassifyError, ConfusionMatrix, FittedClassifier, Params, fit, stratified_split,
+};
 use hpl_core::SYMBOL_COUNT;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -142,25 +145,55 @@ fn probabilities_are_not_one_hot_for_soft_methods() {
     }
 }
 
+/// Stores a classifier as arrays and rebuilds it.
+fn stored(m: &FittedClassifier) -> (Params, FittedClassifier) {
+    let mut p = Params::new();
+    m.put_params(&mut p, "c.");
+    let written = p.clone();
+    let back = FittedClassifier::take_params(m.kind(), m.n_features(), &mut p, "c.").unwrap();
+    assert!(p.is_empty(), "{}: arrays left over", m.kind());
+    (written, back)
+}
+
 #[test]
-fn deterministic_and_serde_round_trip() {
+fn deterministic_and_stored_exactly() {
     let (x, y) = blobs(&[0, 1, 2, 3, 4, 5], 15, 6, 11);
     let (xq, _) = blobs(&[0, 1, 2, 3, 4, 5], 4, 6, 12);
     for kind in ClassifierKind::ALL {
         let a = fit(kind, &x, &y, 42).unwrap();
         let b = fit(kind, &x, &y, 42).unwrap();
         assert_eq!(a.kind(), kind);
-        let json = serde_json::to_string(&a).unwrap();
-        let c: hpl_classify::FittedClassifier = serde_json::from_str(&json).unwrap();
+        let (_, c) = stored(&a);
         assert_eq!(c.kind(), kind);
+        assert_eq!(c.classes_present(), a.classes_present());
         for q in &xq {
             let pa = a.predict_proba(q);
             assert_eq!(pa, b.predict_proba(q), "{kind} not deterministic");
-            let pc = c.predict_proba(q);
-            for (u, v) in pa.iter().zip(&pc) {
-                assert!((u - v).abs() < 1e-12, "{kind} round trip {pa:?} vs {pc:?}");
-            }
-            assert_eq!(a.predict(q), c.predict(q));
+            assert_eq!(pa, c.predict_proba(q), "{kind} changed by storing");
+        }
+    }
+}
+
+#[test]
+fn stored_classifiers_of_another_kind_or_width_are_refused() {
+    let (x, y) = blobs(&[0, 1, 2], 10, 4, 3);
+    for kind in ClassifierKind::ALL {
+        let (written, _) = stored(&fit(kind, &x, &y, 1).unwrap());
+        // Trees hold no per-feature arrays: only a split on a missing feature shows a width.
+        let per_feature = !matches!(
+            kind,
+            ClassifierKind::DecisionTree | ClassifierKind::RandomForest | ClassifierKind::AdaBoost
+        );
+        let mut p = written.clone();
+        let wider = FittedClassifier::take_params(kind, 5, &mut p, "c.");
+        assert_eq!(wider.is_err(), per_feature, "{kind} read for 5 features");
+        for other in ClassifierKind::ALL.into_iter().filter(|&o| o != kind) {
+            let mut p = written.clone();
+            let read = FittedClassifier::take_params(other, 4, &mut p, "c.");
+            assert!(
+                read.is_err() || !p.is_empty(),
+                "{kind}'s arrays read whole as {other}"
+            );
         }
     }
 }
@@ -242,12 +275,16 @@ fn timing_5000_by_130() {
                 (0..SYMBOL_COUNT).fold(0, |b, c| if pi[c] > pi[b] { c } else { b }),
             );
         }
-        let size = serde_json::to_string(&m).unwrap().len();
+        let (written, _) = stored(&m);
+        let bytes: usize = written
+            .iter()
+            .map(|(_, a)| a.values.len() * a.values.element_size())
+            .sum();
         println!(
-            "{kind:>8}: fit {fit_s:7.2} s, predict {} rows {pred_s:6.3} s, accuracy {:.3}, json {:.2} MB",
+            "{kind:>8}: fit {fit_s:7.2} s, predict {} rows {pred_s:6.3} s, accuracy {:.3}, stored {:.2} MB",
             xs.len(),
             cm.accuracy(),
-            size as f64 / 1e6
+            bytes as f64 / 1e6
         );
     }
 }

@@ -8,7 +8,8 @@ use anyhow::{Context, Result, bail};
 use clap::{Parser, Subcommand, ValueEnum};
 use hpl_classify::ClassifierKind;
 use hpl_core::LayoutMode;
-use hpl_reader::{Model, ReadError, Reader, dataset, evaluation, overlay, plot, training};
+use hpl_lab::{dataset, evaluation, plot, training};
+use hpl_reader::{Model, ReadError, Reader, overlay};
 use indicatif::{ProgressBar, ProgressStyle};
 use serde_json::json;
 use std::path::{Path, PathBuf};
@@ -702,36 +703,10 @@ fn read(
     model: Option<&Path>,
     mode: Option<LayoutMode>,
 ) -> Result<ExitCode> {
-    // The model (a few megabytes of JSON) is parsed on its own thread while the first photo is
-    // decoded and its page analysed, which needs no model.
-    let model_path = model.map(Path::to_path_buf);
-    let loading = std::thread::spawn(move || Model::load_or_shipped(model_path.as_deref()));
-    let options = hpl_vision::LoadOptions::default();
-    let first_look = Some(hpl_reader::FIRST_LOOK_MIN_LONG_SIDE);
-    let mut first = photos.first().map(|path| {
-        hpl_vision::read_photo_bytes(path, &options)
-            .map_err(ReadError::from)
-            .map(|bytes| {
-                let look = hpl_reader::look(&bytes, &options, first_look, mode);
-                (bytes, look)
-            })
-    });
-    let model = loading
-        .join()
-        .map_err(|_| anyhow::anyhow!("loading the model failed"))??;
-    let mut reader = Reader::new(model);
-    // The first photo and the others are decoded with the same limits.
-    reader.load_options = options;
-    reader.first_look = first_look;
+    let reader = Reader::new(Model::load_or_shipped(model)?);
     let mut failed = 0;
     for path in photos {
-        let result = match first.take() {
-            Some(looked) => {
-                looked.and_then(|(bytes, look)| reader.read_after_look(&bytes, look, mode))
-            }
-            None => reader.read_file(path, mode),
-        };
-        match result {
+        match reader.read_file(path, mode) {
             Ok(reading) => {
                 let unsure = reading.unsure_positions();
                 if json {
@@ -810,7 +785,7 @@ fn collect(
     let reader = Reader::new(Model::load_or_shipped(model)?);
     let mut failed = 0;
     for path in photos {
-        match hpl_reader::collect::collect(&reader, path, &program, mode, out) {
+        match hpl_lab::collect::collect(&reader, path, &program, mode, out) {
             Ok(collected) => {
                 let read_otherwise = match collected.disagreements.as_slice() {
                     [] => String::new(),
@@ -943,23 +918,12 @@ fn train(
     let set = load_glyph_set(data)?;
     let samples: Vec<_> = set.samples.iter().collect();
     eprintln!("training {kind} on {} glyphs…", samples.len());
-    let mut model = training::train(&samples, kind, seed)?;
-    if cnn_epochs > 0 {
-        let bar = progress_bar(cnn_epochs, "glyph network, epoch");
-        let cnn = training::train_cnn(
-            &samples,
-            hpl_classify::cnn::CnnParams {
-                epochs: cnn_epochs,
-                seed,
-            },
-            &|epoch, loss| {
-                bar.set_message(format!("loss {loss:.3}"));
-                bar.set_position(epoch as u64);
-            },
-        )?;
-        bar.finish_and_clear();
-        model = model.with_cnn(cnn);
-    }
+    let bar = progress_bar(cnn_epochs, "glyph network, epoch");
+    let model = training::train_model(&samples, kind, seed, cnn_epochs, &|epoch, loss| {
+        bar.set_message(format!("loss {loss:.3}"));
+        bar.set_position(epoch as u64);
+    })?;
+    bar.finish_and_clear();
     model.save(out)?;
     let kind = model.describe_kind();
     let counts: Vec<String> = hpl_core::Symbol::ALL

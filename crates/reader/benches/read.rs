@@ -43,18 +43,16 @@ fn fixture() -> &'static Fixture {
             min_long_side: reader.first_look.expect("a first look by default"),
             ..reader.load_options.clone()
         };
-        // Say which path `read_whole_photo` times: the first look alone, or both looks.
-        let look = hpl_reader::look(&jpeg, &reader.load_options, reader.first_look, None)
-            .expect("first look");
-        let sure = look
-            .page
-            .ok()
-            .and_then(|page| reader.read_analysed(look.photo, page).ok());
+        // Say which path `read_whole_photo` times: the first look alone, or both looks (the
+        // reading is then at the default working size).
+        let working = read.photo.rgb.width().max(read.photo.rgb.height());
+        let default = hpl_vision::working_long_side_for(4032, &reader.load_options);
         eprintln!(
             "benchmark photo: {}",
-            match sure {
-                Some(r) if r.unsure_positions().is_empty() => "read at its first look (1008 px)",
-                _ => "read twice (the first look was unsure)",
+            if working < default {
+                "read at its first look"
+            } else {
+                "read twice (the first look was unsure)"
             }
         );
         Fixture {

@@ -1,8 +1,8 @@
-//! Errors of the pipeline, worded for the person at the keyboard.
+//! Errors of reading, worded for the person at the keyboard.
 
 use std::path::PathBuf;
 
-/// Why a photo, glyph, model or data set could not be used.
+/// Why a photo, glyph or model could not be used.
 #[derive(Debug, thiserror::Error)]
 pub enum ReadError {
     /// The image could not be decoded or analysed.
@@ -11,38 +11,16 @@ pub enum ReadError {
     /// A glyph could not be described.
     #[error("could not describe the glyph: {0}")]
     Features(#[from] hpl_features::FeatureError),
-    /// Training failed.
-    #[error("training failed: {0}")]
-    Classify(#[from] hpl_classify::ClassifyError),
     /// The photo was analysed but holds no arrows. The (empty) reading is kept, with the
     /// marks that were seen and ignored, so that an overlay can still show the child what the
     /// camera saw.
     #[error("no arrows found in the photo")]
     NoArrows(Box<crate::Reading>),
-    /// A photo being collected holds another number of arrows than its program.
-    #[error(
-        "found {found} arrows but the program has {expected}: nothing was saved from this photo \
-         (check what was read with `hpl read --overlay`, then fix the program or take the photo again)"
-    )]
-    ProgramMismatch {
-        /// Glyphs found on the photo.
-        found: usize,
-        /// Symbols in the program.
-        expected: usize,
-    },
     /// A model file is unusable.
     #[error("model {path}: {reason}")]
     Model {
-        /// The file (or `<shipped>`).
+        /// The file (or `<shipped model>`).
         path: String,
-        /// What is wrong with it.
-        reason: String,
-    },
-    /// A data set folder is unusable.
-    #[error("data set {path}: {reason}")]
-    Dataset {
-        /// The folder.
-        path: PathBuf,
         /// What is wrong with it.
         reason: String,
     },
@@ -53,14 +31,6 @@ pub enum ReadError {
         path: PathBuf,
         /// The underlying error.
         source: std::io::Error,
-    },
-    /// Writing an image failed.
-    #[error("could not write image {path}: {reason}")]
-    ImageWrite {
-        /// The file.
-        path: PathBuf,
-        /// The encoder's complaint.
-        reason: String,
     },
 }
 

@@ -7,7 +7,7 @@ use std::sync::OnceLock;
 static FONT_BYTES: &[u8] = include_bytes!("../../../assets/fonts/DejaVuSansMono.ttf");
 
 /// The embedded font, parsed once.
-pub(crate) fn font() -> &'static FontRef<'static> {
+pub fn font() -> &'static FontRef<'static> {
     static FONT: OnceLock<FontRef<'static>> = OnceLock::new();
     FONT.get_or_init(|| FontRef::try_from_slice(FONT_BYTES).expect("embedded font is valid"))
 }

@@ -1,22 +1,20 @@
-//! Model files: a fitted classifier and everything its features need, in one JSON document.
+//! A trained recogniser: a fitted classifier and everything its features need.
 //!
 //! The Hellinger features compare a glyph's density histograms with each class's centroid
 //! histograms *computed on the training set*, so the centroids are part of the model: a model
-//! without them could not describe a new glyph. The file also records how it was trained and the
-//! confidence below which a symbol is reported as unsure.
+//! without them could not describe a new glyph. The model also records how it was trained and
+//! the confidence below which a symbol is reported as unsure. It is stored as one binary file
+//! (see `model_file`).
 //!
 //! A model may also hold a small convolutional network on the glyph image
 //! (`hpl_classify::cnn`); its class probabilities are then averaged with the classifier's. The
 //! shipped model is a random forest on the study's features averaged with such a network: the
-//! forest alone confuses ↻ and ↺ (its F1 on them was about 0.81 on held-out synthetic glyphs),
-//! the network sees the head itself, and two models that look at the glyph in different ways
-//! are a hedge against either one fitting the synthetic generator's quirks.
+//! forest alone confuses ↻ and ↺, the network sees the head itself, and two models that look at
+//! the glyph in different ways are a hedge against either one fitting the synthetic generator's
+//! quirks.
 //!
 //! Every glyph is looked at twice, as drawn and in a left–right mirror with the classes swapped
 //! back ([`GlyphViews`]); the reader, `hpl classify` and `hpl eval` all use the mean of the two.
-//!
-//! JSON was chosen over a binary format so that a model can be inspected and diffed; the shipped
-//! one is about 8 MB (a 100-tree forest fitted on 24 000 glyphs and 150 000 network weights).
 
 use crate::ReadError;
 use hpl_classify::cnn::CnnModel;
@@ -26,11 +24,8 @@ use hpl_features::{ClassCentroids, GlyphFeatures};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
-/// Version of the model file layout; bumped when a field changes meaning.
-const FORMAT_VERSION: u32 = 2;
-
 /// The shipped default model, trained by the command documented in the README.
-static SHIPPED_MODEL: &str = include_str!("../../../models/default.json");
+static SHIPPED_MODEL: &[u8] = include_bytes!("../../../models/default.safetensors");
 
 /// Confidence below which a symbol is flagged as unsure unless the model says otherwise.
 pub const DEFAULT_UNSURE_BELOW: f64 = 0.6;
@@ -45,10 +40,8 @@ pub struct TrainingSummary {
 }
 
 /// A trained recogniser for single glyphs.
-#[derive(Debug, Clone, Serialize, Deserialize)]
+#[derive(Debug, Clone)]
 pub struct Model {
-    /// File layout version.
-    pub format_version: u32,
     /// Number of features the classifier expects.
     pub feature_count: usize,
     /// Per-class centroid histograms for the Hellinger features.
@@ -56,7 +49,6 @@ pub struct Model {
     /// The fitted classifier.
     pub classifier: FittedClassifier,
     /// A convolutional network on the glyph image, averaged with the classifier when present.
-    #[serde(default)]
     pub cnn: Option<CnnModel>,
     /// Symbols with a confidence below this are flagged as unsure.
     pub unsure_below: f64,
@@ -71,8 +63,6 @@ pub struct Model {
 /// of the mirror image with the classes swapped back. The two agree for a model that has learnt
 /// the symmetry; where they differ, their mean is the better guess, because a bias towards one
 /// class of a pair (↻ over ↺ on loops whose head is hard to see) is cancelled by the mirror.
-/// Measured on 2994 held-out synthetic glyphs (seed 2) with the shipped model: accuracy
-/// 94.56 % → 94.96 %, rotation arrows 89.7 % → 90.5 %.
 #[derive(Debug, Clone)]
 pub struct GlyphViews {
     /// The glyph as drawn.
@@ -112,7 +102,6 @@ impl Model {
         training: TrainingSummary,
     ) -> Model {
         Model {
-            format_version: FORMAT_VERSION,
             feature_count: hpl_features::FEATURE_COUNT,
             centroids,
             classifier,
@@ -129,13 +118,13 @@ impl Model {
 
     /// The default model shipped inside the binary.
     pub fn shipped() -> Result<Model, ReadError> {
-        Model::from_json(SHIPPED_MODEL, "<shipped model>")
+        crate::model_file::read(SHIPPED_MODEL, "<shipped model>")
     }
 
-    /// Loads a model file.
+    /// Loads a model file (as `hpl train` writes it).
     pub fn load(path: &Path) -> Result<Model, ReadError> {
-        let text = std::fs::read_to_string(path).map_err(|e| ReadError::io(path, e))?;
-        Model::from_json(&text, &path.display().to_string())
+        let bytes = std::fs::read(path).map_err(|e| ReadError::io(path, e))?;
+        crate::model_file::read(&bytes, &path.display().to_string())
     }
 
     /// The model given by `path`, or the shipped one.
@@ -146,50 +135,19 @@ impl Model {
         }
     }
 
-    fn from_json(text: &str, origin: &str) -> Result<Model, ReadError> {
-        let bad = |reason: String| ReadError::Model {
-            path: origin.to_string(),
-            reason,
-        };
-        // The version is read first, alone (the rest of the text is skipped, not built), so that
-        // a file of another format gets that message rather than a field-by-field complaint;
-        // then the model is read straight into its types. (Reading through a
-        // `serde_json::Value` tree first made loading the shipped model take twice as long.)
-        #[derive(Deserialize)]
-        struct Version {
-            format_version: Option<u64>,
-        }
-        let version: Version =
-            serde_json::from_str(text).map_err(|e| bad(format!("not a model file ({e})")))?;
-        match version.format_version {
-            None => {
-                return Err(bad(
-                    "not an HPL model (no format_version); train one with `hpl train`".into(),
-                ));
-            }
-            Some(v) if v != FORMAT_VERSION as u64 => {
-                return Err(bad(format!(
-                    "model format {v} is not supported (this build reads format {FORMAT_VERSION}); retrain it"
-                )));
-            }
-            Some(_) => {}
-        }
-        let model: Model =
-            serde_json::from_str(text).map_err(|e| bad(format!("damaged model file ({e})")))?;
-        if model.feature_count != hpl_features::FEATURE_COUNT {
-            return Err(bad(format!(
-                "model expects {} features but this build computes {}; retrain it",
-                model.feature_count,
-                hpl_features::FEATURE_COUNT
-            )));
-        }
-        Ok(model)
+    /// A model from the bytes of a model file; `origin` names them in errors.
+    pub fn from_bytes(bytes: &[u8], origin: &str) -> Result<Model, ReadError> {
+        crate::model_file::read(bytes, origin)
     }
 
-    /// Saves the model as JSON.
+    /// The model as the bytes of a model file.
+    pub fn to_bytes(&self) -> Vec<u8> {
+        crate::model_file::write(self)
+    }
+
+    /// Saves the model file.
     pub fn save(&self, path: &Path) -> Result<(), ReadError> {
-        let text = serde_json::to_string(self).expect("models serialise");
-        std::fs::write(path, text).map_err(|e| ReadError::io(path, e))
+        std::fs::write(path, self.to_bytes()).map_err(|e| ReadError::io(path, e))
     }
 
     /// This model with a convolutional network added to its vote.
@@ -279,23 +237,45 @@ impl Model {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
+    use hpl_classify::Params;
 
-    fn tiny_model() -> Model {
-        // Two well-separated classes of random-looking but fixed feature vectors.
-        let n = hpl_features::FEATURE_COUNT;
-        let x: Vec<Vec<f64>> = (0..40)
-            .map(|i| {
-                (0..n)
-                    .map(|j| ((i % 2) as f64) * 2.0 + ((i * 31 + j * 7) % 13) as f64 / 50.0)
-                    .collect()
-            })
-            .collect();
-        let y: Vec<usize> = (0..40).map(|i| if i % 2 == 0 { 0 } else { 4 }).collect();
-        let classifier = hpl_classify::fit(ClassifierKind::Knn, &x, &y, 1).unwrap();
+    /// A model that needs no training: one tree that calls a glyph ↻ when its first feature
+    /// is at least 1, else ↑, with made-up centroids.
+    pub(crate) fn tiny_model() -> Model {
+        let mut p = Params::new();
+        p.put_flags("classes_present", &[true, false, false, false, true, false]);
+        p.put_u32("tree.nodes", vec![1], vec![3]);
+        p.put_u16("tree.feature", vec![3], vec![0, u16::MAX, u16::MAX]);
+        p.put_f64("tree.threshold", vec![1], vec![1.0]);
+        p.put_u32("tree.right", vec![1], vec![2]);
+        let mut leaves = vec![0.0f32; 2 * SYMBOL_COUNT];
+        leaves[Symbol::Up.index()] = 3.0;
+        leaves[SYMBOL_COUNT + Symbol::RotateRight.index()] = 2.0;
+        p.put_f32("tree.leaves", vec![2, SYMBOL_COUNT], leaves);
+        let classifier = FittedClassifier::take_params(
+            ClassifierKind::DecisionTree,
+            hpl_features::FEATURE_COUNT,
+            &mut p,
+            "",
+        )
+        .expect("a valid tree");
+        let histogram = |k: usize| hpl_features::DensityHistograms {
+            x: (0..hpl_features::BINS)
+                .map(|i| ((i + k) % 5) as f64 / 30.0)
+                .collect(),
+            y: (0..hpl_features::BINS)
+                .map(|i| ((i * k) % 7) as f64 / 40.0)
+                .collect(),
+        };
+        let centroids = ClassCentroids {
+            classes: (0..SYMBOL_COUNT)
+                .map(|k| (k == 0 || k == 4).then(|| histogram(k)))
+                .collect(),
+        };
         Model::new(
-            ClassCentroids::fit(std::iter::empty()),
+            centroids,
             classifier,
             TrainingSummary {
                 samples_per_class: [20, 0, 0, 0, 20, 0],
@@ -328,50 +308,6 @@ mod tests {
     }
 
     #[test]
-    fn save_and_load_round_trip() {
-        let dir = tempfile::tempdir().unwrap();
-        let path = dir.path().join("m.json");
-        let model = tiny_model();
-        model.save(&path).unwrap();
-        let back = Model::load(&path).unwrap();
-        assert_eq!(back.kind(), ClassifierKind::Knn);
-        assert_eq!(back.training, model.training);
-        let probe = vec![2.1; hpl_features::FEATURE_COUNT];
-        assert_eq!(
-            back.classifier.predict_proba(&probe),
-            model.classifier.predict_proba(&probe)
-        );
-    }
-
-    #[test]
-    fn damaged_or_foreign_files_are_refused_with_a_reason() {
-        let dir = tempfile::tempdir().unwrap();
-        let cases = [
-            ("garbage", "not a model file"),
-            ("{\"weights\": [1, 2]}", "not an HPL model"),
-            ("{\"format_version\": 99}", "format 99 is not supported"),
-            (
-                "{\"format_version\": 2, \"feature_count\": 3}",
-                "damaged model file",
-            ),
-            ("{\"format_version\": 1}", "retrain it"),
-        ];
-        for (text, expected) in cases {
-            let path = dir.path().join("bad.json");
-            std::fs::write(&path, text).unwrap();
-            let err = Model::load(&path).unwrap_err().to_string();
-            assert!(err.contains(expected), "{text}: {err}");
-        }
-        let mut value = serde_json::to_value(tiny_model()).unwrap();
-        value["feature_count"] = 3.into();
-        let path = dir.path().join("old.json");
-        std::fs::write(&path, value.to_string()).unwrap();
-        let err = Model::load(&path).unwrap_err().to_string();
-        assert!(err.contains("retrain"), "{err}");
-        assert!(Model::load(&dir.path().join("missing.json")).is_err());
-    }
-
-    #[test]
     fn low_confidence_is_flagged() {
         let model = tiny_model();
         let p = model.prediction_from([0.4, 0.35, 0.25, 0.0, 0.0, 0.0]);
@@ -384,7 +320,8 @@ mod tests {
 
     #[test]
     fn the_shipped_model_loads() {
-        let model = Model::shipped().expect("models/default.json is a valid model for this build");
+        let model = Model::shipped().expect("the shipped model is valid for this build");
         assert!(model.training.samples_per_class.iter().sum::<usize>() > 1000);
+        assert_eq!(model.describe_kind(), "forest+cnn");
     }
 }

@@ -1,5 +1,10 @@
 //! Reading a photo into a program.
 //!
+//! There is one way to read a photo, [`Reader::read_bytes`] (or [`Reader::read_file`], which
+//! reads the file first): `hpl read`, `hpl run`, `hpl export-aesl`, `hpl collect` and the web
+//! app all call it, so they all see the same symbols. Its stages, [`Reader::read_analysed`]
+//! and [`Reader::classify_glyph`], are public for profiling and for looking at single glyphs.
+//!
 //! Boxes are reported in the coordinates of the photo as stored (upright, full resolution),
 //! although the work is done on a downscaled copy: a program of a dozen arrows does not need 12
 //! megapixels, and decoding at reduced scale is most of the speed-up.
@@ -7,6 +12,7 @@
 use crate::{Model, ReadError};
 use hpl_core::{BBox, LayoutMode, Program, Symbol};
 use hpl_vision::{LoadOptions, Page, Photo};
+use image::GrayImage;
 use rayon::prelude::*;
 use serde::Serialize;
 
@@ -24,6 +30,10 @@ pub struct ReadSymbol {
     pub unsure: bool,
     /// Reading-order row (sheet) or card row.
     pub row: usize,
+    /// The page's mask of the glyph (255 = ink; in the working copy's pixels), the one the
+    /// model read first: what `hpl collect` files as a training glyph.
+    #[serde(skip)]
+    pub mask: GrayImage,
 }
 
 /// Everything read from one photo.
@@ -61,8 +71,6 @@ const CROP_MARGIN: f64 = 0.2;
 
 /// Confidence, read from the page's own mask of a glyph, below which the glyph is looked at a
 /// second time, through a mask made from a crop of the photo (see [`Reader::classify_glyph`]).
-/// At 0.9 and at 0.75 the readings of the tuning seeds 6 and 7 were the same as when every
-/// glyph gets both looks.
 pub const SECOND_LOOK_BELOW: f64 = 0.9;
 
 /// The glyph's mask made the way training masks are: from a colour crop of the photo around it
@@ -83,23 +91,22 @@ fn glyph_mask(rgb: &image::RgbImage, glyph: &hpl_vision::Glyph) -> Option<image:
 /// while it stays at least this long — a 4032×3024 phone photo at 1008×756, decoded at 1/4.
 pub const FIRST_LOOK_MIN_LONG_SIDE: u32 = 1000;
 
-/// A photo decoded and analysed for a first look (see [`Reader::first_look`]); it needs no
-/// model, so it can be made while the model loads. [`Reader::read_after_look`] reads it.
+/// A photo decoded and analysed for a first look (see [`Reader::first_look`]).
 #[derive(Debug)]
-pub struct Look {
+struct Look {
     /// The photo at the first look's working size.
-    pub photo: Photo,
+    photo: Photo,
     /// Its analysis (or why there is none).
-    pub page: Result<Page, hpl_vision::VisionError>,
+    page: Result<Page, hpl_vision::VisionError>,
     /// The first look is the photo at the default working size (the photo is not large
     /// enough to be read smaller): its reading is final.
-    pub is_default_size: bool,
+    is_default_size: bool,
 }
 
 /// Decodes `bytes` and analyses the page for a first look: with the options' working size
 /// limited by `first_look` (see [`Reader::first_look`]). Decoding errors are final; an
 /// analysis error is kept in the [`Look`] (the default size may still read the photo).
-pub fn look(
+fn look(
     bytes: &[u8],
     options: &LoadOptions,
     first_look: Option<u32>,
@@ -136,15 +143,9 @@ pub struct Reader {
     /// photo is read again at the default working size. `None` reads every photo once, at the
     /// default size.
     ///
-    /// Why: a 4032×3024 phone photo decoded at 1/4 (1008×756) is read in about 0.6 of the
-    /// time it takes at 1600×1200, but alone that size reads fewer programs exactly; the
-    /// model's doubt is a good sign of when. Measured with `page_report` on 178 synthetic
-    /// phone photos (seeds 13–15, 4032×3024 JPEGs): exact programs at 1600 alone 130, at
-    /// 1008 alone 124, first look at 1008 then 1600 when unsure 134, with 57 photos read
-    /// twice. The rule (every symbol sure, by the model's own `unsure_below`) was not tuned
-    /// on them; other thresholds were tried and are not used. On seed 16, made after the
-    /// choice and measured once: 47 of 60 exact either way (1008 alone: 47, with 41 symbols
-    /// missed against 16), 18 photos read twice.
+    /// Why: a phone photo decoded at 1/4 is read in a fraction of the time it takes at the
+    /// default size, but alone that size reads fewer programs exactly; the model's doubt (by
+    /// its own `unsure_below`) is a good sign of when to look again.
     pub first_look: Option<u32>,
 }
 
@@ -169,7 +170,8 @@ impl Reader {
     }
 
     /// Reads photo bytes (any supported format): a large photo first smaller, then at the
-    /// default size if that first look was unsure (see [`Reader::first_look`]).
+    /// default size if that first look was unsure (see [`Reader::first_look`]). This is the
+    /// one reading path (see the module docs).
     pub fn read_bytes(&self, bytes: &[u8], mode: Option<LayoutMode>) -> Result<Reading, ReadError> {
         let first = look(bytes, &self.load_options, self.first_look, mode);
         self.read_after_look(bytes, first, mode)
@@ -178,7 +180,7 @@ impl Reader {
     /// Reads the photo `bytes` from its first look (made by [`look`] with this reader's
     /// options): the look's reading when it is final or sure of every symbol, otherwise the
     /// reading at the default working size.
-    pub fn read_after_look(
+    fn read_after_look(
         &self,
         bytes: &[u8],
         first: Result<Look, ReadError>,
@@ -197,11 +199,6 @@ impl Reader {
             }
         }
         let photo = hpl_vision::load_photo(bytes, &self.load_options)?;
-        self.read_photo(photo, mode)
-    }
-
-    /// Reads a decoded photo.
-    pub fn read_photo(&self, photo: Photo, mode: Option<LayoutMode>) -> Result<Reading, ReadError> {
         let page = hpl_vision::analyse(&photo, mode)?;
         self.read_analysed(photo, page)
     }
@@ -214,13 +211,9 @@ impl Reader {
     /// it, the glyph is masked again from a colour crop of the photo around it, as training
     /// glyphs are, and the two predictions are averaged.
     ///
-    /// Why both, and in this order: the crop's mask knows nothing of the page, and on a contact
-    /// sheet of the glyphs read wrong on seed 6 most of the mistakes were masks that kept grid
-    /// lines or a card's edge, or lost a faint loop to its filled head; the page's mask is cleaner
-    /// there, while the crop's sometimes keeps a faint stroke the page lost. Measured on the 400
-    /// tuning photos of seeds 6 and 7 (exact programs; symbols named right): crop mask alone
-    /// 116 + 120 (96.7 %, 96.6 %); page mask alone 134 + 128 (98.4 %, 97.9 %); both averaged
-    /// for every glyph 135 + 134 (98.7 %, 98.4 %), the same as this order.
+    /// Why both, and in this order: the crop's mask knows nothing of the page, so it can keep
+    /// grid lines or a card's edge, or lose a faint loop to its filled head, where the page's
+    /// mask is cleaner; the crop's sometimes keeps a faint stroke the page lost.
     pub fn classify_glyph(
         &self,
         rgb: &image::RgbImage,
@@ -245,9 +238,8 @@ impl Reader {
         }
     }
 
-    /// Classifies the glyphs of an analysed photo (`hpl_vision::analyse`): with the analysis,
-    /// [`Reader::read_photo`]. Apart, a photo can be decoded and analysed before the model is
-    /// loaded, or while it is.
+    /// Classifies the glyphs of an analysed photo (`hpl_vision::analyse`), the last stage of
+    /// [`Reader::read_bytes`].
     pub fn read_analysed(&self, photo: Photo, page: Page) -> Result<Reading, ReadError> {
         let predictions: Vec<_> = page
             .glyphs
@@ -263,9 +255,10 @@ impl Reader {
                 scaled.y1.min(photo.original_height),
             )
         };
+        let rejected = page.rejected.iter().map(to_photo).collect();
         let symbols = page
             .glyphs
-            .iter()
+            .into_iter()
             .zip(predictions)
             .map(|(glyph, p)| ReadSymbol {
                 class: p.class,
@@ -273,9 +266,9 @@ impl Reader {
                 bbox: to_photo(&glyph.bbox),
                 unsure: p.unsure,
                 row: glyph.row,
+                mask: glyph.mask,
             })
             .collect();
-        let rejected = page.rejected.iter().map(to_photo).collect();
         let reading = Reading {
             mode: page.mode,
             symbols,

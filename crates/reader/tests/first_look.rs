@@ -65,13 +65,13 @@ fn a_photo_already_at_working_size_has_one_look() {
     image
         .write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
         .expect("encode");
-    let reader = reader_with_unsure_below(1.01);
-    let look = hpl_reader::look(&png, &reader.load_options, reader.first_look, None).expect("look");
-    assert!(look.is_default_size);
-    assert_eq!(look.photo.rgb.dimensions(), (1600, 1200));
-    // Final as it is: unsure symbols and all.
-    let reading = reader.read_after_look(&png, Ok(look), None).expect("read");
+    // Everything is unsure, but the photo is already at the default size: its one reading is
+    // final, unsure symbols and all.
+    let reading = reader_with_unsure_below(1.01)
+        .read_bytes(&png, None)
+        .expect("read");
     assert_eq!(reading.photo.rgb.dimensions(), (1600, 1200));
+    assert!(reading.symbols.iter().all(|s| s.unsure));
 }
 
 #[test]

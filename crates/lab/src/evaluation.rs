@@ -7,10 +7,11 @@
 //! separately. The headline figure for pages is the *exact-sequence rate*: the share of photos
 //! whose whole program is read exactly, which is what a child experiences.
 
+use crate::LabError;
 use crate::dataset::{GlyphSample, PageSample};
-use crate::{Model, ReadError, Reader};
 use hpl_classify::{ClassifierKind, ConfusionMatrix};
 use hpl_core::BBox;
+use hpl_reader::{Model, ReadError, Reader};
 use rayon::prelude::*;
 use serde::Serialize;
 use std::time::Instant;
@@ -173,7 +174,7 @@ pub fn compare(
     seed: u64,
     cnn_epochs: usize,
     progress: &(dyn Fn(&str) + Sync),
-) -> Result<Vec<ComparisonRow>, ReadError> {
+) -> Result<Vec<ComparisonRow>, LabError> {
     let labels: Vec<usize> = samples.iter().map(|s| s.symbol.index()).collect();
     let (train_idx, test_idx) = hpl_classify::stratified_split(&labels, 0.6, seed);
     let train: Vec<&GlyphSample> = train_idx.iter().map(|&i| &samples[i]).collect();

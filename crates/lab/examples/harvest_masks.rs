@@ -1,31 +1,31 @@
 //! Cuts the glyphs the reader finds on photos with ground truth into a labelled glyph folder,
 //! so that a model can be trained on the masks it will really see when reading photos.
 //!
-//! `cargo run --release -p hpl-reader --example harvest_masks -- PAGES OUT [--prefix P]`
+//! `cargo run --release -p hpl-lab --example harvest_masks -- PAGES OUT [--prefix P]`
 //!
 //! `PAGES` holds photos with a JSON ground truth each (as `hpl synth sheets` writes them, or
-//! collected and labelled by hand). Every photo is analysed as `hpl read` would (layout found by
-//! itself); each glyph whose box overlaps a true symbol's box at IoU ≥ 0.5 is written as
+//! collected and labelled by hand). Every photo is read as `hpl read` reads it (the shipped
+//! model, layout found by itself); each glyph whose box overlaps a true symbol's box at IoU ≥ 0.5 is written as
 //! `OUT/<symbol id>/<P>_<photo>_<k>.png`: the page's own mask (rulings divided out, card edges and
 //! table cut away, strokes grouped), black ink on white with a margin, the way a glyph crop
 //! looks. Glyphs that match no symbol (distractors, split pieces) are not written.
 use hpl_core::{BBox, GroundTruth};
+use hpl_reader::{Model, Reader};
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-fn harvest_page(truth_path: &Path, out: &Path, prefix: &str) -> Result<usize, String> {
+fn harvest_page(
+    reader: &Reader,
+    truth_path: &Path,
+    out: &Path,
+    prefix: &str,
+) -> Result<usize, String> {
     let text = std::fs::read_to_string(truth_path).map_err(|e| e.to_string())?;
     let truth: GroundTruth = serde_json::from_str(&text).map_err(|e| e.to_string())?;
     let image = truth_path.with_file_name(&truth.image);
-    let photo = hpl_vision::load_photo_file(&image, &hpl_vision::LoadOptions::default())
-        .map_err(|e| e.to_string())?;
-    let page = hpl_vision::analyse(&photo, None).map_err(|e| e.to_string())?;
-    let found: Vec<BBox> = page
-        .glyphs
-        .iter()
-        .map(|g| g.bbox.scaled(photo.scale))
-        .collect();
+    let reading = reader.read_file(&image, None).map_err(|e| e.to_string())?;
+    let found: Vec<BBox> = reading.symbols.iter().map(|s| s.bbox).collect();
     let truth_boxes: Vec<BBox> = truth.symbols.iter().map(|s| s.bbox).collect();
     let stem = image
         .file_stem()
@@ -36,7 +36,7 @@ fn harvest_page(truth_path: &Path, out: &Path, prefix: &str) -> Result<usize, St
     for &(ti, gi) in &pairs {
         let dir = out.join(truth.symbols[ti].class.id());
         let path = dir.join(format!("{prefix}_{stem}_{ti:02}.png"));
-        hpl_reader::collect::mask_as_crop(&page.glyphs[gi].mask)
+        hpl_lab::collect::mask_as_crop(&reading.symbols[gi].mask)
             .save(&path)
             .map_err(|e| format!("{}: {e}", path.display()))?;
     }
@@ -64,11 +64,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .filter(|p| p.extension().is_some_and(|e| e == "json"))
         .collect();
     truths.sort();
+    let reader = Reader::new(Model::shipped()?);
     let written = AtomicUsize::new(0);
     let failed = AtomicUsize::new(0);
     truths
         .par_iter()
-        .for_each(|t| match harvest_page(t, &out, &prefix) {
+        .for_each(|t| match harvest_page(&reader, t, &out, &prefix) {
             Ok(n) => {
                 written.fetch_add(n, Ordering::Relaxed);
             }

@@ -1,23 +1,20 @@
-//! Fitting a [`Model`] on described glyphs.
+//! Fitting a [`Model`] on described glyphs: [`train_model`] is the recipe of `hpl train`.
 //!
 //! The order matters and is the reason this lives in one function: the class-centroid histograms
 //! are fitted on the training glyphs *only* (never on evaluation glyphs, which would leak their
 //! labels into the Hellinger features), then every training glyph's full feature vector is
 //! computed against those centroids, then the classifier is fitted on the vectors.
 
+use crate::LabError;
 use crate::dataset::GlyphSample;
-use crate::{Model, ReadError, TrainingSummary};
 use hpl_classify::ClassifierKind;
 use hpl_classify::cnn::{CnnModel, CnnParams};
 use hpl_core::SYMBOL_COUNT;
 use hpl_features::ClassCentroids;
+use hpl_reader::{Model, TrainingSummary};
 
 /// Fits a model of the given kind on the samples.
-pub fn train(
-    samples: &[&GlyphSample],
-    kind: ClassifierKind,
-    seed: u64,
-) -> Result<Model, ReadError> {
+pub fn train(samples: &[&GlyphSample], kind: ClassifierKind, seed: u64) -> Result<Model, LabError> {
     let centroids = ClassCentroids::fit(samples.iter().map(|s| (&s.features.histograms, s.symbol)));
     let x: Vec<Vec<f64>> = samples
         .iter()
@@ -49,10 +46,31 @@ pub fn train_cnn(
     samples: &[&GlyphSample],
     params: CnnParams,
     progress: &dyn Fn(usize, f64),
-) -> Result<CnnModel, ReadError> {
+) -> Result<CnnModel, LabError> {
     let mut images: Vec<Vec<f32>> = samples.iter().map(|s| s.features.pixels.clone()).collect();
     let mut labels: Vec<usize> = samples.iter().map(|s| s.symbol.index()).collect();
     images.extend(samples.iter().map(|s| s.mirrored.pixels.clone()));
     labels.extend(samples.iter().map(|s| s.symbol.mirrored().index()));
     Ok(CnnModel::fit(&images, &labels, params, progress)?)
+}
+
+/// Fits the classifier of `kind` on the samples and, with `cnn_epochs > 0`, the glyph network
+/// averaged with it (the shipped model's recipe), both with `seed`. `cnn_progress` gets each
+/// epoch of the network (from 1) and its mean loss.
+pub fn train_model(
+    samples: &[&GlyphSample],
+    kind: ClassifierKind,
+    seed: u64,
+    cnn_epochs: usize,
+    cnn_progress: &dyn Fn(usize, f64),
+) -> Result<Model, LabError> {
+    let model = train(samples, kind, seed)?;
+    if cnn_epochs == 0 {
+        return Ok(model);
+    }
+    let params = CnnParams {
+        epochs: cnn_epochs,
+        seed,
+    };
+    Ok(model.with_cnn(train_cnn(samples, params, cnn_progress)?))
 }

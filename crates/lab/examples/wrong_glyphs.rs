@@ -1,6 +1,6 @@
-//! Debugging aid: a contact sheet of the glyphs on synthetic photos that were classified wrong,
+//! Debugging aid: a contact sheet of the glyphs on synthetic photos that `hpl read` reads wrong,
 //! each as cropped from the photo beside the page's mask of it, with a caption line on stderr.
-//! `cargo run --release -p hpl-reader --example wrong_glyphs -- DIR OUT.png [--only A,B]`
+//! `cargo run --release -p hpl-lab --example wrong_glyphs -- DIR OUT.png`
 use hpl_core::GroundTruth;
 use hpl_reader::{Model, Reader};
 use image::{Rgb, RgbImage};
@@ -21,19 +21,15 @@ fn main() {
         let truth: GroundTruth =
             serde_json::from_str(&std::fs::read_to_string(&json).expect("json")).expect("truth");
         let photo_path = json.with_extension("jpg");
-        let Ok(photo) = hpl_vision::load_photo_file(&photo_path, &reader.load_options) else {
+        let Ok(reading) = reader.read_file(&photo_path, None) else {
             continue;
         };
-        let Ok(page) = hpl_vision::analyse(&photo, None) else {
-            continue;
-        };
-        for g in &page.glyphs {
-            let b = g.bbox.scaled(photo.scale);
-            let Some(t) = truth.symbols.iter().find(|t| t.bbox.iou(&b) >= 0.5) else {
+        let photo = &reading.photo;
+        for s in &reading.symbols {
+            let Some(t) = truth.symbols.iter().find(|t| t.bbox.iou(&s.bbox) >= 0.5) else {
                 continue;
             };
-            let p = reader.classify_glyph(&photo.rgb, g).expect("classify");
-            if p.class == t.class {
+            if s.class == t.class {
                 continue;
             }
             eprintln!(
@@ -41,10 +37,11 @@ fn main() {
                 cells.len(),
                 photo_path.file_name().unwrap().to_string_lossy(),
                 t.class.arrow(),
-                p.class.arrow(),
-                100.0 * p.confidence
+                s.class.arrow(),
+                100.0 * s.confidence
             );
-            let bb = g.bbox;
+            // The box in the working copy's pixels, with a margin of a fifth of its size.
+            let bb = s.bbox.scaled(1.0 / photo.scale);
             let m = (bb.width().max(bb.height()) as f64 * 0.2).ceil() as u32;
             let (x0, y0) = (bb.x0.saturating_sub(m), bb.y0.saturating_sub(m));
             let x1 = (bb.x1 + m).min(photo.rgb.width());
@@ -52,7 +49,7 @@ fn main() {
             let crop = image::imageops::crop_imm(&photo.rgb, x0, y0, x1 - x0, y1 - y0).to_image();
             cells.push((
                 crop,
-                image::DynamicImage::ImageLuma8(g.mask.clone()).to_rgb8(),
+                image::DynamicImage::ImageLuma8(s.mask.clone()).to_rgb8(),
             ));
         }
     }

@@ -1,5 +1,5 @@
 //! Debugging aid: a contact sheet of glyph images and the masks the pipeline makes of them.
-//! `cargo run -p hpl-reader --example dump_masks -- OUT.png IMAGE...`
+//! `cargo run -p hpl-lab --example dump_masks -- OUT.png IMAGE...`
 use image::{Rgb, RgbImage};
 
 fn main() {

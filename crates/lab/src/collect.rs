@@ -2,10 +2,11 @@
 //! glyphs and a labelled page.
 //!
 //! There is no data set of children's drawings, and a model trained on synthetic handwriting
-//! reads real drawings much worse than synthetic ones (README, *Measured*). The way out is the
-//! drawings of the classes that use HPL, labelled by the teacher who knows what each child meant.
-//! [`collect`] reads a photo as `hpl read` does and, when it finds exactly as many glyphs as the
-//! program has symbols, writes under `OUT`:
+//! reads real drawings worse than synthetic ones. The way out is the drawings of the classes
+//! that use HPL, labelled by the teacher who knows what each child meant.
+//! [`collect`] reads a photo with the reader's one reading path (`Reader::read_bytes`, as
+//! `hpl read` does) and, when it finds exactly as many glyphs as the program has symbols, writes
+//! under `OUT`:
 //!
 //! * `OUT/glyphs/<symbol id>/<photo>_<k>.png` — each glyph's page mask (the ink the reader
 //!   actually classifies: rulings divided out, card edges cut away, strokes grouped), black on
@@ -22,8 +23,10 @@
 //!   JSON) already exists, the photo's name gets `-2`, `-3`, …, and every file is created with
 //!   "create new", never truncated. When a write fails half-way the files already written for
 //!   that photo are removed, so a photo is saved whole or not at all.
-use crate::{ReadError, Reader};
+
+use crate::LabError;
 use hpl_core::{GroundTruth, LayoutMode, Program, Symbol, TruthSymbol};
+use hpl_reader::Reader;
 use image::{GrayImage, Luma};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -58,13 +61,13 @@ pub fn mask_as_crop(mask: &GrayImage) -> GrayImage {
 }
 
 /// Creates `path` (which must not exist yet) holding `bytes`.
-fn write_new(path: &Path, bytes: &[u8]) -> Result<(), ReadError> {
+fn write_new(path: &Path, bytes: &[u8]) -> Result<(), LabError> {
     std::fs::OpenOptions::new()
         .write(true)
         .create_new(true)
         .open(path)
         .and_then(|mut f| f.write_all(bytes))
-        .map_err(|e| ReadError::io(path, e))
+        .map_err(|e| LabError::io(path, e))
 }
 
 /// Reads the photo at `path`, pairs its glyphs with `program` in reading order and writes them
@@ -75,14 +78,11 @@ pub fn collect(
     program: &Program,
     mode: Option<LayoutMode>,
     out: &Path,
-) -> Result<Collected, ReadError> {
-    let bytes = std::fs::read(path).map_err(|e| ReadError::io(path, e))?;
-    let photo = hpl_vision::load_photo(&bytes, &reader.load_options)?;
-    let page = hpl_vision::analyse(&photo, mode)?;
-    let masks: Vec<GrayImage> = page.glyphs.iter().map(|g| g.mask.clone()).collect();
-    let reading = reader.read_analysed(photo, page)?;
+) -> Result<Collected, LabError> {
+    let bytes = hpl_vision::read_photo_bytes(path, &reader.load_options)?;
+    let reading = reader.read_bytes(&bytes, mode)?;
     if reading.symbols.len() != program.len() {
-        return Err(ReadError::ProgramMismatch {
+        return Err(LabError::ProgramMismatch {
             found: reading.symbols.len(),
             expected: program.len(),
         });
@@ -92,7 +92,7 @@ pub fn collect(
     for dir in std::iter::once(pages.clone())
         .chain(hpl_core::Symbol::ALL.iter().map(|s| glyphs.join(s.id())))
     {
-        std::fs::create_dir_all(&dir).map_err(|e| ReadError::io(&dir, e))?;
+        std::fs::create_dir_all(&dir).map_err(|e| LabError::io(&dir, e))?;
     }
     let extension = path.extension().and_then(|e| e.to_str()).unwrap_or("jpg");
     let stem = path.file_stem().and_then(|s| s.to_str()).unwrap_or("photo");
@@ -136,14 +136,14 @@ pub fn collect(
         tags: vec!["collected".to_string()],
     };
     let text = serde_json::to_string_pretty(&truth)
-        .map_err(|e| ReadError::io(&page_path, std::io::Error::other(e)))?;
+        .map_err(|e| LabError::io(&page_path, std::io::Error::other(e)))?;
     let mut written: Vec<PathBuf> = Vec::new();
-    let mut save_all = || -> Result<(), ReadError> {
-        for (file, mask) in glyph_files.iter().zip(&masks) {
+    let mut save_all = || -> Result<(), LabError> {
+        for (file, symbol) in glyph_files.iter().zip(&reading.symbols) {
             let mut png = Vec::new();
-            mask_as_crop(mask)
+            mask_as_crop(&symbol.mask)
                 .write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
-                .map_err(|e| ReadError::ImageWrite {
+                .map_err(|e| LabError::ImageWrite {
                     path: file.clone(),
                     reason: e.to_string(),
                 })?;

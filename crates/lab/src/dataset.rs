@@ -10,10 +10,10 @@
 //! and describes each glyph once, in parallel; a file that cannot be used is listed with its reason
 //! and the rest are kept.
 
-use crate::ReadError;
-use crate::model::GlyphViews;
+use crate::LabError;
 use hpl_core::{GroundTruth, Symbol};
 use hpl_features::GlyphFeatures;
+use hpl_reader::GlyphViews;
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -27,7 +27,7 @@ pub struct GlyphSample {
     pub symbol: Symbol,
     /// Its features.
     pub features: GlyphFeatures,
-    /// The features of its left–right mirror image (see [`crate::model::GlyphViews`]).
+    /// The features of its left–right mirror image (see [`hpl_reader::GlyphViews`]).
     pub mirrored: GlyphFeatures,
 }
 
@@ -52,9 +52,9 @@ fn is_image(path: &Path) -> bool {
     )
 }
 
-fn read_dir_sorted(dir: &Path) -> Result<Vec<PathBuf>, ReadError> {
+fn read_dir_sorted(dir: &Path) -> Result<Vec<PathBuf>, LabError> {
     let mut entries: Vec<PathBuf> = std::fs::read_dir(dir)
-        .map_err(|e| ReadError::io(dir, e))?
+        .map_err(|e| LabError::io(dir, e))?
         .filter_map(|entry| entry.ok().map(|e| e.path()))
         .collect();
     entries.sort();
@@ -71,9 +71,9 @@ pub struct GlyphFiles {
 }
 
 /// Lists the labelled image files of a glyph folder.
-pub fn list_glyph_files(dir: &Path) -> Result<GlyphFiles, ReadError> {
+pub fn list_glyph_files(dir: &Path) -> Result<GlyphFiles, LabError> {
     if !dir.is_dir() {
-        return Err(ReadError::Dataset {
+        return Err(LabError::Dataset {
             path: dir.to_path_buf(),
             reason: "not a folder".into(),
         });
@@ -102,25 +102,25 @@ pub fn list_glyph_files(dir: &Path) -> Result<GlyphFiles, ReadError> {
 }
 
 /// Decodes, binarises and describes one glyph image, as drawn and mirrored.
-pub fn describe_glyph_file(path: &Path) -> Result<GlyphViews, ReadError> {
-    let bytes = std::fs::read(path).map_err(|e| ReadError::io(path, e))?;
+pub fn describe_glyph_file(path: &Path) -> Result<GlyphViews, LabError> {
+    let bytes = std::fs::read(path).map_err(|e| LabError::io(path, e))?;
     let options = hpl_vision::LoadOptions::default();
     let photo = hpl_vision::load_photo(&bytes, &options)?;
     let mask = hpl_vision::glyph_mask_in_crop(&photo.rgb, None)?;
-    GlyphViews::of_mask(&mask)
+    Ok(GlyphViews::of_mask(&mask)?)
 }
 
 /// Loads and describes every glyph of a folder; `progress(done, total)` is called as files finish.
 pub fn load_glyphs(
     dir: &Path,
     progress: &(dyn Fn(usize, usize) + Sync),
-) -> Result<GlyphSet, ReadError> {
+) -> Result<GlyphSet, LabError> {
     let GlyphFiles {
         files,
         unknown_folders,
     } = list_glyph_files(dir)?;
     if files.is_empty() {
-        return Err(ReadError::Dataset {
+        return Err(LabError::Dataset {
             path: dir.to_path_buf(),
             reason: "no images found: expected one sub-folder per symbol id \
                      (up, down, forward_right, forward_left, rotate_right, rotate_left) holding .png or .jpg files"
@@ -176,14 +176,14 @@ pub fn is_page_folder(dir: &Path) -> bool {
 }
 
 /// Loads the ground truth of a page folder.
-pub fn load_pages(dir: &Path) -> Result<Vec<PageSample>, ReadError> {
+pub fn load_pages(dir: &Path) -> Result<Vec<PageSample>, LabError> {
     let mut pages = Vec::new();
     for path in read_dir_sorted(dir)? {
         if !(path.is_file() && path.extension().is_some_and(|e| e == "json")) {
             continue;
         }
-        let text = std::fs::read_to_string(&path).map_err(|e| ReadError::io(&path, e))?;
-        let truth: GroundTruth = serde_json::from_str(&text).map_err(|e| ReadError::Dataset {
+        let text = std::fs::read_to_string(&path).map_err(|e| LabError::io(&path, e))?;
+        let truth: GroundTruth = serde_json::from_str(&text).map_err(|e| LabError::Dataset {
             path: path.clone(),
             reason: format!("not a ground-truth file: {e}"),
         })?;
@@ -191,7 +191,7 @@ pub fn load_pages(dir: &Path) -> Result<Vec<PageSample>, ReadError> {
         pages.push(PageSample { image, truth });
     }
     if pages.is_empty() {
-        return Err(ReadError::Dataset {
+        return Err(LabError::Dataset {
             path: dir.to_path_buf(),
             reason: "no ground-truth .json files found".into(),
         });

@@ -2,9 +2,9 @@
 //! the study's table. Each cell is shaded by the share of its row (so a weak class stands out
 //! whatever its support) and shows the count; the diagonal is green, mistakes red.
 
-use crate::font::font;
 use hpl_classify::ConfusionMatrix;
 use hpl_core::{SYMBOL_COUNT, Symbol};
+use hpl_reader::font::font;
 use image::{Rgb, RgbImage};
 use imageproc::drawing::{draw_filled_rect_mut, draw_text_mut, text_size};
 use imageproc::rect::Rect;

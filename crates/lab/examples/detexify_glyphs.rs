@@ -1,7 +1,7 @@
 //! Turns the hand-drawn samples of the Detexify collection into glyph folders, for an
 //! *independent* evaluation of a model on handwriting that no one on the team drew.
 //!
-//! `cargo run --release -p hpl-reader --example detexify_glyphs -- SNAPSHOT OUT`
+//! `cargo run --release -p hpl-lab --example detexify_glyphs -- SNAPSHOT OUT`
 //!
 //! `... -- --own SEED COUNT OUT` draws instead COUNT glyphs per symbol of the project's own
 //! stroke generator (`hpl_synth::strokes`, item seeds derived from SEED) with the same plain

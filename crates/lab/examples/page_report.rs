@@ -1,5 +1,5 @@
 //! Reads a folder of synthetic photos (`hpl synth sheets`) and compares each reading with its
-//! ground truth: `cargo run --release -p hpl-reader --example page_report -- DIR [--verbose] [--model M]`.
+//! ground truth: `cargo run --release -p hpl-lab --example page_report -- DIR [--verbose] [--model M]`.
 //!
 //! Prints the exact-program rate, missed and extra symbols (boxes matched at IoU ≥ 0.5), layout
 //! mode, and the share of matched symbols classified right, overall and per mode. With
