@@ -107,7 +107,7 @@ impl BayesModel {
         let (_, priors) = p.take_f64(&name("priors"), &[Some(m)])?;
         let (_, means) = p.take_f64(&name("means"), &[Some(m), Some(d)])?;
         let (_, variances) = p.take_f64(&name("variances"), &[Some(m), Some(d)])?;
-        if variances.iter().any(|v| !(*v > 0.0)) {
+        if variances.iter().any(|v| v.is_nan() || *v <= 0.0) {
             return Err(invalid(&name("variances"), "a variance is not positive"));
         }
         let classes = classes

@@ -6,8 +6,8 @@
 //! arrays ([`params`]), so reading a photo needs no machine-learning framework.
 //!
 //! Training is behind the `fit` feature (off by default; it brings linfa, candle, ndarray and
-//! rand): [`fit`] trains a [`ClassifierKind`] on feature vectors with class indices,
-//! `cnn::CnnModel::fit` the glyph network, and [`stratified_split`] splits a data set. Each
+//! rand): `fit` trains a [`ClassifierKind`] on feature vectors with class indices,
+//! `cnn::CnnModel::fit` the glyph network, and `stratified_split` splits a data set. Each
 //! method's fitting sits in its module beside its prediction, which it must match.
 //!
 //! One module per method, each explaining its choices and hyperparameters:

@@ -351,7 +351,7 @@ fn train_eval_and_compare_on_a_small_set_with_missing_classes() {
     std::fs::remove_dir_all(data.join("forward_right")).unwrap();
     std::fs::remove_dir_all(data.join("forward_left")).unwrap();
     std::fs::create_dir(data.join("not_a_symbol")).unwrap();
-    let model = dir.path().join("model.json");
+    let model = dir.path().join("model.safetensors");
     let o = hpl(&[
         "train",
         path_str(&data),
@@ -875,7 +875,7 @@ fn collect_files_a_photos_glyphs_under_its_program_and_loses_nothing() {
         report["exact"], 3,
         "the shipped model reads the example exactly"
     );
-    let model = dir.path().join("model.json");
+    let model = dir.path().join("model.safetensors");
     let o = hpl(&[
         "train",
         path_str(&out.join("glyphs")),

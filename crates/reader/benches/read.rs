@@ -1,7 +1,7 @@
 //! Speed of reading a phone photo, stage by stage.
 //!
 //! The photo is a synthetic 4032×3024 sheet encoded as a quality-90 JPEG, the size a phone takes.
-//! `decode_full_size` is the floor the issue sets: decoding that JPEG at full resolution with the
+//! `decode_full_size` is the floor: decoding that JPEG at full resolution with the
 //! `image` crate. The pipeline instead decodes at reduced scale in the DCT domain (`hpl-jpeg`).
 //! Run with `cargo bench -p hpl-reader`.
 

@@ -24,22 +24,23 @@ pub enum ReadError {
         /// What is wrong with it.
         reason: String,
     },
-    /// Reading or writing a file failed.
-    #[error("{path}: {source}")]
+    /// Reading or writing a file failed. (The I/O error is in the message, not chained as a
+    /// source, so that a report of the whole chain does not say it twice.)
+    #[error("{path}: {error}")]
     Io {
         /// The file.
         path: PathBuf,
         /// The underlying error.
-        source: std::io::Error,
+        error: std::io::Error,
     },
 }
 
 impl ReadError {
     /// Wraps an I/O error with the path it concerns.
-    pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> ReadError {
+    pub fn io(path: impl Into<PathBuf>, error: std::io::Error) -> ReadError {
         ReadError::Io {
             path: path.into(),
-            source,
+            error,
         }
     }
 }

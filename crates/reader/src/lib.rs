@@ -6,7 +6,7 @@
 //! This crate ties them together, and needs no training framework:
 //!
 //! * [`Model`]: a fitted classifier plus the class-centroid histograms its features need, saved
-//!   as one binary file (see `model_file`); the shipped default is embedded in the binary
+//!   as one binary file ([`model_file`]); the shipped default is embedded in the binary
 //!   ([`Model::shipped`]).
 //! * [`Reader`]: photo bytes → [`Reading`] (program, per-symbol class, confidence, box, and an
 //!   `unsure` flag when the model's confidence is below the model's threshold — children are asked
@@ -21,7 +21,7 @@
 mod error;
 pub mod font;
 mod model;
-mod model_file;
+pub mod model_file;
 pub mod overlay;
 mod reading;
 

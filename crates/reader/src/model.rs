@@ -4,7 +4,7 @@
 //! histograms *computed on the training set*, so the centroids are part of the model: a model
 //! without them could not describe a new glyph. The model also records how it was trained and
 //! the confidence below which a symbol is reported as unsure. It is stored as one binary file
-//! (see `model_file`).
+//! ([`crate::model_file`]).
 //!
 //! A model may also hold a small convolutional network on the glyph image
 //! (`hpl_classify::cnn`); its class probabilities are then averaged with the classifier's. The

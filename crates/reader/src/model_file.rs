@@ -34,7 +34,7 @@ use serde::{Deserialize, Serialize};
 
 /// Version of the file layout; bumped when an array or a header field changes meaning.
 /// Format 2 was the JSON file of earlier builds.
-pub(crate) const FORMAT_VERSION: u32 = 3;
+pub const FORMAT_VERSION: u32 = 3;
 
 /// The metadata key of the header.
 const HEADER_KEY: &str = "hpl_model";
