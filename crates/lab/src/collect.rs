@@ -4,6 +4,7 @@
 //! There is no data set of children's drawings, and a model trained on synthetic handwriting
 //! reads real drawings worse than synthetic ones. The way out is the drawings of the classes
 //! that use HPL, labelled by the teacher who knows what each child meant.
+//!
 //! [`collect`] reads a photo with the reader's one reading path (`Reader::read_bytes`, as
 //! `hpl read` does) and, when it finds exactly as many glyphs as the program has symbols, writes
 //! under `OUT`:
