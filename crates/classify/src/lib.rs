@@ -243,9 +243,9 @@ fn validate(x: &[Vec<f64>], y: &[usize]) -> Result<[bool; SYMBOL_COUNT], Classif
     validate_rows(x, y, None, f64::is_finite)
 }
 
-#[cfg(feature = "fit")]
 /// Checks training rows (all of length `width`, or of the first row's length when `None`) and
 /// labels, and returns which classes occur.
+#[cfg(feature = "fit")]
 pub(crate) fn validate_rows<T: Copy>(
     x: &[Vec<T>],
     y: &[usize],
@@ -297,11 +297,11 @@ fn to_arrays(x: &[Vec<f64>], y: &[usize]) -> (ndarray::Array2<f64>, ndarray::Arr
     (xm, ndarray::Array1::from(y.to_vec()))
 }
 
-#[cfg(feature = "fit")]
 /// Trains a classifier of the given kind.
 ///
 /// `x`: rows of equal length, all finite; `y`: class indices in `0..SYMBOL_COUNT` (some classes
 /// may be absent, but at least two must occur). Deterministic for a given `seed`.
+#[cfg(feature = "fit")]
 pub fn fit(
     kind: ClassifierKind,
     x: &[Vec<f64>],
