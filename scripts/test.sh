@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
 # Runs all of HPL's tests: formatting, lints, the docs' links, and every crate's unit, property,
-# golden and CLI tests. This is the one test command; .ci/run calls it. Rust (cargo, rustfmt,
-# clippy, rustdoc) is all the first four steps need; the last one installs the Aseba playground
-# (Debian packages, as root) and runs hpl-robot's simulator tests in a private network namespace
-# (scripts/sim/).
+# golden (tests/golden/) and CLI tests. This is the one test command; .ci/run calls it. Rust
+# (cargo, rustfmt, clippy, rustdoc) is all the first four steps need; the last one installs the
+# Aseba playground (Debian packages, as root) and runs the playground tests of the robot crates
+# and of the CLI in a private network namespace (scripts/sim/).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 

@@ -1,6 +1,6 @@
 //! The energy rule: driving costs energy, more on darker ground, and the LEDs show what is left.
 //!
-//! This is the one definition that the robot executes (the step-table program in `hpl-robot`
+//! This is the one definition that the robot executes (the step program in `hpl-step-program`
 //! computes exactly this, tick by tick, in the Aseba VM's 16-bit integers) and that the
 //! simulator uses. It is written in integer arithmetic for that reason, and every intermediate
 //! value is bounded so that it fits an `i16` on the robot ([`EnergyRule::validate`]).
