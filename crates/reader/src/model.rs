@@ -234,6 +234,13 @@ impl Model {
         let mask = hpl_vision::glyph_mask_in_crop(rgb, None)?;
         self.classify_mask(&mask)
     }
+
+    /// Classifies an image file holding one symbol (see [`Model::classify_image`]), decoded
+    /// with the default limits.
+    pub fn classify_file(&self, path: &Path) -> Result<Prediction, ReadError> {
+        let photo = hpl_vision::load_photo_file(path, &hpl_vision::LoadOptions::default())?;
+        self.classify_image(&photo.rgb)
+    }
 }
 
 #[cfg(test)]
