@@ -113,8 +113,8 @@ fn reads_generated_sheets_and_cards_with_the_shipped_model() {
         "exact programs {exact}/{}; symbols in place {symbols_right}/{symbols_total}",
         photos.len()
     );
-    // Measured on these seeds with the shipped model: 3 of 8 exact, 39 of 49 symbols in place.
-    // A regression in any stage shows here.
+    // Bounds well below what the shipped model reads on these seeds (the line above prints it):
+    // a regression in any stage shows here.
     assert!(exact >= 3, "only {exact} of 8 programs read exactly");
     assert!(
         symbols_right * 10 >= symbols_total * 7,
