@@ -1,70 +1,25 @@
-//! A node description assembled from the messages the playground's simulated Thymio sends.
-//!
-//! `fixtures/sim_description.json` is a copy of `shared/reference/aseba/sim_description.json`,
-//! the description read from a live playground by the reference client. It lists each
-//! variable's size and the address the client computed, the local events and the natives'
-//! parameter sizes (as unsigned 16-bit values: 65535 is the template size -1). Here it is turned
-//! back into the wire messages, sent through the frame codec in small chunks, and assembled.
+//! A node description assembled from the messages the playground's simulated Thymio sends
+//! (`fixtures/sim_description.json`, read by `fixtures/sim_description.rs`): the messages are
+//! sent through the frame codec in small chunks, and assembled.
 
-use hpl_aseba::{
-    BuildStatus, DescriptionBuilder, DescriptionHeader, FrameDecoder, Message, NativeFunction,
-    NativeParameter, NodeDescription,
-};
+use hpl_aseba::{BuildStatus, DescriptionBuilder, FrameDecoder, Message, NodeDescription};
 use serde_json::Value;
+
+#[path = "fixtures/sim_description.rs"]
+mod playground;
+
+use playground::{as_u16, fixture};
 
 const THYMIO_NODE: u16 = 1;
 
-fn fixture() -> Value {
-    serde_json::from_str(include_str!("fixtures/sim_description.json")).unwrap()
-}
-
-fn as_u16(v: &Value) -> u16 {
-    u16::try_from(v.as_u64().unwrap()).unwrap()
-}
-
-/// The messages a node sends in answer to GetNodeDescription.
+/// The messages a node sends in answer to GetNodeDescription, each local event with a
+/// description, so that the codec carries text in those too.
 fn messages(json: &Value) -> Vec<Message> {
-    let variables = json["variables"].as_array().unwrap();
-    let events = json["local_events"].as_array().unwrap();
-    let natives = json["native_functions"].as_array().unwrap();
-    let mut out = vec![Message::Description(DescriptionHeader {
-        name: json["name"].as_str().unwrap().to_owned(),
-        protocol_version: as_u16(&json["protocol_version"]),
-        bytecode_size: as_u16(&json["bytecode_size"]),
-        stack_size: as_u16(&json["stack_size"]),
-        variables_size: as_u16(&json["max_var_size"]),
-        named_variable_count: variables.len() as u16,
-        local_event_count: events.len() as u16,
-        native_function_count: natives.len() as u16,
-    })];
-    for v in variables {
-        out.push(Message::NamedVariableDescription {
-            size: as_u16(&v[2]),
-            name: v[0].as_str().unwrap().to_owned(),
-        });
-    }
-    for e in events {
-        out.push(Message::LocalEventDescription {
-            name: e.as_str().unwrap().to_owned(),
-            description: format!("the {} event", e.as_str().unwrap()),
-        });
-    }
-    for f in natives {
-        let parameters = f[1]
-            .as_array()
-            .unwrap()
-            .iter()
-            .enumerate()
-            .map(|(i, size)| NativeParameter {
-                size: as_u16(size) as i16,
-                name: format!("arg{i}"),
-            })
-            .collect();
-        out.push(Message::NativeFunctionDescription(NativeFunction {
-            name: f[0].as_str().unwrap().to_owned(),
-            description: String::new(),
-            parameters,
-        }));
+    let mut out = playground::messages(json);
+    for m in &mut out {
+        if let Message::LocalEventDescription { name, description } = m {
+            *description = format!("the {name} event");
+        }
     }
     out
 }
