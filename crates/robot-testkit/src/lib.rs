@@ -11,6 +11,8 @@
 //! - [`description`]: the playground Thymio's node description, from a captured fixture.
 //! - [`vm`]: a reference interpreter of the Aseba VM, to check assembled programs tick by tick
 //!   without a simulator.
+//! - [`worked_example`]: BYTECODE.md's worked example, the words the assembler must reproduce
+//!   and the VM must run.
 //!
 //! The tests that need the playground are `#[ignore]`d with a reason, so `cargo test` reports
 //! them as ignored rather than passed; `scripts/sim/run-tests.sh` runs them with `--ignored` and
@@ -25,8 +27,10 @@ pub mod helpers;
 #[cfg(target_os = "linux")]
 pub mod playground;
 pub mod vm;
+pub mod worked_example;
 
 pub use description::playground_description;
 #[cfg(target_os = "linux")]
 pub use playground::{Playground, PlaygroundConfig, PlaygroundError, Pose, World};
 pub use vm::Vm;
+pub use worked_example::WORKED_EXAMPLE;

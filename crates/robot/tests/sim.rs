@@ -17,6 +17,7 @@
 use std::time::{Duration, Instant};
 
 use hpl_robot::{Node, NodeDescription};
+use hpl_robot_testkit::worked_example::{COUNT, DONE, WORKED_EXAMPLE};
 use hpl_robot_testkit::{Playground, Pose, World};
 use hpl_step_program::bytecode::{Assembler, BinaryOp, Instruction::*};
 
@@ -278,82 +279,34 @@ fn uploaded_program_counts_robot_time_until_stopped() {
     sim.check_running().unwrap();
 }
 
-/// BYTECODE.md section 10 (test A), written with the assembler, every address and id from the
-/// description: init sets `count = 166`, `done = 0` and both motor targets to 200; each
-/// `motor` tick counts down, and at 0 zeroes the motors, sets `done = 1` and turns the top
-/// LEDs green.
-fn worked_example(d: &NodeDescription) -> (Vec<u16>, u16, u16) {
-    let count = d.user_variables_start();
-    let done = count + 1;
-    let (left, _) = d.variable("motor.left.target").unwrap();
-    let (right, _) = d.variable("motor.right.target").unwrap();
-    let leds_top = d.native("leds.top").expect("leds.top");
-    let tmp = d.variables_size() - 3;
-    let mut a = Assembler::new();
-    let end = a.label();
-    a.event(d.local_event("motor").unwrap()).unwrap();
-    a.extend([Load(count), SmallImmediate(0)]);
-    a.push(Branch {
-        op: BinaryOp::Gt,
-        when: false,
-        target: end,
-    });
-    a.extend([
-        Load(count),
-        SmallImmediate(1),
-        Binary(BinaryOp::Sub),
-        Store(count),
-        Load(count),
-        SmallImmediate(0),
-    ]);
-    a.push(Branch {
-        op: BinaryOp::Eq,
-        when: false,
-        target: end,
-    });
-    a.set(left, 0).set(right, 0).set(done, 1);
-    for (i, v) in [0, 32, 0].into_iter().enumerate() {
-        let t = tmp + i as u16;
-        a.set(t, v).constant(t as i16);
-    }
-    a.push(NativeCall(leds_top));
-    a.bind(end).unwrap().push(Stop);
-    a.event(hpl_step_program::bytecode::INIT_EVENT).unwrap();
-    a.set(count, 166)
-        .set(done, 0)
-        .set(left, 200)
-        .set(right, 200);
-    a.push(Stop);
-    let p = a.assemble_for(d).unwrap();
-    (p.into_words(), count, done)
-}
-
+/// BYTECODE.md section 10 (test A), the words the assembler is checked to reproduce
+/// (hpl-step-program's bytecode tests): init sets `count = 166`, `done = 0` and both motor
+/// targets to 200; each `motor` tick counts down, and at 0 zeroes the motors, sets `done = 1` and
+/// turns the top LEDs green. The words hold the playground Thymio's addresses and ids, checked
+/// here against its description.
 #[test]
 #[ignore = "needs the Aseba playground in a private network namespace: run scripts/sim/run-tests.sh"]
-fn assembled_worked_example_drives_166_ticks() {
+fn worked_example_drives_166_ticks() {
     let mut sim = launch(&World::default());
     let mut node = connect(&sim);
-    let (words, count, done) = worked_example(node.description());
-    // The playground's description gives BYTECODE.md's exact 43 words.
-    assert_eq!(words.len(), 43);
-    assert_eq!(&words[..5], [0x0005, 0xfff0, 0x0005, 0xffff, 0x0022]);
-    assert_eq!(
-        &words[23..34],
-        [
-            0x1000, 0x4247, 0x1247, 0x1020, 0x4248, 0x1248, 0x1000, 0x4249, 0x1249, 0xc023, 0x0000
-        ]
-    );
+    let d = node.description();
+    assert_eq!(d.user_variables_start(), COUNT);
+    assert_eq!(d.variable("motor.left.target"), Some((57, 1)));
+    assert_eq!(d.variable("motor.right.target"), Some((58, 1)));
+    assert_eq!(d.native("leds.top"), Some(35));
+    assert_eq!(d.variables_size() - 3, 583);
+    assert_eq!(d.local_event("motor"), Some(0xFFF0));
     let p0 = playground_pose(&sim);
-    node.upload_bytecode(&words).unwrap();
+    node.upload_bytecode(&WORKED_EXAMPLE).unwrap();
     let wall = Instant::now();
     let state = node.run().unwrap();
     eprintln!("after Run: {state:?}");
-    while node.read_memory(done, 1).unwrap() != [1] {
+    while node.read_memory(DONE, 1).unwrap() != [1] {
         assert!(wall.elapsed() < Duration::from_secs(5), "done never set");
         std::thread::sleep(Duration::from_millis(10));
     }
     let wall = wall.elapsed();
-    assert_eq!(node.read_memory(count, 1).unwrap(), [0]);
+    assert_eq!(node.read_memory(COUNT, 1).unwrap(), [0]);
     assert_eq!(node.get_variable("motor.left.target").unwrap(), [0]);
     assert_eq!(node.get_variable("motor.right.target").unwrap(), [0]);
     assert_still(&sim, Duration::from_millis(300));

@@ -792,6 +792,7 @@ pub fn when_walk_hits(words: &[u16]) -> Vec<usize> {
 mod tests {
     use super::Instruction::*;
     use super::*;
+    use hpl_robot_testkit::worked_example::{COUNT, DONE, WORKED_EXAMPLE};
 
     fn one(i: Instruction) -> Vec<u16> {
         let mut out = Vec::new();
@@ -916,21 +917,10 @@ mod tests {
         );
     }
 
-    /// BYTECODE.md section 10, as listed there.
-    #[rustfmt::skip]
-    const WORKED_EXAMPLE: [u16; 43] = [
-        0x0005, 0xfff0, 0x0005, 0xffff, 0x0022,
-        0x304a, 0x1000, 0xa00c, 0x001a, 0x304a, 0x1001, 0x8003, 0x404a,
-        0x304a, 0x1000, 0xa00a, 0x0012, 0x1000, 0x4039, 0x1000, 0x403a, 0x1001, 0x404b,
-        0x1000, 0x4247, 0x1247, 0x1020, 0x4248, 0x1248, 0x1000, 0x4249, 0x1249, 0xc023,
-        0x0000,
-        0x10a6, 0x404a, 0x1000, 0x404b, 0x10c8, 0x4039, 0x10c8, 0x403a, 0x0000,
-    ];
-
     /// BYTECODE.md section 10 (test A): 43 words, identical to the compiler's output.
     #[test]
     fn reproduces_the_worked_example_word_for_word() {
-        let (count, done, left, right) = (74, 75, 57, 58);
+        let (count, done, left, right) = (COUNT, DONE, 57, 58);
         let leds_top = 35;
         let mut a = Assembler::new();
         let end = a.label();
