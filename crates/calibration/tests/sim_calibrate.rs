@@ -12,14 +12,11 @@
 
 #![cfg(target_os = "linux")]
 
-use std::time::Duration;
-
 use hpl_calibration::{Calibration, CalibrationError, CalibrationOptions, Pass, Strip};
 use hpl_core::RobotProfile;
-use hpl_robot::Node;
-use hpl_robot_testkit::{Playground, Pose, World};
+use hpl_robot_testkit::{Pose, World};
 
-use hpl_robot_testkit::helpers::{connect, launch, never};
+use hpl_robot_testkit::helpers::{assert_stopped, connect, launch, never};
 
 /// White ground around the strip, so that the arena's walls stay clear of the robot.
 const MARGIN_CM: f64 = 10.0;
@@ -79,15 +76,6 @@ fn check(c: &Calibration, what: &str) {
     profile.validate().unwrap();
     assert_eq!(profile.mm_per_s_per_unit, c.mm_per_s_per_unit);
     assert_eq!(profile.wheel_base_cm, c.wheel_base_cm);
-}
-
-fn assert_stopped(node: &mut Node, sim: &Playground) {
-    assert_eq!(node.get_variable("motor.left.target").unwrap(), [0]);
-    assert_eq!(node.get_variable("motor.right.target").unwrap(), [0]);
-    let a = sim.pose().unwrap();
-    std::thread::sleep(Duration::from_millis(300));
-    let b = sim.pose().unwrap();
-    assert!(a.distance(&b) < 0.05, "still moving: {a:?} → {b:?}");
 }
 
 #[test]

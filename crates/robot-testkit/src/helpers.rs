@@ -1,12 +1,12 @@
 //! What the tests against the playground share: starting it (only where
 //! `scripts/sim/run-tests.sh` allows), connecting to it, ground-truth poses as
-//! [`motion::Pose`]s, worlds with a ground texture, and the energy the rule predicts on white
-//! ground.
+//! [`motion::Pose`]s, worlds with a ground texture, where a program ends by the ideal geometry,
+//! the energy the rule predicts on white ground, and the check that the robot is left stopped.
 
 use std::sync::atomic::AtomicBool;
 use std::time::Duration;
 
-use hpl_core::{EnergyMeter, EnergyRule, Segment, motion};
+use hpl_core::{EnergyMeter, EnergyRule, RobotProfile, Segment, Symbol, motion};
 use hpl_robot::Node;
 
 use crate::playground::{self, Playground, World};
@@ -43,7 +43,11 @@ pub fn playground_pose(sim: &Playground) -> playground::Pose {
 
 /// The ground-truth pose, as a [`motion::Pose`].
 pub fn pose(sim: &Playground) -> motion::Pose {
-    let p = playground_pose(sim);
+    motion_pose(playground_pose(sim))
+}
+
+/// The playground's pose as a [`motion::Pose`].
+pub fn motion_pose(p: playground::Pose) -> motion::Pose {
     motion::Pose {
         x: p.x,
         y: p.y,
@@ -85,6 +89,29 @@ pub fn ground(width_cm: u32, height_cm: u32, dark: impl Fn(f64, f64) -> bool) ->
     png
 }
 
+/// How far the ideal path of a program keeps from the world's walls in [`ideal_end`]: more than
+/// the robot's reach from its centre, so that no wall touches it on the way.
+pub const WALL_CLEARANCE_CM: f64 = 15.0;
+
+/// Where `symbols` end by the ideal geometry from the robot's start in `world`, after checking
+/// that the whole ideal path keeps [`WALL_CLEARANCE_CM`] from the walls.
+pub fn ideal_end(world: &World, symbols: &[Symbol], profile: &RobotProfile) -> motion::Pose {
+    let path = motion::ideal_path(motion_pose(world.robot), symbols, profile);
+    let inside = |v: f64, size: f64| (WALL_CLEARANCE_CM..size - WALL_CLEARANCE_CM).contains(&v);
+    for p in &path {
+        assert!(
+            inside(p.x, world.width) && inside(p.y, world.height),
+            "the ideal path comes within {WALL_CLEARANCE_CM} cm of a wall: {p:?}"
+        );
+    }
+    *path.last().expect("the ideal path begins at the start")
+}
+
+/// A pose as `(x, y, θ°)`, for the figures the tests print.
+pub fn pose_text(p: &motion::Pose) -> String {
+    format!("({:.2}, {:.2}, {:.1}°)", p.x, p.y, p.theta_deg())
+}
+
 /// A cancel flag that is never set.
 pub fn never() -> AtomicBool {
     AtomicBool::new(false)
@@ -99,4 +126,25 @@ pub fn predicted_on_white(rule: &EnergyRule, segments: &[Segment]) -> EnergyMete
         }
     }
     meter
+}
+
+/// Asserts that `used`, the energy a run on white ground used, is within 2 % of what `predicted`
+/// says (the playground's white reads close to the rule's `white`, not exactly it).
+pub fn assert_energy_as_predicted(used: i32, predicted: &EnergyMeter) {
+    let predicted = f64::from(predicted.used());
+    assert!(
+        (f64::from(used) - predicted).abs() <= predicted * 0.02,
+        "energy used {used} vs predicted {predicted}"
+    );
+}
+
+/// Asserts that both motor targets are 0 and that the robot moves less than 0.5 mm over the
+/// next 0.3 s.
+pub fn assert_stopped(node: &mut Node, sim: &Playground) {
+    assert_eq!(node.get_variable("motor.left.target").unwrap(), [0]);
+    assert_eq!(node.get_variable("motor.right.target").unwrap(), [0]);
+    let a = playground_pose(sim);
+    std::thread::sleep(Duration::from_millis(300));
+    let b = playground_pose(sim);
+    assert!(a.distance(&b) < 0.05, "still moving: {a:?} → {b:?}");
 }

@@ -15,7 +15,8 @@ use hpl_robot::runner::{Outcome, RunOptions, StepRunner};
 use hpl_step_program::offset;
 
 use hpl_robot_testkit::helpers::{
-    connect, ground, launch, never, pose, predicted_on_white, sim_pose, world,
+    assert_energy_as_predicted, assert_stopped, connect, ground, ideal_end, launch, never, pose,
+    pose_text, predicted_on_white, sim_pose, world,
 };
 
 #[test]
@@ -27,16 +28,9 @@ fn ten_step_program_with_arcs_and_rotations_ends_within_tolerance() {
             .parse()
             .unwrap();
     assert_eq!(program.len(), 10);
-    let start = motion::Pose::new_deg(60.0, 60.0, 0.0);
-    let ideal = motion::ideal_path(start, &program.symbols, &profile);
-    for p in &ideal {
-        assert!(
-            (15.0..165.0).contains(&p.x) && (15.0..165.0).contains(&p.y),
-            "{p:?}"
-        );
-    }
-    let want = *ideal.last().unwrap();
-    let sim = launch(&world(180.0, 180.0, start, None));
+    let the_world = world(180.0, 180.0, motion::Pose::new_deg(60.0, 60.0, 0.0), None);
+    let want = ideal_end(&the_world, &program.symbols, &profile);
+    let sim = launch(&the_world);
     let mut node = connect(&sim);
     let runner = StepRunner::upload(&mut node, RunOptions::default()).unwrap();
     let segments = motion::segments(&program.symbols, &profile);
@@ -52,23 +46,15 @@ fn ten_step_program_with_arcs_and_rotations_ends_within_tolerance() {
     let heading = got.heading_error_deg(&want);
     let ticks: u32 = segments.iter().map(|s| u32::from(s.ticks)).sum();
     println!(
-        "10-step program: ideal ({:.2}, {:.2}, {:.1}°), reached ({:.2}, {:.2}, {:.1}°): \
-         {dist:.2} cm, {heading:.2}° off; {ticks} ticks on the robot, {:.2} s wall, {polls} polls",
-        want.x,
-        want.y,
-        want.theta_deg(),
-        got.x,
-        got.y,
-        got.theta_deg(),
+        "10-step program: ideal {}, reached {}: {dist:.2} cm, {heading:.2}° off; {ticks} ticks \
+         on the robot, {:.2} s wall, {polls} polls",
+        pose_text(&want),
+        pose_text(&got),
         report.wall.as_secs_f64(),
     );
     assert!(dist < 1.5, "{dist} cm off");
     assert!(heading < 3.0, "{heading}° off");
-    // The motors are at 0 and the robot is still.
-    assert_eq!(node.get_variable("motor.left.target").unwrap(), [0]);
-    assert_eq!(node.get_variable("motor.right.target").unwrap(), [0]);
-    std::thread::sleep(Duration::from_millis(300));
-    assert!(pose(&sim).distance(&got) < 0.05);
+    assert_stopped(&mut node, &sim);
 }
 
 #[test]
@@ -118,12 +104,7 @@ fn dark_ground_costs_four_times_as_much_energy_and_the_leds_show_it() {
         &leds[..3],
         &leds[3..]
     );
-    let predicted = f64::from(meter.used());
-    assert!(
-        (f64::from(white.energy_used) - predicted).abs() <= predicted * 0.02,
-        "white {} vs predicted {predicted}",
-        white.energy_used
-    );
+    assert_energy_as_predicted(white.energy_used, &meter);
     assert!((3.6..=4.05).contains(&ratio), "black/white = {ratio}");
     let leds = node.read_memory(base, 11).unwrap();
     let left = rule.capacity as i32 - black.energy_used;

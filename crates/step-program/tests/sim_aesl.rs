@@ -20,7 +20,10 @@ use hpl_robot_testkit::Playground;
 use hpl_step_program::aesl;
 use hpl_step_program::{MAX_STEPS, RobotState, offset, table_words};
 
-use hpl_robot_testkit::helpers::{connect, ground, launch, never, pose, predicted_on_white, world};
+use hpl_robot_testkit::helpers::{
+    assert_energy_as_predicted, assert_stopped, connect, ground, ideal_end, launch, never, pose,
+    pose_text, predicted_on_white, world,
+};
 
 /// Writes the `.aesl` file into the simulator's folder and loads it with Aseba's own
 /// `asebamassloader`, through the switch. Returns the number of bytecode words it reports.
@@ -128,19 +131,13 @@ fn an_exported_program_drives_by_itself_to_the_ideal_pose_with_the_predicted_ene
     let program: Program = text.parse().unwrap();
     assert_eq!(program.len(), 8);
     let start = motion::Pose::new_deg(60.0, 60.0, 0.0);
-    let ideal = motion::ideal_path(start, &program.symbols, &profile);
-    for p in &ideal {
-        assert!(
-            (15.0..165.0).contains(&p.x) && (15.0..165.0).contains(&p.y),
-            "{p:?}"
-        );
-    }
-    let want = *ideal.last().unwrap();
+    let the_world = world(180.0, 180.0, start, None);
+    let want = ideal_end(&the_world, &program.symbols, &profile);
     let segments = motion::segments(&program.symbols, &profile);
     let rule = EnergyRule::default();
     let file = aesl::export(&segments, &rule, &program.to_string()).unwrap();
 
-    let sim = launch(&world(180.0, 180.0, start, None));
+    let sim = launch(&the_world);
     // Connected first, to hear every VM error report of the run.
     let mut node = connect(&sim);
     let base = node.description().user_variables_start();
@@ -158,15 +155,11 @@ fn an_exported_program_drives_by_itself_to_the_ideal_pose_with_the_predicted_ene
     let meter = predicted_on_white(&rule, &segments);
     let used = i32::from(rule.capacity) - i32::from(at(offset::ENERGY));
     println!(
-        "exported 8-step program ({words} bytecode words): ideal ({:.2}, {:.2}, {:.1}°), reached \
-         ({:.2}, {:.2}, {:.1}°): {dist:.2} cm, {heading:.2}° off; stopped {:.1} s wall after the \
-         upload began ({ticks} ticks on the robot); energy used {used}, the rule predicts {} on white; robot clock {}",
-        want.x,
-        want.y,
-        want.theta_deg(),
-        got.x,
-        got.y,
-        got.theta_deg(),
+        "exported 8-step program ({words} bytecode words): ideal {}, reached {}: {dist:.2} cm, \
+         {heading:.2}° off; stopped {:.1} s wall after the upload began ({ticks} ticks on the \
+         robot); energy used {used}, the rule predicts {} on white; robot clock {}",
+        pose_text(&want),
+        pose_text(&got),
         moving.as_secs_f64(),
         meter.used(),
         at(offset::CLOCK),
@@ -178,19 +171,14 @@ fn an_exported_program_drives_by_itself_to_the_ideal_pose_with_the_predicted_ene
     assert_eq!(i32::from(at(offset::CLOCK)), ticks as i32);
     assert!(dist < 1.5, "{dist} cm off");
     assert!(heading < 3.0, "{heading}° off");
-    let predicted = f64::from(meter.used());
-    assert!(
-        (f64::from(used) - predicted).abs() <= predicted * 0.02,
-        "energy used {used} vs predicted {predicted}"
-    );
-    // The LEDs the program last showed, and the motors at 0.
+    assert_energy_as_predicted(used, &meter);
+    // The LEDs the program last showed, and the robot stopped.
     let energy = i32::from(at(offset::ENERGY));
     let top = usize::from(offset::TOP);
     let circle = usize::from(offset::CIRCLE);
     assert_eq!(vars[top..top + 3], rule.top_colour(energy).rgb());
     assert_eq!(vars[circle..circle + 8], rule.circle_leds(energy));
-    assert_eq!(node.get_variable("motor.left.target").unwrap(), [0]);
-    assert_eq!(node.get_variable("motor.right.target").unwrap(), [0]);
+    assert_stopped(&mut node, &sim);
 }
 
 /// The two renderings of the step program on the same steps in the same world: the uploaded
@@ -308,9 +296,7 @@ fn an_exported_program_stops_when_the_energy_runs_out() {
     assert!((4.5..6.5).contains(&travelled), "{travelled}");
     let top = usize::from(offset::TOP);
     assert_eq!(vars[top..top + 11], [32, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0]);
-    assert_eq!(node.get_variable("motor.left.target").unwrap(), [0]);
-    std::thread::sleep(Duration::from_millis(300));
-    assert!(pose(&sim).distance(&got) < 0.05);
+    assert_stopped(&mut node, &sim);
 }
 
 #[test]
