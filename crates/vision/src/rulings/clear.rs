@@ -3,7 +3,7 @@
 
 use super::Line;
 use super::hough::{Candidates, candidate_lines, full_resolution_rho, near_lines, refine_line};
-use super::measure::{best_anchor, covered_length, outwards, round_to_i64, run_extent};
+use super::measure::{best_anchor, covered_length, outwards, thin_runs_near};
 use crate::plane::Plane;
 
 /// Finds the near-horizontal rulings on `ink` and clears them from it: each line of the
@@ -135,28 +135,22 @@ fn column_runs(
     max_thickness: usize,
     on_run: &mut dyn FnMut(usize, usize) -> bool,
 ) -> Option<f32> {
-    let h = ink.height();
-    let yc = round_to_i64(yf);
     let (mut sum, mut n) = (0f32, 0f32);
-    let mut y = (yc - 3).max(0);
-    while y <= (yc + 3).min(h as i64 - 1) {
-        let yu = y as usize;
-        if ink[(x, yu)] == 0 {
-            y += 1;
-            continue;
+    let mut cleared = [(0, 0); 4];
+    let mut n_cleared = 0;
+    for (top, bot) in thin_runs_near(ink, x, yf, max_thickness) {
+        let centre = (top + bot) as f32 / 2.0;
+        sum += centre;
+        n += 1.0;
+        if (centre - yf).abs() <= 2.5 && on_run(top, bot) {
+            cleared[n_cleared] = (top, bot);
+            n_cleared += 1;
         }
-        let (top, bot) = run_extent(ink, x, yu, max_thickness);
-        if bot - top < max_thickness {
-            let centre = (top + bot) as f32 / 2.0;
-            sum += centre;
-            n += 1.0;
-            if (centre - yf).abs() <= 2.5 && on_run(top, bot) {
-                for yy in top..=bot {
-                    ink[(x, yy)] = 0;
-                }
-            }
+    }
+    for &(top, bot) in &cleared[..n_cleared] {
+        for yy in top..=bot {
+            ink[(x, yy)] = 0;
         }
-        y = bot as i64 + 1;
     }
     (n > 0.0).then(|| sum / n - yf)
 }

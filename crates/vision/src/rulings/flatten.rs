@@ -2,7 +2,7 @@
 //! the module docs of [`crate::rulings`]).
 
 use super::hough::lines_found_on;
-use super::measure::{best_anchor, outwards, round_to_i64, run_extent};
+use super::measure::{best_anchor, outwards, thin_runs_near};
 use super::{Line, Rulings};
 use crate::filters::transpose::transpose;
 use crate::plane::Plane;
@@ -194,25 +194,12 @@ fn start_drift(ink: &Plane<u8>, x_mid: usize, predict: &impl Fn(usize) -> f32) -
 /// over all runs within ±3 px would let a stroke running beside the line pull the track off
 /// it).
 fn centre_near(ink: &Plane<u8>, x: usize, yf: f32) -> Option<f32> {
-    let h = ink.height();
-    let yc = round_to_i64(yf);
     let mut best: Option<f32> = None;
-    let mut y = (yc - 3).max(0);
-    while y <= (yc + 3).min(h as i64 - 1) {
-        let yu = y as usize;
-        if ink[(x, yu)] == 0 {
-            y += 1;
-            continue;
-        }
-        let (top, bot) = run_extent(ink, x, yu, TRACK_THICKNESS);
+    for (top, bot) in thin_runs_near(ink, x, yf, TRACK_THICKNESS) {
         let centre = (top + bot) as f32 / 2.0;
-        if bot - top < TRACK_THICKNESS
-            && (centre - yf).abs() <= 2.0
-            && best.is_none_or(|b| (centre - yf).abs() < (b - yf).abs())
-        {
+        if (centre - yf).abs() <= 2.0 && best.is_none_or(|b| (centre - yf).abs() < (b - yf).abs()) {
             best = Some(centre);
         }
-        y = bot as i64 + 1;
     }
     best
 }

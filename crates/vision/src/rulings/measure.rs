@@ -55,9 +55,42 @@ pub(super) fn outwards(x_mid: usize, w: usize, dir: i64) -> impl Iterator<Item =
     rightwards.chain(leftwards.rev())
 }
 
+/// The thin vertical runs of ink in column `x` that start within ±3 px of the height `yf` (rows
+/// `yc − 3 ..= yc + 3` inside the picture, `yc` being `yf` rounded as [`round_to_i64`] does),
+/// top to bottom: their first and last rows. A run is thin when it spans fewer than
+/// `max_thickness` rows past its first; a thicker one (a stroke along the column) is skipped.
+///
+/// A thin run ends on paper or on the picture's border, so clearing one does not change the
+/// runs after it. There are at most four: each starts at least two rows below the one before.
+pub(super) fn thin_runs_near(
+    ink: &Plane<u8>,
+    x: usize,
+    yf: f32,
+    max_thickness: usize,
+) -> impl Iterator<Item = (usize, usize)> + '_ {
+    let yc = round_to_i64(yf);
+    let last = (yc + 3).min(ink.height() as i64 - 1);
+    let mut y = (yc - 3).max(0);
+    std::iter::from_fn(move || {
+        while y <= last {
+            let yu = y as usize;
+            if ink[(x, yu)] == 0 {
+                y += 1;
+                continue;
+            }
+            let (top, bot) = run_extent(ink, x, yu, max_thickness);
+            y = bot as i64 + 1;
+            if bot - top < max_thickness {
+                return Some((top, bot));
+            }
+        }
+        None
+    })
+}
+
 /// Vertical run of ink through `(x, y)`, explored up to `limit + 1` pixels each way: its top
 /// and bottom rows.
-pub(super) fn run_extent(ink: &Plane<u8>, x: usize, y: usize, limit: usize) -> (usize, usize) {
+fn run_extent(ink: &Plane<u8>, x: usize, y: usize, limit: usize) -> (usize, usize) {
     let h = ink.height();
     let mut top = y;
     while top > 0 && ink[(x, top - 1)] != 0 && y - top <= limit {
