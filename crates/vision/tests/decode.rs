@@ -118,21 +118,6 @@ fn png_works_and_small_images_are_not_upscaled() {
     assert_eq!(p.scale, 1.0);
 }
 
-fn crc32(data: &[u8]) -> u32 {
-    let mut crc = 0xFFFF_FFFFu32;
-    for &b in data {
-        crc ^= b as u32;
-        for _ in 0..8 {
-            crc = if crc & 1 != 0 {
-                (crc >> 1) ^ 0xEDB8_8320
-            } else {
-                crc >> 1
-            };
-        }
-    }
-    !crc
-}
-
 #[test]
 fn huge_png_header_is_refused_before_decoding() {
     let mut png = b"\x89PNG\r\n\x1a\n".to_vec();
@@ -142,7 +127,7 @@ fn huge_png_header_is_refused_before_decoding() {
     chunk.extend_from_slice(&[8, 2, 0, 0, 0]);
     png.extend_from_slice(&13u32.to_be_bytes());
     png.extend_from_slice(&chunk);
-    png.extend_from_slice(&crc32(&chunk).to_be_bytes());
+    png.extend_from_slice(&crc32fast::hash(&chunk).to_be_bytes());
     match load_photo(&png, &LoadOptions::default()) {
         Err(VisionError::TooLarge { width, height, .. }) => {
             assert_eq!((width, height), (100_000, 100_000))
