@@ -31,7 +31,7 @@
 //!   imaginary parts flip sign under mirroring (`moments::chiral_invariants`).
 
 use crate::moments::{Moments, chiral_invariants};
-use crate::normalise::{Bitmap, Canonical, finite, perimeter, signed_area, signed_root};
+use crate::normalise::{Canonical, crossing_number, finite, perimeter, signed_area, signed_root};
 use imageproc::contours::{BorderType, find_contours};
 use imageproc::geometry::{convex_hull, min_area_rect};
 use imageproc::point::Point;
@@ -245,22 +245,6 @@ fn hull(points: &[(f64, f64)]) -> Vec<(f64, f64)> {
         .collect()
 }
 
-/// Crossing number (0→1 transitions around the 8-neighbourhood) of a skeleton pixel.
-fn crossing_number(s: &Bitmap, x: i64, y: i64) -> usize {
-    const N: [(i64, i64); 8] = [
-        (0, -1),
-        (1, -1),
-        (1, 0),
-        (1, 1),
-        (0, 1),
-        (-1, 1),
-        (-1, 0),
-        (-1, -1),
-    ];
-    let p: [bool; 8] = std::array::from_fn(|k| s.get(x + N[k].0, y + N[k].1));
-    (0..8).filter(|&k| !p[k] && p[(k + 1) % 8]).count()
-}
-
 /// The geometric features (see the module docs) of a normalised glyph whose joined outer contour
 /// is `contour`.
 pub(crate) fn features(g: &Canonical, contour: &[(f64, f64)]) -> Vec<f64> {
@@ -365,7 +349,7 @@ pub(crate) fn features(g: &Canonical, contour: &[(f64, f64)]) -> Vec<f64> {
     out.push((components as f64 - holes as f64).clamp(-4.0, 4.0) / 4.0);
     let (mut ends, mut junctions) = (0usize, 0usize);
     for (x, y) in g.skeleton.pixels() {
-        match crossing_number(&g.skeleton, x as i64, y as i64) {
+        match crossing_number(&g.skeleton.neighbours(x as i64, y as i64)) {
             1 => ends += 1,
             n if n >= 3 => junctions += 1,
             _ => {}
@@ -403,7 +387,7 @@ fn ratio(a: f64, b: f64, default: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::normalise::outer_contour;
+    use crate::normalise::{Bitmap, outer_contour};
     use image::{GrayImage, Luma};
     use proptest::prelude::*;
 

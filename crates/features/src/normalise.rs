@@ -63,6 +63,21 @@ impl Bitmap {
             && self.data[y as usize * self.w + x as usize]
     }
 
+    /// Ink at the 8 neighbours of `(x, y)`, clockwise from north (Zhang–Suen's P2..P9).
+    pub fn neighbours(&self, x: i64, y: i64) -> [bool; 8] {
+        const N: [(i64, i64); 8] = [
+            (0, -1),
+            (1, -1),
+            (1, 0),
+            (1, 1),
+            (0, 1),
+            (-1, 1),
+            (-1, 0),
+            (-1, -1),
+        ];
+        std::array::from_fn(|k| self.get(x + N[k].0, y + N[k].1))
+    }
+
     pub fn set(&mut self, x: usize, y: usize, v: bool) {
         if x < self.w && y < self.h {
             self.data[y * self.w + x] = v;
@@ -270,21 +285,16 @@ fn resample(src: &Bitmap, ow: usize, oh: usize) -> Bitmap {
     out
 }
 
+/// The crossing number of a pixel whose [`Bitmap::neighbours`] are `p`: the background-to-ink
+/// steps once round them.
+pub(crate) fn crossing_number(p: &[bool; 8]) -> usize {
+    (0..8).filter(|&k| !p[k] && p[(k + 1) % 8]).count()
+}
+
 /// Zhang–Suen thinning to an 8-connected one-pixel skeleton.
 pub(crate) fn thin(src: &Bitmap) -> Bitmap {
     let mut img = src.clone();
     let (w, h) = (img.w as i64, img.h as i64);
-    // Neighbours P2..P9, clockwise from north.
-    const N: [(i64, i64); 8] = [
-        (0, -1),
-        (1, -1),
-        (1, 0),
-        (1, 1),
-        (0, 1),
-        (-1, 1),
-        (-1, 0),
-        (-1, -1),
-    ];
     loop {
         let mut changed = false;
         for pass in 0..2 {
@@ -294,13 +304,9 @@ pub(crate) fn thin(src: &Bitmap) -> Bitmap {
                     if !img.get(x, y) {
                         continue;
                     }
-                    let p: [bool; 8] = std::array::from_fn(|k| img.get(x + N[k].0, y + N[k].1));
+                    let p = img.neighbours(x, y);
                     let b = p.iter().filter(|&&v| v).count();
-                    if !(2..=6).contains(&b) {
-                        continue;
-                    }
-                    let a = (0..8).filter(|&k| !p[k] && p[(k + 1) % 8]).count();
-                    if a != 1 {
+                    if !(2..=6).contains(&b) || crossing_number(&p) != 1 {
                         continue;
                     }
                     let (p2, p4, p6, p8) = (p[0], p[2], p[4], p[6]);
