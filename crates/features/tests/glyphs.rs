@@ -157,6 +157,15 @@ fn vector(img: &GrayImage, c: &ClassCentroids) -> Vec<f64> {
     feature_vector(&describe(img).unwrap(), c)
 }
 
+/// The Euclidean distance between two feature vectors.
+fn distance(x: &[f64], y: &[f64]) -> f64 {
+    x.iter()
+        .zip(y)
+        .map(|(p, q)| (p - q).powi(2))
+        .sum::<f64>()
+        .sqrt()
+}
+
 #[test]
 fn names_and_length_agree() {
     let names = feature_names();
@@ -235,31 +244,17 @@ fn scale_changes_little() {
     let c = ClassCentroids::fit(std::iter::empty());
     let (a, b) = (vector(&big, &c), vector(&small, &c));
     let m = vector(&imageops::flip_horizontal(&big), &c);
-    let d = |x: &[f64], y: &[f64]| {
-        x.iter()
-            .zip(y)
-            .map(|(p, q)| (p - q).powi(2))
-            .sum::<f64>()
-            .sqrt()
-    };
     assert!(
-        d(&a, &b) < 0.5 * d(&a, &m),
+        distance(&a, &b) < 0.5 * distance(&a, &m),
         "scale {} mirror {}",
-        d(&a, &b),
-        d(&a, &m)
+        distance(&a, &b),
+        distance(&a, &m)
     );
 }
 
 #[test]
 fn dilating_by_two_pixels_changes_features_little() {
     let c = ClassCentroids::fit(std::iter::empty());
-    let d = |x: &[f64], y: &[f64]| {
-        x.iter()
-            .zip(y)
-            .map(|(p, q)| (p - q).powi(2))
-            .sum::<f64>()
-            .sqrt()
-    };
     let mut rng = Lcg(11);
     for class in Symbol::ALL {
         let img = sample(class, &mut rng);
@@ -275,10 +270,10 @@ fn dilating_by_two_pixels_changes_features_little() {
         // its half turn (0.92 vs 0.73, measured), so the check is on which side it lands.
         let p = vector(&partner, &c);
         assert!(
-            d(&b, &a) < d(&b, &p),
+            distance(&b, &a) < distance(&b, &p),
             "{class}: dilated glyph {} from itself, {} from its partner",
-            d(&b, &a),
-            d(&b, &p)
+            distance(&b, &a),
+            distance(&b, &p)
         );
         let circ = index_of("circularity");
         assert!(
