@@ -331,6 +331,14 @@ impl Simulator {
             .map(|l| l.name.as_str())
     }
 
+    /// What the two ground sensors read at tick `t` of a primitive driven in `frame`.
+    fn readings(&self, frame: &Frame, t: &Tick) -> [i16; 2] {
+        t.sensors.map(|sensor| {
+            let (x, y) = frame.point(sensor);
+            self.ground.reading_at(x, y)
+        })
+    }
+
     /// One symbol from `start`, for the planner: the end pose and the energy rule's raw cost
     /// (the sum of [`EnergyRule::tick_cost`], before division by `cost_per_energy`), or `None`
     /// when the centre leaves the sheet.
@@ -341,13 +349,7 @@ impl Simulator {
         let mut raw = 0i64;
         let (w, h) = (self.map.width(), self.map.height());
         for t in &prim.ticks {
-            let a = frame.point(t.sensors[0]);
-            let b = frame.point(t.sensors[1]);
-            let ground = [
-                self.ground.reading_at(a.0, a.1),
-                self.ground.reading_at(b.0, b.1),
-            ];
-            raw += i64::from(self.rule.tick_cost(l, r, ground));
+            raw += i64::from(self.rule.tick_cost(l, r, self.readings(&frame, t)));
             let (x, y) = frame.point((t.after.x, t.after.y));
             if !(0.0..=w).contains(&x) || !(0.0..=h).contains(&y) {
                 return None;
@@ -393,13 +395,7 @@ impl Simulator {
             let (l, r) = (prim.segment.left, prim.segment.right);
             let before = meter.used();
             for t in &prim.ticks {
-                let a = frame.point(t.sensors[0]);
-                let b = frame.point(t.sensors[1]);
-                let ground = [
-                    self.ground.reading_at(a.0, a.1),
-                    self.ground.reading_at(b.0, b.1),
-                ];
-                meter.tick(l, r, ground);
+                meter.tick(l, r, self.readings(&frame, t));
                 tick += 1;
                 if meter.is_empty() {
                     // The robot zeroes its motors in the tick that empties the meter, before
