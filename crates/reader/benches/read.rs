@@ -7,7 +7,6 @@
 
 use hpl_core::LayoutMode;
 use hpl_reader::{Model, Reader};
-use image::codecs::jpeg::JpegEncoder;
 use std::sync::OnceLock;
 
 fn main() {
@@ -24,11 +23,7 @@ struct Fixture {
 fn fixture() -> &'static Fixture {
     static FIXTURE: OnceLock<Fixture> = OnceLock::new();
     FIXTURE.get_or_init(|| {
-        let (image, truth) = hpl_synth::render_page_sized(7, Some(LayoutMode::Sheet), 4032, 3024);
-        let mut jpeg = Vec::new();
-        JpegEncoder::new_with_quality(&mut jpeg, 90)
-            .encode_image(&image)
-            .expect("encode benchmark photo");
+        let (jpeg, truth) = hpl_synth::phone_jpeg(7, Some(LayoutMode::Sheet));
         let reader = Reader::new(Model::shipped().expect("shipped model"));
         // A fast reading is only worth timing if it is right.
         let read = reader

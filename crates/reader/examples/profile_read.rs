@@ -3,7 +3,6 @@
 //! the photo is read as `hpl read` reads it (first look and all).
 use hpl_core::LayoutMode;
 use hpl_reader::{Model, Reader};
-use image::codecs::jpeg::JpegEncoder;
 
 fn main() {
     let n: usize = std::env::args()
@@ -13,11 +12,7 @@ fn main() {
     // The benchmark's photo, cached so that a profile shows only the reading.
     let cache = std::env::temp_dir().join("hpl-bench-photo.jpg");
     let jpeg = std::fs::read(&cache).unwrap_or_else(|_| {
-        let (image, _truth) = hpl_synth::render_page_sized(7, Some(LayoutMode::Sheet), 4032, 3024);
-        let mut jpeg = Vec::new();
-        JpegEncoder::new_with_quality(&mut jpeg, 90)
-            .encode_image(&image)
-            .expect("encode");
+        let (jpeg, _truth) = hpl_synth::phone_jpeg(7, Some(LayoutMode::Sheet));
         std::fs::write(&cache, &jpeg).expect("cache the photo");
         jpeg
     });

@@ -9,11 +9,7 @@ use std::sync::OnceLock;
 fn phone_photo() -> &'static (Vec<u8>, hpl_core::Program) {
     static PHOTO: OnceLock<(Vec<u8>, hpl_core::Program)> = OnceLock::new();
     PHOTO.get_or_init(|| {
-        let (image, truth) = hpl_synth::render_page_sized(7, Some(LayoutMode::Sheet), 4032, 3024);
-        let mut jpeg = Vec::new();
-        JpegEncoder::new_with_quality(&mut jpeg, 90)
-            .encode_image(&image)
-            .expect("encode");
+        let (jpeg, truth) = hpl_synth::phone_jpeg(7, Some(LayoutMode::Sheet));
         (jpeg, truth.program())
     })
 }

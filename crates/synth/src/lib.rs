@@ -110,6 +110,17 @@ pub fn render_page_sized(
     page::render_page_sized(seed, mode, width, height, Hand::First)
 }
 
+/// A phone's photo of a page: [`render_page_sized`] at 4032 × 3024, the size a phone takes,
+/// encoded as a quality-90 JPEG, with its ground truth.
+pub fn phone_jpeg(seed: u64, mode: Option<LayoutMode>) -> (Vec<u8>, GroundTruth) {
+    let (image, truth) = render_page_sized(seed, mode, 4032, 3024);
+    let mut jpeg = Vec::new();
+    image::codecs::jpeg::JpegEncoder::new_with_quality(&mut jpeg, 90)
+        .encode_image(&image)
+        .expect("encoding a JPEG into memory does not fail");
+    (jpeg, truth)
+}
+
 /// Writes `out/<symbol id>/NNNNN.png`: `count` glyph crops spread evenly over the six classes.
 ///
 /// Item `i` is class `i mod 6` with a seed derived from `(seed, i)`, so the output is
