@@ -395,6 +395,17 @@ mod tests {
             .collect()
     }
 
+    /// The box of the dark pixels: `(x0, y0, x1, y1)`, all inclusive.
+    fn ink_box(img: &GrayImage) -> (u32, u32, u32, u32) {
+        let ink = dark(img);
+        assert!(!ink.is_empty(), "nothing is drawn");
+        let xs = || ink.iter().map(|p| p.0);
+        let ys = || ink.iter().map(|p| p.1);
+        let (x0, x1) = (xs().min().unwrap(), xs().max().unwrap());
+        let (y0, y1) = (ys().min().unwrap(), ys().max().unwrap());
+        (x0, y0, x1, y1)
+    }
+
     #[test]
     fn a_canvas_is_its_size_in_whole_pixels() {
         // A4 at 300 dpi: 2480 × 3508 px.
@@ -501,26 +512,13 @@ mod tests {
         let (w, h) = c.text_size_cm(1.0, "HPL 42");
         assert!(w > 2.0 && w < 5.0 && (h - 1.0).abs() < 0.25, "{w} × {h}");
         c.text((2.0, 1.0), 1.0, "HPL 42", BLACK);
-        let ink = dark(c.image());
-        assert!(!ink.is_empty());
-        let (x0, x1) = (
-            ink.iter().map(|p| p.0).min().unwrap(),
-            ink.iter().map(|p| p.0).max().unwrap(),
-        );
-        let (y0, y1) = (
-            ink.iter().map(|p| p.1).min().unwrap(),
-            ink.iter().map(|p| p.1).max().unwrap(),
-        );
+        let (x0, y0, x1, y1) = ink_box(c.image());
         assert!(x0 >= 40 && f64::from(x1) <= 40.0 + w * 20.0, "{x0}..{x1}");
         assert!(y0 >= 20 && f64::from(y1) <= 20.0 + h * 20.0, "{y0}..{y1}");
 
         let mut c = blank(10.0, 4.0, 20.0);
         c.text_above((2.0, 3.0), 1.0, "HPL", BLACK);
-        let ink = dark(c.image());
-        let (y0, y1) = (
-            ink.iter().map(|p| p.1).min().unwrap(),
-            ink.iter().map(|p| p.1).max().unwrap(),
-        );
+        let (_, y0, _, y1) = ink_box(c.image());
         assert!(
             y0 >= 40 && y1 < 60,
             "{y0}..{y1}: the text stands on y = 3 cm"
@@ -531,17 +529,12 @@ mod tests {
     fn capitals_are_drawn_at_their_height_from_their_top() {
         let mut c = blank(10.0, 4.0, 50.0);
         c.text_caps((1.0, 1.0), 1.0, "HELL", BLACK);
-        let ink = dark(c.image());
-        let (y0, y1) = (
-            ink.iter().map(|p| p.1).min().unwrap(),
-            ink.iter().map(|p| p.1).max().unwrap(),
-        );
+        let (x0, y0, _, y1) = ink_box(c.image());
         // Rows 50 to 99 at 50 px/cm, give or take the rounding of a pixel.
         assert!(
             (49..=51).contains(&y0) && (98..=100).contains(&y1),
             "{y0}..{y1}"
         );
-        let x0 = ink.iter().map(|p| p.0).min().unwrap();
         assert!((50..60).contains(&x0), "{x0}");
     }
 
