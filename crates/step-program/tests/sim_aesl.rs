@@ -25,6 +25,11 @@ use hpl_robot_testkit::helpers::{
     pose_text, predicted_on_white, world,
 };
 
+/// The program of the exported runs: arcs and turns both ways, within a 180 cm square from
+/// (60, 60).
+const EIGHT_STEPS: &str =
+    "up forward_left rotate_right up rotate_left forward_right down rotate_right";
+
 /// Writes the `.aesl` file into the simulator's folder and loads it with Aseba's own
 /// `asebamassloader`, through the switch. Returns the number of bytecode words it reports.
 fn load(sim: &Playground, aesl_text: &str) -> usize {
@@ -127,8 +132,7 @@ fn wait_until_still(
 #[ignore = "needs the Aseba playground in a private network namespace: run scripts/sim/run-tests.sh"]
 fn an_exported_program_drives_by_itself_to_the_ideal_pose_with_the_predicted_energy() {
     let profile = RobotProfile::default();
-    let text = "up forward_left rotate_right up rotate_left forward_right down rotate_right";
-    let program: Program = text.parse().unwrap();
+    let program: Program = EIGHT_STEPS.parse().unwrap();
     assert_eq!(program.len(), 8);
     let start = motion::Pose::new_deg(60.0, 60.0, 0.0);
     let the_world = world(180.0, 180.0, start, None);
@@ -190,8 +194,7 @@ fn an_exported_program_drives_by_itself_to_the_ideal_pose_with_the_predicted_ene
 #[ignore = "needs the Aseba playground in a private network namespace: run scripts/sim/run-tests.sh"]
 fn the_exported_file_and_the_uploaded_bytecode_end_at_the_same_pose_and_energy() {
     let profile = RobotProfile::default();
-    let text = "up forward_left rotate_right up rotate_left forward_right down rotate_right";
-    let program: Program = text.parse().unwrap();
+    let program: Program = EIGHT_STEPS.parse().unwrap();
     let start = motion::Pose::new_deg(60.0, 60.0, 0.0);
     let segments = motion::segments(&program.symbols, &profile);
     let ticks: u32 = segments.iter().map(|s| u32::from(s.ticks)).sum();
