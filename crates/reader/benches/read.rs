@@ -77,46 +77,31 @@ fn decode_eighth_scale() -> usize {
     decoder.decode().expect("decode").len()
 }
 
+/// The phone JPEG decoded by `hpl-jpeg` at `scale`: the number of pixel bytes.
+fn decode_with_hpl_jpeg(scale: hpl_jpeg::Scale) -> usize {
+    hpl_jpeg::decode(divan::black_box(&fixture().jpeg), scale, u64::MAX)
+        .expect("decode")
+        .1
+        .pixels
+        .len()
+}
+
 /// `hpl-jpeg` at 1/4 (1008×756), the decode of the first look.
 #[divan::bench(sample_count = 10)]
 fn decode_quarter_scale() -> usize {
-    hpl_jpeg::decode(
-        divan::black_box(&fixture().jpeg),
-        hpl_jpeg::Scale::Quarter,
-        u64::MAX,
-    )
-    .expect("decode")
-    .1
-    .pixels
-    .len()
+    decode_with_hpl_jpeg(hpl_jpeg::Scale::Quarter)
 }
 
 /// `hpl-jpeg` at 1/2 (2016×1512), the decode at the default working size.
 #[divan::bench(sample_count = 10)]
 fn decode_half_scale() -> usize {
-    hpl_jpeg::decode(
-        divan::black_box(&fixture().jpeg),
-        hpl_jpeg::Scale::Half,
-        u64::MAX,
-    )
-    .expect("decode")
-    .1
-    .pixels
-    .len()
+    decode_with_hpl_jpeg(hpl_jpeg::Scale::Half)
 }
 
 /// `hpl-jpeg` at 1/8: little more than its entropy decoding, the floor under its other scales.
 #[divan::bench(sample_count = 10)]
 fn decode_eighth_scale_hpl_jpeg() -> usize {
-    hpl_jpeg::decode(
-        divan::black_box(&fixture().jpeg),
-        hpl_jpeg::Scale::Eighth,
-        u64::MAX,
-    )
-    .expect("decode")
-    .1
-    .pixels
-    .len()
+    decode_with_hpl_jpeg(hpl_jpeg::Scale::Eighth)
 }
 
 /// Stage 1 of the first look: decoding at reduced scale, EXIF orientation, downscaling to the
