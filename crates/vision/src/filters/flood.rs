@@ -117,10 +117,12 @@ mod tests {
     }
 
     proptest! {
-        /// imageproc's labelling (4-connectivity) numbers the regions the same way.
+        /// imageproc's labelling (4-connectivity) numbers the regions the same way. From 2×2
+        /// up: imageproc 0.27's `connected_components` panics on a 1×1 picture of one ink
+        /// pixel (the flood reference above covers the smallest sizes).
         #[test]
         fn labels_are_imageprocs(
-            w in 1usize..30, h in 1usize..30,
+            w in 2usize..30, h in 2usize..30,
             bits in proptest::collection::vec(0u8..2, 30 * 30)
         ) {
             use imageproc::region_labelling::{Connectivity, connected_components};
