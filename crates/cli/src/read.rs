@@ -53,13 +53,7 @@ impl ReadArgs {
                 }
                 Err(e) => {
                     failed += 1;
-                    if self.json {
-                        out!(
-                            "{}",
-                            json!({"path": path.display().to_string(), "error": e.to_string()})
-                        )?;
-                    }
-                    note!("{}: {e}", path.display());
+                    report_failure(path, &e, self.json)?;
                     // A page without arrows still gets its picture: the marks that were seen and
                     // ignored show the child why.
                     if let (ReadError::NoArrows(reading), Some(out)) = (&e, overlay) {
@@ -105,6 +99,19 @@ impl ReadArgs {
         }
         Ok(())
     }
+}
+
+/// A file that could not be read or classified: `{"path", "error"}` on stdout with `--json`,
+/// and the message on stderr in any case (the other files are still read).
+fn report_failure(path: &Path, error: &ReadError, json: bool) -> Result<()> {
+    if json {
+        out!(
+            "{}",
+            json!({"path": path.display().to_string(), "error": error.to_string()})
+        )?;
+    }
+    note!("{}: {error}", path.display());
+    Ok(())
 }
 
 fn save_overlay(reading: &Reading, out: &Path) -> Result<()> {
@@ -218,13 +225,7 @@ impl ClassifyArgs {
                 }
                 Err(e) => {
                     failed += 1;
-                    if self.json {
-                        out!(
-                            "{}",
-                            json!({"path": path.display().to_string(), "error": e.to_string()})
-                        )?;
-                    }
-                    note!("{}: {e}", path.display());
+                    report_failure(path, &e, self.json)?;
                 }
             }
         }

@@ -156,21 +156,6 @@ fn overlay_and_text_output() {
     assert!(coloured > 100, "boxes drawn on the overlay");
 }
 
-fn crc32(bytes: &[u8]) -> u32 {
-    let mut crc = 0xffff_ffffu32;
-    for &b in bytes {
-        crc ^= b as u32;
-        for _ in 0..8 {
-            crc = if crc & 1 != 0 {
-                (crc >> 1) ^ 0xedb8_8320
-            } else {
-                crc >> 1
-            };
-        }
-    }
-    !crc
-}
-
 /// A PNG whose header claims 100000 × 100000 pixels and holds no image data.
 fn enormous_png() -> Vec<u8> {
     let mut png = vec![0x89, b'P', b'N', b'G', 0x0d, 0x0a, 0x1a, 0x0a];
@@ -180,7 +165,7 @@ fn enormous_png() -> Vec<u8> {
     chunk.extend([8, 2, 0, 0, 0]);
     png.extend(13u32.to_be_bytes());
     png.extend(&chunk);
-    png.extend(crc32(&chunk).to_be_bytes());
+    png.extend(crc32fast::hash(&chunk).to_be_bytes());
     png
 }
 
