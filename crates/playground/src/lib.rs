@@ -11,6 +11,7 @@
 //!   child's program.
 //! - [`render`]: a preview PNG with the robot's path, and the true-scale print (PNG, A4 or A3
 //!   pages, PDF), drawn with hpl-print.
+//! - [`outcome`]: what a child's program did, as data, for the feedback in every language.
 //! - [`tasks`]: the scaffolded tasks (text, teacher's note, map, start, target, success
 //!   rule) and the check of a program against one.
 //! - [`world`]: an Aseba playground world (`.playground` + ground texture) of a map.
@@ -18,6 +19,7 @@
 #![deny(missing_docs)]
 
 pub mod map;
+pub mod outcome;
 pub mod planner;
 pub mod render;
 pub mod sim;
@@ -25,5 +27,6 @@ pub mod tasks;
 pub mod world;
 
 pub use map::{Map, MapError, MapSummary, PoseDeg};
+pub use outcome::{Outcome, Unmet};
 pub use planner::{Feedback, Objective, Plan, PlanError, feedback, plan};
 pub use sim::{SimError, SimResult, Simulator, Verdict, simulate};
