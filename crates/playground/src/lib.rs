@@ -12,6 +12,8 @@
 //! - [`render`]: a preview PNG with the robot's path, and the true-scale print (PNG, A4 or A3
 //!   pages, PDF), drawn with hpl-print.
 //! - [`outcome`]: what a child's program did, as data, for the feedback in every language.
+//! - [`run_picture`]: one run for a child and a teacher: path, step numbers, where and why it
+//!   ended, a legend and the energy bar, in the words it is given.
 //! - [`tasks`]: the scaffolded tasks (text, teacher's note, map, start, target, success
 //!   rule) and the check of a program against one.
 //! - [`world`]: an Aseba playground world (`.playground` + ground texture) of a map.
@@ -22,6 +24,7 @@ pub mod map;
 pub mod outcome;
 pub mod planner;
 pub mod render;
+pub mod run_picture;
 pub mod sim;
 pub mod tasks;
 pub mod world;
