@@ -1,0 +1,207 @@
+### Was HPL sagt, auf Deutsch (Schweizer Rechtschreibung, ohne ß; «du» für Kinder, «Sie» für
+### Lehrpersonen). Dieselben Ids und Variablen wie auf Englisch (die Tests vergleichen sie).
+
+## Überschriften der Rückmeldung an das Kind
+
+headline-well-done = Gut gemacht!
+headline-not-yet = Noch nicht
+
+## Eine Fahrt, für das Kind
+
+run-reached = Der Roboter ist { $place } angekommen.
+run-reached-best = Niemand schafft es mit weniger Energie!
+run-reached-more = Er hat { $amount ->
+        [little] ein wenig mehr Energie
+        [much] viel mehr Energie
+       *[more] mehr Energie
+    } gebraucht als der beste Weg.
+run-costly-step = Schau dir Schritt { $step } an: Ein anderer Pfeil spart dort Energie.
+run-gauge = { $gauge }  ■ der beste Weg · □ die Energie, die du mehr gebraucht hast
+run-left-map = Der Roboter ist bei Schritt { $step } von der Karte gefahren.
+run-left-map-hint = Prüfe deine Pfeile bis zu diesem und versuche es noch einmal.
+run-out-of-energy = Dem Roboter ist bei Schritt { $step } die Energie ausgegangen.
+run-out-of-energy-hint = Dunkler Boden macht den Roboter müde: Such einen helleren Weg.
+run-wrong-place = Der Roboter ist { $place } stehen geblieben, nicht { $target }.
+run-wrong-place-between = Der Roboter ist zwischen zwei Orten stehen geblieben, nicht { $target }.
+
+## Was die Aufgabe verlangt und das Programm nicht tut, für das Kind
+
+unmet-must-use = Verwende mindestens einen Pfeil { $arrows }.
+unmet-too-many-arrows = Verwende höchstens { $allowed } { $allowed ->
+        [one] Pfeil
+       *[other] Pfeile
+    }: Du hast { $used } gebraucht.
+unmet-over-budget = Der Roboter hat { $amount ->
+        [little] ein wenig mehr Energie
+        [much] viel mehr Energie
+       *[more] mehr Energie
+    } gebraucht, als das Budget erlaubt.
+unmet-far-from-best = Für diese Aufgabe brauchst du einen Weg, der fast so wenig Energie braucht wie der beste.
+
+# Das letzte Glied einer Liste: «↑, ↺ oder ↻».
+list-or = { $rest } oder { $last }
+
+## Die Ansicht der Lehrperson: die Zahlen
+
+teacher-passed = Aufgabe gelöst.
+teacher-not-passed = Aufgabe nicht gelöst.
+teacher-reached-best = Der Roboter ist { $place } angekommen, mit { $energy } Energie: das Minimum.
+teacher-reached-more = Der Roboter ist { $place } angekommen, mit { $energy } Energie; der beste Weg braucht { $best }: { $difference } mehr (+{ $percent } %).
+teacher-reached = Der Roboter ist { $place } angekommen, mit { $energy } Energie. Kein Minimum bekannt: Der Planer hat innerhalb seiner Suchgrenze keinen Weg gefunden.
+teacher-costly-step = Erster teurer Schritt: { $step } (dort gab es eine günstigere Wahl).
+teacher-not-about-energy = Diese Aufgabe handelt nicht von Energie: Das Kind erfährt nichts über den besten Weg.
+teacher-left-map = Ein Teil des Roboters hat bei Schritt { $step } die Karte verlassen; die Fahrt wurde dort beendet.
+teacher-out-of-energy = Die Energie ist bei Schritt { $step } ausgegangen; der Roboter hat dort angehalten.
+teacher-wrong-place = Das Programm endete { $place } statt { $target }.
+teacher-wrong-place-between = Das Programm endete zwischen zwei Orten statt { $target }.
+teacher-pose = Letzte Position: x { $x } cm, y { $y } cm, Richtung { $heading }°.
+teacher-unmet-must-use = Regel nicht erfüllt: Es fehlt ein Pfeil { $arrows }.
+teacher-unmet-too-many-arrows = Regel nicht erfüllt: { $used } Pfeile, höchstens { $allowed } erlaubt.
+teacher-unmet-over-budget = Regel nicht erfüllt: { $energy } Energie, { $difference } über dem Budget von { $budget }.
+teacher-unmet-far-from-best = Regel nicht erfüllt: { $energy } Energie liegt { $percent } % über dem besten Wert ({ $best }); höchstens { $allowed } % sind erlaubt.
+
+## Die sechs Pfeile
+
+arrow-up = vorwärts
+arrow-down = rückwärts
+arrow-forward_right = Bogen nach rechts
+arrow-forward_left = Bogen nach links
+arrow-rotate_right = nach rechts drehen
+arrow-rotate_left = nach links drehen
+
+## Die Orte: der Name, und .at, «bei» diesem Ort in einem Satz
+
+place-line-home = das Haus
+    .at = beim Haus
+place-line-tree = der Baum
+    .at = beim Baum
+place-line-well = der Brunnen
+    .at = beim Brunnen
+place-line-bridge = die Brücke
+    .at = bei der Brücke
+place-line-mill = die Mühle
+    .at = bei der Mühle
+place-line-castle = das Schloss
+    .at = beim Schloss
+place-line-lake = der See
+    .at = am See
+place-justhink-basel = Basel
+    .at = in Basel
+place-justhink-zurich = Zürich
+    .at = in Zürich
+place-justhink-st_gallen = St. Gallen
+    .at = in St. Gallen
+place-justhink-bern = Bern
+    .at = in Bern
+place-justhink-luzern = Luzern
+    .at = in Luzern
+place-justhink-chur = Chur
+    .at = in Chur
+place-justhink-geneve = Genf
+    .at = in Genf
+place-justhink-interlaken = Interlaken
+    .at = in Interlaken
+place-justhink-lugano = Lugano
+    .at = in Lugano
+place-cell = { $cell }
+    .at = auf dem Feld { $cell }
+place-any = { $name }
+    .at = bei { $name }
+
+## Die Karten
+
+map-line-title = Die Strasse
+map-line-description = Sieben Orte in einer Reihe, je einen Schritt voneinander entfernt. Zähle die Schritte, um dorthin zu kommen, wo du hinwillst.
+map-grid-title = Das Raster
+map-grid-description = Ein Raster von Orten mit dunklen Feldern: Wer um sie herum fährt, spart Energie.
+map-justhink-title = Schweizer Städte
+map-justhink-description = Lange, günstige Strassen rund um die Karte, kurze graue Abkürzungen durch die Mitte: Welcher Weg kostet am wenigsten?
+
+## Die Aufgaben
+
+task-first-steps-title = Erste Schritte
+task-first-steps-text = Der Roboter wohnt im Haus. Lass ihn zum Brunnen fahren.
+task-first-steps-teacher = Abfolge: Ein Pfeil ist ein Schritt von 11 cm, der Abstand zwischen zwei Orten. Zwei ↑-Karten. Lassen Sie die Kinder die Orte zählen, bevor sie zeichnen.
+
+task-to-the-lake-title = Bis zum See
+task-to-the-lake-text = Lass den Roboter jetzt vom Haus bis zum See fahren.
+task-to-the-lake-teacher = Sechs ↑ hintereinander. Ein guter Moment, um ein Blatt (eine lange Reihe) mit Karten zu vergleichen (da ist schnell eine Karte mehr hingelegt).
+
+task-backwards-title = Rückwärts
+task-backwards-text = Der Roboter steht beim Schloss und schaut zum See. Bring ihn zur Brücke.
+task-backwards-teacher = Zwei Lösungen: ↓ ↓ (rückwärts fahren) oder auf der Stelle wenden (vier ↺ oder vier ↻) und dann ↑ ↑. Fragen Sie, welche kürzer zu schreiben ist und dann, welche weniger Energie braucht.
+
+task-turn-on-the-spot-title = Auf der Stelle drehen
+task-turn-on-the-spot-text = Dreh den Roboter auf der Stelle und fahre dann bis zum Feld A3.
+task-turn-on-the-spot-teacher = Winkel: Ein ↺ ist ein Achtel einer ganzen Drehung (45°), eine Vierteldrehung sind also zwei. Ein häufiger Fehler ist ein einziges ↺ für einen rechten Winkel: Der Roboter fährt dann schräg davon.
+
+task-quarter-circle-title = Ein Viertelkreis
+task-quarter-circle-text = Fahre in einer einzigen Kurve zum Feld B2.
+task-quarter-circle-teacher = Der Bogen ↰ endet einen Ort weiter vorn und einen Ort weiter links, nach links gerichtet. Vergleichen Sie mit ↑ ↺ ↺ ↑: derselbe Ort, aber eine andere Richtung und andere Kosten.
+
+task-zigzag-title = Zickzack
+task-zigzag-text = Erreiche das Feld C3 mit höchstens { $max_steps } { $max_steps ->
+        [one] Pfeil
+       *[other] Pfeilen
+    }.
+task-zigzag-teacher = Zwei Bögen in entgegengesetzte Richtungen (↰ ↱) schaffen es mit zwei Pfeilen. Kinder, die nur ↑ und Drehungen verwenden, brauchen mehr als { $max_steps } Pfeile: ein Grund, die Bögen zu lernen.
+
+task-grid-cheapest-title = Um die dunklen Felder herum
+task-grid-cheapest-text = Dunkler Boden macht den Roboter müde. Erreiche das Feld E4 und spare so viel Energie, wie du kannst.
+task-grid-cheapest-teacher = Kosten: Die Programme mit den wenigsten Pfeilen fahren über dunkle Felder (etwa 10 000 Einheiten); der Weg um sie herum kostet etwa 8000. Die Lichter des Roboters zeigen die verbleibende Energie; die Prüfung sagt, wie weit das Programm vom besten entfernt ist.
+
+task-bern-title = Von Genf nach Bern
+task-bern-text = Fahre von Genf nach Bern.
+task-bern-teacher = Die erste Aufgabe auf der Schweizer Karte: Jeder Weg ist recht. Schauen Sie sich die Strassen an: Helle Strassen sind günstig, das Gras ist teuer.
+
+task-luzern-cheap-title = Der sparsame Weg nach Luzern
+task-luzern-cheap-text = Fahre von Genf nach Luzern und brauche so wenig Energie, wie du kannst.
+task-luzern-cheap-teacher = Wegplanung: Die grauen Abkürzungen durch Luzern sind kürzer, aber dunkler. Vergleichen Sie zwei Programme anhand der Lichter des Roboters, bevor Sie prüfen.
+
+task-st-gallen-budget-title = St. Gallen mit Budget
+task-st-gallen-budget-text = Erreiche St. Gallen mit höchstens { $budget } Einheiten Energie.
+task-st-gallen-budget-teacher = Ein Budget: Der Weg mit den wenigsten Pfeilen (über die grauen Abkürzungen) kostet etwa 13 200 und scheitert; die lange helle Strasse rund um die Karte kostet etwa 11 500 und besteht.
+
+task-chur-best-title = Der beste Weg nach Chur
+task-chur-best-text = Finde einen Weg von Genf nach Chur, der wenig Energie braucht. Findest du sogar den allerbesten?
+task-chur-best-teacher = Optimierung wie in JUSThink: Die Prüfung sagt dem Kind in Worten und mit einer Anzeige, wie weit sein Programm vom bestmöglichen entfernt ist; Ihre Ansicht zeigt die Zahlen.
+
+task-zurich-few-arrows-title = Zürich mit wenigen Pfeilen
+task-zurich-few-arrows-text = Erreiche Zürich mit höchstens { $max_steps } { $max_steps ->
+        [one] Karte
+       *[other] Karten
+    }.
+task-zurich-few-arrows-teacher = Die wenigsten Pfeile heisst nicht die wenigste Energie: Bögen und Abkürzungen sparen Karten, kosten aber Energie. Besprechen Sie, wann was wichtiger ist.
+
+## Das gedruckte Material und das Bild der Fahrt
+
+print-legend-start = Start
+print-legend-end = Ende
+print-legend-left-map = hier hat der Roboter die Karte verlassen
+print-legend-out-of-energy = hier ist die Energie ausgegangen
+print-legend-path = Weg
+print-legend-step = Schritt
+print-energy = Energie
+print-start = Start
+print-goal = Ziel
+print-budget = Budget
+print-name = Name
+print-cut-along-marks = Entlang der Marken schneiden
+print-page = Seite { $row }/{ $column }
+print-page-label = { $title }: Seite { $page } von { $total }, Reihe { $row }, Spalte { $column } – mit 100 % drucken, entlang der Marken schneiden
+print-assembly-title = Die Karte zusammensetzen
+print-assembly-1 = Drucken Sie alle Seiten in Originalgrösse, 100 % (schalten Sie «An Seite anpassen» aus).
+print-assembly-2 = Schneiden Sie jede Seite entlang der Marken an ihren Ecken zu.
+print-assembly-3 = Legen Sie die Seiten nach ihren Nummern aus: Reihe 1 oben, Spalte 1 links.
+print-assembly-4 = Legen Sie die Kanten ohne Lücke und ohne Überlappung aneinander und kleben Sie sie auf der Rückseite zusammen.
+print-assembly-5 = Legen Sie die Karte flach hin und kleben Sie ihre Ecken fest.
+print-rule-card-title = So zeichnest du dein Programm
+print-rule-card-1 = Ein Pfeil auf jede Karte.
+print-rule-card-2 = Zeichne den Pfeil gross, mit einer deutlichen Spitze.
+print-rule-card-3 = Nimm einen dunklen Stift.
+print-rule-card-4 = Lass einen Finger breit Platz zwischen den Karten.
+print-rule-card-5 = Lies von links nach rechts und von oben nach unten, wie im Buch.
+print-rule-card-6 = Nur diese Pfeile: ↑ ↓ ↱ ↰ ↻ ↺
+print-rule-card-7 = Mach das Foto von oben, mit allen Karten darauf.
+print-blank-cards-caption = Karten: Zeichne auf jede Karte einen Pfeil und schneide sie dann aus.
+print-sheet-template-caption = Programmblatt: Zeichne deine Pfeile in die Kästchen, von links nach rechts, Reihe für Reihe.
