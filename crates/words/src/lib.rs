@@ -84,7 +84,7 @@ pub use feedback::{
 pub use format::{format_decimal, format_integer};
 pub use language::{Language, UnknownLanguage};
 pub use places::{arrow_name, map_description, map_title, place_at, place_name};
-pub use print::{Instructions, assembly_sheet, page_label, page_number, rule_card};
+pub use print::{Instructions, assembly_sheet, page_label, page_number, rule_card, run_legend};
 pub use tasks::{task_teacher, task_text, task_title};
 
 #[cfg(test)]

@@ -3,6 +3,8 @@
 
 use serde::Serialize;
 
+use hpl_playground::run_picture::RunLegend;
+
 use crate::Language;
 use crate::catalogue::{Arg, has_message, words};
 
@@ -72,9 +74,38 @@ pub fn page_label(
     )
 }
 
+/// The words of a run's picture (`print-legend-…`, `print-energy`).
+pub fn run_legend(language: Language) -> RunLegend {
+    let say = |id: &str| words(language, id, None, &[], &mut Vec::new());
+    RunLegend {
+        start: say("print-legend-start"),
+        end: say("print-legend-end"),
+        path: say("print-legend-path"),
+        step: say("print-legend-step"),
+        left_map: say("print-legend-left-map"),
+        out_of_energy: say("print-legend-out-of-energy"),
+        energy: say("print-energy"),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_run_legend_is_in_every_language() {
+        let en = run_legend(Language::En);
+        assert_eq!(en.start, "start");
+        for language in Language::ALL {
+            let legend = run_legend(language);
+            for words in [&legend.start, &legend.end, &legend.left_map, &legend.energy] {
+                assert!(!words.is_empty() && !words.starts_with("print-"), "{words}");
+            }
+            if language != Language::En {
+                assert_ne!(legend.left_map, en.left_map, "{language}");
+            }
+        }
+    }
 
     #[test]
     fn cards_and_sheets_have_their_lines_in_every_language() {
