@@ -11,6 +11,7 @@ use anyhow::{Context, Result, bail};
 use clap::{Arg, Args, ValueEnum};
 use hpl_core::{LayoutMode, RobotProfile};
 use hpl_reader::{Model, Reader};
+use hpl_words::Language;
 
 /// Replaces the help sentence of a shared argument in one command (see the module docs).
 pub fn help(text: &'static str) -> impl FnOnce(Arg) -> Arg {
@@ -69,6 +70,24 @@ impl ModeArg {
     /// The layout, or `None` to detect it.
     pub fn layout(&self) -> Option<LayoutMode> {
         self.mode.layout()
+    }
+}
+
+/// `--lang LANG`: the language of what children and teachers read.
+#[derive(Args)]
+pub struct LangArg {
+    /// Language of the feedback and task texts: en, fr, de or it (default: from LC_ALL,
+    /// LC_MESSAGES or LANG, else English)
+    #[arg(long, value_name = "LANG")]
+    pub lang: Option<Language>,
+}
+
+impl LangArg {
+    /// The language asked for, else the environment's, else English.
+    pub fn language(&self) -> Language {
+        self.lang
+            .or_else(Language::from_env)
+            .unwrap_or(Language::En)
     }
 }
 

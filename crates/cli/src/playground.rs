@@ -6,16 +6,20 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use anyhow::{Context, Result, anyhow, bail};
-use clap::{Args, Subcommand};
+use clap::{ArgGroup, Args, Subcommand};
 use hpl_core::{EnergyRule, Program, RobotProfile, motion::Pose};
 use hpl_playground::map::Map;
+use hpl_playground::outcome::{Outcome, Unmet};
 use hpl_playground::planner::{Objective, Planner};
+use hpl_playground::run_picture;
 use hpl_playground::sim::{SimResult, Simulator, Verdict};
 use hpl_playground::tasks::{self, Format};
 use hpl_playground::{render, world};
+use hpl_words::{ChildFeedback, Context as Words, Language, TeacherFeedback};
+use serde::Serialize;
 use serde_json::json;
 
-use crate::args::{ModelArg, ProfileArg, help};
+use crate::args::{LangArg, ModelArg, ProfileArg, help};
 use crate::program::{PhotoOptions, ProgramArgs, UNSURE};
 
 /// The map `hpl run` uses when none is given.
@@ -23,17 +27,26 @@ pub const DEFAULT_MAP: &str = "justhink";
 
 /// Simulate a program on a playground map: path, energy, places visited
 #[derive(Args)]
+#[command(group(ArgGroup::new("place").required(true).args(["map", "task"])))]
 pub struct SimArgs {
     /// The map (a shipped map's name, see `hpl map list`, or a TOML file)
     #[arg(long, value_name = "MAP")]
-    map: String,
+    map: Option<String>,
+    /// Run on a task's map from its start, towards its target (see `hpl tasks list`)
+    #[arg(long, value_name = "T", conflicts_with_all = ["from", "heading"])]
+    task: Option<String>,
     /// The program, e.g. "up up rotate_left"
     #[arg(long, value_name = "TEXT")]
     program: String,
     /// Start on this location (default: the map's start)
     #[arg(long, value_name = "LOC")]
     from: Option<String>,
-    /// The location the program should reach (says how far from the best)
+    /// Start facing this way, degrees counter-clockwise from +x (default: the map's start
+    /// heading)
+    #[arg(long, value_name = "DEG", allow_negative_numbers = true)]
+    heading: Option<f64>,
+    /// The location the program should reach (says how far from the best; with --task, the
+    /// task's target unless given)
     #[arg(long, value_name = "LOC")]
     to: Option<String>,
     /// Draw the map and the robot's path here
@@ -41,6 +54,8 @@ pub struct SimArgs {
     render: Option<PathBuf>,
     #[command(flatten)]
     profile: ProfileArg,
+    #[command(flatten)]
+    lang: LangArg,
     /// JSON instead of text
     #[arg(long)]
     json: bool,
@@ -51,11 +66,20 @@ impl SimArgs {
     pub fn run(self) -> Result<ExitCode> {
         let program = Program::parse(&self.program).map_err(|e| anyhow!("--program: {e}"))?;
         let profile = self.profile.load()?;
+        let place = Place::of(
+            self.task.as_deref(),
+            self.map.as_deref(),
+            self.from.as_deref(),
+            self.heading,
+            self.to.as_deref(),
+        )?;
         let request = SimRequest {
-            map: &self.map,
-            from: self.from.as_deref(),
-            to: self.to.as_deref(),
+            map: &place.map,
+            from: place.from.as_deref(),
+            heading_deg: place.heading_deg,
+            to: place.to.as_deref(),
             render: self.render.as_deref(),
+            language: self.lang.language(),
             json: self.json,
         };
         simulate(&program, &profile, &EnergyRule::default(), &request)
@@ -64,16 +88,24 @@ impl SimArgs {
 
 /// The best program from one place to another: least energy (default) or fewest steps
 #[derive(Args)]
+#[command(group(ArgGroup::new("place").required(true).args(["map", "task"])))]
 pub struct PlanArgs {
     /// The map
     #[arg(long, value_name = "MAP")]
-    map: String,
+    map: Option<String>,
+    /// Plan a task: from its start on its map to its target (see `hpl tasks list`)
+    #[arg(long, value_name = "T", conflicts_with_all = ["from", "heading"])]
+    task: Option<String>,
     /// Start location (default: the map's start)
     #[arg(long, value_name = "LOC")]
     from: Option<String>,
-    /// Target location
-    #[arg(long, value_name = "LOC")]
-    to: String,
+    /// Start facing this way, degrees counter-clockwise from +x (default: the map's start
+    /// heading)
+    #[arg(long, value_name = "DEG", allow_negative_numbers = true)]
+    heading: Option<f64>,
+    /// Target location (with --task, the task's target unless given)
+    #[arg(long, value_name = "LOC", required_unless_present = "task")]
+    to: Option<String>,
     /// Fewest symbols instead of least energy
     #[arg(long)]
     fewest_steps: bool,
@@ -89,15 +121,23 @@ impl PlanArgs {
     pub fn run(self) -> Result<ExitCode> {
         let profile = self.profile.load()?;
         let rule = EnergyRule::default();
-        let m = map(&self.map)?;
-        let from = start(&m, self.from.as_deref())?;
+        let place = Place::of(
+            self.task.as_deref(),
+            self.map.as_deref(),
+            self.from.as_deref(),
+            self.heading,
+            self.to.as_deref(),
+        )?;
+        let m = map(&place.map)?;
+        let from = start(&m, place.from.as_deref(), place.heading_deg)?;
         let objective = if self.fewest_steps {
             Objective::FewestSteps
         } else {
             Objective::LeastEnergy
         };
-        let to = &self.to;
+        let to = place.to.as_deref().context("say where to: --to LOC")?;
         let planner = Planner::from_map(&m, &profile, &rule).map_err(|e| anyhow!("{e}"))?;
+        let origin = planner.simulator().start_of(&from);
         let Some(best) = planner
             .plan(from, to, objective)
             .map_err(|e| anyhow!("{e}"))?
@@ -105,11 +145,11 @@ impl PlanArgs {
             if self.json {
                 out!(
                     "{}",
-                    json!({"program": null, "energy": null, "steps": null, "target": to})
+                    json!({"program": null, "energy": null, "steps": null, "target": to, "start": origin})
                 )?;
             }
             note!(
-                "hpl: {to} cannot be reached on {} with the energy the robot has",
+                "hpl: {to} cannot be reached on {} {origin} with the energy the robot has",
                 m.name
             );
             return Ok(ExitCode::from(5));
@@ -117,6 +157,7 @@ impl PlanArgs {
         if self.json {
             out!("{}", serde_json::to_string(&best)?)?;
         } else {
+            out!("{} {origin} to {to}:", m.name)?;
             out!(
                 "{}  ({} steps, energy {} of {})",
                 best.program.to_arrows(),
@@ -127,6 +168,45 @@ impl PlanArgs {
             out!("{}", best.program)?;
         }
         Ok(ExitCode::SUCCESS)
+    }
+}
+
+/// Where `hpl sim` and `hpl plan` start and go: from a task, or from `--map`, `--from`,
+/// `--heading` and `--to` (clap makes sure that `--task` comes without the first three).
+struct Place {
+    map: String,
+    from: Option<String>,
+    heading_deg: Option<f64>,
+    to: Option<String>,
+}
+
+impl Place {
+    fn of(
+        task: Option<&str>,
+        map: Option<&str>,
+        from: Option<&str>,
+        heading_deg: Option<f64>,
+        to: Option<&str>,
+    ) -> Result<Place> {
+        match task {
+            Some(id) => {
+                let t = tasks::find(id).map_err(|e| anyhow!("{e}"))?;
+                Ok(Place {
+                    map: t.map,
+                    from: Some(t.from),
+                    heading_deg: Some(t.heading_deg),
+                    to: Some(to.map_or(t.to, str::to_string)),
+                })
+            }
+            None => Ok(Place {
+                map: map
+                    .context("say which map: --map M or --task T")?
+                    .to_string(),
+                from: from.map(str::to_string),
+                heading_deg,
+                to: to.map(str::to_string),
+            }),
+        }
     }
 }
 
@@ -182,6 +262,8 @@ impl TasksListArgs {
 struct TasksShowArgs {
     /// The task's id (see `hpl tasks list`)
     task: String,
+    #[command(flatten)]
+    lang: LangArg,
     /// JSON instead of text
     #[arg(long)]
     json: bool,
@@ -194,8 +276,12 @@ impl TasksShowArgs {
             out!("{}", serde_json::to_string(&t)?)?;
             return Ok(ExitCode::SUCCESS);
         }
-        out!("{} — {}", t.id, t.title)?;
-        out!("For the child: {}", t.text)?;
+        let language = self.lang.language();
+        let title = hpl_words::task_title(language, &t.id).unwrap_or_else(|| t.title.clone());
+        let text = hpl_words::task_text(language, &t.id).unwrap_or_else(|| t.text.clone());
+        let teacher = hpl_words::task_teacher(language, &t.id).unwrap_or_else(|| t.teacher.clone());
+        out!("{} — {title}", t.id)?;
+        out!("For the child: {text}")?;
         out!(
             "Map {}, from {} facing {}°, success: {}.",
             t.map,
@@ -209,7 +295,9 @@ impl TasksShowArgs {
             Format::Either => "a sheet or cards",
         };
         out!("Write it on {format}.")?;
-        out!("For the teacher: {}", t.teacher)?;
+        out!("For the teacher: {teacher}")?;
+        let answer = t.answer_program().map_err(|e| anyhow!("{e}"))?;
+        out!("Answer key: {} ({answer})", answer.to_arrows())?;
         Ok(ExitCode::SUCCESS)
     }
 }
@@ -233,6 +321,8 @@ struct TasksCheckArgs {
     /// Check even if some symbols of the photo are unsure
     #[arg(long)]
     accept_unsure: bool,
+    #[command(flatten)]
+    lang: LangArg,
     /// JSON instead of text
     #[arg(long)]
     json: bool,
@@ -255,6 +345,7 @@ impl TasksCheckArgs {
             &RobotProfile::default(),
             &EnergyRule::default(),
             self.render.as_deref(),
+            self.lang.language(),
             self.json,
         )
     }
@@ -481,11 +572,11 @@ fn map(spec: &str) -> Result<Map> {
     Map::resolve(spec).map_err(|e| anyhow!("{e}"))
 }
 
-fn start(map: &Map, from: Option<&str>) -> Result<Pose> {
-    match from {
-        None => Ok(map.start_pose()),
-        Some(loc) => map.pose_at(loc).map_err(|e| anyhow!("--from: {e}")),
-    }
+fn start(map: &Map, from: Option<&str>, heading_deg: Option<f64>) -> Result<Pose> {
+    map.start_at(from, heading_deg).map_err(|e| match from {
+        Some(_) => anyhow!("--from: {e}"),
+        None => anyhow!("{e}"),
+    })
 }
 
 fn write_file(path: &Path, bytes: &[u8]) -> Result<()> {
@@ -508,10 +599,14 @@ pub struct SimRequest<'a> {
     pub map: &'a str,
     /// Start location (default: the map's start).
     pub from: Option<&'a str>,
+    /// Start heading, degrees (default: the map's start heading).
+    pub heading_deg: Option<f64>,
     /// A location the program should reach.
     pub to: Option<&'a str>,
-    /// Write a preview with the trajectory here.
+    /// Write the run's picture here.
     pub render: Option<&'a Path>,
+    /// The language of the feedback and the picture's legend.
+    pub language: Language,
     /// JSON instead of text.
     pub json: bool,
 }
@@ -524,23 +619,53 @@ pub fn simulate(
     request: &SimRequest<'_>,
 ) -> Result<ExitCode> {
     let m = map(request.map)?;
-    let from = start(&m, request.from)?;
+    let from = start(&m, request.from, request.heading_deg)?;
     let sim = Simulator::new(&m, profile, rule).map_err(|e| anyhow!("{e}"))?;
     let result = sim
         .run(&program.symbols, from, request.to)
         .map_err(|e| anyhow!("{e}"))?;
+    let language = request.language;
     if let Some(out) = request.render {
-        let png = render::preview_png(&m, &result.poses()).map_err(|e| anyhow!("{e}"))?;
+        let legend = hpl_words::run_legend(language);
+        let png = run_picture::run_png(&m, &result, rule, &legend).map_err(|e| anyhow!("{e}"))?;
         write_file(out, &png)?;
         if !request.json {
             note!("{}: the map with the robot's path", out.display());
         }
     }
+    // With a target, what the child and the teacher read about the run.
+    let said = match request.to {
+        Some(to) => {
+            let feedback = Planner::new(sim)
+                .feedback(&program.symbols, from, to)
+                .map_err(|e| anyhow!("{e}"))?;
+            let words = Words::new(&m.name, to)
+                .with_program(&program.symbols)
+                .with_pose(result.pose);
+            let child = hpl_words::for_child(language, &feedback.outcome, &words);
+            let teacher = hpl_words::for_teacher(language, &feedback.outcome, &words);
+            Some((feedback.outcome, child, teacher))
+        }
+        None => None,
+    };
     if request.json {
-        out!("{}", serde_json::to_string(&result)?)?;
+        let output = SimOutput {
+            result: &result,
+            language: said.as_ref().map(|_| language.code()),
+            outcome: said.as_ref().map(|s| &s.0),
+            child: said.as_ref().map(|s| &s.1),
+            teacher: said.as_ref().map(|s| &s.2),
+        };
+        out!("{}", serde_json::to_string(&output)?)?;
         return Ok(verdict_code(&result));
     }
-    out!("{} on {} ({}):", program.to_arrows(), m.name, m.title)?;
+    out!(
+        "{} on {} ({}), {}:",
+        program.to_arrows(),
+        m.name,
+        m.title,
+        result.start
+    )?;
     for (i, step) in result.steps.iter().enumerate() {
         let symbol = program.symbols[i];
         out!(
@@ -575,13 +700,65 @@ pub fn simulate(
         rule.capacity,
         result.energy_left
     )?;
-    if let Some(to) = request.to {
-        let feedback = Planner::new(sim)
-            .feedback(&program.symbols, from, to)
-            .map_err(|e| anyhow!("{e}"))?;
-        out!("{}", feedback.message)?;
+    if let Some((_, child, teacher)) = &said {
+        print_feedback(child, teacher, None)?;
     }
     Ok(verdict_code(&result))
+}
+
+/// The child's feedback, then the teacher's lines (indented), after `start` when given.
+fn print_feedback(
+    child: &ChildFeedback,
+    teacher: &TeacherFeedback,
+    start: Option<&str>,
+) -> Result<()> {
+    out!("")?;
+    out!("{}", child.text())?;
+    out!("")?;
+    for line in start
+        .into_iter()
+        .chain(teacher.lines.iter().map(String::as_str))
+    {
+        out!("  {line}")?;
+    }
+    Ok(())
+}
+
+/// `hpl sim --json`: the run, and with `--to` what the child and the teacher read about it.
+#[derive(Serialize)]
+struct SimOutput<'a> {
+    #[serde(flatten)]
+    result: &'a SimResult,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    outcome: Option<&'a Outcome>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    language: Option<&'static str>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    child: Option<&'a ChildFeedback>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    teacher: Option<&'a TeacherFeedback>,
+}
+
+/// `hpl tasks check --json`: the check's figures and data, and what the child and the teacher
+/// read. `reasons` and `message` keep their meaning: what is missing, one sentence each, and
+/// the child's feedback as one paragraph.
+#[derive(Serialize)]
+struct TaskCheckOutput<'a> {
+    task: &'a str,
+    passed: bool,
+    verdict: Verdict,
+    energy_used: i32,
+    best_energy: Option<i32>,
+    steps: usize,
+    reasons: &'a [String],
+    message: String,
+    outcome: &'a Outcome,
+    unmet: &'a [Unmet],
+    about_energy: bool,
+    start: &'a hpl_playground::StartPose,
+    language: &'static str,
+    child: &'a ChildFeedback,
+    teacher: &'a TeacherFeedback,
 }
 
 /// `hpl tasks check`, and `hpl run --task` without a robot: the run on the task's map, then
@@ -592,35 +769,65 @@ pub fn check_task(
     profile: &RobotProfile,
     rule: &EnergyRule,
     render: Option<&Path>,
+    language: Language,
     json: bool,
 ) -> Result<ExitCode> {
     let t = tasks::find(id).map_err(|e| anyhow!("{e}"))?;
     let check = t
         .check(&program.symbols, profile, rule)
         .map_err(|e| anyhow!("{e}"))?;
+    let m = t.load_map().map_err(|e| anyhow!("{e}"))?;
+    let start = t.start(&m).map_err(|e| anyhow!("{e}"))?;
+    let run = Simulator::new(&m, profile, rule)
+        .and_then(|s| s.run(&program.symbols, start, Some(&t.to)))
+        .map_err(|e| anyhow!("{e}"))?;
     if let Some(out) = render {
-        let m = t.load_map().map_err(|e| anyhow!("{e}"))?;
-        let start = t.start(&m).map_err(|e| anyhow!("{e}"))?;
-        let run = Simulator::new(&m, profile, rule)
-            .and_then(|s| s.run(&program.symbols, start, Some(&t.to)))
-            .map_err(|e| anyhow!("{e}"))?;
-        let png = render::preview_png(&m, &run.poses()).map_err(|e| anyhow!("{e}"))?;
+        let legend = hpl_words::run_legend(language);
+        let png = run_picture::run_png(&m, &run, rule, &legend).map_err(|e| anyhow!("{e}"))?;
         write_file(out, &png)?;
     }
+    let words = Words::new(&t.map, &t.to)
+        .with_program(&program.symbols)
+        .about_energy(check.about_energy)
+        .with_pose(run.pose);
+    let child = hpl_words::task_feedback_for_child(
+        language,
+        &check.outcome,
+        &check.unmet,
+        check.passed,
+        &words,
+    );
+    let teacher = hpl_words::task_feedback_for_teacher(
+        language,
+        &check.outcome,
+        &check.unmet,
+        check.passed,
+        &words,
+    );
     if json {
-        out!("{}", serde_json::to_string(&check)?)?;
+        let output = TaskCheckOutput {
+            task: &check.task,
+            passed: check.passed,
+            verdict: check.verdict,
+            energy_used: check.energy_used,
+            best_energy: check.best_energy,
+            steps: check.steps,
+            reasons: &child.reasons,
+            message: format!("{} — {}", child.headline, child.sentences.join(" ")),
+            outcome: &check.outcome,
+            unmet: &check.unmet,
+            about_energy: check.about_energy,
+            start: &check.start,
+            language: language.code(),
+            child: &child,
+            teacher: &teacher,
+        };
+        out!("{}", serde_json::to_string(&output)?)?;
     } else {
-        out!("{}: {}", t.title, program.to_arrows())?;
-        out!(
-            "{} — energy used {}{}",
-            if check.passed { "passed" } else { "not yet" },
-            check.energy_used,
-            check
-                .best_energy
-                .map(|b| format!(" (the best possible: {b})"))
-                .unwrap_or_default()
-        )?;
-        out!("{}", check.message)?;
+        let title = hpl_words::task_title(language, &t.id).unwrap_or_else(|| t.title.clone());
+        out!("{title}: {}", program.to_arrows())?;
+        let start = hpl_words::start_for_teacher(language, &t.map, &check.start);
+        print_feedback(&child, &teacher, Some(&start))?;
     }
     Ok(if check.passed {
         ExitCode::SUCCESS

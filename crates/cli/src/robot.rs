@@ -19,7 +19,7 @@ use hpl_robot::runner::{Outcome, Progress, RunOptions, StepRunner};
 use indicatif::{ProgressBar, ProgressStyle};
 use serde_json::json;
 
-use crate::args::{ModeArg, ModelArg, ProfileArg, RobotArg, TimeoutArg, help};
+use crate::args::{LangArg, ModeArg, ModelArg, ProfileArg, RobotArg, TimeoutArg, help};
 use crate::playground::{self, SimRequest};
 use crate::program::{PhotoOptions, ProgramArgs, UNSURE};
 
@@ -147,6 +147,8 @@ pub struct RunArgs {
     /// Without --robot: draw the map and the robot's path here
     #[arg(long, value_name = "OUT.png")]
     render: Option<PathBuf>,
+    #[command(flatten)]
+    lang: LangArg,
     /// One JSON object at the end instead of text
     #[arg(long)]
     json: bool,
@@ -185,14 +187,17 @@ impl RunArgs {
                     &profile,
                     &rule,
                     self.render.as_deref(),
+                    self.lang.language(),
                     self.json,
                 );
             }
             let request = SimRequest {
                 map: &self.map,
                 from: self.from.as_deref(),
+                heading_deg: None,
                 to: self.to.as_deref(),
                 render: self.render.as_deref(),
+                language: self.lang.language(),
                 json: self.json,
             };
             return playground::simulate(&program, &profile, &rule, &request);

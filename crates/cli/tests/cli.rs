@@ -8,8 +8,10 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 fn hpl(args: &[&str]) -> Output {
+    // The words are English whatever the machine's locale (`--lang` tests the others).
     Command::new(env!("CARGO_BIN_EXE_hpl"))
         .args(args)
+        .env("LC_ALL", "C")
         .output()
         .expect("run hpl")
 }
@@ -621,7 +623,31 @@ fn maps_sim_and_plan_follow_the_json_contracts() {
         "st_gallen",
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
-    assert!(stdout(&o).contains("away from the best"), "{}", stdout(&o));
+    // The child reads words and a gauge, the teacher the figures.
+    let out = stdout(&o);
+    assert!(out.contains("more energy than the best way"), "{out}");
+    assert!(out.contains("■"), "{out}");
+    let more = json_lines(&hpl(&[
+        "sim",
+        "--map",
+        "justhink",
+        "--program",
+        &format!("rotate_left rotate_right {text}"),
+        "--to",
+        "st_gallen",
+        "--json",
+    ]))[0]
+        .clone();
+    assert_eq!(more["outcome"]["kind"], "reached_more", "{more}");
+    let extra = more["energy_used"].as_i64().unwrap() - plan["energy"].as_i64().unwrap();
+    assert!(extra > 0, "{more}");
+    assert!(
+        more["teacher"]["lines"][0]
+            .as_str()
+            .unwrap()
+            .contains(&extra.to_string()),
+        "{more}"
+    );
     // Unknown maps and places are clear errors.
     let o = hpl(&["map", "show", "atlantis"]);
     assert_eq!(o.status.code(), Some(1));
@@ -704,6 +730,102 @@ fn tasks_are_listed_shown_and_checked() {
     let o = hpl(&["run", "--task", "first-steps", "--program", "↑ ↑"]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(stdout(&o).contains("Well done"), "{}", stdout(&o));
+    // The planner starts where the task does, and says so; its program passes the check.
+    let o = hpl(&["plan", "--task", "luzern-cheap", "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let plan = json_lines(&o)[0].clone();
+    assert_eq!(plan["start"]["location"], "geneve", "{plan}");
+    assert_eq!(plan["start"]["heading_deg"], 0.0, "{plan}");
+    let by_hand = hpl(&[
+        "plan",
+        "--map",
+        "justhink",
+        "--from",
+        "geneve",
+        "--heading",
+        "0",
+        "--to",
+        "luzern",
+        "--json",
+    ]);
+    assert_eq!(json_lines(&by_hand)[0], plan);
+    let program: Vec<&str> = plan["program"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| s.as_str().unwrap())
+        .collect();
+    let o = hpl(&[
+        "tasks",
+        "check",
+        "luzern-cheap",
+        "--program",
+        &program.join(" "),
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", stdout(&o));
+    let check = json_lines(&o)[0].clone();
+    for field in [
+        "task",
+        "passed",
+        "verdict",
+        "energy_used",
+        "best_energy",
+        "steps",
+        "reasons",
+        "message",
+    ] {
+        assert!(check.get(field).is_some(), "{field}: {check}");
+    }
+    assert_eq!(check["outcome"]["kind"], "reached_best", "{check}");
+    // `hpl sim --task` runs from the same start, and says it.
+    let o = hpl(&[
+        "sim",
+        "--task",
+        "luzern-cheap",
+        "--program",
+        &program.join(" "),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stdout(&o).contains("from geneve facing 0°"),
+        "{}",
+        stdout(&o)
+    );
+    // In French, without figures for the child: the reasons name what is missing.
+    let o = hpl(&[
+        "tasks",
+        "check",
+        "zigzag",
+        "--program",
+        "forward_left up forward_right up",
+        "--lang",
+        "fr",
+        "--json",
+    ]);
+    assert_eq!(o.status.code(), Some(6), "{}", stderr(&o));
+    let check = json_lines(&o)[0].clone();
+    assert_eq!(check["language"], "fr");
+    assert_eq!(check["unmet"][0]["kind"], "too_many_arrows", "{check}");
+    let reasons = check["reasons"].as_array().unwrap();
+    assert!(
+        !reasons.is_empty()
+            && reasons
+                .iter()
+                .any(|r| r.as_str().unwrap().contains("flèches")),
+        "{check}"
+    );
+    let o = hpl(&[
+        "tasks",
+        "check",
+        "zigzag",
+        "--program",
+        "up",
+        "--lang",
+        "xx",
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("xx"), "{}", stderr(&o));
     let o = hpl(&["tasks", "show", "no-such-task"]);
     assert_eq!(o.status.code(), Some(1));
     assert!(stderr(&o).contains("first-steps"), "{}", stderr(&o));

@@ -30,6 +30,7 @@ fn hpl_in(dir: &Path, args: &[&str], ok_codes: &[i32]) -> Output {
     let out = Command::new(env!("CARGO_BIN_EXE_hpl"))
         .current_dir(dir)
         .args(args)
+        .env("LC_ALL", "C")
         .output()
         .expect("run hpl");
     let code = out.status.code().unwrap_or(-1);

@@ -22,7 +22,7 @@ mod truth;
 pub use bbox::BBox;
 pub use energy::{EnergyMeter, EnergyRule, TopColour};
 pub use motion::{Pose, Segment};
-pub use profile::RobotProfile;
+pub use profile::{Body, Bounds, RobotProfile};
 pub use program::{Program, ProgramParseError};
 pub use symbol::{SYMBOL_COUNT, Symbol, UnknownSymbol};
 pub use truth::{GroundTruth, LayoutMode, TruthSymbol};

@@ -11,7 +11,8 @@
 //!   child's program.
 //! - [`render`]: a preview PNG with the robot's path, and the true-scale print (PNG, A4 or A3
 //!   pages, PDF), drawn with hpl-print.
-//! - [`outcome`]: what a child's program did, as data, for the feedback in every language.
+//! - [`outcome`]: what a child's program did, as data; `hpl-words` makes the feedback in every
+//!   language from it (no sentence for a child is made here).
 //! - [`run_picture`]: one run for a child and a teacher: path, step numbers, where and why it
 //!   ended, a legend and the energy bar, in the words it is given.
 //! - [`tasks`]: the scaffolded tasks (text, teacher's note, map, start, target, success
@@ -29,7 +30,7 @@ pub mod sim;
 pub mod tasks;
 pub mod world;
 
-pub use map::{Map, MapError, MapSummary, PoseDeg};
+pub use map::{Map, MapError, MapSummary, PoseDeg, StartPose};
 pub use outcome::{Outcome, Unmet};
 pub use planner::{Feedback, Objective, Plan, PlanError, feedback, plan};
 pub use sim::{SimError, SimResult, Simulator, Verdict, simulate};

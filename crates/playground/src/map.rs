@@ -55,12 +55,19 @@
 //! [`crate::world::playground`] gives the Aseba playground. Simulator and playground therefore
 //! read the same pixels.
 //!
+//! # The edge
+//!
+//! The robot is on the map while its whole body ([`hpl_core::Body`], the Thymio II's hull) lies
+//! on the sheet: [`Map::holds_body`]. It is the one rule for "on the map": the simulator checks
+//! it after every tick of a run, the planner after every tick of every move it considers, and
+//! so the task check, which runs both, agrees with them.
+//!
 //! Locations lie on the lattice the motion primitives reach (11 cm steps along the axes, and
 //! quarter arcs ending 11 cm ahead and 11 cm aside), so every shipped map puts them on an 11 cm
 //! grid and draws its roads along the grid lines.
 
-use hpl_core::Pose;
 use hpl_core::energy::ground_reading;
+use hpl_core::{Body, Pose, RobotProfile};
 use image::GrayImage;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -338,6 +345,41 @@ impl From<PoseDeg> for Pose {
     }
 }
 
+/// Where a run starts, as every output states it: the location the robot's centre stands on
+/// (within the simulator's visit radius), if any, and the pose. Serialises to the `start` object
+/// of `hpl sim --json` and `hpl plan --json`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StartPose {
+    /// The location the robot starts on, if any.
+    pub location: Option<String>,
+    /// x, cm.
+    pub x: f64,
+    /// y, cm.
+    pub y: f64,
+    /// Heading, degrees counter-clockwise from +x, in (−180, 180].
+    pub heading_deg: f64,
+}
+
+impl StartPose {
+    /// The pose.
+    pub fn pose(&self) -> Pose {
+        Pose::new_deg(self.x, self.y, self.heading_deg)
+    }
+}
+
+impl std::fmt::Display for StartPose {
+    /// `from geneve facing 0°`, or `from (12.0, 30.5) facing 90°` between places.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let heading = format!("{:.0}", self.heading_deg);
+        // "-0" reads oddly; a heading that rounds to zero is 0°.
+        let heading = if heading == "-0" { "0" } else { &heading };
+        match &self.location {
+            Some(l) => write!(f, "from {l} facing {heading}°"),
+            None => write!(f, "from ({:.1}, {:.1}) facing {heading}°", self.x, self.y),
+        }
+    }
+}
+
 const BUILTIN: [(&str, &str); 3] = [
     ("line", include_str!("../maps/line.toml")),
     ("grid", include_str!("../maps/grid.toml")),
@@ -552,6 +594,27 @@ impl Map {
         (0.0..=self.width()).contains(&x) && (0.0..=self.height()).contains(&y)
     }
 
+    /// Whether the robot's whole body ([`RobotProfile::body`]) lies on the sheet at `pose`: the
+    /// one rule for "on the map" (module notes).
+    pub fn holds_body(&self, pose: &Pose, profile: &RobotProfile) -> bool {
+        let body = &profile.body;
+        self.clear_of_edges(pose.x, pose.y, body.reach_cm()) || self.holds_bounds(pose, body)
+    }
+
+    /// Whether the point (x, y) is at least `reach` from every edge: then a body of that reach
+    /// is on the sheet in any heading. The quick accept of [`Map::holds_body`].
+    #[inline]
+    pub(crate) fn clear_of_edges(&self, x: f64, y: f64, reach: f64) -> bool {
+        x >= reach && y >= reach && x <= self.width() - reach && y <= self.height() - reach
+    }
+
+    /// Whether the body's bounding box at `pose` lies on the sheet (exact for a convex body on
+    /// a rectangular sheet).
+    fn holds_bounds(&self, pose: &Pose, body: &Body) -> bool {
+        let b = body.bounds(pose);
+        b.min_x >= 0.0 && b.min_y >= 0.0 && b.max_x <= self.width() && b.max_y <= self.height()
+    }
+
     /// The location of that name.
     pub fn location(&self, name: &str) -> Option<&Location> {
         self.locations.iter().find(|l| l.name == name)
@@ -568,6 +631,28 @@ impl Map {
                 Pose::new_deg(x, y, *heading_deg)
             }
             Start::Pose { x, y, theta_deg } => Pose::new_deg(*x, *y, *theta_deg),
+        }
+    }
+
+    /// The start pose at `location` (default: the map's start position) facing `heading_deg`
+    /// (default: the map's start heading): the CLI's `--from LOC` and `--heading DEG`.
+    ///
+    /// # Errors
+    /// [`MapError::UnknownLocation`] if there is no such location, [`MapError::NotFinite`] for
+    /// a heading that is not a number.
+    pub fn start_at(
+        &self,
+        location: Option<&str>,
+        heading_deg: Option<f64>,
+    ) -> Result<Pose, MapError> {
+        let at = match location {
+            Some(l) => self.pose_at(l)?,
+            None => self.start_pose(),
+        };
+        match heading_deg {
+            None => Ok(at),
+            Some(h) if h.is_finite() => Ok(Pose::new_deg(at.x, at.y, h)),
+            Some(_) => Err(MapError::NotFinite("the start heading".into())),
         }
     }
 

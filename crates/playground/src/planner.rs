@@ -15,8 +15,10 @@
 //! is the energy rule's raw cost (the sum of [`hpl_core::EnergyRule::tick_cost`]); the energy a
 //! program uses is `floor(raw / cost_per_energy)` (the meter's carry makes that exact), so the
 //! least raw cost is the least energy, and raw costs add up along a path where rounded energies
-//! would not. Moves that take the centre off the sheet are pruned, and so are poses whose energy
-//! reaches the capacity (the robot would stop).
+//! would not. Moves during which part of the robot's body leaves the sheet are pruned (after
+//! any tick: [`Simulator::drive_raw`], the rule the simulator stops a run with), and so are poses
+//! whose energy reaches the capacity (the robot would stop). A start whose body is off the sheet
+//! is refused.
 //!
 //! The objective orders costs as (raw, symbols) for [`Objective::LeastEnergy`] and as
 //! (symbols, raw) for [`Objective::FewestSteps`]. A program reaches the target when it ends
@@ -30,13 +32,17 @@
 //!
 //! # Feedback
 //!
-//! [`Planner::feedback`] runs the child's program, then the planner from the pose after every
-//! symbol. The first symbol after which the cost so far plus the best remaining cost exceeds the
-//! best cost is where the program leaves every least-energy path; the first symbol after which
-//! the best remaining cost no longer fits in the energy left is where the target went out of
-//! reach.
+//! [`Planner::feedback`] runs the child's program and states how it ended as an [`Outcome`]:
+//! the step during which the body left the sheet or the energy ran out (as the simulator
+//! stopped), the place it ended on otherwise, and, on the target, its energy against the least
+//! possible. A program within one unit of energy of the best (the primitives' sub-millimetre
+//! drift) reached the best. Only a program dearer than that gets a `first_costly_step`: the
+//! planner runs again from the pose after every symbol, and the first symbol after which the
+//! cost so far plus the best remaining cost exceeds the best cost (again by more than one unit)
+//! is where the program leaves every least-energy way.
 
-use crate::map::{Map, PoseDeg};
+use crate::map::{Map, PoseDeg, StartPose};
+use crate::outcome::Outcome;
 use crate::sim::{SimError, Simulator, Verdict};
 use hpl_core::motion::Pose;
 use hpl_core::{EnergyRule, Program, RobotProfile, Symbol};
@@ -58,7 +64,7 @@ pub enum Objective {
 }
 
 /// Why no plan could be searched for.
-#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum PlanError {
     /// The profile or rule is invalid, or the target unknown.
     #[error(transparent)]
@@ -84,6 +90,8 @@ pub struct Plan {
     pub objective: Objective,
     /// Where the program ends.
     pub end: PoseDeg,
+    /// Where it starts.
+    pub start: StartPose,
 }
 
 /// Feedback on a child's program (serialisable for the CLI).
@@ -101,12 +109,8 @@ pub struct Feedback {
     pub best_energy: Option<i32>,
     /// `energy − best_energy` when the program reached the target.
     pub difference: Option<i32>,
-    /// The first symbol (1-based) after which no least-energy path goes on.
-    pub off_best_step: Option<usize>,
-    /// The first symbol (1-based) after which the target is out of reach with the energy left.
-    pub out_of_reach_step: Option<usize>,
-    /// A sentence for the child.
-    pub message: String,
+    /// How the run ended, as data: what every sentence of feedback is made from.
+    pub outcome: Outcome,
 }
 
 type Key = (i32, i32, i16);
@@ -209,6 +213,7 @@ impl Planner {
         objective: Objective,
         wanted: &[usize],
     ) -> Result<(Search, Vec<Option<u32>>), PlanError> {
+        self.sim.check_start(&from)?;
         let map = self.sim.map();
         let rule = self.sim.rule();
         let cpe = i64::from(rule.cost_per_energy);
@@ -298,6 +303,7 @@ impl Planner {
             target: to.to_string(),
             objective,
             end: run.pose,
+            start: run.start,
         })
     }
 
@@ -350,17 +356,20 @@ impl Planner {
         Ok(out)
     }
 
-    /// The least raw cost from `from` to `to` (see the module notes), if reachable.
+    /// The least raw cost from `from` to the location `target` (see the module notes), if
+    /// reachable.
     fn best_raw(&self, from: Pose, target: usize) -> Result<Option<i64>, PlanError> {
         let (search, found) = self.search(from, Objective::LeastEnergy, &[target])?;
         Ok(found[0].map(|i| search.nodes[i as usize].raw))
     }
 
-    /// Feedback on `program` from `from` towards `to`: its cost, the best cost, the difference
-    /// and where it went wrong.
+    /// Feedback on `program` from `from` towards `to`: how it ended ([`Outcome`]), its cost,
+    /// the best cost and, when it was dearer, where it left every least-energy way (module
+    /// notes). When the search for the best grows past its bound, a program on the target
+    /// gets [`Outcome::Reached`] and no best.
     ///
     /// # Errors
-    /// As [`Planner::plan`].
+    /// [`PlanError::Sim`] for an unknown location or a start off the sheet.
     pub fn feedback(
         &self,
         program: &[Symbol],
@@ -369,102 +378,50 @@ impl Planner {
     ) -> Result<Feedback, PlanError> {
         let target = self.target_index(to)?;
         let run = self.sim.run(program, from, Some(to))?;
-        let best = self.plan(from, to, Objective::LeastEnergy)?;
-        let rule = self.sim.rule();
-        let cpe = i64::from(rule.cost_per_energy);
-        let capacity = i64::from(rule.capacity);
-        let mut off_best_step = None;
-        let mut out_of_reach_step = None;
-        if let Some(best_raw) = self.best_raw(from, target)? {
-            let mut pose = from;
-            let mut raw = 0i64;
-            for (i, &symbol) in program.iter().enumerate() {
-                let step = i + 1;
-                let Some((p, cost)) = self.sim.drive_raw(pose, symbol) else {
-                    off_best_step.get_or_insert(step);
-                    out_of_reach_step.get_or_insert(step);
-                    break;
-                };
-                pose = p;
-                raw += cost;
-                let rest = if raw / cpe >= capacity {
-                    None
-                } else {
-                    self.best_raw(pose, target)?
-                };
-                match rest {
-                    // One unit of energy of slack absorbs the sub-millimetre drift (module notes).
-                    Some(r) if raw + r <= best_raw + cpe => {}
-                    Some(r) => {
-                        off_best_step.get_or_insert(step);
-                        if (raw + r) / cpe >= capacity {
-                            out_of_reach_step = Some(step);
-                            break;
-                        }
-                    }
-                    None => {
-                        off_best_step.get_or_insert(step);
-                        out_of_reach_step = Some(step);
-                        break;
+        // A search past its bound leaves the run without a best to compare with (`Reached`).
+        let (best, best_raw) = match self.search(from, Objective::LeastEnergy, &[target]) {
+            Ok((search, found)) => match found[0] {
+                None => (None, None),
+                Some(i) => (
+                    Some(self.make_plan(from, search.program(i), to, Objective::LeastEnergy)?),
+                    Some(search.nodes[i as usize].raw),
+                ),
+            },
+            Err(PlanError::SearchLimit(_)) => (None, None),
+            Err(e) => return Err(e),
+        };
+        let best_energy = best.as_ref().map(|b| b.energy);
+        let steps = run.steps.len();
+        let outcome = match run.verdict {
+            Verdict::LeftMap => Outcome::LeftMap { step: steps },
+            Verdict::OutOfEnergy => Outcome::OutOfEnergy { step: steps },
+            Verdict::FinishedElsewhere => Outcome::WrongPlace {
+                stopped_at: run.reached.clone(),
+                target: to.to_string(),
+            },
+            Verdict::ReachedTarget => match (best_energy, best_raw) {
+                (Some(b), Some(best_raw)) if run.energy_used > b + DRIFT_SLACK_ENERGY => {
+                    Outcome::ReachedMore {
+                        energy: run.energy_used,
+                        best: b,
+                        first_costly_step: self
+                            .first_costly_step(program, from, target, best_raw)?,
                     }
                 }
+                (Some(_), Some(_)) => Outcome::ReachedBest {
+                    energy: run.energy_used,
+                },
+                _ => Outcome::Reached {
+                    energy: run.energy_used,
+                },
+            },
+        };
+        let difference = match outcome {
+            Outcome::ReachedBest { .. } | Outcome::ReachedMore { .. } => {
+                best_energy.map(|b| run.energy_used - b)
             }
-        }
-        let best_energy = best.as_ref().map(|b| b.energy);
-        let reached = run.verdict == Verdict::ReachedTarget;
-        let difference = match (reached, best_energy) {
-            (true, Some(b)) => Some(run.energy_used - b),
             _ => None,
         };
-        let step_name = |k: usize| {
-            let s = program[k - 1];
-            format!("step {k} ({})", s.arrow())
-        };
-        let mut message = match run.verdict {
-            Verdict::ReachedTarget => match difference {
-                Some(d) if d <= 0 => format!(
-                    "You reached {to} with {} energy: nobody can do better!",
-                    run.energy_used
-                ),
-                Some(d) => format!(
-                    "You reached {to} with {} energy. The best way uses {}: you are {d} away from the best.",
-                    run.energy_used,
-                    best_energy.unwrap_or(0)
-                ),
-                None => format!("You reached {to} with {} energy.", run.energy_used),
-            },
-            Verdict::OutOfEnergy => format!(
-                "The robot ran out of energy after {} of {} steps.",
-                run.steps.len(),
-                program.len()
-            ),
-            Verdict::LeftMap => format!(
-                "The robot drove off the map at step {} of {}.",
-                run.steps.len(),
-                program.len()
-            ),
-            Verdict::FinishedElsewhere => match &run.reached {
-                Some(other) => format!("The robot stopped at {other}, not at {to}."),
-                None => format!("The robot stopped between places, not at {to}."),
-            },
-        };
-        if best.is_none() {
-            message.push_str(&format!(
-                " No program can reach {to} from here with the energy the robot has."
-            ));
-        } else if let Some(k) = out_of_reach_step
-            && !reached
-        {
-            message.push_str(&format!(
-                " After {}, {to} was out of reach with the energy left.",
-                step_name(k)
-            ));
-        } else if let Some(k) = off_best_step {
-            message.push_str(&format!(
-                " Look at {}: from there on, no cheapest way goes on.",
-                step_name(k)
-            ));
-        }
         Ok(Feedback {
             target: to.to_string(),
             verdict: run.verdict,
@@ -472,12 +429,53 @@ impl Planner {
             best,
             best_energy,
             difference,
-            off_best_step,
-            out_of_reach_step,
-            message,
+            outcome,
         })
     }
+
+    /// The first step after which the cost so far plus the least cost from there on exceeds
+    /// `best_raw` by more than the drift slack, walking `program` from `from` (module notes).
+    fn first_costly_step(
+        &self,
+        program: &[Symbol],
+        from: Pose,
+        target: usize,
+        best_raw: i64,
+    ) -> Result<Option<usize>, PlanError> {
+        let rule = self.sim.rule();
+        let cpe = i64::from(rule.cost_per_energy);
+        let capacity = i64::from(rule.capacity);
+        let slack = cpe * i64::from(DRIFT_SLACK_ENERGY);
+        let mut pose = from;
+        let mut raw = 0i64;
+        for (i, &symbol) in program.iter().enumerate() {
+            // The program reached the target, so every one of its moves stays on the sheet.
+            let Some((p, cost)) = self.sim.drive_raw(pose, symbol) else {
+                return Ok(None);
+            };
+            pose = p;
+            raw += cost;
+            let rest = if raw / cpe >= capacity {
+                None
+            } else {
+                match self.best_raw(pose, target) {
+                    Ok(rest) => rest,
+                    // Past the search's bound no step can be blamed for sure.
+                    Err(PlanError::SearchLimit(_)) => return Ok(None),
+                    Err(e) => return Err(e),
+                }
+            };
+            if rest.is_none_or(|r| raw + r > best_raw + slack) {
+                return Ok(Some(i + 1));
+            }
+        }
+        Ok(None)
+    }
 }
+
+/// Energy within which a program counts as reaching the best: one unit absorbs the
+/// primitives' sub-millimetre drift (module notes).
+pub const DRIFT_SLACK_ENERGY: i32 = 1;
 
 /// The best program on `map` from `from` to the location `to` (see [`Planner::plan`]).
 ///

@@ -17,9 +17,11 @@
 //! result up to rounding of the order of 1e-13 cm). This makes a primitive cost a few
 //! microseconds, which the planner needs.
 //!
-//! The run stops early when the robot's centre leaves the sheet ([`Verdict::LeftMap`]) or when
-//! the meter reaches zero ([`Verdict::OutOfEnergy`]: the robot stops at zero, even on the very
-//! last tick). Otherwise it ends after the last symbol, on a location
+//! The run stops early when part of the robot's body leaves the sheet ([`Verdict::LeftMap`],
+//! checked after every tick with [`Map::holds_body`], the rule the planner prunes its moves with)
+//! or when the meter reaches zero ([`Verdict::OutOfEnergy`]: the robot stops at zero, even on
+//! the very last tick). A run whose start does not hold the body is refused
+//! ([`SimError::StartOffSheet`]). Otherwise it ends after the last symbol, on a location
 //! ([`Verdict::ReachedTarget`]) or not ([`Verdict::FinishedElsewhere`]). The robot is on a
 //! location when its centre is within [`VISIT_RADIUS_CM`] (0.5 cm) of the location's centre at
 //! the end of a symbol.
@@ -28,7 +30,7 @@
 //! physics step (it moves the robot three ticks at a time; the robot here moves every tick), and
 //! collisions.
 
-use crate::map::{GROUND_PX_PER_CM, Ground, Map, PoseDeg};
+use crate::map::{GROUND_PX_PER_CM, Ground, Map, PoseDeg, StartPose};
 use hpl_core::motion::{self, Pose, Segment};
 use hpl_core::{EnergyMeter, EnergyRule, RobotProfile, Symbol};
 use serde::Serialize;
@@ -49,7 +51,7 @@ pub const VISIT_RADIUS_CM: f64 = 0.5;
 pub const TRACE_EVERY_TICKS: u32 = 3;
 
 /// Why a simulation could not run.
-#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SimError {
     /// The robot profile is out of range.
     #[error("invalid robot profile: {0}")]
@@ -57,6 +59,22 @@ pub enum SimError {
     /// The energy rule is out of range.
     #[error("invalid energy rule: {0}")]
     Rule(String),
+    /// Part of the robot's body is off the sheet at the start.
+    #[error(
+        "the robot does not fit on map `{map}` at its start: at x {x:.1} cm, y {y:.1} cm, facing \
+         {heading_deg:.0}°, part of its body is off the sheet; start farther from the edge or \
+         facing another way"
+    )]
+    StartOffSheet {
+        /// The map.
+        map: String,
+        /// x of the start, cm.
+        x: f64,
+        /// y of the start, cm.
+        y: f64,
+        /// Heading of the start, degrees.
+        heading_deg: f64,
+    },
     /// The target is not a location of the map.
     #[error("map `{map}` has no location `{name}`")]
     UnknownLocation {
@@ -75,7 +93,7 @@ pub enum Verdict {
     ReachedTarget,
     /// The energy ran out before the program's end (the robot stopped).
     OutOfEnergy,
-    /// The robot's centre left the sheet (the run stopped there).
+    /// Part of the robot's body left the sheet (the run stopped there).
     LeftMap,
     /// The program ran to its end, but not on the target.
     FinishedElsewhere,
@@ -144,6 +162,8 @@ pub struct SimResult {
     pub ticks: u32,
     /// Per symbol, as far as the run went.
     pub steps: Vec<StepRecord>,
+    /// Where the run started.
+    pub start: StartPose,
     /// Poses every [`TRACE_EVERY_TICKS`] ticks and at the end of every symbol, starting with
     /// the start pose (tick 0).
     #[serde(skip)]
@@ -247,6 +267,8 @@ pub struct Simulator {
     rule: EnergyRule,
     primitives: Vec<Primitive>,
     visit_radius_cm: f64,
+    /// The body's reach ([`hpl_core::Body::reach_cm`]), for the quick accept of every tick.
+    reach_cm: f64,
 }
 
 impl Simulator {
@@ -285,6 +307,7 @@ impl Simulator {
             rule: rule.clone(),
             primitives,
             visit_radius_cm: VISIT_RADIUS_CM,
+            reach_cm: profile.body.reach_cm(),
         })
     }
 
@@ -331,6 +354,47 @@ impl Simulator {
             .map(|l| l.name.as_str())
     }
 
+    /// Whether the robot's whole body is on the sheet at `pose` ([`Map::holds_body`]).
+    pub fn holds_body(&self, pose: &Pose) -> bool {
+        self.map.holds_body(pose, &self.profile)
+    }
+
+    /// Where a run from `start` starts, as outputs state it.
+    pub fn start_of(&self, start: &Pose) -> StartPose {
+        StartPose {
+            location: self.location_at(start).map(str::to_string),
+            x: start.x,
+            y: start.y,
+            heading_deg: start.theta_deg(),
+        }
+    }
+
+    /// Refuses a start whose body is off the sheet.
+    ///
+    /// # Errors
+    /// [`SimError::StartOffSheet`].
+    pub fn check_start(&self, start: &Pose) -> Result<(), SimError> {
+        if self.holds_body(start) {
+            Ok(())
+        } else {
+            Err(SimError::StartOffSheet {
+                map: self.map.name.clone(),
+                x: start.x,
+                y: start.y,
+                heading_deg: start.theta_deg(),
+            })
+        }
+    }
+
+    /// Whether the body is on the sheet after tick `t` of a primitive driven in `frame`: the
+    /// same answer as [`Simulator::holds_body`] of `frame.pose(t.after)`, with the pose's
+    /// heading worked out only when the centre is near an edge.
+    #[inline]
+    fn holds_after(&self, frame: &Frame, t: &Tick) -> bool {
+        let (x, y) = frame.point((t.after.x, t.after.y));
+        self.map.clear_of_edges(x, y, self.reach_cm) || self.holds_body(&frame.pose(t.after))
+    }
+
     /// What the two ground sensors read at tick `t` of a primitive driven in `frame`.
     fn readings(&self, frame: &Frame, t: &Tick) -> [i16; 2] {
         t.sensors.map(|sensor| {
@@ -339,19 +403,19 @@ impl Simulator {
         })
     }
 
-    /// One symbol from `start`, for the planner: the end pose and the energy rule's raw cost
-    /// (the sum of [`EnergyRule::tick_cost`], before division by `cost_per_energy`), or `None`
-    /// when the centre leaves the sheet.
-    pub(crate) fn drive_raw(&self, start: Pose, symbol: Symbol) -> Option<(Pose, i64)> {
+    /// One symbol from `start`, as the planner moves: the end pose and the energy rule's raw
+    /// cost (the sum of [`EnergyRule::tick_cost`], before division by `cost_per_energy`), or
+    /// `None` when the body leaves the sheet during the move, after any of its ticks (the
+    /// tick at which [`Simulator::run`] stops with [`Verdict::LeftMap`]). The energy capacity
+    /// is not applied here.
+    pub fn drive_raw(&self, start: Pose, symbol: Symbol) -> Option<(Pose, i64)> {
         let prim = &self.primitives[symbol.index()];
         let frame = Frame::new(start);
         let (l, r) = (prim.segment.left, prim.segment.right);
         let mut raw = 0i64;
-        let (w, h) = (self.map.width(), self.map.height());
         for t in &prim.ticks {
             raw += i64::from(self.rule.tick_cost(l, r, self.readings(&frame, t)));
-            let (x, y) = frame.point((t.after.x, t.after.y));
-            if !(0.0..=w).contains(&x) || !(0.0..=h).contains(&y) {
+            if !self.holds_after(&frame, t) {
                 return None;
             }
         }
@@ -363,7 +427,8 @@ impl Simulator {
     /// it; without one, on any location.
     ///
     /// # Errors
-    /// [`SimError::UnknownLocation`] when the target is not on the map.
+    /// [`SimError::UnknownLocation`] when the target is not on the map,
+    /// [`SimError::StartOffSheet`] when the body is off the sheet at the start.
     pub fn run(
         &self,
         program: &[Symbol],
@@ -378,6 +443,7 @@ impl Simulator {
                 name: t.to_string(),
             });
         }
+        self.check_start(&start)?;
         let mut meter = EnergyMeter::new(self.rule.clone());
         let mut pose = start;
         let mut tick = 0u32;
@@ -411,7 +477,7 @@ impl Simulator {
                         energy_left: meter.energy(),
                     });
                 }
-                if !self.map.contains(pose.x, pose.y) {
+                if !self.holds_after(&frame, t) {
                     stopped = Some(Verdict::LeftMap);
                     break;
                 }
@@ -464,6 +530,7 @@ impl Simulator {
             target: target.map(str::to_string),
             ticks: tick,
             steps,
+            start: self.start_of(&start),
             trajectory,
         })
     }
@@ -473,7 +540,7 @@ impl Simulator {
 /// Builds a [`Simulator`] each call; keep one to run many programs.
 ///
 /// # Errors
-/// As [`Simulator::new`].
+/// As [`Simulator::new`] and [`Simulator::run`].
 pub fn simulate(
     map: &Map,
     program: &[Symbol],

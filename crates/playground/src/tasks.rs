@@ -8,13 +8,18 @@
 //! A success rule is a conjunction: the program must reach the target (it ends within the
 //! simulator's visit radius of it, energy left) and satisfy every optional clause given
 //! (`must_use`, `max_steps`, `budget`, `best_within_percent`). The check runs the program in the
-//! simulator and asks the planner for the least energy from the same start, so a child is told
-//! "you are 300 away from the best" even when the task only asks to arrive.
+//! simulator and asks the planner for the least energy from the same start, with the same rule
+//! for the map's edge ([`crate::map::Map::holds_body`]); it gives the run's [`Outcome`], the
+//! clauses not met ([`Unmet`]) and whether the task asks about energy at all, so that the words
+//! for a child who was only asked to arrive do not talk about the best way.
+//!
+//! Every task carries the teacher's answer key (`answer`), a program that passes it.
 
-use hpl_core::{EnergyRule, Pose, RobotProfile, Symbol};
+use hpl_core::{EnergyRule, Pose, Program, RobotProfile, Symbol};
 use serde::{Deserialize, Serialize};
 
-use crate::map::{Map, MapError};
+use crate::map::{Map, MapError, StartPose};
+use crate::outcome::{Outcome, Unmet};
 use crate::planner::{PlanError, Planner};
 use crate::sim::Verdict;
 
@@ -66,6 +71,8 @@ pub struct Task {
     pub text: String,
     /// The teacher's note.
     pub teacher: String,
+    /// The teacher's answer key: a program that passes, as text (`"forward_left up"`).
+    pub answer: String,
 }
 
 #[derive(Deserialize)]
@@ -116,6 +123,9 @@ pub enum TaskError {
 pub fn all() -> Result<Vec<Task>, TaskError> {
     let file: TaskFile =
         toml::from_str(TASKS_TOML).map_err(|e| TaskError::Invalid(e.to_string()))?;
+    for t in &file.tasks {
+        t.answer_program()?;
+    }
     Ok(file.tasks)
 }
 
@@ -154,10 +164,16 @@ pub struct TaskCheck {
     pub best_energy: Option<i32>,
     /// Number of symbols.
     pub steps: usize,
-    /// What is missing, one sentence each (empty when passed).
-    pub reasons: Vec<String>,
-    /// Feedback for the child.
-    pub message: String,
+    /// How the run ended.
+    pub outcome: Outcome,
+    /// The clauses of the success rule the program does not meet (besides reaching the
+    /// target, which `outcome` says).
+    pub unmet: Vec<Unmet>,
+    /// Whether the task asks about energy (a `budget` or `best_within_percent`): only then is
+    /// the child told how far the program is from the best.
+    pub about_energy: bool,
+    /// Where the run started (the task's start).
+    pub start: StartPose,
 }
 
 impl Task {
@@ -170,6 +186,20 @@ impl Task {
             id: self.id.clone(),
             source,
         })
+    }
+
+    /// The answer key as a program.
+    ///
+    /// # Errors
+    /// [`TaskError::Invalid`] when it does not parse (the tests make sure it does).
+    pub fn answer_program(&self) -> Result<Program, TaskError> {
+        Program::parse(&self.answer)
+            .map_err(|e| TaskError::Invalid(format!("task `{}`: answer: {e}", self.id)))
+    }
+
+    /// Whether the task asks about energy: a budget or a share above the best.
+    pub fn about_energy(&self) -> bool {
+        self.budget.is_some() || self.best_within_percent.is_some()
     }
 
     /// The start pose on its map.
@@ -232,58 +262,53 @@ impl Task {
                 id: self.id.clone(),
                 source,
             })?;
-        let mut reasons = Vec::new();
-        if feedback.verdict != Verdict::ReachedTarget {
-            reasons.push(match feedback.verdict {
-                Verdict::OutOfEnergy => "the robot ran out of energy".to_string(),
-                Verdict::LeftMap => "the robot left the map".to_string(),
-                _ => format!("the robot did not end on {}", self.to),
-            });
-        }
+        let energy = feedback.energy;
+        let mut unmet = Vec::new();
         if !self.must_use.is_empty() && !program.iter().any(|s| self.must_use.contains(s)) {
-            let names: Vec<&str> = self.must_use.iter().map(|s| s.id()).collect();
-            reasons.push(format!("the program must use {}", names.join(" or ")));
+            unmet.push(Unmet::MustUse {
+                symbols: self.must_use.clone(),
+            });
         }
         if let Some(n) = self.max_steps
             && program.len() > n
         {
-            reasons.push(format!(
-                "the program has {} arrows; at most {n} are allowed",
-                program.len()
-            ));
+            unmet.push(Unmet::TooManyArrows {
+                used: program.len(),
+                allowed: n,
+            });
         }
         if let Some(b) = self.budget
-            && feedback.energy > b
+            && energy > b
         {
-            reasons.push(format!(
-                "it used {} energy; the budget is {b}",
-                feedback.energy
-            ));
+            unmet.push(Unmet::OverBudget { energy, budget: b });
         }
-        if let (Some(p), Some(best)) = (self.best_within_percent, feedback.best_energy) {
+        let reached = feedback.verdict == Verdict::ReachedTarget;
+        if let (Some(p), Some(best), true) =
+            (self.best_within_percent, feedback.best_energy, reached)
+        {
             let allowed = f64::from(best) * (1.0 + p / 100.0);
-            if f64::from(feedback.energy) > allowed {
-                reasons.push(format!(
-                    "it used {} energy; the best way uses {best}, and at most {} % more is allowed",
-                    feedback.energy, p
-                ));
+            if f64::from(energy) > allowed {
+                unmet.push(Unmet::FarFromBest {
+                    energy,
+                    best,
+                    percent: p,
+                });
             }
         }
-        let passed = reasons.is_empty();
-        let message = if passed {
-            format!("Well done! {}", feedback.message)
-        } else {
-            format!("Not yet: {}. {}", reasons.join("; "), feedback.message)
-        };
+        let outcome = feedback.outcome;
+        let passed = reached && unmet.is_empty();
+        let about_energy = self.about_energy();
         Ok(TaskCheck {
             task: self.id.clone(),
             passed,
             verdict: feedback.verdict,
-            energy_used: feedback.energy,
+            energy_used: energy,
             best_energy: feedback.best_energy,
             steps: program.len(),
-            reasons,
-            message,
+            outcome,
+            unmet,
+            about_energy,
+            start: planner.simulator().start_of(&start),
         })
     }
 }

@@ -1,12 +1,13 @@
 //! Integration tests of hpl-playground: energy against hand computation, the planner against
-//! brute force, rendering scale, the world files, map validation and the shipped maps.
+//! brute force, the map's edge (one rule for simulator and planner), feedback as outcomes,
+//! rendering scale, the world files, map validation and the shipped maps.
 
 use hpl_core::motion::{self, Pose, Segment};
 use hpl_core::{EnergyRule, Program, RobotProfile, Symbol};
 use hpl_playground::map::{Ground, MapError};
-use hpl_playground::planner::{Objective, Planner};
-use hpl_playground::sim::{SENSOR_AHEAD_CM, SENSOR_SIDE_CM, Simulator, Verdict};
-use hpl_playground::{Map, render, world};
+use hpl_playground::planner::{Objective, PlanError, Planner};
+use hpl_playground::sim::{SENSOR_AHEAD_CM, SENSOR_SIDE_CM, SimError, Simulator, Verdict};
+use hpl_playground::{Map, Outcome, StartPose, render, world};
 
 fn defaults() -> (RobotProfile, EnergyRule) {
     (RobotProfile::default(), EnergyRule::default())
@@ -126,10 +127,13 @@ fn the_robot_stops_when_the_energy_runs_out_or_it_leaves_the_map() {
         &rule,
     )
     .unwrap();
-    // Diagonal steps of 7.78 cm down from y = 16.5: the fourth symbol crosses y = 0.
+    // Diagonal steps of 7.78 cm down from y = 16.5, facing −45°: the body's lowest point (the
+    // right shoulder, 8.0 cm below the centre in that heading) crosses y = 0 during the third
+    // symbol, while the centre is still about 8 cm above the edge.
     assert_eq!(res.verdict, Verdict::LeftMap);
-    assert_eq!(res.steps.len(), 4);
-    assert!(res.pose.y < 0.0 && res.pose.y > -0.1, "{:?}", res.pose);
+    assert_eq!(res.steps.len(), 3);
+    assert!(!res.steps[2].completed);
+    assert!(res.pose.y > 7.9 && res.pose.y < 7.997, "{:?}", res.pose);
 }
 
 #[test]
@@ -325,20 +329,26 @@ fn feedback_says_how_far_from_the_best_and_where() {
         .unwrap();
     assert_eq!(f.verdict, Verdict::ReachedTarget);
     assert_eq!(f.difference, Some(0));
-    assert_eq!(f.off_best_step, None);
-    assert!(f.message.contains("nobody can do better"), "{}", f.message);
+    assert_eq!(
+        f.outcome,
+        Outcome::ReachedBest {
+            energy: best.energy
+        }
+    );
     // Straight up the west road to bern, then the grey short cut east: dearer, and wrong from
     // the first symbol (turning north).
     let detour = program("rotate_left rotate_left up up rotate_right rotate_right up up up");
     let f = planner.feedback(&detour, start, "luzern").unwrap();
     assert_eq!(f.verdict, Verdict::ReachedTarget, "{f:?}");
     let d = f.difference.unwrap();
-    assert!(d > 0, "{f:?}");
-    assert_eq!(f.off_best_step, Some(1), "{f:?}");
-    assert!(
-        f.message.contains(&format!("{d} away from the best")),
-        "{}",
-        f.message
+    assert!(d > 1, "{f:?}");
+    assert_eq!(
+        f.outcome,
+        Outcome::ReachedMore {
+            energy: f.energy,
+            best: best.energy,
+            first_costly_step: Some(1)
+        }
     );
     // A program that stops short.
     let f = planner
@@ -346,14 +356,214 @@ fn feedback_says_how_far_from_the_best_and_where() {
         .unwrap();
     assert_eq!(f.verdict, Verdict::FinishedElsewhere);
     assert_eq!(f.difference, None);
-    assert_eq!(f.off_best_step, None);
-    // One that drives off the map.
+    assert_eq!(
+        f.outcome,
+        Outcome::WrongPlace {
+            stopped_at: None,
+            target: "luzern".into()
+        }
+    );
+    // One that drives off the map: blamed on the step during which the body left.
     let f = planner
         .feedback(&program("rotate_right up up"), start, "luzern")
         .unwrap();
     assert_eq!(f.verdict, Verdict::LeftMap);
-    assert_eq!(f.out_of_reach_step, Some(3));
-    assert!(f.message.contains("off the map"), "{}", f.message);
+    assert_eq!(f.outcome, Outcome::LeftMap { step: 2 });
+}
+
+/// A small fixed-seed generator (splitmix64), so the sweeps below are the same on every run.
+struct Rng(u64);
+
+impl Rng {
+    fn next(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+
+    fn below(&mut self, n: usize) -> usize {
+        (self.next() % n as u64) as usize
+    }
+
+    fn unit(&mut self) -> f64 {
+        (self.next() >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+/// A random start that holds the body: a location in a heading of 45° steps, or anywhere on
+/// the sheet in any heading.
+fn random_start(rng: &mut Rng, sim: &Simulator) -> Pose {
+    let map = sim.map();
+    loop {
+        let pose = if rng.below(2) == 0 {
+            let l = &map.locations[rng.below(map.locations.len())];
+            Pose::new_deg(l.x, l.y, 45.0 * rng.below(8) as f64)
+        } else {
+            Pose::new_deg(
+                rng.unit() * map.width(),
+                rng.unit() * map.height(),
+                rng.unit() * 360.0 - 180.0,
+            )
+        };
+        if sim.holds_body(&pose) {
+            return pose;
+        }
+    }
+}
+
+#[test]
+fn the_simulator_leaves_the_map_exactly_where_the_planner_prunes() {
+    let (profile, rule) = defaults();
+    let mut rng = Rng(24);
+    for name in Map::builtin_names() {
+        let map = Map::builtin(name).unwrap();
+        let sim = Simulator::new(&map, &profile, &rule).unwrap();
+        let mut left = 0;
+        for _ in 0..400 {
+            let start = random_start(&mut rng, &sim);
+            let len = 1 + rng.below(10);
+            let p: Vec<Symbol> = (0..len).map(|_| Symbol::ALL[rng.below(6)]).collect();
+            let res = sim.run(&p, start, None).unwrap();
+            // The planner's moves, one after another, from the same start.
+            let mut pose = start;
+            let mut pruned = None;
+            for (i, &s) in p.iter().enumerate() {
+                match sim.drive_raw(pose, s) {
+                    Some((next, _)) => pose = next,
+                    None => {
+                        pruned = Some(i + 1);
+                        break;
+                    }
+                }
+            }
+            let k = res.steps.len();
+            match res.verdict {
+                Verdict::LeftMap => {
+                    assert_eq!(pruned, Some(k), "{name}: {start:?} {p:?}");
+                    left += 1;
+                }
+                // The energy ran out first: the planner may prune that step, never an earlier.
+                Verdict::OutOfEnergy => {
+                    assert!(pruned.is_none_or(|j| j >= k), "{name}: {start:?} {p:?}")
+                }
+                _ => {
+                    assert_eq!(pruned, None, "{name}: {start:?} {p:?}");
+                    assert!(pose.distance(&res.pose.into()) < 1e-9);
+                    for t in &res.trajectory {
+                        assert!(map.holds_body(&t.pose, &profile), "{name}: {p:?} {t:?}");
+                    }
+                }
+            }
+        }
+        // The sweep drives off the sheet often enough to test the rule.
+        assert!(left >= 40, "{name}: only {left} runs left the map");
+    }
+}
+
+#[test]
+fn every_plan_keeps_the_body_on_the_sheet() {
+    let (profile, rule) = defaults();
+    for name in Map::builtin_names() {
+        let map = Map::builtin(name).unwrap();
+        let planner = Planner::from_map(&map, &profile, &rule).unwrap();
+        let sim = planner.simulator();
+        let mut starts = vec![map.start_pose()];
+        starts.extend(map.locations.iter().map(|l| Pose::new_deg(l.x, l.y, 0.0)));
+        for start in starts {
+            for (loc, plan) in planner.plan_all(start, Objective::LeastEnergy).unwrap() {
+                let plan = plan.unwrap_or_else(|| panic!("{name}: {loc} unreachable"));
+                let res = sim.run(&plan.program.symbols, start, Some(&loc)).unwrap();
+                assert_eq!(res.verdict, Verdict::ReachedTarget, "{name}/{loc}");
+                for t in &res.trajectory {
+                    assert!(map.holds_body(&t.pose, &profile), "{name}/{loc}: {t:?}");
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn on_the_grid_nothing_drives_along_the_edge() {
+    let (profile, rule) = defaults();
+    let map = Map::builtin("grid").unwrap();
+    let planner = Planner::from_map(&map, &profile, &rule).unwrap();
+    let sim = planner.simulator();
+    let a1 = Pose::new_deg(11.0, 11.0, 0.0);
+    // b1, c1, then an arc right that would end at y = 0: the body leaves the sheet during it.
+    let res = sim.run(&program("up up forward_right"), a1, None).unwrap();
+    assert_eq!(res.verdict, Verdict::LeftMap);
+    assert_eq!(res.steps.len(), 3);
+    assert!(res.steps[..2].iter().all(|s| s.completed));
+    assert!(
+        sim.drive_raw(res.steps[1].pose.into(), Symbol::ForwardRight)
+            .is_none()
+    );
+    // No plan to e1, from a1 in any heading and by either objective, comes nearer the bottom
+    // edge than the body's half width.
+    let half = profile.body.half_width_cm;
+    for heading in [0.0, 90.0, 180.0, -90.0] {
+        let start = Pose::new_deg(11.0, 11.0, heading);
+        for objective in [Objective::LeastEnergy, Objective::FewestSteps] {
+            let plan = planner.plan(start, "e1", objective).unwrap().unwrap();
+            let res = sim.run(&plan.program.symbols, start, Some("e1")).unwrap();
+            assert_eq!(res.verdict, Verdict::ReachedTarget);
+            let lowest = res
+                .trajectory
+                .iter()
+                .map(|t| t.pose.y)
+                .fold(f64::INFINITY, f64::min);
+            assert!(
+                lowest >= half,
+                "{heading}° {objective:?}: {} {lowest}",
+                plan.program
+            );
+        }
+    }
+}
+
+#[test]
+fn a_start_off_the_sheet_is_refused() {
+    let (profile, rule) = defaults();
+    let map = Map::builtin("line").unwrap();
+    let planner = Planner::from_map(&map, &profile, &rule).unwrap();
+    let sim = planner.simulator();
+    // 3 cm from the left edge: the back (3 cm) fits facing +x, the front arc (8 cm) does not
+    // facing −x.
+    let east = Pose::new_deg(3.0, 16.5, 0.0);
+    assert!(sim.run(&program("up"), east, None).is_ok());
+    let west = Pose::new_deg(3.0, 16.5, 180.0);
+    let e = sim.run(&program("up"), west, None).unwrap_err();
+    assert!(matches!(e, SimError::StartOffSheet { .. }), "{e:?}");
+    let text = e.to_string();
+    assert!(
+        text.contains("does not fit") && text.contains("x 3.0 cm"),
+        "{text}"
+    );
+    assert!(matches!(
+        planner.plan(west, "tree", Objective::LeastEnergy),
+        Err(PlanError::Sim(SimError::StartOffSheet { .. }))
+    ));
+    assert!(planner.feedback(&program("up"), west, "tree").is_err());
+}
+
+#[test]
+fn a_search_past_its_bound_leaves_a_reached_run_without_a_best() {
+    let (profile, rule) = defaults();
+    let map = Map::builtin("justhink").unwrap();
+    let planner = Planner::from_map(&map, &profile, &rule)
+        .unwrap()
+        .with_max_states(50);
+    let start = geneve_east(&map);
+    let p = program("up up forward_left up");
+    assert!(matches!(
+        planner.plan(start, "luzern", Objective::LeastEnergy),
+        Err(PlanError::SearchLimit(50))
+    ));
+    let f = planner.feedback(&p, start, "luzern").unwrap();
+    assert_eq!(f.outcome, Outcome::Reached { energy: f.energy });
+    assert_eq!((f.best_energy, f.difference), (None, None));
 }
 
 #[test]
@@ -498,6 +708,46 @@ fn map_validation_names_the_problem() {
         Err(MapError::UnknownBuiltin { .. })
     ));
     assert_eq!(Map::resolve("grid").unwrap().name, "grid");
+}
+
+#[test]
+fn a_start_names_its_place_and_heading() {
+    let (profile, rule) = defaults();
+    let map = Map::builtin("justhink").unwrap();
+    let east = map.start_at(Some("geneve"), Some(0.0)).unwrap();
+    assert_eq!((east.x, east.y, east.theta), (11.0, 11.0, 0.0));
+    // A heading alone turns the robot at the map's start location.
+    let at = map.start_at(None, Some(-90.0)).unwrap();
+    assert_eq!((at.x, at.y), (44.0, 33.0));
+    assert_eq!(at.theta_deg(), -90.0);
+    assert_eq!(map.start_at(None, None).unwrap(), map.start_pose());
+    assert!(map.start_at(None, Some(f64::NAN)).is_err());
+    assert!(map.start_at(Some("paris"), Some(0.0)).is_err());
+    let sim = Simulator::new(&map, &profile, &rule).unwrap();
+    let res = sim.run(&program("up"), east, None).unwrap();
+    assert_eq!(
+        res.start,
+        StartPose {
+            location: Some("geneve".into()),
+            x: 11.0,
+            y: 11.0,
+            heading_deg: 0.0
+        }
+    );
+    assert_eq!(res.start.to_string(), "from geneve facing 0°");
+    let between = sim.start_of(&Pose::new_deg(16.5, 11.0, 90.0));
+    assert_eq!(between.location, None);
+    assert_eq!(between.to_string(), "from (16.5, 11.0) facing 90°");
+    let json = serde_json::to_value(&res).unwrap();
+    assert_eq!(
+        json["start"],
+        serde_json::json!({"location": "geneve", "x": 11.0, "y": 11.0, "heading_deg": 0.0})
+    );
+    let plan = Planner::new(sim)
+        .plan(east, "interlaken", Objective::LeastEnergy)
+        .unwrap()
+        .unwrap();
+    assert_eq!(plan.start, res.start);
 }
 
 #[test]

@@ -4,6 +4,7 @@
 use hpl_core::{EnergyRule, Program, RobotProfile};
 use hpl_playground::planner::{Objective, Planner};
 use hpl_playground::tasks;
+use hpl_playground::{Outcome, Unmet};
 
 fn program(text: &str) -> Program {
     text.parse().unwrap()
@@ -49,8 +50,17 @@ fn every_task_is_solvable_and_wrong_programs_fail() {
                 task.id,
                 wrong.to_arrows()
             );
-            assert!(!check.reasons.is_empty());
-            assert!(check.message.starts_with("Not yet"), "{}", check.message);
+            // It did not reach the target, or it broke a clause: the check says which.
+            assert!(
+                !matches!(
+                    check.outcome,
+                    Outcome::ReachedBest { .. }
+                        | Outcome::ReachedMore { .. }
+                        | Outcome::Reached { .. }
+                ) || !check.unmet.is_empty(),
+                "task {}: {check:?}",
+                task.id
+            );
         }
     }
 }
@@ -71,7 +81,10 @@ fn budgets_and_optimality_rules_bite() {
     let check = task.check(&short.program.symbols, &profile, &rule).unwrap();
     assert_eq!(check.verdict, hpl_playground::Verdict::ReachedTarget);
     assert!(!check.passed, "{check:?}");
-    assert!(check.reasons[0].contains("budget"), "{:?}", check.reasons);
+    assert!(
+        matches!(check.unmet[..], [Unmet::OverBudget { budget: 12500, .. }]),
+        "{check:?}"
+    );
 
     // Reaching Chur the expensive way fails "within 3 % of the best".
     let task = tasks::find("chur-best").unwrap();
@@ -82,9 +95,12 @@ fn budgets_and_optimality_rules_bite() {
     let check = task.check(&short.program.symbols, &profile, &rule).unwrap();
     assert!(!check.passed);
     assert!(
-        check.message.contains("away from the best"),
-        "{}",
-        check.message
+        matches!(check.unmet[..], [Unmet::FarFromBest { percent, .. }] if percent == 3.0),
+        "{check:?}"
+    );
+    assert!(
+        matches!(check.outcome, Outcome::ReachedMore { .. }),
+        "{check:?}"
     );
 
     // Too many arrows for the zigzag; no turn for "turn on the spot".
@@ -97,7 +113,10 @@ fn budgets_and_optimality_rules_bite() {
         )
         .unwrap();
     assert!(
-        check.reasons.iter().any(|r| r.contains("at most 3")),
+        check.unmet.contains(&Unmet::TooManyArrows {
+            used: 4,
+            allowed: 3
+        }),
         "{check:?}"
     );
     let task = tasks::find("turn-on-the-spot").unwrap();
@@ -110,7 +129,97 @@ fn budgets_and_optimality_rules_bite() {
         .unwrap();
     assert!(!check.passed);
     assert!(
-        check.reasons.iter().any(|r| r.contains("must use")),
+        check
+            .unmet
+            .iter()
+            .any(|u| matches!(u, Unmet::MustUse { .. })),
         "{check:?}"
     );
+}
+
+/// The least energy of any program of at most `max_len` symbols from `start` that ends on
+/// `target`, found by trying every one (depth first, a prefix's moves driven once): the
+/// reference the planner is held to. Moves the simulator would stop on (the body off the sheet,
+/// the energy spent) end a branch, as they end a run.
+fn least_energy_by_trying_all(
+    sim: &hpl_playground::Simulator,
+    start: hpl_core::Pose,
+    target: &str,
+    max_len: usize,
+) -> Option<i32> {
+    let cpe = i64::from(sim.rule().cost_per_energy);
+    let capacity = i64::from(sim.rule().capacity);
+    let mut best: Option<i64> = None;
+    let mut stack = vec![(start, 0i64, 0usize)];
+    while let Some((pose, raw, len)) = stack.pop() {
+        if len > 0 && sim.location_at(&pose) == Some(target) {
+            best = Some(best.map_or(raw, |b| b.min(raw)));
+        }
+        if len == max_len {
+            continue;
+        }
+        for symbol in hpl_core::Symbol::ALL {
+            if let Some((next, cost)) = sim.drive_raw(pose, symbol)
+                && (raw + cost) / cpe < capacity
+            {
+                stack.push((next, raw + cost, len + 1));
+            }
+        }
+    }
+    best.map(|raw| i32::try_from(raw / cpe).unwrap())
+}
+
+#[test]
+fn every_plan_and_answer_key_passes_and_nothing_shorter_is_cheaper() {
+    let profile = RobotProfile::default();
+    let rule = EnergyRule::default();
+    for task in tasks::all().unwrap() {
+        let map = task.load_map().unwrap();
+        let start = task.start(&map).unwrap();
+        let planner = Planner::from_map(&map, &profile, &rule).unwrap();
+        let plan = planner
+            .plan(start, &task.to, Objective::LeastEnergy)
+            .unwrap()
+            .unwrap_or_else(|| panic!("task {}: no plan", task.id));
+        let check = task.check(&plan.program.symbols, &profile, &rule).unwrap();
+        // The planned program reaches the target from the task's start and is the best.
+        assert_eq!(
+            check.verdict,
+            hpl_playground::Verdict::ReachedTarget,
+            "task {}: {}",
+            task.id,
+            plan.program
+        );
+        assert_eq!(check.best_energy, Some(plan.energy), "task {}", task.id);
+        // Tasks that limit the arrows may rule out the least-energy program; every other
+        // clause it meets.
+        if task.max_steps.is_none_or(|n| plan.program.len() <= n) && task.must_use.is_empty() {
+            assert!(check.passed, "task {}: {} {check:?}", task.id, plan.program);
+        }
+        // The teacher's answer key passes.
+        let answer = task.answer_program().unwrap();
+        let check = task.check(&answer.symbols, &profile, &rule).unwrap();
+        assert!(
+            check.passed,
+            "task {}: answer {} {check:?}",
+            task.id, answer
+        );
+        // No program of up to five symbols is cheaper than the plan (beyond the drift slack).
+        let sim = planner.simulator();
+        if let Some(e) = least_energy_by_trying_all(sim, start, &task.to, 5) {
+            assert!(
+                e + hpl_playground::planner::DRIFT_SLACK_ENERGY >= plan.energy,
+                "task {}: a program of ≤ 5 symbols uses {e}, the plan {}",
+                task.id,
+                plan.energy
+            );
+        }
+        println!(
+            "{:<18} best {} ({}), answer {}",
+            task.id,
+            plan.program.to_arrows(),
+            plan.energy,
+            answer.to_arrows()
+        );
+    }
 }

@@ -11,8 +11,8 @@
 use std::fmt;
 
 use hpl_core::Symbol;
-use hpl_playground::PoseDeg;
 use hpl_playground::outcome::{Outcome, Unmet};
+use hpl_playground::{PoseDeg, StartPose};
 use serde::Serialize;
 
 use crate::Language;
@@ -191,6 +191,9 @@ pub struct ChildFeedback {
     pub passed: bool,
     /// "Well done!" or "Not yet".
     pub headline: String,
+    /// What is missing, one sentence each (empty when passed): why the run did not reach the
+    /// target, then each clause of the task not met.
+    pub reasons: Vec<String>,
     /// The sentences, in order.
     pub sentences: Vec<String>,
     /// The energy against the best way's, when the child is told about it.
@@ -288,6 +291,34 @@ pub fn task_feedback_for_teacher(
         Some(passed),
         context,
         &mut Vec::new(),
+    )
+}
+
+/// Where a run started, for the teacher: "Start: Geneva, heading 0°." The place is named when
+/// the start is on one; otherwise its coordinates stand in.
+pub fn start_for_teacher(language: Language, map: &str, start: &StartPose) -> String {
+    let mut errors = Vec::new();
+    let place = match &start.location {
+        Some(location) => crate::places::place(language, map, location, None, &mut errors),
+        None => format!(
+            "x {} cm, y {} cm",
+            format_decimal(language, start.x, 1),
+            format_decimal(language, start.y, 1)
+        ),
+    };
+    let heading = format_decimal(language, start.heading_deg, 0);
+    // "-0" reads oddly; a heading that rounds to zero is 0°.
+    let heading = if heading == "-0" {
+        "0".to_string()
+    } else {
+        heading
+    };
+    words(
+        language,
+        "teacher-start",
+        None,
+        &[("place", Arg::Text(place)), ("heading", Arg::Text(heading))],
+        &mut errors,
     )
 }
 
@@ -433,9 +464,21 @@ pub(crate) fn child(
     } else {
         "headline-not-yet"
     };
+    let reasons = if passed {
+        Vec::new()
+    } else {
+        // One sentence per clause, after the run's: the run's go too when it did not arrive.
+        let run_said = if reached(outcome) {
+            sentences.len() - unmet.len()
+        } else {
+            0
+        };
+        sentences[run_said..].to_vec()
+    };
     ChildFeedback {
         passed,
         headline: words(language, headline, None, &[], errors),
+        reasons,
         sentences,
         gauge,
         gauge_line,

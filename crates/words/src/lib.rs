@@ -79,7 +79,7 @@ mod tasks;
 pub use catalogue::{Arg, WordsError, has_message, message, parse_errors, source, try_message};
 pub use feedback::{
     Amount, ChildFeedback, Context, Gauge, TeacherFeedback, for_child, for_teacher, percent_above,
-    task_feedback_for_child, task_feedback_for_teacher,
+    start_for_teacher, task_feedback_for_child, task_feedback_for_teacher,
 };
 pub use format::{format_decimal, format_integer};
 pub use language::{Language, UnknownLanguage};

@@ -366,8 +366,28 @@ fn a_task_check_puts_the_clauses_after_the_run() {
         "Not yet\nThe robot arrived on square A3. Use at least one ↺ or ↻. \
          Use at most 3 arrows: you used 5."
     );
+    // The reasons are what is missing: the clauses, not the arrival.
+    assert_eq!(
+        c.reasons,
+        [
+            "Use at least one ↺ or ↻.",
+            "Use at most 3 arrows: you used 5."
+        ]
+    );
     let c = task_feedback_for_child(Language::It, &outcome, &[], true, &context);
     assert_eq!(c.text(), "Bravo!\nIl robot è arrivato sulla casella A3.");
+    assert!(c.reasons.is_empty());
+    // A run that did not arrive is the first reason.
+    let c = task_feedback_for_child(
+        Language::En,
+        &Outcome::LeftMap { step: 2 },
+        &unmet[1..],
+        false,
+        &context,
+    );
+    assert_eq!(c.reasons.len(), 3, "{c:?}");
+    assert_eq!(c.reasons[..2], c.sentences[..2]);
+    assert_eq!(c.reasons[2], "Use at most 3 arrows: you used 5.");
     let t = task_feedback_for_teacher(Language::En, &outcome, &unmet, false, &context);
     assert_eq!(
         t.lines,
@@ -533,4 +553,32 @@ fn every_arrow_has_a_name_in_every_language() {
         names.dedup();
         assert_eq!(names.len(), 6, "{language}: {names:?}");
     }
+}
+
+#[test]
+fn the_start_is_named_for_the_teacher() {
+    let at_geneva = hpl_playground::StartPose {
+        location: Some("geneve".into()),
+        x: 11.0,
+        y: 33.0,
+        heading_deg: -0.2,
+    };
+    assert_eq!(
+        crate::start_for_teacher(Language::En, "justhink", &at_geneva),
+        "Start: Geneva, heading 0°."
+    );
+    assert_eq!(
+        crate::start_for_teacher(Language::It, "justhink", &at_geneva),
+        "Partenza: Ginevra, direzione 0°."
+    );
+    let between = hpl_playground::StartPose {
+        location: None,
+        x: 12.5,
+        heading_deg: 90.0,
+        ..at_geneva
+    };
+    assert_eq!(
+        crate::start_for_teacher(Language::Fr, "justhink", &between),
+        "Départ\u{a0}: x 12,5 cm, y 33 cm, orientation 90°."
+    );
 }

@@ -55,6 +55,7 @@ teacher-out-of-energy = Die Energie ist bei Schritt { $step } ausgegangen; der R
 teacher-wrong-place = Das Programm endete { $place } statt { $target }.
 teacher-wrong-place-between = Das Programm endete zwischen zwei Orten statt { $target }.
 teacher-pose = Letzte Position: x { $x } cm, y { $y } cm, Richtung { $heading }°.
+teacher-start = Start: { $place }, Richtung { $heading }°.
 teacher-unmet-must-use = Regel nicht erfüllt: Es fehlt ein Pfeil { $arrows }.
 teacher-unmet-too-many-arrows = Regel nicht erfüllt: { $used } Pfeile, höchstens { $allowed } erlaubt.
 teacher-unmet-over-budget = Regel nicht erfüllt: { $energy } Energie, { $difference } über dem Budget von { $budget }.

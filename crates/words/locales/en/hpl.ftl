@@ -60,6 +60,7 @@ teacher-out-of-energy = The energy ran out during step { $step }; the robot stop
 teacher-wrong-place = The program ended { $place } instead of { $target }.
 teacher-wrong-place-between = The program ended between two places instead of { $target }.
 teacher-pose = Last pose: x { $x } cm, y { $y } cm, heading { $heading }°.
+teacher-start = Start: { $place }, heading { $heading }°.
 teacher-unmet-must-use = Rule not met: the program must use { $arrows }.
 teacher-unmet-too-many-arrows = Rule not met: { $used } arrows, at most { $allowed } allowed.
 teacher-unmet-over-budget = Rule not met: { $energy } energy, { $difference } over the budget of { $budget }.

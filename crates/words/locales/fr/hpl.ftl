@@ -56,6 +56,7 @@ teacher-out-of-energy = L'énergie s'est épuisée pendant l'étape { $step } ;
 teacher-wrong-place = Le programme s'est terminé { $place } au lieu de { $target }.
 teacher-wrong-place-between = Le programme s'est terminé entre deux lieux au lieu de { $target }.
 teacher-pose = Dernière position : x { $x } cm, y { $y } cm, orientation { $heading }°.
+teacher-start = Départ : { $place }, orientation { $heading }°.
 teacher-unmet-must-use = Règle non respectée : le programme doit utiliser { $arrows }.
 teacher-unmet-too-many-arrows = Règle non respectée : { $used } flèches, { $allowed } au plus.
 teacher-unmet-over-budget = Règle non respectée : { $energy } unités d'énergie, { $difference } de plus que le budget de { $budget }.

@@ -55,6 +55,7 @@ teacher-out-of-energy = L'energia è finita durante il passo { $step }; il robot
 teacher-wrong-place = Il programma è terminato { $place } invece che { $target }.
 teacher-wrong-place-between = Il programma è terminato tra due luoghi invece che { $target }.
 teacher-pose = Ultima posizione: x { $x } cm, y { $y } cm, direzione { $heading }°.
+teacher-start = Partenza: { $place }, direzione { $heading }°.
 teacher-unmet-must-use = Regola non rispettata: il programma deve usare { $arrows }.
 teacher-unmet-too-many-arrows = Regola non rispettata: { $used } frecce, al massimo { $allowed } ammesse.
 teacher-unmet-over-budget = Regola non rispettata: { $energy } unità di energia, { $difference } oltre il budget di { $budget }.
