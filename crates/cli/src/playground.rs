@@ -402,11 +402,12 @@ impl MapRenderArgs {
     }
 
     fn print_pdf(&self, m: &Map, paper: render::Paper, out: &Path) -> Result<()> {
-        let dpi = self.dpi;
-        let pdf = render::print_pdf(m, dpi, paper).map_err(|e| anyhow!("{e}"))?;
+        let layout = render::Layout::Sheets(paper);
+        let pdf = render::print_pdf(m, layout, &render::MapStyle::default())
+            .map_err(|e| anyhow!("{e}"))?;
         write_file(out, &pdf)?;
         out!(
-            "{}: {} ({} × {} cm) on {paper:?} pages at {dpi} dpi: print at 100 % (no \"fit to page\"), \
+            "{}: {} ({} × {} cm) on {paper:?} pages: print at 100 % (no \"fit to page\"), \
              trim along the crop marks and tape the tiles edge to edge",
             out.display(),
             m.name,
@@ -421,7 +422,16 @@ impl MapRenderArgs {
         let dpi = self.dpi;
         let pages = match paper {
             None => vec![],
-            Some(p) => render::print_pages(m, dpi, p).map_err(|e| anyhow!("{e}"))?,
+            Some(p) => {
+                render::print_map(
+                    m,
+                    render::Layout::Sheets(p),
+                    &render::MapStyle::default(),
+                    &hpl_print::TileWords::default(),
+                )
+                .map_err(|e| anyhow!("{e}"))?
+                .pages
+            }
         };
         if pages.len() <= 1 {
             let png = render::print_png(m, dpi).map_err(|e| anyhow!("{e}"))?;
@@ -435,15 +445,15 @@ impl MapRenderArgs {
             );
         }
         let stem = out.file_stem().and_then(|s| s.to_str()).unwrap_or("map");
-        for page in &pages {
-            let path = out.with_file_name(format!("{stem}-r{}c{}.png", page.row, page.column));
+        for (i, page) in pages.iter().enumerate() {
+            let path = out.with_file_name(format!("{stem}-{}.png", i + 1));
             write_file(
                 &path,
                 &render::page_png(page, dpi).map_err(|e| anyhow!("{e}"))?,
             )?;
         }
         out!(
-            "{}: {} × {} cm on {} pages ({stem}-r1c1.png …): print each at 100 %, trim along the \
+            "{}: {} × {} cm on {} pages ({stem}-1.png …): print each at 100 %, trim along the \
              crop marks and tape the tiles edge to edge",
             m.name,
             m.width(),

@@ -9,8 +9,9 @@
 //! - [`planner`]: Dijkstra over the poses the primitives reach, each move costed by the
 //!   simulator from its own start pose; least energy or fewest steps, and feedback on a
 //!   child's program.
-//! - [`render`]: a preview PNG with the robot's path, and the true-scale print (PNG, A4 or A3
-//!   pages, PDF), drawn with hpl-print.
+//! - [`render`]: a preview PNG with the robot's path, and the true-scale print (vector PDF or
+//!   PNG; a poster, or A4 or A3 tiles with an assembly sheet), drawn with hpl-print.
+//! - [`print`]: task cards and the teacher's answer key.
 //! - [`outcome`]: what a child's program did, as data, for the feedback in every language.
 //! - [`tasks`]: the scaffolded tasks (text, teacher's note, map, start, target, success
 //!   rule) and the check of a program against one.
@@ -21,6 +22,7 @@
 pub mod map;
 pub mod outcome;
 pub mod planner;
+pub mod print;
 pub mod render;
 pub mod sim;
 pub mod tasks;

@@ -20,7 +20,9 @@
 //! # ...or a pose: x = 11.0, y = 16.5, theta_deg = 0.0
 //!
 //! [[locations]]                 # where the robot's centre stands; 11 cm apart
-//! name = "home"
+//! name = "home"                 # identifier (CLI, tasks)
+//! label = "Home"                # optional name printed on the map (default: the identifier
+//!                               # tidied: `st_gallen` prints as "St Gallen")
 //! x = 11.0
 //! y = 16.5
 //! icon = "house"                # optional short name of a picture
@@ -85,6 +87,9 @@ pub const MAX_SIDE_CM: f64 = 500.0;
 pub struct Location {
     /// Identifier, unique on the map.
     pub name: String,
+    /// The name printed on the map, when it is not the identifier tidied ([`Location::label`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub label: Option<String>,
     /// x of the centre, cm.
     pub x: f64,
     /// y of the centre, cm.
@@ -92,6 +97,31 @@ pub struct Location {
     /// Short name of the picture printed there (free text, may be empty).
     #[serde(default, skip_serializing_if = "String::is_empty")]
     pub icon: String,
+}
+
+impl Location {
+    /// The name printed on the map: its `label`, or else the identifier with `_` and `-` as
+    /// spaces and each word capitalised (`st_gallen` → "St Gallen", `a1` → "A1").
+    pub fn label(&self) -> String {
+        match &self.label {
+            Some(l) => l.clone(),
+            None => tidy(&self.name),
+        }
+    }
+}
+
+/// An identifier as a name: `_` and `-` as spaces, each word's first letter a capital.
+pub fn tidy(id: &str) -> String {
+    id.split(['_', '-'])
+        .filter(|w| !w.is_empty())
+        .map(|w| {
+            let mut c = w.chars();
+            c.next()
+                .map(|f| f.to_uppercase().chain(c).collect::<String>())
+                .unwrap_or_default()
+        })
+        .collect::<Vec<_>>()
+        .join(" ")
 }
 
 fn default_width() -> f64 {
@@ -253,6 +283,9 @@ pub enum MapError {
     /// A location name is empty or used twice.
     #[error("location name `{0}` is empty or used twice")]
     DuplicateLocation(String),
+    /// A location's label is given but blank.
+    #[error("the label of location `{0}` is blank: give a name or leave the label out")]
+    EmptyLabel(String),
     /// A location, corner or start lies off the sheet.
     #[error("{what} at ({x}, {y}) lies outside the {w} × {h} cm sheet")]
     Outside {
@@ -469,6 +502,9 @@ impl Map {
                 return Err(MapError::DuplicateLocation(loc.name.clone()));
             }
             inside(format!("location `{}`", loc.name), loc.x, loc.y)?;
+            if loc.label.as_deref().is_some_and(|l| l.trim().is_empty()) {
+                return Err(MapError::EmptyLabel(loc.name.clone()));
+            }
         }
         for (i, p) in self.paths.iter().enumerate() {
             let what = format!("path {} ({} → {})", i + 1, p.from, p.to);
@@ -779,6 +815,27 @@ mod tests {
         }
         let e = Map::builtin("nope").unwrap_err().to_string();
         assert!(e.contains("line, grid, justhink"), "{e}");
+    }
+
+    #[test]
+    fn labels_default_to_the_tidied_identifier() {
+        let m = Map::builtin("justhink").unwrap();
+        let label = |n: &str| m.location(n).unwrap().label();
+        assert_eq!(label("geneve"), "Genève");
+        assert_eq!(label("bern"), "Bern");
+        assert_eq!(tidy("st_gallen"), "St Gallen");
+        assert_eq!(tidy("a1"), "A1");
+        assert_eq!(tidy("old-mill_2"), "Old Mill 2");
+        let blank = r#"
+name = "t"
+size_cm = [10.0, 10.0]
+start = { x = 5.0, y = 5.0 }
+locations = [{ name = "a", label = " ", x = 5.0, y = 5.0 }]
+"#;
+        assert!(matches!(
+            Map::from_toml_str(blank),
+            Err(MapError::EmptyLabel(_))
+        ));
     }
 
     #[test]

@@ -1,43 +1,70 @@
-//! Pictures of a map, drawn with hpl-print: a preview with the robot's path, and a print at
+//! Pictures of a map, drawn with hpl-print: a preview with the robot's path, and the print at
 //! true scale.
 //!
 //! - [`preview_png`]: the ground at [`PREVIEW_PX_PER_CM`], every location as a ring with its
 //!   name, the robot's trajectory in red, the start (green) and the end (blue) as discs with a
 //!   stroke showing the heading.
-//! - [`print_png`]: the ground at a given dpi (300 for printing), exactly the simulator's
-//!   ground ([`crate::Map::ground_image`]) plus the names of the locations and the map's label
-//!   shapes in a light grey (darkness 0.2) that the ground sensors read as white, so the print
-//!   costs the real robot what the simulator predicts. The PNG carries its dpi (pHYs chunk) so
-//!   that printing it at 100 % gives true centimetres.
-//! - [`print_pages`]: the same print cut into A4 or A3 pages (whichever orientation needs
-//!   fewer; see [`hpl_print::Tiling`]), each tile centred on its page with crop marks at its
-//!   corners and a label in the margin ("line: page 2 of 8, row 1, column 2 - print at 100 %,
-//!   cut along the marks"): trim each page along the marks and tape the tiles edge to edge.
-//!   [`print_pdf`] puts the same pages into one PDF, the easiest file to send to a school
-//!   printer.
+//! - [`map_drawing`]: the print as vector shapes: exactly the simulator's ground
+//!   ([`crate::Map::darkness_at`]: the background, the path bands as unions of round-ended
+//!   segments, the shapes, the location rings darkening what is lighter), and each place's
+//!   name, large and dark on a white plate. [`print_map`] cuts it into tiles of a paper (or
+//!   one poster page) with an assembly sheet; [`print_pdf`] writes them as vector PDF pages.
+//! - With [`MapStyle::ink_saver`], dark ground (darkness ≥ [`INK_SAVER_FROM`]) is printed as a
+//!   fine hatch of black lines instead of a solid grey: [`ink_saver_share`] says how much of
+//!   it is inked, chosen with the ground sensor's model so that the energy rule reads it at
+//!   most [`INK_SAVER_LOSS`] sixteenths lighter than the solid print.
+//! - [`sensed_ground`]: a print as the robot's ground sensors see it (averaged over the
+//!   sensor's spot), as a simulator ground: what the print costs the robot, measured.
+//!
+//! Place names never lie on a road band and prefer light ground away from the cut lines of
+//! the chosen paper; the tiling then keeps every name whole on one tile.
 //!
 //! Maps have y up from their bottom-left corner; a canvas has y down from its top-left corner,
 //! so every point is flipped on the way.
 
-use crate::map::{Decoration, LOCATION_RING_RADIUS_CM, Map};
+use crate::map::{
+    Decoration, GROUND_PX_PER_CM, Ground, LOCATION_RING_DARKNESS, LOCATION_RING_RADIUS_CM,
+    LOCATION_RING_WIDTH_CM, Map,
+};
+use hpl_core::EnergyRule;
 use hpl_core::motion::Pose;
-use hpl_print::{Canvas, Tiling};
+use hpl_print::drawing::{Blend, Cap, Drawing, Hatch, Item, Paint, Path, text_width_cm};
+use hpl_print::{Canvas, Rect, TileWords, Tiling};
 use image::{GrayImage, Luma, Rgb, RgbImage};
+use std::collections::BTreeMap;
+use std::sync::Arc;
 
-pub use hpl_print::{MAX_SIDE_PX, Page, Paper, PrintError as RenderError};
+pub use hpl_print::{Layout, MAX_SIDE_PX, Paper, PrintError as RenderError};
 
 /// Resolution of the preview, px/cm.
 pub const PREVIEW_PX_PER_CM: f64 = 8.0;
-/// Grey of the printed text (0..=255): darkness 0.2, which the sensors read as white.
-pub const PRINT_TEXT_GRAY: u8 = 204;
-/// Size of the location names on the preview, cm (13 px).
-const PREVIEW_NAME_CM: f64 = 13.0 / PREVIEW_PX_PER_CM;
-/// Size of the location names and labels on the print, cm.
-const PRINT_NAME_CM: f64 = 1.2;
+/// Height of the capitals of the place names on the print, cm.
+pub const NAME_CAP_CM: f64 = 0.9;
+/// Space between a name and the edge of its plate, cm.
+const PLATE_PAD_CM: f64 = 0.25;
+/// How far a plate's nearest corner stands from its place's centre, cm (clear of the ring).
+const PLATE_OFFSET_CM: f64 = LOCATION_RING_RADIUS_CM + 0.5;
+/// How far a plate stays from a road band and from the sheet's edge, cm.
+const PLATE_CLEAR_CM: f64 = 0.3;
+/// Ground at least this dark is hatched by the ink saver.
+pub const INK_SAVER_FROM: f64 = 0.5;
+/// How many sixteenths of darkness (the energy rule's unit) the ink saver may lose at most.
+pub const INK_SAVER_LOSS: i32 = 2;
+/// The ink saver's hatch: lines 1 mm apart (far finer than the ground sensor's spot), at 45°.
+pub const INK_SAVER_PERIOD_CM: f64 = 0.1;
+/// Direction of the ink saver's lines, degrees.
+pub const INK_SAVER_ANGLE_DEG: f64 = 45.0;
+/// The spread (standard deviation) of the ground sensor's spot, cm: the Aseba playground's
+/// Thymio model (Enki's `GroundSensor`, spatial s.d. 0.4 cm).
+pub const SENSOR_SPOT_SD_CM: f64 = 0.4;
+/// Resolution at which [`sensed_ground`] draws the print before averaging it, px/cm.
+const SENSED_PX_PER_CM: f64 = 50.0;
 /// Brush of the trajectory (pixel offsets of a line about two pixels thick).
 const PATH_BRUSH: [(f32, f32); 3] = [(0.0, 0.0), (1.0, 0.0), (0.0, 1.0)];
 /// Brush of a marker's heading stroke: two pixels thick.
 const HEADING_BRUSH: [(f32, f32); 4] = [(0.0, 0.0), (1.0, 0.0), (0.0, 1.0), (1.0, 1.0)];
+/// Size of the location names on the preview, cm (13 px).
+const PREVIEW_NAME_CM: f64 = 13.0 / PREVIEW_PX_PER_CM;
 
 /// A map point (cm, y up from the bottom-left) as a canvas point (cm, y down from the top-left).
 fn on_canvas(map: &Map, x: f64, y: f64) -> (f64, f64) {
@@ -98,32 +125,436 @@ pub fn preview_png(map: &Map, trajectory: &[Pose]) -> Result<Vec<u8>, RenderErro
     hpl_print::png::encode(&preview_image(map, trajectory)?, None)
 }
 
-/// The printable ground at `dpi` as a canvas.
-fn print_canvas(map: &Map, dpi: f64) -> Result<Canvas<Luma<u8>>, RenderError> {
-    let s = dpi / 2.54;
-    let mut canvas = Canvas::from_image(ground(map, s)?, s)?;
-    let colour = Luma([PRINT_TEXT_GRAY]);
-    for loc in &map.locations {
-        let at = on_canvas(map, loc.x + 3.5, loc.y - 3.0);
-        canvas.text(at, PRINT_NAME_CM, &loc.name, colour);
-    }
-    for d in &map.decorations {
-        if let Decoration::Label { x, y, text } = d {
-            canvas.text_above(on_canvas(map, *x, *y), PRINT_NAME_CM, text, colour);
-        }
-    }
-    Ok(canvas)
+/// How a map is printed.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct MapStyle {
+    /// Dark ground as a hatch of black lines instead of solid grey.
+    pub ink_saver: bool,
+    /// Names to print instead of the locations' own labels, by location identifier (a
+    /// language's place names).
+    pub labels: BTreeMap<String, String>,
+    /// Leave the names out (the bare ground, as the simulator has it).
+    pub no_names: bool,
 }
 
-/// The printable ground at `dpi`: the simulator's ground plus light-grey names.
+/// A name on the print, on its plate.
+#[derive(Debug, Clone, PartialEq)]
+pub struct NamePlate {
+    /// The name.
+    pub text: String,
+    /// The plate, canvas cm (y down from the map's top-left corner).
+    pub plate: Rect,
+    /// Where the capitals' top-left corner is, canvas cm.
+    pub caps_at: (f64, f64),
+}
+
+/// The share of a hatch's area the ink saver inks for ground of `darkness`, or `None` for
+/// ground it leaves solid (lighter than [`INK_SAVER_FROM`]).
+///
+/// The share is the least whose mean grey the default energy rule reads as dark as the solid
+/// print less [`INK_SAVER_LOSS`] sixteenths, aimed at the middle of that sixteenth (the
+/// rule rounds towards zero, so a share at its very edge would read one less wherever the
+/// sensor's spot catches a light edge).
+pub fn ink_saver_share(darkness: f64) -> Option<f64> {
+    if darkness.is_nan() || darkness < INK_SAVER_FROM {
+        return None;
+    }
+    let rule = EnergyRule::default();
+    let solid = rule.darkness_of_gray(1.0 - darkness);
+    let target = f64::from(solid - INK_SAVER_LOSS) + 0.5;
+    let continuous = |share: f64| {
+        let reading = hpl_core::energy::ground_reading(1.0 - share);
+        (f64::from(rule.white) - reading) * 16.0 / f64::from(rule.range())
+    };
+    if continuous(darkness) <= target {
+        return Some(darkness);
+    }
+    let (mut lo, mut hi) = (0.0, darkness);
+    for _ in 0..50 {
+        let mid = (lo + hi) / 2.0;
+        if continuous(mid) >= target {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    Some(hi)
+}
+
+/// What fills ground of `darkness` on the print.
+fn ground_paint(darkness: f64, ink_saver: bool) -> Paint {
+    match ink_saver.then(|| ink_saver_share(darkness)).flatten() {
+        Some(ink) => Paint::Hatch(Hatch {
+            ink,
+            period_cm: INK_SAVER_PERIOD_CM,
+            angle_deg: INK_SAVER_ANGLE_DEG,
+        }),
+        None => Paint::Grey(1.0 - darkness),
+    }
+}
+
+/// Every point within `radius` of the polyline `points` (canvas cm): one round-ended capsule
+/// per segment, all wound the same way, so that their union fills under the non-zero rule.
+fn band_path(points: &[(f64, f64)], radius: f64) -> Path {
+    let mut path = Path::new();
+    let quarter = |path: &mut Path, c: (f64, f64), e0: (f64, f64), e1: (f64, f64)| {
+        const K: f64 = 0.552_284_749_8;
+        let p = |a: f64, b: f64| (c.0 + radius * a, c.1 + radius * b);
+        path.cubic_to(
+            p(e0.0 + K * e1.0, e0.1 + K * e1.1),
+            p(e1.0 + K * e0.0, e1.1 + K * e0.1),
+            p(e1.0, e1.1),
+        );
+    };
+    let segments: Vec<((f64, f64), (f64, f64))> = if points.len() == 1 {
+        vec![(points[0], points[0])]
+    } else {
+        points.windows(2).map(|w| (w[0], w[1])).collect()
+    };
+    for (a, b) in segments {
+        let len = (b.0 - a.0).hypot(b.1 - a.1);
+        let u = if len > 1e-12 {
+            ((b.0 - a.0) / len, (b.1 - a.1) / len)
+        } else {
+            (1.0, 0.0)
+        };
+        let n = (-u.1, u.0);
+        let neg = |v: (f64, f64)| (-v.0, -v.1);
+        path.move_to((a.0 + radius * n.0, a.1 + radius * n.1));
+        path.line_to((b.0 + radius * n.0, b.1 + radius * n.1));
+        quarter(&mut path, b, n, u);
+        quarter(&mut path, b, u, neg(n));
+        path.line_to((a.0 - radius * n.0, a.1 - radius * n.1));
+        quarter(&mut path, a, neg(n), neg(u));
+        quarter(&mut path, a, neg(u), n);
+        path.close();
+    }
+    path
+}
+
+/// A path band on the canvas: its corner points, its half width and its darkness.
+type Band = (Vec<(f64, f64)>, f64, f64);
+
+/// The corner points of each path band on the canvas, with its half width.
+fn bands(map: &Map) -> Vec<Band> {
+    map.paths
+        .iter()
+        .map(|p| {
+            let at = |name: &str| map.location(name).map(|l| on_canvas(map, l.x, l.y));
+            let mut pts = Vec::with_capacity(p.via.len() + 2);
+            pts.extend(at(&p.from));
+            pts.extend(p.via.iter().map(|v| on_canvas(map, v[0], v[1])));
+            pts.extend(at(&p.to));
+            (pts, p.width_cm / 2.0, p.darkness)
+        })
+        .collect()
+}
+
+/// The size of a name's plate.
+fn plate_size(text: &str) -> (f64, f64) {
+    let m = hpl_print::drawing::text_metrics();
+    let size = NAME_CAP_CM / m.cap_height;
+    (
+        text_width_cm(size, text) + 2.0 * PLATE_PAD_CM,
+        NAME_CAP_CM + 2.0 * PLATE_PAD_CM,
+    )
+}
+
+/// Distance from point `p` to the segment `a`–`b`.
+fn to_segment(p: (f64, f64), a: (f64, f64), b: (f64, f64)) -> f64 {
+    let (dx, dy) = (b.0 - a.0, b.1 - a.1);
+    let len2 = dx * dx + dy * dy;
+    let t = if len2 == 0.0 {
+        0.0
+    } else {
+        (((p.0 - a.0) * dx + (p.1 - a.1) * dy) / len2).clamp(0.0, 1.0)
+    };
+    (p.0 - a.0 - t * dx).hypot(p.1 - a.1 - t * dy)
+}
+
+/// Distance from a rectangle to the segment `a`–`b` (0 when they meet), sampled finely enough
+/// for plates next to roads.
+fn rect_to_segment(r: Rect, a: (f64, f64), b: (f64, f64)) -> f64 {
+    let steps = 24;
+    let mut best = f64::INFINITY;
+    for i in 0..=steps {
+        for j in 0..=steps {
+            let p = (
+                r.x0 + r.width() * f64::from(i) / f64::from(steps),
+                r.y0 + r.height() * f64::from(j) / f64::from(steps),
+            );
+            best = best.min(to_segment(p, a, b));
+        }
+    }
+    // The segment may pass through the inside between samples.
+    let inside = |p: (f64, f64)| r.x0 <= p.0 && p.0 <= r.x1 && r.y0 <= p.1 && p.1 <= r.y1;
+    if inside(a) || inside(b) || inside(((a.0 + b.0) / 2.0, (a.1 + b.1) / 2.0)) {
+        0.0
+    } else {
+        best
+    }
+}
+
+fn rects_meet(a: Rect, b: Rect, gap: f64) -> bool {
+    a.x0 < b.x1 + gap && b.x0 < a.x1 + gap && a.y0 < b.y1 + gap && b.y0 < a.y1 + gap
+}
+
+/// Where the names go: for each location in order, the best of eight places round it (the
+/// four diagonals, then above, below, right and left): never on a road band, a ring or
+/// another name, nor off the sheet; then off the `cuts` (x of vertical cut lines, y of
+/// horizontal ones, canvas cm); then on the lightest ground; then the first in that order.
+pub fn name_plates(map: &Map, style: &MapStyle, cuts: (&[f64], &[f64])) -> Vec<NamePlate> {
+    let bands = bands(map);
+    let mut plates: Vec<NamePlate> = Vec::new();
+    let (w, h) = (map.width(), map.height());
+    for loc in &map.locations {
+        let text = style
+            .labels
+            .get(&loc.name)
+            .cloned()
+            .unwrap_or_else(|| loc.label());
+        let (pw, ph) = plate_size(&text);
+        let (cx, cy) = on_canvas(map, loc.x, loc.y);
+        let d = PLATE_OFFSET_CM * std::f64::consts::FRAC_1_SQRT_2;
+        let o = PLATE_OFFSET_CM;
+        let candidates = [
+            (cx + d, cy + d),
+            (cx + d, cy - d - ph),
+            (cx - d - pw, cy + d),
+            (cx - d - pw, cy - d - ph),
+            (cx - pw / 2.0, cy - o - ph),
+            (cx - pw / 2.0, cy + o),
+            (cx + o, cy - ph / 2.0),
+            (cx - o - pw, cy - ph / 2.0),
+        ];
+        let score = |r: Rect| {
+            let mut s = 0.0;
+            if r.x0 < PLATE_CLEAR_CM
+                || r.y0 < PLATE_CLEAR_CM
+                || r.x1 > w - PLATE_CLEAR_CM
+                || r.y1 > h - PLATE_CLEAR_CM
+            {
+                s += 10_000.0;
+            }
+            for (pts, half, _) in &bands {
+                let hit = if pts.len() == 1 {
+                    rect_to_segment(r, pts[0], pts[0]) < half + PLATE_CLEAR_CM
+                } else {
+                    pts.windows(2)
+                        .any(|s| rect_to_segment(r, s[0], s[1]) < half + PLATE_CLEAR_CM)
+                };
+                if hit {
+                    s += 1_000.0;
+                }
+            }
+            for other in &map.locations {
+                let c = on_canvas(map, other.x, other.y);
+                if rect_to_segment(r, c, c) < LOCATION_RING_RADIUS_CM + LOCATION_RING_WIDTH_CM {
+                    s += 1_000.0;
+                }
+            }
+            for p in &plates {
+                if rects_meet(r, p.plate, PLATE_CLEAR_CM) {
+                    s += 1_000.0;
+                }
+            }
+            let crosses = cuts.0.iter().any(|&x| r.x0 - 0.3 < x && x < r.x1 + 0.3)
+                || cuts.1.iter().any(|&y| r.y0 - 0.3 < y && y < r.y1 + 0.3);
+            if crosses {
+                s += 100.0;
+            }
+            // Mean darkness under the plate.
+            let n = 8;
+            let mut dark = 0.0;
+            for i in 0..n {
+                for j in 0..n {
+                    let x = r.x0 + r.width() * (f64::from(i) + 0.5) / f64::from(n);
+                    let y = r.y0 + r.height() * (f64::from(j) + 0.5) / f64::from(n);
+                    dark += map.darkness_at(x, h - y);
+                }
+            }
+            s + 10.0 * dark / f64::from(n * n)
+        };
+        let best = candidates
+            .iter()
+            .enumerate()
+            .map(|(i, &(x, y))| {
+                let r = Rect::new(x, y, pw, ph);
+                (score(r) + 0.01 * i as f64, r)
+            })
+            .min_by(|a, b| a.0.total_cmp(&b.0))
+            .map(|(_, r)| r)
+            .expect("eight candidates");
+        plates.push(NamePlate {
+            text,
+            caps_at: (best.x0 + PLATE_PAD_CM, best.y0 + PLATE_PAD_CM),
+            plate: best,
+        });
+    }
+    plates
+}
+
+/// The plates of the map's own text labels ([`Decoration::Label`]): the text stands on its
+/// point as the file says.
+fn label_plates(map: &Map) -> Vec<NamePlate> {
+    map.decorations
+        .iter()
+        .filter_map(|d| match d {
+            Decoration::Label { x, y, text } => {
+                let (pw, ph) = plate_size(text);
+                let (bx, by) = on_canvas(map, *x, *y);
+                let plate = Rect::new(bx - PLATE_PAD_CM, by - ph + PLATE_PAD_CM, pw, ph);
+                Some(NamePlate {
+                    text: text.clone(),
+                    caps_at: (bx, by - NAME_CAP_CM),
+                    plate,
+                })
+            }
+            _ => None,
+        })
+        .collect()
+}
+
+/// The map as a drawing (see the module docs), names on `plates` (from [`name_plates`]).
+///
+/// # Errors
+/// [`RenderError::BadSize`] for a map without a positive size.
+pub fn map_drawing(
+    map: &Map,
+    style: &MapStyle,
+    plates: &[NamePlate],
+) -> Result<Drawing, RenderError> {
+    let (w, h) = (map.width(), map.height());
+    let mut d = Drawing::new(w, h)?;
+    let sheet = Rect::new(0.0, 0.0, w, h);
+    if map.background > 0.0 {
+        d.fill(
+            Path::rect(sheet),
+            ground_paint(map.background, style.ink_saver),
+        );
+    }
+    for (pts, half, darkness) in bands(map) {
+        if !pts.is_empty() {
+            d.fill(
+                band_path(&pts, half),
+                ground_paint(darkness, style.ink_saver),
+            );
+        }
+    }
+    for deco in &map.decorations {
+        match *deco {
+            Decoration::Rect {
+                x,
+                y,
+                w: rw,
+                h: rh,
+                darkness,
+            } => {
+                let r = Rect::new(x, h - y - rh, rw, rh);
+                d.fill(Path::rect(r), ground_paint(darkness, style.ink_saver));
+            }
+            Decoration::Disc { x, y, r, darkness } => {
+                let c = on_canvas(map, x, y);
+                d.fill(Path::circle(c, r), ground_paint(darkness, style.ink_saver));
+            }
+            Decoration::Label { .. } => {}
+        }
+    }
+    for loc in &map.locations {
+        d.push(Item::Stroke {
+            path: Path::circle(on_canvas(map, loc.x, loc.y), LOCATION_RING_RADIUS_CM),
+            width_cm: LOCATION_RING_WIDTH_CM,
+            grey: 1.0 - LOCATION_RING_DARKNESS,
+            cap: Cap::Butt,
+            blend: Blend::Darken,
+        });
+    }
+    if !style.no_names {
+        for p in plates.iter().cloned().chain(label_plates(map)) {
+            d.fill(Path::rounded_rect(p.plate, 0.2), Paint::Grey(1.0));
+            d.stroke(Path::rounded_rect(p.plate, 0.2), 0.03, 0.35, Cap::Butt);
+            d.text_caps(p.caps_at, NAME_CAP_CM, &p.text, 0.0);
+        }
+    }
+    Ok(d)
+}
+
+/// A map's print: its tiling and its pages (the assembly sheet first when there are tiles).
+#[derive(Debug, Clone)]
+pub struct MapPrint {
+    /// How the map is cut.
+    pub tiling: Tiling,
+    /// The names and where they are, canvas cm.
+    pub plates: Vec<NamePlate>,
+    /// The map as one drawing.
+    pub drawing: Arc<Drawing>,
+    /// Every page, in order.
+    pub pages: Vec<Drawing>,
+}
+
+/// The print of `map` on `layout`: names placed away from the paper's cut lines, the map cut
+/// so that no name is cut, and its pages.
+///
+/// # Errors
+/// [`RenderError::CannotTile`] when no cut keeps every name whole (a poster always works),
+/// [`RenderError::TextDoesNotFit`] when the words do not fit the assembly sheet.
+pub fn print_map(
+    map: &Map,
+    layout: Layout,
+    style: &MapStyle,
+    words: &TileWords,
+) -> Result<MapPrint, RenderError> {
+    let (w, h) = (map.width(), map.height());
+    let plain = Tiling::new(w, h, layout, &[])?;
+    let xs: Vec<f64> = plain.columns.iter().skip(1).map(|c| c.0).collect();
+    let ys: Vec<f64> = plain.rows.iter().skip(1).map(|r| r.0).collect();
+    let plates = name_plates(map, style, (&xs, &ys));
+    let keep: Vec<Rect> = if style.no_names {
+        Vec::new()
+    } else {
+        plates
+            .iter()
+            .chain(label_plates(map).iter())
+            .map(|p| p.plate)
+            .collect()
+    };
+    let tiling = Tiling::new(w, h, layout, &keep)?;
+    let drawing = Arc::new(map_drawing(map, style, &plates)?);
+    let title = if map.title.is_empty() {
+        map.name.clone()
+    } else {
+        format!("{} ({})", map.title, map.name)
+    };
+    let pages = tiling.pages_of(&drawing, &title, words)?;
+    Ok(MapPrint {
+        tiling,
+        plates,
+        drawing,
+        pages,
+    })
+}
+
+/// The print as one vector PDF (see [`print_map`]).
+///
+/// # Errors
+/// As [`print_map`].
+pub fn print_pdf(map: &Map, layout: Layout, style: &MapStyle) -> Result<Vec<u8>, RenderError> {
+    let print = print_map(map, layout, style, &TileWords::default())?;
+    Ok(hpl_print::pdf::write(&print.pages))
+}
+
+/// The whole map at `dpi` with its names, as one image (no margins).
 ///
 /// # Errors
 /// [`RenderError::BadResolution`] or [`RenderError::TooLarge`].
 pub fn print_image(map: &Map, dpi: f64) -> Result<GrayImage, RenderError> {
-    Ok(print_canvas(map, dpi)?.into_image())
+    let style = MapStyle::default();
+    let plates = name_plates(map, &style, (&[], &[]));
+    let drawing = map_drawing(map, &style, &plates)?;
+    hpl_print::raster::render(&drawing, dpi / 2.54)
 }
 
-/// The printable ground as PNG bytes at `dpi` (300 for printing), with its dpi recorded.
+/// [`print_image`] as PNG bytes with its dpi recorded.
 ///
 /// # Errors
 /// As [`print_image`], and [`RenderError::Encode`].
@@ -131,31 +562,83 @@ pub fn print_png(map: &Map, dpi: f64) -> Result<Vec<u8>, RenderError> {
     hpl_print::png::encode(&print_image(map, dpi)?, Some(dpi))
 }
 
-/// The print cut into pages of `paper`, each tile with crop marks and a label naming the map.
+/// A page as PNG bytes at `dpi`, with its dpi recorded.
 ///
 /// # Errors
-/// As [`print_image`].
-pub fn print_pages(map: &Map, dpi: f64, paper: Paper) -> Result<Vec<Page>, RenderError> {
-    let print = print_canvas(map, dpi)?;
-    Ok(Tiling::new(map.width(), map.height(), paper).cut(&print, &map.name))
+/// [`RenderError::BadResolution`], [`RenderError::TooLarge`] or [`RenderError::Encode`].
+pub fn page_png(page: &Drawing, dpi: f64) -> Result<Vec<u8>, RenderError> {
+    let image = hpl_print::raster::render(page, dpi / 2.54)?;
+    hpl_print::png::encode(&image, Some(dpi))
 }
 
-/// The print as one PDF: every page of [`print_pages`] as a deflated grey raster, sized in
-/// points so that the PDF prints at true scale at 100 %.
+/// What the ground sensors see of `drawing` (a map's print, map cm): the print drawn finely,
+/// averaged over a Gaussian spot of `spot_sd_cm`, at [`GROUND_PX_PER_CM`], as a ground the
+/// simulator reads ([`crate::Simulator::with_ground`]). The Aseba playground's sensor takes
+/// the same mean grey before its response curve.
 ///
 /// # Errors
-/// As [`print_pages`].
-pub fn print_pdf(map: &Map, dpi: f64, paper: Paper) -> Result<Vec<u8>, RenderError> {
-    let pages = print_pages(map, dpi, paper)?;
-    hpl_print::pdf::encode(pages.iter().map(|p| &p.image), dpi)
+/// [`RenderError::TooLarge`] for a map too large to draw at 50 px/cm.
+pub fn sensed_ground(map: &Map, drawing: &Drawing, spot_sd_cm: f64) -> Result<Ground, RenderError> {
+    let fine = hpl_print::raster::render(drawing, SENSED_PX_PER_CM)?;
+    let k = (SENSED_PX_PER_CM / GROUND_PX_PER_CM).round() as u32;
+    let (w, h) = (fine.width() / k, fine.height() / k);
+    // The mean grey of each k × k block (linear in grey, as the sensor's sum is).
+    let mut mean = vec![0.0f32; (w * h) as usize];
+    for y in 0..h {
+        for x in 0..w {
+            let mut sum = 0u32;
+            for j in 0..k {
+                for i in 0..k {
+                    sum += u32::from(fine.get_pixel(x * k + i, y * k + j).0[0]);
+                }
+            }
+            mean[(y * w + x) as usize] = sum as f32 / (k * k) as f32;
+        }
+    }
+    let blurred = gaussian(&mean, w as usize, h as usize, spot_sd_cm * GROUND_PX_PER_CM);
+    let image = GrayImage::from_fn(w, h, |x, y| {
+        Luma([blurred[(y * w + x) as usize].round().clamp(0.0, 255.0) as u8])
+    });
+    Ok(Ground::from_image(map, image))
 }
 
-/// A page as PNG bytes with its dpi recorded.
-///
-/// # Errors
-/// [`RenderError::Encode`].
-pub fn page_png(page: &Page, dpi: f64) -> Result<Vec<u8>, RenderError> {
-    hpl_print::png::encode(&page.image, Some(dpi))
+/// A separable Gaussian blur of s.d. `sd` px, white (255) beyond the edges as off the sheet.
+fn gaussian(data: &[f32], w: usize, h: usize, sd: f64) -> Vec<f32> {
+    if sd <= 0.0 {
+        return data.to_vec();
+    }
+    let r = (3.0 * sd).ceil() as isize;
+    let kernel: Vec<f32> = (-r..=r)
+        .map(|i| (-(i * i) as f64 / (2.0 * sd * sd)).exp() as f32)
+        .collect();
+    let total: f32 = kernel.iter().sum();
+    let kernel: Vec<f32> = kernel.iter().map(|v| v / total).collect();
+    let pass = |src: &[f32], along_x: bool| {
+        let mut out = vec![0.0f32; src.len()];
+        for y in 0..h {
+            for x in 0..w {
+                let mut acc = 0.0;
+                for (t, kv) in kernel.iter().enumerate() {
+                    let o = t as isize - r;
+                    let (sx, sy) = if along_x {
+                        (x as isize + o, y as isize)
+                    } else {
+                        (x as isize, y as isize + o)
+                    };
+                    let v = if sx < 0 || sy < 0 || sx >= w as isize || sy >= h as isize {
+                        255.0
+                    } else {
+                        src[sy as usize * w + sx as usize]
+                    };
+                    acc += kv * v;
+                }
+                out[y * w + x] = acc;
+            }
+        }
+        out
+    };
+    let across = pass(data, true);
+    pass(&across, false)
 }
 
 #[cfg(test)]
@@ -163,70 +646,76 @@ mod tests {
     use super::*;
 
     #[test]
-    fn the_pdf_holds_every_page_at_true_size() {
-        let map = Map::builtin("line").unwrap();
-        let pdf = print_pdf(&map, 30.0, Paper::A4).unwrap();
-        assert!(pdf.starts_with(b"%PDF-"));
-        let pages = print_pages(&map, 30.0, Paper::A4).unwrap();
-        // Each page has a media box of A4 in points (595.3 × 841.9; landscape here) and an image.
-        let count = |needle: &[u8]| pdf.windows(needle.len()).filter(|w| *w == needle).count();
-        assert_eq!(count(b"/MediaBox"), pages.len());
-        assert_eq!(count(b"/Subtype /Image"), pages.len());
-        let text = String::from_utf8_lossy(&pdf);
-        let at = text.find("/MediaBox [").unwrap() + "/MediaBox [".len();
-        let numbers: Vec<f64> = text[at..]
-            .split(']')
-            .next()
-            .unwrap()
-            .split_whitespace()
-            .map(|n| n.parse().unwrap())
-            .collect();
-        // Whole pixels at 30 dpi round the page by up to half a pixel (1.2 pt).
-        assert!((numbers[2] - 841.9).abs() < 1.3, "{numbers:?}");
-        assert!((numbers[3] - 595.3).abs() < 1.3, "{numbers:?}");
+    fn the_drawn_ground_is_the_simulators_ground() {
+        // The vector shapes rasterised where the simulator samples the ground: the same grey
+        // but at anti-aliased edges.
+        for name in Map::builtin_names() {
+            let map = Map::builtin(name).unwrap();
+            let style = MapStyle {
+                no_names: true,
+                ..MapStyle::default()
+            };
+            let drawn =
+                hpl_print::raster::render(&map_drawing(&map, &style, &[]).unwrap(), 10.0).unwrap();
+            let truth = map.ground_image(10.0);
+            assert_eq!(drawn.dimensions(), truth.dimensions());
+            // Pixels away from any edge of the simulator's ground: their 3 × 3 neighbourhood
+            // is one grey there.
+            let (w, h) = truth.dimensions();
+            let inside = |x: u32, y: u32| {
+                let g = truth.get_pixel(x, y).0[0];
+                (x.saturating_sub(1)..(x + 2).min(w)).all(|i| {
+                    (y.saturating_sub(1)..(y + 2).min(h)).all(|j| truth.get_pixel(i, j).0[0] == g)
+                })
+            };
+            let mut off = 0;
+            let mut total = 0;
+            for (x, y, p) in truth.enumerate_pixels() {
+                if inside(x, y) {
+                    total += 1;
+                    if drawn.get_pixel(x, y).0[0].abs_diff(p.0[0]) > 2 {
+                        off += 1;
+                    }
+                }
+            }
+            assert!(
+                total > (w * h) / 2,
+                "{name}: {total} pixels away from edges"
+            );
+            assert!(
+                off * 1000 < total,
+                "{name}: {off} of {total} pixels away from edges differ"
+            );
+        }
     }
 
     #[test]
-    fn pages_tile_the_map_at_true_scale() {
-        let map = Map::builtin("justhink").unwrap();
-        let dpi = 50.0;
-        let pages = print_pages(&map, dpi, Paper::A4).unwrap();
-        // 99 × 77 cm on A4 portrait (18 × 26.7 cm of tile): 6 × 3 = 18 pages; landscape would
-        // take 4 × 5 = 20.
-        let (cols, rows) = (
-            pages.iter().map(|p| p.column).max().unwrap(),
-            pages.iter().map(|p| p.row).max().unwrap(),
-        );
-        assert_eq!(pages.len(), cols * rows);
-        assert_eq!((cols, rows), (6, 3), "portrait needs fewer pages");
-        let s = dpi / 2.54;
-        for p in &pages {
-            assert_eq!(p.image.width(), (21.0 * s).round() as u32);
-            assert_eq!(p.image.height(), (29.7 * s).round() as u32);
+    fn the_ink_saver_hatches_dark_ground_only() {
+        assert_eq!(ink_saver_share(0.45), None);
+        assert_eq!(ink_saver_share(f64::NAN), None);
+        let rule = EnergyRule::default();
+        for darkness in [0.5, 0.6, 0.8, 0.9, 1.0] {
+            let ink = ink_saver_share(darkness).unwrap();
+            assert!(ink <= darkness + 1e-12 && ink > 0.3, "{darkness}: {ink}");
+            let solid = rule.darkness_of_gray(1.0 - darkness);
+            let hatched = rule.darkness_of_gray(1.0 - ink);
+            assert_eq!(hatched, solid - INK_SAVER_LOSS, "{darkness}: {ink}");
         }
-        // The first tile's top-left pixel is the map's top-left pixel, at the margin.
-        let full = print_image(&map, dpi).unwrap();
-        let m = (hpl_print::PAGE_MARGIN_CM * s).round() as u32;
-        let first = &pages[0].image;
-        for (dx, dy) in [(5, 5), (100, 40), (200, 300)] {
-            assert_eq!(first.get_pixel(m + dx, m + dy), full.get_pixel(dx, dy));
-        }
-        // A crop mark sits in the margin just left of the tile's top-left corner.
-        let mark_x = m - (0.5 * s) as u32;
-        assert_eq!(first.get_pixel(mark_x, m)[0], 0);
-        let small = Map::builtin("line").unwrap();
-        // 88 × 33 cm on A3 portrait (26.7 × 39 cm): 4 × 1 pages (landscape: 3 × 2).
-        assert_eq!(print_pages(&small, dpi, Paper::A3).unwrap().len(), 4);
     }
 
     #[test]
-    fn png_with_dpi_still_decodes() {
-        let map = Map::builtin("line").unwrap();
-        let png = print_png(&map, 20.0).unwrap();
-        let pos = png.windows(4).position(|w| w == b"pHYs").unwrap();
-        let ppm = u32::from_be_bytes(png[pos + 4..pos + 8].try_into().unwrap());
-        assert_eq!(ppm, (20.0f64 / 0.0254).round() as u32);
-        let img = image::load_from_memory(&png).unwrap();
-        assert_eq!(img.width(), (88.0f64 * 20.0 / 2.54).round() as u32);
+    fn bands_are_round_ended_capsules() {
+        let d = {
+            let mut d = Drawing::new(10.0, 4.0).unwrap();
+            d.fill(band_path(&[(2.0, 2.0), (8.0, 2.0)], 1.0), Paint::Grey(0.0));
+            d
+        };
+        let img = hpl_print::raster::render(&d, 20.0).unwrap();
+        let at = |x: f64, y: f64| img.get_pixel((x * 20.0) as u32, (y * 20.0) as u32).0[0];
+        assert_eq!(at(5.0, 2.0), 0);
+        assert_eq!(at(5.0, 2.9), 0);
+        assert_eq!(at(5.0, 3.1), 255);
+        assert_eq!(at(1.1, 2.0), 0, "a round end");
+        assert_eq!(at(1.2, 1.2), 255, "round, not square");
     }
 }

@@ -1,28 +1,35 @@
 //! Printing for HPL: everything that goes onto paper (map pages, the calibration strip, task
 //! cards, class sheets) is drawn and written here, with one font and one writer per format.
 //!
-//! - [`Canvas`]: an image (grey or RGB) drawn in real units, cm from its top-left corner at a
-//!   given resolution: lines, rings, discs, filled rectangles and shapes, text (on a point or
-//!   wrapped in a box) and crop marks. [`Canvas::image_mut`] opens the pixels for anything else.
+//! - [`Drawing`]: a page as vector items in cm (fills, hatches, strokes, text as the font's
+//!   outlines, other drawings placed and clipped), written by [`pdf::write`] as vector PDF pages
+//!   at true scale and rasterised by [`raster::render`] for PNG files and tests: one
+//!   description, two outputs that show the same.
+//! - [`Tiling`]: a picture larger than the paper cut into overlapping tiles of a [`Paper`],
+//!   with cut lines that never cross a place name, cut marks, and an assembly sheet.
+//! - [`cards`]: blank arrow cards, the program sheet, the rule card, two A5 cards on A4.
+//! - [`Canvas`]: an image (grey or RGB) drawn in real units at a given resolution: lines,
+//!   rings, discs, filled shapes, text and crop marks, for pictures that are pixels from the
+//!   start (previews, overlays, the calibration strip).
 //! - [`font()`]: the one embedded font (DejaVu Sans Mono, with the program's arrows).
 //! - [`png::encode`]: PNG bytes carrying their dpi (`pHYs`), so that printing at 100 % gives true
 //!   centimetres.
-//! - [`Tiling`]: a picture larger than the paper cut into [`Paper`]-sized [`Page`]s, each tile
-//!   centred with crop marks and a label, to be trimmed and taped edge to edge.
-//! - [`pdf::encode`]: pages as one PDF of raster pages sized in points (true scale at 100 %),
-//!   the easiest file to send to a school printer.
 
 #![deny(missing_docs)]
 
 pub mod canvas;
+pub mod cards;
+pub mod drawing;
 mod font;
 pub mod pdf;
 pub mod png;
+pub mod raster;
 pub mod tiling;
 
 pub use canvas::{Canvas, Rect};
+pub use drawing::Drawing;
 pub use font::font;
-pub use tiling::{PAGE_MARGIN_CM, Page, Paper, Tiling};
+pub use tiling::{Layout, PAGE_MARGIN_CM, Paper, Tile, TileWords, Tiling};
 
 /// Largest image side drawn, px.
 pub const MAX_SIDE_PX: u32 = 40_000;
@@ -57,6 +64,19 @@ pub enum PrintError {
         h_cm: f64,
         /// Size of the text, cm.
         size_cm: f64,
+    },
+    /// The places to keep whole leave no way to cut the picture into pages.
+    #[error(
+        "a {width_cm} × {height_cm} cm picture cannot be cut into {paper} pages without cutting \
+         a name: print it as a poster"
+    )]
+    CannotTile {
+        /// Width, cm.
+        width_cm: f64,
+        /// Height, cm.
+        height_cm: f64,
+        /// The paper.
+        paper: &'static str,
     },
     /// PNG encoding failed.
     #[error("cannot encode the PNG: {0}")]
