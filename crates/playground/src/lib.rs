@@ -13,6 +13,8 @@
 //!   PNG; a poster, or A4 or A3 tiles with an assembly sheet), drawn with hpl-print.
 //! - [`print`]: task cards and the teacher's answer key.
 //! - [`outcome`]: what a child's program did, as data, for the feedback in every language.
+//! - [`run_picture`]: one run for a child and a teacher: path, step numbers, where and why it
+//!   ended, a legend and the energy bar, in the words it is given.
 //! - [`tasks`]: the scaffolded tasks (text, teacher's note, map, start, target, success
 //!   rule) and the check of a program against one.
 //! - [`world`]: an Aseba playground world (`.playground` + ground texture) of a map.
@@ -24,6 +26,7 @@ pub mod outcome;
 pub mod planner;
 pub mod print;
 pub mod render;
+pub mod run_picture;
 pub mod sim;
 pub mod tasks;
 pub mod world;
