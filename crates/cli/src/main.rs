@@ -14,6 +14,7 @@ mod output;
 mod args;
 mod lab;
 mod playground;
+mod print;
 mod program;
 mod read;
 mod robot;
@@ -48,6 +49,7 @@ enum Command {
     Plan(playground::PlanArgs),
     Tasks(playground::TasksArgs),
     Map(playground::MapArgs),
+    Print(print::PrintArgs),
     ExportAesl(robot::ExportAeslArgs),
     Calibrate(robot::CalibrateArgs),
     Stop(robot::StopArgs),
@@ -69,6 +71,7 @@ impl Command {
             Command::Plan(args) => args.run(),
             Command::Tasks(args) => args.run(),
             Command::Map(args) => args.run(),
+            Command::Print(args) => args.run(),
             Command::ExportAesl(args) => args.run(),
             Command::Calibrate(args) => args.run(),
             Command::Stop(args) => args.run(),

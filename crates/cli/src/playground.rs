@@ -359,39 +359,37 @@ impl MapShowArgs {
 struct MapRenderArgs {
     /// A shipped map's name or a TOML file
     map: String,
-    /// A PNG at true scale (print it at 100 %)
-    #[arg(long, value_name = "OUT.png")]
+    /// The true-scale print: OUT.pdf (vector pages) or OUT.png (one PNG per page)
+    #[arg(long, value_name = "OUT.pdf")]
     print: Option<PathBuf>,
     /// A small preview PNG with the places named
     #[arg(long, value_name = "OUT.png")]
     preview: Option<PathBuf>,
-    /// Resolution of --print
+    /// Resolution of PNG pages of --print
     #[arg(long, default_value_t = 300.0)]
     dpi: f64,
-    /// Cut the print into pages: a4, a3, or none (one large image)
+    /// a4 or a3 (tiles with an assembly sheet), or poster (one page; `none` says the same)
     #[arg(long, default_value = "a4")]
     paper: String,
+    /// Dark ground as a fine hatch that the ground sensors still read as dark
+    #[arg(long)]
+    ink_saver: bool,
+    /// Language of the names and notes: en, fr, de or it (default: the locale's, else English)
+    #[arg(long)]
+    lang: Option<String>,
 }
 
 impl MapRenderArgs {
-    /// `--print OUT.png|OUT.pdf` at true scale (one image, or one per page), `--preview OUT.png`.
+    /// `--print OUT.pdf|OUT.png` at true scale (see `hpl print map`), `--preview OUT.png`.
     fn run(self) -> Result<ExitCode> {
         let m = map(&self.map)?;
         if self.print.is_none() && self.preview.is_none() {
-            bail!("say what to render: --print OUT.png (true scale) or --preview OUT.png");
+            bail!("say what to render: --print OUT.pdf (true scale) or --preview OUT.png");
         }
-        let paper = match self.paper.to_ascii_lowercase().as_str() {
-            "a4" => Some(render::Paper::A4),
-            "a3" => Some(render::Paper::A3),
-            "none" => None,
-            other => bail!("--paper must be a4, a3 or none, not {other:?}"),
-        };
+        let layout = crate::print::layout(&self.paper)?;
+        let lang = crate::print::language(self.lang.as_deref())?;
         if let Some(out) = &self.print {
-            if out.extension().and_then(|e| e.to_str()) == Some("pdf") {
-                self.print_pdf(&m, paper.unwrap_or(render::Paper::A4), out)?;
-                return Ok(ExitCode::SUCCESS);
-            }
-            self.print_png(&m, paper, out)?;
+            crate::print::print_map(&m, layout, self.ink_saver, lang, out, self.dpi)?;
         }
         if let Some(out) = &self.preview {
             let png = render::preview_png(&m, &[]).map_err(|e| anyhow!("{e}"))?;
@@ -399,67 +397,6 @@ impl MapRenderArgs {
             out!("{}: preview of {}", out.display(), m.name)?;
         }
         Ok(ExitCode::SUCCESS)
-    }
-
-    fn print_pdf(&self, m: &Map, paper: render::Paper, out: &Path) -> Result<()> {
-        let layout = render::Layout::Sheets(paper);
-        let pdf = render::print_pdf(m, layout, &render::MapStyle::default())
-            .map_err(|e| anyhow!("{e}"))?;
-        write_file(out, &pdf)?;
-        out!(
-            "{}: {} ({} × {} cm) on {paper:?} pages: print at 100 % (no \"fit to page\"), \
-             trim along the crop marks and tape the tiles edge to edge",
-            out.display(),
-            m.name,
-            m.width(),
-            m.height()
-        )
-    }
-
-    /// One PNG, or with a paper size the map does not fit on, one PNG per page
-    /// (`OUT-r1c1.png` …).
-    fn print_png(&self, m: &Map, paper: Option<render::Paper>, out: &Path) -> Result<()> {
-        let dpi = self.dpi;
-        let pages = match paper {
-            None => vec![],
-            Some(p) => {
-                render::print_map(
-                    m,
-                    render::Layout::Sheets(p),
-                    &render::MapStyle::default(),
-                    &hpl_print::TileWords::default(),
-                )
-                .map_err(|e| anyhow!("{e}"))?
-                .pages
-            }
-        };
-        if pages.len() <= 1 {
-            let png = render::print_png(m, dpi).map_err(|e| anyhow!("{e}"))?;
-            write_file(out, &png)?;
-            return out!(
-                "{}: {} at true scale, {:.0} × {:.0} cm at {dpi} dpi: print at 100 % (no \"fit to page\")",
-                out.display(),
-                m.name,
-                m.width(),
-                m.height()
-            );
-        }
-        let stem = out.file_stem().and_then(|s| s.to_str()).unwrap_or("map");
-        for (i, page) in pages.iter().enumerate() {
-            let path = out.with_file_name(format!("{stem}-{}.png", i + 1));
-            write_file(
-                &path,
-                &render::page_png(page, dpi).map_err(|e| anyhow!("{e}"))?,
-            )?;
-        }
-        out!(
-            "{}: {} × {} cm on {} pages ({stem}-1.png …): print each at 100 %, trim along the \
-             crop marks and tape the tiles edge to edge",
-            m.name,
-            m.width(),
-            m.height(),
-            pages.len()
-        )
     }
 }
 

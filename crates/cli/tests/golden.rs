@@ -267,7 +267,7 @@ fn printed_maps_and_strip() {
     let mut pages: Vec<String> = std::fs::read_dir(d)
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .filter(|n| n.starts_with("line-r") && n.ends_with(".png"))
+        .filter(|n| n.starts_with("line-") && n.ends_with(".png"))
         .collect();
     pages.sort();
     assert!(pages.len() > 1, "the line map spans several A4 pages");
@@ -284,4 +284,80 @@ fn printed_maps_and_strip() {
     check_bytes("map-line.pdf", &std::fs::read(d.join("line.pdf")).unwrap());
     hpl_in(d, &["calibrate", "--print", "strip.png"], &[0]);
     check_png("calibration-strip.png", &d.join("strip.png"));
+}
+
+/// PNG pages `stem-1.png` … in `dir`, in page order.
+fn numbered_pages(dir: &Path, stem: &str) -> Vec<String> {
+    let mut pages: Vec<(usize, String)> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter_map(|n| {
+            let number = n.strip_prefix(&format!("{stem}-"))?.strip_suffix(".png")?;
+            Some((number.parse().ok()?, n.clone()))
+        })
+        .collect();
+    pages.sort();
+    pages.into_iter().map(|(_, n)| n).collect()
+}
+
+#[test]
+fn printed_materials() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    // The Swiss map on A4 tiles (the assembly sheet first), as a poster, and with the ink saver.
+    let runs: [(&str, &[&str]); 3] = [
+        ("justhink-a4", &["--paper", "a4", "--lang", "de"]),
+        ("justhink-poster", &["--paper", "poster", "--lang", "en"]),
+        (
+            "justhink-ink",
+            &["--paper", "poster", "--ink-saver", "--lang", "en"],
+        ),
+    ];
+    for (stem, extra) in runs {
+        let out = format!("{stem}.png");
+        let mut args = vec!["print", "map", "justhink", &out, "--dpi", "12"];
+        args.extend_from_slice(extra);
+        hpl_in(d, &args, &[0]);
+        let pages = numbered_pages(d, stem);
+        let pages = if pages.is_empty() {
+            vec![out.clone()]
+        } else {
+            pages
+        };
+        for page in &pages {
+            check_png(&format!("print-{page}"), &d.join(page));
+        }
+    }
+    assert_eq!(
+        numbered_pages(d, "justhink-a4").len(),
+        13,
+        "12 A4 tiles and the assembly sheet"
+    );
+    for what in ["tasks", "cards", "sheet", "rules"] {
+        let out = format!("{what}.png");
+        hpl_in(
+            d,
+            &["print", what, &out, "--dpi", "30", "--lang", "en"],
+            &[0],
+        );
+        let pages = numbered_pages(d, what);
+        let pages = if pages.is_empty() {
+            vec![out.clone()]
+        } else {
+            pages
+        };
+        for page in &pages {
+            check_png(&format!("print-{page}"), &d.join(page));
+        }
+    }
+    hpl_in(d, &["print", "rules", "rules.pdf", "--lang", "fr"], &[0]);
+    check_bytes(
+        "print-rules-fr.pdf",
+        &std::fs::read(d.join("rules.pdf")).unwrap(),
+    );
+    // An extension that is neither PDF nor PNG is refused, naming those accepted.
+    let refused = hpl_in(d, &["print", "map", "line", "line.svg"], &[1, 2]);
+    let said = String::from_utf8_lossy(&refused.stderr);
+    assert!(said.contains(".pdf") && said.contains(".png"), "{said}");
+    assert!(!d.join("line.svg").exists());
 }

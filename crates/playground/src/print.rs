@@ -131,7 +131,7 @@ pub fn task_card(
         y += used + 0.2;
     }
     card.text_in_box(
-        Rect::new(left.x0, (y + 0.2).max(left.y1 - 0.5), left.width(), 0.5),
+        Rect::new(left.x0, (y + 0.2).max(left.y1 - 1.0), left.width(), 1.0),
         0.4,
         &words.write_on,
         SMALL_GREY,
