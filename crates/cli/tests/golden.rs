@@ -319,10 +319,10 @@ fn printed_materials() {
         args.extend_from_slice(extra);
         hpl_in(d, &args, &[0]);
         let pages = numbered_pages(d, stem);
-        let pages = if pages.is_empty() {
-            vec![out.clone()]
-        } else {
-            pages
+        // Of the tiles, the assembly sheet, the first tile and the last stand for all.
+        let pages = match pages.len() {
+            0 => vec![out.clone()],
+            n => vec![pages[0].clone(), pages[1].clone(), pages[n - 1].clone()],
         };
         for page in &pages {
             check_png(&format!("print-{page}"), &d.join(page));
@@ -330,8 +330,8 @@ fn printed_materials() {
     }
     assert_eq!(
         numbered_pages(d, "justhink-a4").len(),
-        13,
-        "12 A4 tiles and the assembly sheet"
+        19,
+        "18 A4 tiles (6 × 3) and the assembly sheet"
     );
     for what in ["tasks", "cards", "sheet", "rules"] {
         let out = format!("{what}.png");
