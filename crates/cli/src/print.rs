@@ -249,8 +249,13 @@ pub fn print_map(
             t.page_cm.0.max(t.page_cm.1)
         )
     } else {
+        let paper = match layout {
+            Layout::Sheets(p) => p.name(),
+            Layout::Poster => "poster",
+        };
         format!(
-            "{} tiles ({} × {}) and the assembly sheet",
+            "{} {paper} pages: {} tiles ({} × {}) and the assembly sheet",
+            pages.len(),
             t.pages(),
             t.columns.len(),
             t.rows.len()
@@ -488,4 +493,41 @@ pub fn task_pages(lang: Language) -> Result<Vec<Drawing>> {
     .map_err(|e| anyhow!("{e}"))?;
     pages.extend(key);
     Ok(pages)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_language_s_names_stay_whole_on_every_paper() {
+        for name in Map::builtin_names() {
+            let map = Map::builtin(name).unwrap();
+            for lang in Language::ALL {
+                let style = map_style(&map, false, lang);
+                for layout in [Layout::Sheets(Paper::A4), Layout::Sheets(Paper::A3)] {
+                    let print = render::print_map(&map, layout, &style, &tile_words(lang))
+                        .unwrap_or_else(|e| panic!("{name} in {lang}: {e}"));
+                    assert_eq!(print.names_cut(), Vec::<(String, String)>::new());
+                    // The names printed are the language's.
+                    for l in &map.locations {
+                        let want = hpl_words::place_name(lang, &map.name, &l.name);
+                        assert!(print.plates.iter().any(|p| p.text == want), "{want}");
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn only_pdf_and_png_are_written() {
+        assert_eq!(format_of(Path::new("a.PDF")).unwrap(), Format::Pdf);
+        assert_eq!(format_of(Path::new("a.png")).unwrap(), Format::Png);
+        for bad in ["a.svg", "a"] {
+            let e = format_of(Path::new(bad)).unwrap_err().to_string();
+            assert!(e.contains(".pdf") && e.contains(".png"), "{e}");
+        }
+        assert!(layout("a5").is_err());
+        assert_eq!(layout("Poster").unwrap(), Layout::Poster);
+    }
 }

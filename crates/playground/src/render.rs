@@ -492,6 +492,26 @@ pub struct MapPrint {
     pub pages: Vec<Drawing>,
 }
 
+impl MapPrint {
+    /// Each name whose plate a tile's cut lines cross, with that tile's name (none, as
+    /// [`print_map`] places names and cuts).
+    pub fn names_cut(&self) -> Vec<(String, String)> {
+        let mut cut = Vec::new();
+        for tile in self.tiling.tiles() {
+            let v = tile.visible;
+            for p in &self.plates {
+                let r = p.plate;
+                let inside = r.x0 >= v.x0 && r.x1 <= v.x1 && r.y0 >= v.y0 && r.y1 <= v.y1;
+                let apart = r.x1 <= v.x0 || r.x0 >= v.x1 || r.y1 <= v.y0 || r.y0 >= v.y1;
+                if !inside && !apart {
+                    cut.push((p.text.clone(), tile.name.clone()));
+                }
+            }
+        }
+        cut
+    }
+}
+
 /// The print of `map` on `layout`: names placed away from the paper's cut lines, the map cut
 /// so that no name is cut, and its pages.
 ///
@@ -686,6 +706,30 @@ mod tests {
                 off * 1000 < total,
                 "{name}: {off} of {total} pixels away from edges differ"
             );
+        }
+    }
+
+    #[test]
+    fn no_name_straddles_a_cut_and_the_tiles_are_balanced() {
+        // The maps' own names; hpl-cli checks every language's.
+        for name in Map::builtin_names() {
+            let map = Map::builtin(name).unwrap();
+            for paper in [Paper::A4, Paper::A3] {
+                let layout = Layout::Sheets(paper);
+                let print =
+                    print_map(&map, layout, &MapStyle::default(), &TileWords::default()).unwrap();
+                assert!(print.plates.len() >= map.locations.len().min(1));
+                assert_eq!(print.names_cut(), Vec::<(String, String)>::new(), "{name}");
+                // No sliver: every span is at least half the widest.
+                let t = &print.tiling;
+                for spans in [&t.columns, &t.rows] {
+                    let widest = spans.iter().map(|s| s.1 - s.0).fold(0.0, f64::max);
+                    assert!(
+                        spans.iter().all(|s| s.1 - s.0 >= widest / 2.0),
+                        "{name} on {paper:?}: {spans:?}"
+                    );
+                }
+            }
         }
     }
 
