@@ -20,6 +20,7 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::path::Path;
 use std::process::ExitCode;
 use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 /// The output formats accepted, by extension.
@@ -177,38 +178,52 @@ fn map_title(map: &Map, lang: Language) -> String {
     })
 }
 
-/// A progress bar on stderr that shows itself only once the work has taken a second.
+/// A progress bar on stderr that shows itself only once the work has taken a second (then
+/// it ticks on its own, so that one long page shows that work goes on).
 struct Progress {
     bar: ProgressBar,
-    since: Instant,
-    shown: bool,
+    finished: Arc<AtomicBool>,
 }
 
 impl Progress {
     fn new(steps: u64, what: &str) -> Progress {
         let bar = ProgressBar::with_draw_target(Some(steps), ProgressDrawTarget::hidden());
         bar.set_style(
-            ProgressStyle::with_template("{msg} [{bar:30}] {pos}/{len} ({elapsed})")
+            ProgressStyle::with_template("{spinner} {msg} [{bar:30}] {pos}/{len} ({elapsed})")
                 .unwrap_or_else(|_| ProgressStyle::default_bar())
                 .progress_chars("=> "),
         );
         bar.set_message(what.to_string());
-        Progress {
-            bar,
-            since: Instant::now(),
-            shown: false,
-        }
+        let finished = Arc::new(AtomicBool::new(false));
+        let (b, f) = (bar.clone(), finished.clone());
+        std::thread::spawn(move || {
+            let since = Instant::now();
+            while since.elapsed() < Duration::from_secs(1) {
+                if f.load(Ordering::Relaxed) {
+                    return;
+                }
+                std::thread::sleep(Duration::from_millis(20));
+            }
+            if !f.load(Ordering::Relaxed) {
+                b.set_draw_target(ProgressDrawTarget::stderr());
+                b.enable_steady_tick(Duration::from_millis(200));
+            }
+        });
+        Progress { bar, finished }
     }
 
     fn step(&mut self) {
         self.bar.inc(1);
-        if !self.shown && self.since.elapsed() > Duration::from_secs(1) {
-            self.bar.set_draw_target(ProgressDrawTarget::stderr());
-            self.shown = true;
-        }
+    }
+
+    /// Steps still to come: one per PNG page, one for a whole PDF.
+    fn expect(&mut self, format: Format, pages: usize) {
+        let more = if format == Format::Pdf { 1 } else { pages };
+        self.bar.set_length(self.bar.position() + more as u64);
     }
 
     fn done(self) {
+        self.finished.store(true, Ordering::Relaxed);
         self.bar.finish_and_clear();
     }
 }
@@ -228,7 +243,8 @@ pub fn print_map(
     let words = tile_words(lang);
     let title = map_title(map, lang);
     let plain = Tiling::new(map.width(), map.height(), layout, &[]).map_err(|e| anyhow!("{e}"))?;
-    let mut progress = Progress::new(plain.pages() as u64 + 2, "printing");
+    let tiles = plain.pages() + usize::from(!plain.is_single());
+    let mut progress = Progress::new(1 + tiles as u64, "printing");
     let print = render::print_map(map, layout, &style, &words).map_err(|e| anyhow!("{e}"))?;
     progress.step();
     let mut pages = print.pages;
@@ -239,15 +255,12 @@ pub fn print_map(
             .pages_of(&print.drawing, &title, &words)
             .map_err(|e| anyhow!("{e}"))?;
     }
+    progress.expect(format, pages.len());
     let written = write_format(out, format, &pages, dpi, &mut progress)?;
     progress.done();
     let t = &print.tiling;
     let how = if t.is_single() {
-        format!(
-            "one page of {:.1} × {:.1} cm",
-            t.page_cm.0.min(t.page_cm.1),
-            t.page_cm.0.max(t.page_cm.1)
-        )
+        format!("one page of {:.1} × {:.1} cm", t.page_cm.0, t.page_cm.1)
     } else {
         let paper = match layout {
             Layout::Sheets(p) => p.name(),
@@ -343,7 +356,8 @@ fn write_format(
 
 fn write_pages(out: &Path, pages: &[Drawing], what: &str, dpi: f64) -> Result<()> {
     let format = format_of(out)?;
-    let mut progress = Progress::new(pages.len() as u64 + 1, "printing");
+    let mut progress = Progress::new(0, "printing");
+    progress.expect(format, pages.len());
     let written = write_format(out, format, pages, dpi, &mut progress)?;
     progress.done();
     out!("{written}: {what}; print at 100 % (no \"fit to page\")")
