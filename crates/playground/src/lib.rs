@@ -11,7 +11,7 @@
 //!   child's program.
 //! - [`render`]: a preview PNG with the robot's path, and the true-scale print (vector PDF or
 //!   PNG; a poster, or A4 or A3 tiles with an assembly sheet), drawn with hpl-print.
-//! - [`print`]: task cards and the teacher's answer key.
+//! - [`mod@print`]: task cards and the teacher's answer key.
 //! - [`outcome`]: what a child's program did, as data, for the feedback in every language.
 //! - [`run_picture`]: one run for a child and a teacher: path, step numbers, where and why it
 //!   ended, a legend and the energy bar, in the words it is given.

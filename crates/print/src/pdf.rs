@@ -4,7 +4,9 @@
 //! Every page's content is drawn in cm with y down under one transformation (1 cm =
 //! 72 / 2.54 pt, flipped), exactly as [`crate::raster`] draws it. A drawing placed on several
 //! pages ([`crate::drawing::Item::Place`], a map on its tiles) is written once, as a form
-//! XObject, and each page shows it through its own clip. Content streams are deflated. Darkening
+//! XObject, and each page shows it through its own clip. Content streams are deflated. Vector
+//! pages rather than page images: a map is a few dozen shapes, so the file is small, sharp at
+//! any printer's resolution and written in milliseconds. Darkening
 //! ([`crate::drawing::Blend::Darken`]) is the PDF blend mode `Darken` (PDF 1.4).
 
 use crate::drawing::{Blend, Cap, Drawing, Item, Paint, Path, Segment};
