@@ -8,9 +8,10 @@
 //!   in a grid, cut apart along marks in the margins: nothing is printed on a card, so nothing
 //!   but the child's arrow is on it when it is photographed.
 //! - **The sheet** marks its rows with guide lines across the page, each starting at its row's
-//!   number and ending in a small head that shows the reading direction. The reader takes such
-//!   long thin lines for rulings and the small marks (numbers, heads, the header) for
-//!   distractors: all are far smaller than an arrow drawn to fill a row.
+//!   number and ending in a small head that shows the reading direction. Every guide, number
+//!   and caption is printed in a light grey ([`GUIDE_GREY`]) that the reader does not take for
+//!   ink: in a darker grey it reads the caption's letters and the row numbers as arrows
+//!   (hpl-cli's `tests/printed_read.rs` reads the blank pages back).
 
 use crate::PrintError;
 use crate::canvas::Rect;
@@ -30,8 +31,9 @@ pub const CARDS_PER_PAGE: usize = CARD_GRID.0 * CARD_GRID.1;
 /// Rows on the program sheet.
 pub const SHEET_ROWS: usize = 4;
 
-/// Grey of the printed guides and headers: dark enough to see, far lighter than a pen.
-const GUIDE_GREY: f64 = 0.45;
+/// Grey of the printed guides and headers: visible on paper, and light enough that the reader
+/// finds no arrow in them.
+pub const GUIDE_GREY: f64 = 0.9;
 /// Width of guide lines and cut marks, cm.
 const THIN_CM: f64 = 0.03;
 /// Length of a cut mark and its distance from what it marks, cm.
