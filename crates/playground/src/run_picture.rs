@@ -12,6 +12,7 @@ use crate::sim::{SimResult, Verdict};
 use hpl_core::{EnergyRule, energy::TopColour};
 use hpl_print::{Canvas, Rect};
 use image::{Rgb, RgbImage};
+use std::collections::BTreeMap;
 
 /// The words of the picture, in one language.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -30,6 +31,9 @@ pub struct RunLegend {
     pub out_of_energy: String,
     /// The caption of the energy bar ("energy left").
     pub energy: String,
+    /// The places' names by location identifier (the identifier stands in where one is
+    /// missing).
+    pub places: BTreeMap<String, String>,
 }
 
 const START: Rgb<u8> = Rgb([20, 150, 40]);
@@ -111,7 +115,7 @@ pub fn run_image(
     rule: &EnergyRule,
     legend: &RunLegend,
 ) -> Result<RgbImage, RenderError> {
-    let scene = render::preview_image(map, &run.poses())?;
+    let scene = render::preview_image(map, &run.poses(), &legend.places)?;
     let s = render::PREVIEW_PX_PER_CM;
     let (w_cm, map_h_cm) = (f64::from(scene.width()) / s, f64::from(scene.height()) / s);
     let width_cm = w_cm.max(60.0);
@@ -212,6 +216,7 @@ mod tests {
             left_map: "left the map here".into(),
             out_of_energy: "energy ran out here".into(),
             energy: "energy left".into(),
+            places: BTreeMap::new(),
         }
     }
 
@@ -241,7 +246,7 @@ mod tests {
         let (map, res) = run("grid", "up up up");
         let rule = EnergyRule::default();
         let img = run_image(&map, &res, &rule, &legend()).unwrap();
-        let preview = render::preview_image(&map, &res.poses()).unwrap();
+        let preview = render::preview_image(&map, &res.poses(), &BTreeMap::new()).unwrap();
         assert_eq!(
             img.height() as f64,
             f64::from(preview.height()) + PANEL_CM * 8.0

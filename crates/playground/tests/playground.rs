@@ -606,7 +606,7 @@ fn preview_shows_the_path() {
         &rule,
     )
     .unwrap();
-    let png = render::preview_png(&map, &res.poses()).unwrap();
+    let png = render::preview_png(&map, &res.poses(), &Default::default()).unwrap();
     let img = image::load_from_memory(&png).unwrap().to_rgb8();
     assert_eq!(img.width(), (66.0 * render::PREVIEW_PX_PER_CM) as u32);
     let red = img.pixels().filter(|p| p.0 == [220, 20, 20]).count();

@@ -3,6 +3,7 @@
 
 use serde::Serialize;
 
+use hpl_playground::Map;
 use hpl_playground::run_picture::RunLegend;
 
 use crate::Language;
@@ -74,10 +75,21 @@ pub fn page_label(
     )
 }
 
-/// The words of a run's picture (`print-legend-…`, `print-energy`).
-pub fn run_legend(language: Language) -> RunLegend {
+/// The words of a run's picture on `map` (`print-legend-…`, `print-energy`, the places'
+/// names).
+pub fn run_legend(language: Language, map: &Map) -> RunLegend {
     let say = |id: &str| words(language, id, None, &[], &mut Vec::new());
     RunLegend {
+        places: map
+            .locations
+            .iter()
+            .map(|l| {
+                (
+                    l.name.clone(),
+                    crate::place_name(language, &map.name, &l.name),
+                )
+            })
+            .collect(),
         start: say("print-legend-start"),
         end: say("print-legend-end"),
         path: say("print-legend-path"),
@@ -94,10 +106,13 @@ mod tests {
 
     #[test]
     fn the_run_legend_is_in_every_language() {
-        let en = run_legend(Language::En);
+        let map = Map::builtin("justhink").unwrap();
+        let en = run_legend(Language::En, &map);
         assert_eq!(en.start, "start");
+        assert_eq!(en.places["st_gallen"], "St. Gallen");
+        assert_eq!(run_legend(Language::It, &map).places["geneve"], "Ginevra");
         for language in Language::ALL {
-            let legend = run_legend(language);
+            let legend = run_legend(language, &map);
             for words in [&legend.start, &legend.end, &legend.left_map, &legend.energy] {
                 assert!(!words.is_empty() && !words.starts_with("print-"), "{words}");
             }
