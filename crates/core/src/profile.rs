@@ -88,6 +88,12 @@ impl Body {
     /// the cosine of the span's half angle, `shoulder / radius`.
     pub fn bounds(&self, pose: &Pose) -> Bounds {
         let (s, c) = pose.theta.sin_cos();
+        self.bounds_at(pose.x, pose.y, s, c)
+    }
+
+    /// [`Body::bounds`] at (`x`, `y`) facing the heading whose sine and cosine are `s` and
+    /// `c`, for callers that have them at hand (the simulator, tick by tick).
+    pub fn bounds_at(&self, x: f64, y: f64, s: f64, c: f64) -> Bounds {
         let (r, hw, e, b) = (
             self.front_radius_cm,
             self.half_width_cm,
@@ -117,10 +123,10 @@ impl Body {
             min_y = min_y.min(-r);
         }
         Bounds {
-            min_x: pose.x + min_x,
-            min_y: pose.y + min_y,
-            max_x: pose.x + max_x,
-            max_y: pose.y + max_y,
+            min_x: x + min_x,
+            min_y: y + min_y,
+            max_x: x + max_x,
+            max_y: y + max_y,
         }
     }
 

@@ -184,6 +184,8 @@ struct Tick {
     sensors: [(f64, f64); 2],
     /// The pose after the tick.
     after: Pose,
+    /// Sine and cosine of that pose's heading.
+    after_sin_cos: (f64, f64),
 }
 
 /// A primitive integrated once from the origin.
@@ -191,6 +193,10 @@ struct Tick {
 struct Primitive {
     segment: Segment,
     ticks: Vec<Tick>,
+    /// The farthest the wheel axle's middle gets from where the primitive starts, cm: a
+    /// start at least the body's reach plus this from every edge keeps the body on the sheet
+    /// through the whole move.
+    span_cm: f64,
 }
 
 impl Primitive {
@@ -201,7 +207,7 @@ impl Primitive {
             ..segment
         };
         let mut pose = Pose::default();
-        let ticks = (0..segment.ticks)
+        let ticks: Vec<Tick> = (0..segment.ticks)
             .map(|_| {
                 let sensors = [
                     pose.point_in_frame(SENSOR_AHEAD_CM, SENSOR_SIDE_CM),
@@ -211,10 +217,19 @@ impl Primitive {
                 Tick {
                     sensors,
                     after: pose,
+                    after_sin_cos: pose.theta.sin_cos(),
                 }
             })
             .collect();
-        Primitive { segment, ticks }
+        let span_cm = ticks
+            .iter()
+            .map(|t| t.after.x.hypot(t.after.y))
+            .fold(0.0, f64::max);
+        Primitive {
+            segment,
+            ticks,
+            span_cm,
+        }
     }
 }
 
@@ -392,10 +407,24 @@ impl Simulator {
     #[inline]
     fn holds_after(&self, frame: &Frame, t: &Tick) -> bool {
         let (x, y) = frame.point((t.after.x, t.after.y));
-        self.map.clear_of_edges(x, y, self.reach_cm) || self.holds_body(&frame.pose(t.after))
+        if self.map.clear_of_edges(x, y, self.reach_cm) {
+            return true;
+        }
+        // The heading after the tick, by angle addition: no trigonometry per tick.
+        let (ts, tc) = t.after_sin_cos;
+        let (s, c) = (
+            frame.sin * tc + frame.cos * ts,
+            frame.cos * tc - frame.sin * ts,
+        );
+        let b = self.profile.body.bounds_at(x, y, s, c);
+        b.min_x >= 0.0
+            && b.min_y >= 0.0
+            && b.max_x <= self.map.width()
+            && b.max_y <= self.map.height()
     }
 
     /// What the two ground sensors read at tick `t` of a primitive driven in `frame`.
+    #[inline]
     fn readings(&self, frame: &Frame, t: &Tick) -> [i16; 2] {
         t.sensors.map(|sensor| {
             let (x, y) = frame.point(sensor);
@@ -413,9 +442,13 @@ impl Simulator {
         let frame = Frame::new(start);
         let (l, r) = (prim.segment.left, prim.segment.right);
         let mut raw = 0i64;
+        // Far from every edge the body cannot leave the sheet during the move: no tick to check.
+        let clear = self
+            .map
+            .clear_of_edges(start.x, start.y, self.reach_cm + prim.span_cm);
         for t in &prim.ticks {
             raw += i64::from(self.rule.tick_cost(l, r, self.readings(&frame, t)));
-            if !self.holds_after(&frame, t) {
+            if !clear && !self.holds_after(&frame, t) {
                 return None;
             }
         }
