@@ -269,26 +269,7 @@ impl<P: PrintPixel> Canvas<P> {
             h_cm: rect.height(),
             size_cm,
         };
-        let mut lines: Vec<String> = Vec::new();
-        for paragraph in text.lines() {
-            let mut line = String::new();
-            for word in paragraph.split_whitespace() {
-                if !fits(word) {
-                    return Err(too_big());
-                }
-                let longer = if line.is_empty() {
-                    word.to_string()
-                } else {
-                    format!("{line} {word}")
-                };
-                if fits(&longer) {
-                    line = longer;
-                } else {
-                    lines.push(std::mem::replace(&mut line, word.to_string()));
-                }
-            }
-            lines.push(line);
-        }
+        let lines = crate::drawing::wrap_where(text, fits).ok_or_else(too_big)?;
         let scaled = font().as_scaled(scale);
         let step = f64::from(scaled.height() + scaled.line_gap());
         let ink = f64::from(scaled.height().ceil());

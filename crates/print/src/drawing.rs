@@ -430,17 +430,24 @@ fn start(path: &mut Path, p: Point, last: &mut Option<Point>) {
 /// [`PrintError::TextDoesNotFit`] when a word alone is wider.
 pub fn wrap(text: &str, size_cm: f64, width_cm: f64) -> Result<Vec<String>, PrintError> {
     let fits = |line: &str| text_width_cm(size_cm, line) <= width_cm + 1e-9;
+    wrap_where(text, fits).ok_or_else(|| PrintError::TextDoesNotFit {
+        text: text.to_string(),
+        w_cm: width_cm,
+        h_cm: f64::NAN,
+        size_cm,
+    })
+}
+
+/// `text` broken at spaces into the longest lines that `fits` accepts, a line break in `text`
+/// starting a new line; `None` when a word alone does not fit. The one line breaker of the
+/// drawings and the raster canvas, which measure text each in their own units.
+pub(crate) fn wrap_where(text: &str, fits: impl Fn(&str) -> bool) -> Option<Vec<String>> {
     let mut lines = Vec::new();
     for paragraph in text.lines() {
         let mut line = String::new();
         for word in paragraph.split_whitespace() {
             if !fits(word) {
-                return Err(PrintError::TextDoesNotFit {
-                    text: text.to_string(),
-                    w_cm: width_cm,
-                    h_cm: f64::NAN,
-                    size_cm,
-                });
+                return None;
             }
             let longer = if line.is_empty() {
                 word.to_string()
@@ -455,7 +462,7 @@ pub fn wrap(text: &str, size_cm: f64, width_cm: f64) -> Result<Vec<String>, Prin
         }
         lines.push(line);
     }
-    Ok(lines)
+    Some(lines)
 }
 
 /// The distance between the baselines of wrapped lines, as a fraction of the text size.
