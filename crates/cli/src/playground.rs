@@ -593,7 +593,15 @@ pub fn simulate(
             let teacher = hpl_words::for_teacher(language, &feedback.outcome, &words);
             Some((feedback.outcome, child, teacher))
         }
-        None => None,
+        // Without a target, a run that stopped early still says why, in words.
+        None => Outcome::stopped(&result).map(|outcome| {
+            let words = Words::new(&m.name, "")
+                .with_program(&program.symbols)
+                .with_pose(result.pose);
+            let child = hpl_words::for_child(language, &outcome, &words);
+            let teacher = hpl_words::for_teacher(language, &outcome, &words);
+            (outcome, child, teacher)
+        }),
     };
     if request.json {
         let output = SimOutput {

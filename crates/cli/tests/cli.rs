@@ -562,6 +562,16 @@ fn run_without_a_robot_simulates_it_on_a_map() {
     let v = &json_lines(&o)[0];
     assert_eq!(v["verdict"], "out_of_energy");
     assert_eq!(v["energy_left"], 0);
+    // Without a target the child is still told, in words, at which step the energy ran out.
+    let step = v["steps"].as_array().unwrap().len();
+    assert_eq!(v["outcome"]["kind"], "out_of_energy", "{v}");
+    assert_eq!(v["outcome"]["step"], step, "{v}");
+    let o = hpl(&["run", "--program", &long, "--map", "line"]);
+    let out = stdout(&o);
+    assert!(
+        out.contains(&format!("The robot ran out of energy at step {step} (↺).")),
+        "{out}"
+    );
 }
 
 #[test]

@@ -5,6 +5,7 @@
 //! language by the catalogue above this crate (`hpl-words`), so the command line and the web
 //! app say the same thing and no sentence is put together here.
 
+use crate::sim::{SimResult, Verdict};
 use hpl_core::Symbol;
 use serde::Serialize;
 
@@ -85,4 +86,18 @@ pub enum Unmet {
         /// The share above the best that is allowed, percent.
         percent: f64,
     },
+}
+
+impl Outcome {
+    /// How `run` ended when it stopped before its program's end: the body off the sheet, or
+    /// the energy spent, at its last step. `None` for a run that went to its end (where it
+    /// ended counts only against a target: [`crate::planner::Planner::feedback`]).
+    pub fn stopped(run: &SimResult) -> Option<Outcome> {
+        let step = run.steps.len();
+        match run.verdict {
+            Verdict::LeftMap => Some(Outcome::LeftMap { step }),
+            Verdict::OutOfEnergy => Some(Outcome::OutOfEnergy { step }),
+            Verdict::ReachedTarget | Verdict::FinishedElsewhere => None,
+        }
+    }
 }

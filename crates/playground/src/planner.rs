@@ -391,10 +391,10 @@ impl Planner {
             Err(e) => return Err(e),
         };
         let best_energy = best.as_ref().map(|b| b.energy);
-        let steps = run.steps.len();
         let outcome = match run.verdict {
-            Verdict::LeftMap => Outcome::LeftMap { step: steps },
-            Verdict::OutOfEnergy => Outcome::OutOfEnergy { step: steps },
+            Verdict::LeftMap | Verdict::OutOfEnergy => {
+                Outcome::stopped(&run).expect("a run that stopped")
+            }
             Verdict::FinishedElsewhere => Outcome::WrongPlace {
                 stopped_at: run.reached.clone(),
                 target: to.to_string(),
