@@ -159,6 +159,10 @@ pub struct RunArgs {
 impl RunArgs {
     /// Runs the program on the robot, or without `--robot` in the simulator.
     pub fn run(self) -> Result<ExitCode> {
+        // clap waives `requires = "photo"` once --program (which conflicts with it) is given.
+        if self.overlay.is_some() && self.source.photo.is_none() {
+            bail!("--overlay draws what was read on a photo: give a photo instead of --program");
+        }
         let photo_options = PhotoOptions {
             model: &self.model,
             mode: self.mode.layout(),

@@ -697,6 +697,10 @@ fn run_refuses_bad_programs_clearly() {
         (vec!["run", "--program", " , "], "empty"),
         (vec!["run"], "give a photo"),
         (vec!["run", "no-such-photo.jpg"], "no-such-photo.jpg"),
+        (
+            vec!["run", "--program", "up", "--overlay", "x.png"],
+            "give a photo instead of --program",
+        ),
     ] {
         let o = hpl(&args);
         assert_eq!(o.status.code(), Some(1), "{args:?}: {}", stderr(&o));
