@@ -238,6 +238,8 @@ impl TasksArgs {
 /// The tasks in teaching order
 #[derive(Args)]
 struct TasksListArgs {
+    #[command(flatten)]
+    lang: LangArg,
     /// JSON instead of text
     #[arg(long)]
     json: bool,
@@ -249,8 +251,11 @@ impl TasksListArgs {
         if self.json {
             out!("{}", serde_json::to_string(&tasks)?)?;
         } else {
+            let language = self.lang.language();
             for (i, t) in tasks.iter().enumerate() {
-                out!("{:>2}. {:<18} {:<9} {}", i + 1, t.id, t.map, t.title)?;
+                let title =
+                    hpl_words::task_title(language, &t.id).unwrap_or_else(|| t.title.clone());
+                out!("{:>2}. {:<18} {:<9} {title}", i + 1, t.id, t.map)?;
             }
         }
         Ok(ExitCode::SUCCESS)
