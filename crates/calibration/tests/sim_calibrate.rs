@@ -43,6 +43,7 @@ fn strip_world(strip: &Strip, ahead_cm: f64, left_cm: f64, heading_deg: f64) -> 
             y: y + left_cm,
             angle: heading_deg.to_radians(),
         },
+        more_robots: Vec::new(),
         ground_png: Some(
             strip
                 .ground_png(PX_PER_CM, MARGIN_CM)

@@ -119,12 +119,17 @@ impl ProfileArg {
 }
 
 /// `--robot ADDR` where it may be left out (`hpl run` predicts the run instead, `hpl calibrate`
-/// only prints the strip).
+/// only prints the strip), and `--node N` for one robot behind an address that leads to
+/// several.
 #[derive(Args)]
 pub struct RobotArg {
-    /// The robot: tcp:HOST:PORT or serial:PATH
+    /// The robot: tcp:HOST:PORT or serial:PATH, with #N for one node behind it, or a robot's
+    /// name in the robots file
     #[arg(long, value_name = "ADDR")]
     pub robot: Option<String>,
+    /// The node behind --robot's address, when it leads to several robots
+    #[arg(long, value_name = "N", requires = "robot")]
+    pub node: Option<u16>,
 }
 
 /// `--timeout S`: how long to wait for a robot's answers.

@@ -1,32 +1,33 @@
-//! The robot commands: `hpl run`, `hpl robot list`, `hpl stop`, `hpl calibrate`,
-//! `hpl export-aesl`.
+//! The robot commands: `hpl run`, `hpl robot list`, `hpl robot identify`, `hpl stop`,
+//! `hpl calibrate`, `hpl export-aesl`. How a robot is named and reached, claimed and stopped
+//! on a signal is in [`crate::robots`].
 //!
-//! Exit codes of `hpl run`: 0 when the program ran to its end, 1 on an error, 2 when the photo
-//! has symbols the model is unsure of (redraw them, or pass `--accept-unsure`), 3 when the robot
-//! ran out of energy, 4 when the robot stopped itself because the host went silent, 130 when it
-//! was stopped with Ctrl-C. Without a robot (the simulator, [`crate::playground`]): 0, 3,
-//! 5 when the robot left the map or ended between places, 6 when a task is not passed.
+//! Exit codes of `hpl run`: 0 when the program ran to its end, 1 on an error (a busy robot
+//! included), 2 when the photo has symbols the model is unsure of (redraw them, or pass
+//! `--accept-unsure`), 3 when the robot ran out of energy, 4 when the robot stopped itself
+//! because the host went silent, 7 when another client stopped it (`hpl stop`), 130 when it
+//! was stopped with Ctrl-C, SIGTERM or SIGHUP. Without a robot (the simulator,
+//! [`crate::playground`]): 0, 3, 5 when the robot left the map or ended between places, 6 when
+//! a task is not passed.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
-use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Duration;
 
 use anyhow::{Context, Result, bail};
 use clap::{Args, Subcommand};
 use hpl_core::{EnergyRule, motion};
-use hpl_robot::runner::{Outcome, Progress, RunOptions, StepRunner};
+use hpl_robot::runner::{Outcome, Progress, RunOptions, StepRunner, request_stop};
+use hpl_robot::{NodeAddress, Roster};
 use indicatif::{ProgressBar, ProgressStyle};
 use serde_json::json;
 
 use crate::args::{LangArg, ModeArg, ModelArg, ProfileArg, RobotArg, TimeoutArg, help};
 use crate::playground::{self, SimRequest};
 use crate::program::{PhotoOptions, ProgramArgs, UNSURE};
+use crate::robots::{self, Chosen};
 
-/// Where `asebaswitch` (in front of the playground or a robot) listens by default.
-const DEFAULT_ROBOT: &str = "tcp:127.0.0.1:33334";
-
-/// Talk to a Thymio II (or the Aseba playground's simulated one)
+/// Talk to Thymio IIs (or the Aseba playground's simulated ones)
 #[derive(Args)]
 pub struct RobotArgs {
     #[command(subcommand)]
@@ -36,6 +37,7 @@ pub struct RobotArgs {
 #[derive(Subcommand)]
 enum RobotCommand {
     List(RobotListArgs),
+    Identify(IdentifyArgs),
 }
 
 impl RobotArgs {
@@ -43,62 +45,321 @@ impl RobotArgs {
     pub fn run(self) -> Result<ExitCode> {
         match self.command {
             RobotCommand::List(list) => list.run(),
+            RobotCommand::Identify(identify) => identify.run(),
         }
     }
 }
 
-/// Connect and print the node's id, name and protocol version
+/// List every robot found: each node behind each address, with its name, firmware and
+/// whether a run holds it. Only reads: a run under way is not disturbed
 #[derive(Args)]
 struct RobotListArgs {
-    /// The robot: tcp:HOST:PORT or serial:PATH
-    #[arg(long, value_name = "ADDR", default_value = DEFAULT_ROBOT)]
-    robot: String,
+    /// Where to look: tcp:HOST:PORT, serial:PATH or a robot's name (repeatable); default:
+    /// every serial port (/dev/ttyACM*), every robot of the robots file and tcp:127.0.0.1:33334
+    #[arg(long, value_name = "ADDR")]
+    robot: Vec<String>,
+    /// One JSON array of robots instead of text
+    #[arg(long)]
+    json: bool,
     #[command(flatten)]
     timeout: TimeoutArg,
 }
 
 impl RobotListArgs {
     fn run(self) -> Result<ExitCode> {
-        let node = connect(&self.robot, &self.timeout)?;
-        let d = node.description();
+        let roster = robots::roster()?;
+        let timeout = self.timeout.duration()?;
+        let scanning = self.robot.is_empty();
+        let targets: Vec<NodeAddress> = if scanning {
+            robots::every_address(&roster)
+        } else {
+            self.robot
+                .iter()
+                .map(|t| robots::choose(&roster, t, None).map(|c| c.address))
+                .collect::<Result<_>>()?
+        };
+        let mut found = Vec::new();
+        let mut failed = false;
+        for target in &targets {
+            let ids = match robots::nodes_behind(&target.link, timeout) {
+                Ok(ids) if ids.is_empty() => {
+                    note!("{}: nothing answers", target.link);
+                    failed |= !scanning;
+                    continue;
+                }
+                Ok(ids) => ids,
+                Err(e) if scanning => {
+                    if !matches!(e, hpl_robot::Error::Connect { .. }) {
+                        note!("{}: {e}", target.link);
+                    }
+                    continue;
+                }
+                Err(e) => {
+                    note!("no robot answers at {}: {e}", target.link);
+                    failed = true;
+                    continue;
+                }
+            };
+            for id in ids
+                .into_iter()
+                .filter(|id| target.node.is_none_or(|n| n == *id))
+            {
+                match describe(&roster, &target.link, id, timeout) {
+                    Ok(entry) => found.push(entry),
+                    Err(e) => {
+                        note!("{}#{id}: {e:#}", target.link);
+                        failed = true;
+                    }
+                }
+            }
+        }
+        if self.json {
+            out!("{}", serde_json::Value::Array(found))?;
+        } else if found.is_empty() {
+            note!("no robot found (plug one in, start the playground, or give --robot ADDR)");
+        } else {
+            for r in &found {
+                let busy = match r["holder"].as_str() {
+                    Some(h) => format!("busy: {h}"),
+                    None => "free".to_owned(),
+                };
+                let firmware = r["firmware"]
+                    .as_i64()
+                    .map_or_else(String::new, |f| format!("\tfirmware {f}"));
+                out!(
+                    "{}\tnode {}\t{}\tprotocol {}{firmware}\t{busy}",
+                    r["address"].as_str().unwrap_or_default(),
+                    r["node"],
+                    r["name"].as_str().unwrap_or_default(),
+                    r["protocol"],
+                )?;
+            }
+        }
+        Ok(if failed {
+            ExitCode::FAILURE
+        } else {
+            ExitCode::SUCCESS
+        })
+    }
+}
+
+/// One robot of `hpl robot list`, read without writing anything.
+fn describe(
+    roster: &Roster,
+    link: &hpl_robot::RobotAddress,
+    id: u16,
+    timeout: Duration,
+) -> Result<serde_json::Value> {
+    let address = NodeAddress::new(link.clone(), Some(id));
+    let mut node = hpl_robot::Node::connect_to(&address, timeout)?;
+    let d = node.description();
+    let (node_name, protocol) = (d.name().to_owned(), d.protocol_version());
+    let firmware = match d.variable("_fwversion") {
+        Some(_) => node.get_variable("_fwversion")?.first().copied(),
+        None => None,
+    };
+    let holder = robots::holder(&mut node)?;
+    let robot = roster.at(&address).map(|r| r.name.clone());
+    Ok(json!({
+        "address": address.to_string(),
+        "node": id,
+        "name": robot.clone().unwrap_or_else(|| node_name.clone()),
+        "robot": robot,
+        "node_name": node_name,
+        "port": link.to_string(),
+        "protocol": protocol,
+        "firmware": firmware,
+        "busy": holder.is_some(),
+        "holder": holder,
+    }))
+}
+
+/// Light a robot up in purple and play a sound, to see which one an address leads to
+#[derive(Args)]
+struct IdentifyArgs {
+    /// The robot: ADDR, ADDR#N or a robot's name
+    #[arg(value_name = "ADDR")]
+    robot: String,
+    /// The node behind ADDR, when it leads to several robots
+    #[arg(long, value_name = "N")]
+    node: Option<u16>,
+    #[command(flatten)]
+    timeout: TimeoutArg,
+}
+
+impl IdentifyArgs {
+    fn run(self) -> Result<ExitCode> {
+        let roster = robots::roster()?;
+        let chosen = robots::choose(&roster, &self.robot, self.node)?;
+        let mut node = robots::connect(&chosen, &self.timeout)?;
+        let _claim = robots::claim(&mut node, "hpl robot identify")?;
+        let lit = hpl_robot::runner::identify(&mut node)
+            .map_err(|e| robots::after_failure(&mut node, "cannot light the robot up", e))?;
+        let address = node.address().map_or_else(String::new, |a| a.to_string());
         out!(
-            "node {}\t{}\tprotocol {}\t{}",
-            node.id(),
-            d.name(),
-            d.protocol_version(),
-            node.link().peer()
+            "{address}: lit up purple and played a sound{}",
+            chosen
+                .name
+                .as_ref()
+                .map_or_else(String::new, |n| format!(" (robot {n})"))
         )?;
+        std::thread::sleep(lit);
         node.close()
-            .map_err(|e| flat("could not confirm the robot's motors are stopped", e))?;
+            .map_err(|e| flat("could not confirm the robot is left stopped", e))?;
         Ok(ExitCode::SUCCESS)
     }
 }
 
-/// Stop a robot: stop its program and write 0 to both motor targets, then confirm
+/// Stop robots: stop the program of each and write 0 to both motor targets, then confirm.
+/// A run under way is told it was stopped. Never refused: it ignores who holds a robot
 #[derive(Args)]
 pub struct StopArgs {
-    /// The robot: tcp:HOST:PORT or serial:PATH
-    #[arg(long, value_name = "ADDR")]
-    robot: String,
+    /// The robots to stop: ADDR, ADDR#N or a robot's name
+    #[arg(value_name = "ADDR")]
+    robots: Vec<String>,
+    /// Another robot to stop (as ADDR; repeatable)
+    #[arg(long = "robot", value_name = "ADDR")]
+    more: Vec<String>,
+    /// Stop every robot found behind the addresses given, or, with none, every robot found
+    /// (serial ports, the robots file, tcp:127.0.0.1:33334)
+    #[arg(long)]
+    all: bool,
     #[command(flatten)]
     timeout: TimeoutArg,
 }
 
 impl StopArgs {
-    /// Stops whatever program runs on the robot (Aseba Stop), writes 0 to both motor targets
-    /// and reads them back.
+    /// Stops the robots named (or all): for each node, asks a step-program run to stop, stops
+    /// whatever program runs (Aseba Stop), writes 0 to both motor targets and reads them back.
     pub fn run(self) -> Result<ExitCode> {
-        let mut node = connect(&self.robot, &self.timeout)?;
-        node.stop()
-            .map_err(|e| flat("could not stop the robot", e))?;
-        let id = node.id();
-        node.close()
-            .map_err(|e| flat("could not confirm the robot's motors are stopped", e))?;
-        out!(
-            "node {id}: program stopped, motors at 0 (motor.left.target = motor.right.target = 0)"
-        )?;
-        Ok(ExitCode::SUCCESS)
+        let roster = robots::roster()?;
+        let timeout = self.timeout.duration()?;
+        let given: Vec<&String> = self.robots.iter().chain(&self.more).collect();
+        if given.is_empty() && !self.all {
+            bail!(
+                "name the robot to stop (ADDR, ADDR#N or a robot's name, also as --robot ADDR), or give --all"
+            );
+        }
+        let scanning = given.is_empty();
+        let targets: Vec<Chosen> = if scanning {
+            robots::every_address(&roster)
+                .into_iter()
+                .map(|address| Chosen {
+                    given: address.to_string(),
+                    address,
+                    name: None,
+                    profile_path: None,
+                })
+                .collect()
+        } else {
+            given
+                .iter()
+                .map(|t| robots::choose(&roster, t, None))
+                .collect::<Result<_>>()?
+        };
+        // Every address is asked for its nodes at once, then every node is stopped at once,
+        // so that a class's robots stop together rather than one after another.
+        let all = self.all;
+        let found: Vec<Result<Vec<u16>, String>> = std::thread::scope(|scope| {
+            let asks: Vec<_> = targets
+                .iter()
+                .map(|target| scope.spawn(move || nodes_to_stop(target, all, scanning, timeout)))
+                .collect();
+            asks.into_iter()
+                .map(|h| {
+                    h.join()
+                        .unwrap_or_else(|_| Err("the search failed".to_owned()))
+                })
+                .collect()
+        });
+        let mut failures = Vec::new();
+        let mut nodes = Vec::new();
+        for (target, ids) in targets.iter().zip(found) {
+            match ids {
+                Ok(ids) => nodes.extend(
+                    ids.into_iter()
+                        .map(|id| NodeAddress::new(target.address.link.clone(), Some(id))),
+                ),
+                Err(e) if e.is_empty() => {} // a scanned address where nothing listens
+                Err(e) => failures.push(e),
+            }
+        }
+        let results: Vec<Result<bool>> = std::thread::scope(|scope| {
+            let stops: Vec<_> = nodes
+                .iter()
+                .map(|address| scope.spawn(move || stop_one(address, timeout)))
+                .collect();
+            stops
+                .into_iter()
+                .map(|h| h.join().unwrap_or_else(|_| bail!("the stop failed")))
+                .collect()
+        });
+        let mut stopped = 0;
+        for (address, result) in nodes.iter().zip(results) {
+            match result {
+                Ok(run_told) => {
+                    stopped += 1;
+                    let run = if run_told {
+                        " (a run was under way: it is told it was stopped)"
+                    } else {
+                        ""
+                    };
+                    out!(
+                        "{address}: program stopped, motors at 0 (motor.left.target = motor.right.target = 0){run}"
+                    )?;
+                }
+                Err(e) => failures.push(format!("{address}: {e:#}")),
+            }
+        }
+        if scanning && stopped == 0 && failures.is_empty() {
+            failures.push("no robot found to stop".to_owned());
+        }
+        if failures.is_empty() {
+            return Ok(ExitCode::SUCCESS);
+        }
+        let all = failures.join("\n");
+        Err(anyhow::anyhow!("{all}"))
     }
+}
+
+/// The nodes of `target` to stop: the one it names, or every one with `all`, or the only
+/// one. An error is the sentence to report, empty for a scanned address where nothing
+/// listens.
+fn nodes_to_stop(
+    target: &Chosen,
+    all: bool,
+    scanning: bool,
+    timeout: Duration,
+) -> Result<Vec<u16>, String> {
+    if let Some(id) = target.address.node {
+        return Ok(vec![id]);
+    }
+    let link = &target.address.link;
+    match robots::nodes_behind(link, timeout) {
+        Ok(ids) if ids.is_empty() => Err(format!("{link}: nothing answers")),
+        Ok(ids) if ids.len() > 1 && !all => Err(hpl_robot::Error::SeveralNodes {
+            peer: link.to_string(),
+            nodes: ids,
+        }
+        .to_string()
+            + ", or give --all"),
+        Ok(ids) => Ok(ids),
+        Err(hpl_robot::Error::Connect { .. }) if scanning => Err(String::new()),
+        Err(e) => Err(format!("no robot answers at {link}: {e}")),
+    }
+}
+
+/// Stops one node; returns whether a step-program run was under way on it.
+fn stop_one(address: &NodeAddress, timeout: Duration) -> Result<bool> {
+    let mut node = hpl_robot::Node::connect_to(address, timeout)
+        .map_err(|e| anyhow::anyhow!("no robot answers at {address}: {e}"))?;
+    // Best-effort: a robot that cannot hold the step program has no run to tell.
+    let run_told = request_stop(&mut node).unwrap_or(false);
+    node.stop()
+        .map_err(|e| flat("could not stop the robot", e))?;
+    node.close()
+        .map_err(|e| flat("could not confirm the robot's motors are stopped", e))?;
+    Ok(run_told)
 }
 
 /// Run a program on a Thymio II: from a photo, or from --program text. Without --robot,
@@ -206,12 +467,19 @@ impl RunArgs {
             };
             return playground::simulate(&program, &profile, &rule, &request);
         };
+        let roster = robots::roster()?;
+        let chosen = robots::choose(&roster, robot, self.robot.node)?;
+        let profile = robots::profile(&self.profile, &chosen)?;
         let segments = motion::segments(&program.symbols, &profile);
 
-        // Ctrl-C sets the flag; the run loop sees it within a few milliseconds, writes 0 to the
-        // motors, and returns.
-        let cancel = cancel_on_ctrl_c()?;
-        let mut node = connect(robot, &self.timeout)?;
+        // Ctrl-C, SIGTERM and SIGHUP set the flag; the run loop sees it within a few
+        // milliseconds, writes 0 to the motors, and returns.
+        let cancel = robots::cancel_on_signals()?;
+        let mut node = robots::connect(&chosen, &self.timeout)?;
+        let _claim = robots::claim(&mut node, "hpl run")?;
+        let robot = node
+            .address()
+            .map_or_else(|| robot.clone(), |a| a.to_string());
         let runner = StepRunner::upload(
             &mut node,
             RunOptions {
@@ -219,7 +487,9 @@ impl RunArgs {
                 ..RunOptions::default()
             },
         )
-        .map_err(|e| flat("cannot load the program onto the robot", e))?;
+        .map_err(|e| {
+            robots::after_failure(&mut node, "cannot load the program onto the robot", e)
+        })?;
 
         let bar = if self.json {
             ProgressBar::hidden()
@@ -248,7 +518,7 @@ impl RunArgs {
         };
         let report = runner.run(&mut node, &segments, &cancel, show);
         bar.finish_and_clear();
-        let report = report.map_err(|e| flat("the run failed (the motors were set to 0)", e))?;
+        let report = report.map_err(|e| robots::after_failure(&mut node, "the run failed", e))?;
         node.close()
             .map_err(|e| flat("could not confirm the robot's motors are stopped", e))?;
         let done = if report.outcome.finished() {
@@ -282,8 +552,12 @@ impl RunArgs {
                 report.wall.as_secs_f64()
             )?;
         }
-        if report.outcome == Outcome::Cancelled {
-            note!("hpl: stopped: the robot's motors are at 0");
+        match report.outcome {
+            Outcome::Cancelled => note!("hpl: stopped: the robot's motors are at 0"),
+            Outcome::StoppedElsewhere => {
+                note!("hpl: another client stopped the robot (hpl stop); its motors are at 0")
+            }
+            _ => {}
         }
         Ok(outcome_code(report.outcome))
     }
@@ -295,6 +569,7 @@ fn outcome_code(outcome: Outcome) -> ExitCode {
         Outcome::Finished => 0,
         Outcome::OutOfEnergy => 3,
         Outcome::HostLost => 4,
+        Outcome::StoppedElsewhere => 7,
         Outcome::Cancelled => 130,
     })
 }
@@ -306,6 +581,7 @@ fn outcome_id(outcome: Outcome) -> &'static str {
         Outcome::OutOfEnergy => "out_of_energy",
         Outcome::HostLost => "host_lost",
         Outcome::Cancelled => "cancelled",
+        Outcome::StoppedElsewhere => "stopped_elsewhere",
     }
 }
 
@@ -416,8 +692,11 @@ impl CalibrateArgs {
             prior: prior.clone(),
             ..CalibrationOptions::default()
         };
-        let cancel = cancel_on_ctrl_c()?;
-        let mut node = connect(robot, &self.timeout)?;
+        let roster = robots::roster()?;
+        let chosen = robots::choose(&roster, robot, self.robot.node)?;
+        let cancel = robots::cancel_on_signals()?;
+        let mut node = robots::connect(&chosen, &self.timeout)?;
+        let _claim = robots::claim(&mut node, "hpl calibrate")?;
         note!(
             "put the robot on the strip: wheel axle on the start line, facing along the arrow; it drives forward and back and spins on the spot"
         );
@@ -437,28 +716,6 @@ impl CalibrateArgs {
         )?;
         Ok(ExitCode::SUCCESS)
     }
-}
-
-/// A flag that Ctrl-C sets, for a robot's run loop to stop on.
-fn cancel_on_ctrl_c() -> Result<Arc<AtomicBool>> {
-    let cancel = Arc::new(AtomicBool::new(false));
-    let flag = Arc::clone(&cancel);
-    ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst))
-        .context("cannot install the Ctrl-C handler")?;
-    Ok(cancel)
-}
-
-/// Connects to a robot, with a message that says what to do when none answers.
-fn connect(robot: &str, timeout: &TimeoutArg) -> Result<hpl_robot::Node> {
-    let address: hpl_robot::RobotAddress = robot.parse().map_err(|e| flat("--robot", e))?;
-    let timeout = timeout.duration()?;
-    let default = if robot == DEFAULT_ROBOT {
-        " (the default address; give another with --robot ADDR)"
-    } else {
-        ""
-    };
-    hpl_robot::Node::connect(&address, timeout)
-        .map_err(|e| anyhow::anyhow!("no robot answers at {address}{default}: {e}"))
 }
 
 /// A robot error as one message: its `Display` already includes its source, so the `{:#}`

@@ -41,6 +41,7 @@ fn simulator_on_map(name: &str) -> (Playground, hpl_playground::Map) {
             y: start.y,
             angle: start.theta,
         },
+        more_robots: Vec::new(),
         ground_png: Some(hpl_playground::world::texture_png(&map).unwrap()),
     };
     let sim =
@@ -270,6 +271,7 @@ fn hpl_calibrate_writes_a_profile_that_hpl_run_uses() {
         width,
         height,
         robot: Pose { x, y, angle: 0.0 },
+        more_robots: Vec::new(),
         ground_png: Some(strip.ground_png(10.0, MARGIN_CM).unwrap()),
     };
     let sim = Playground::start(&world).unwrap_or_else(|e| panic!("cannot start: {e}"));

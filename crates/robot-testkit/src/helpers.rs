@@ -70,6 +70,7 @@ pub fn world(width: f64, height: f64, start: motion::Pose, ground_png: Option<Ve
         width,
         height,
         robot: sim_pose(start),
+        more_robots: Vec::new(),
         ground_png,
     }
 }

@@ -1,21 +1,26 @@
-//! A real, headless Aseba playground with one simulated Thymio II, for tests.
+//! A real, headless Aseba playground with simulated Thymio IIs, for tests.
 //!
-//! [`Playground::start`] writes a `.playground` world (one `thymio2` on a white ground) into a
-//! fresh temporary folder and starts, each under `timeout` so that nothing outlives a crashed
+//! [`Playground::start`] writes a `.playground` world (one `thymio2`, node 1, on a white
+//! ground; or several, nodes 1, 2, …, each on its own port) into a fresh temporary folder and
+//! starts, each under `timeout` so that nothing outlives a crashed
 //! test by long:
 //! 1. a private D-Bus session bus (`dbus-daemon --session`) on a unix socket in that folder;
 //! 2. `asebaplayground WORLD` with `QT_QPA_PLATFORM=offscreen`, its own `XDG_RUNTIME_DIR` and
 //!    `HOME` in the folder, and that bus; it waits (bounded) until the robot's TCP port
 //!    listens, reading `/proc/net/tcp` rather than connecting, because the playground crashes
 //!    on some connect/disconnect races;
-//! 3. `asebaswitch -p SWITCH 'tcp:127.0.0.1;PORT'` in front of it, because the playground
+//! 3. `asebaswitch -p SWITCH 'tcp:127.0.0.1;PORT' …` in front of it, because the playground
 //!    serves a single client and segfaults when clients come and go, while the switch serves
-//!    any number. Clients connect to [`Playground::address`], the switch.
+//!    any number. Clients connect to [`Playground::address`], the switch. With several robots,
+//!    one switch leads to all of them by default (as a wireless dongle does), or
+//!    [`PlaygroundConfig::switches`] puts them behind several switches
+//!    ([`Playground::switch_address`]).
 //!
-//! The ground-truth pose of the robot ([`Playground::pose`], in cm and radians) is read over
-//! D-Bus with `gdbus` (interface `ch.epfl.mobots.EnkiWorld` on `/world`, then the properties
-//! `x`, `y`, `angle` of `ch.epfl.mobots.EnkiPhysicalObject`), which keeps a Rust D-Bus library
-//! out of the dependencies.
+//! The ground-truth pose of each robot ([`Playground::pose`], [`Playground::pose_of`], in cm
+//! and radians) is read over D-Bus with `gdbus` (interface `ch.epfl.mobots.EnkiWorld` on
+//! `/world`, then the properties `x`, `y`, `angle` of `ch.epfl.mobots.EnkiPhysicalObject`),
+//! which keeps a Rust D-Bus library out of the dependencies. The playground lists its robots
+//! in no set order, so they are told apart once, at the start, by their start positions.
 //!
 //! **Safety.** The playground always listens on `0.0.0.0` (its `tcpin:port=N` is hard-coded).
 //! [`Playground::start`] therefore refuses to run unless the process is in a private network
@@ -83,15 +88,17 @@ impl Pose {
     }
 }
 
-/// The world to simulate: a white arena with one Thymio II.
+/// The world to simulate: a white arena with one Thymio II, or several.
 #[derive(Debug, Clone, PartialEq)]
 pub struct World {
     /// Arena width in cm.
     pub width: f64,
     /// Arena height in cm.
     pub height: f64,
-    /// The robot's starting pose.
+    /// The robot's starting pose (node 1).
     pub robot: Pose,
+    /// More robots' starting poses (nodes 2, 3, …); at least 15 cm apart from each other.
+    pub more_robots: Vec<Pose>,
     /// A ground image (PNG bytes) stretched over the whole arena, row 0 at the top (y = height);
     /// `None` for plain white ground.
     pub ground_png: Option<Vec<u8>>,
@@ -108,6 +115,7 @@ impl Default for World {
                 y: 60.0,
                 angle: 0.0,
             },
+            more_robots: Vec::new(),
             ground_png: None,
         }
     }
@@ -117,9 +125,32 @@ impl World {
     /// The file name of the ground texture next to the world file.
     pub const GROUND_FILE: &str = "ground.png";
 
-    /// The `.playground` file for this world, the robot's Aseba port being `port` (node id 1).
-    pub fn to_playground(&self, port: u16) -> String {
-        let Pose { x, y, angle } = self.robot;
+    /// Every robot's starting pose, node 1 first.
+    pub fn robots(&self) -> Vec<Pose> {
+        std::iter::once(self.robot)
+            .chain(self.more_robots.iter().copied())
+            .collect()
+    }
+
+    /// The `.playground` file for this world, robot `i`'s Aseba port being `ports[i]` and its
+    /// node id `i + 1`.
+    ///
+    /// # Panics
+    /// If there are fewer ports than robots.
+    pub fn to_playground(&self, ports: &[u16]) -> String {
+        let robots: String = self
+            .robots()
+            .iter()
+            .zip(ports)
+            .enumerate()
+            .map(|(i, (Pose { x, y, angle }, port))| {
+                format!(
+                    "\t<robot type=\"thymio2\" x=\"{x}\" y=\"{y}\" angle=\"{angle}\" port=\"{port}\" name=\"thymio{n}\" nodeId=\"{n}\" />\n",
+                    n = i + 1
+                )
+            })
+            .collect();
+        assert!(ports.len() >= self.robots().len(), "one port per robot");
         let texture = if self.ground_png.is_some() {
             format!(" groundTexture=\"{}\"", Self::GROUND_FILE)
         } else {
@@ -131,7 +162,7 @@ impl World {
              <aseba-playground>\n\
              \t<color name=\"white\" r=\"1.0\" g=\"1.0\" b=\"1.0\" />\n\
              \t<world w=\"{w}\" h=\"{h}\" color=\"white\"{texture} />\n\
-             \t<robot type=\"thymio2\" x=\"{x}\" y=\"{y}\" angle=\"{angle}\" port=\"{port}\" name=\"thymio\" nodeId=\"1\" />\n\
+             {robots}\
              </aseba-playground>\n",
             w = self.width,
             h = self.height,
@@ -148,6 +179,9 @@ pub struct PlaygroundConfig {
     pub max_lifetime: Duration,
     /// How long to wait for the bus, the playground and the switch to come up.
     pub startup_timeout: Duration,
+    /// Which robots (indices into [`World::robots`]) each switch leads to; empty: one switch
+    /// for every robot.
+    pub switches: Vec<Vec<usize>>,
 }
 
 impl Default for PlaygroundConfig {
@@ -156,6 +190,7 @@ impl Default for PlaygroundConfig {
             world: World::default(),
             max_lifetime: Duration::from_secs(600),
             startup_timeout: Duration::from_secs(20),
+            switches: Vec::new(),
         }
     }
 }
@@ -291,9 +326,11 @@ pub struct Playground {
     /// Processes in start order (bus, playground, switch); stopped in reverse.
     processes: Vec<Process>,
     dbus_address: String,
-    playground_port: u16,
-    switch_port: u16,
-    robot_object: OnceCell<String>,
+    /// Each robot's own port, node 1 first.
+    robot_ports: Vec<u16>,
+    switch_ports: Vec<u16>,
+    /// Each robot's D-Bus object, node 1 first, told apart by start position.
+    robot_objects: OnceCell<Vec<String>>,
     world: World,
     // Last, so that it is removed after the processes have stopped.
     dir: tempfile::TempDir,
@@ -336,20 +373,34 @@ impl Playground {
             fs::set_permissions(&path, fs::Permissions::from_mode(0o700))
                 .map_err(io_err(format!("setting the mode of {}", path.display())))?;
         }
-        let playground_port = free_port()?;
-        let switch_port = loop {
-            let port = free_port()?;
-            if port != playground_port {
-                break port;
-            }
+        let robots = config.world.robots();
+        let switches: Vec<Vec<usize>> = if config.switches.is_empty() {
+            vec![(0..robots.len()).collect()]
+        } else {
+            config.switches.clone()
         };
+        if let Some(bad) = switches.iter().flatten().find(|&&i| i >= robots.len()) {
+            return Err(PlaygroundError::Io {
+                what: "configuring the switches".into(),
+                source: io::Error::other(format!("robot {bad} is not in the world")),
+            });
+        }
+        let mut ports: Vec<u16> = Vec::new();
+        while ports.len() < robots.len() + switches.len() {
+            let port = free_port()?;
+            if !ports.contains(&port) {
+                ports.push(port);
+            }
+        }
+        let switch_ports = ports.split_off(robots.len());
+        let robot_ports = ports;
         let bus = root.join("bus");
         let mut sim = Playground {
             processes: Vec::new(),
             dbus_address: format!("unix:path={}", bus.display()),
-            playground_port,
-            switch_port,
-            robot_object: OnceCell::new(),
+            robot_ports: robot_ports.clone(),
+            switch_ports: switch_ports.clone(),
+            robot_objects: OnceCell::new(),
             world: config.world.clone(),
             dir,
         };
@@ -371,7 +422,7 @@ impl Playground {
             fs::write(&ground, png).map_err(io_err(format!("writing {}", ground.display())))?;
         }
         let world_file = root.join("world.playground");
-        fs::write(&world_file, config.world.to_playground(playground_port))
+        fs::write(&world_file, config.world.to_playground(&robot_ports))
             .map_err(io_err(format!("writing {}", world_file.display())))?;
         let world_arg = world_file.display().to_string();
         sim.spawn(
@@ -380,38 +431,50 @@ impl Playground {
             &["asebaplayground", &world_arg],
         )?;
         sim.wait_until("asebaplayground", deadline, config.startup_timeout, |_| {
-            is_listening(playground_port)
+            robot_ports.iter().all(|&p| is_listening(p))
         })?;
 
-        let port_arg = switch_port.to_string();
-        let target = format!("tcp:127.0.0.1;{playground_port}");
-        sim.spawn(
-            "asebaswitch",
-            config.max_lifetime,
-            &["asebaswitch", "-p", &port_arg, &target],
-        )?;
-        sim.wait_until("asebaswitch", deadline, config.startup_timeout, |_| {
-            is_listening(switch_port)
-        })?;
+        for (robots_behind, port) in switches.iter().zip(&switch_ports) {
+            let port_arg = port.to_string();
+            let targets: Vec<String> = robots_behind
+                .iter()
+                .map(|&i| format!("tcp:127.0.0.1;{}", robot_ports[i]))
+                .collect();
+            let mut argv = vec!["asebaswitch", "-p", &port_arg];
+            argv.extend(targets.iter().map(String::as_str));
+            sim.spawn("asebaswitch", config.max_lifetime, &argv)?;
+            sim.wait_until("asebaswitch", deadline, config.startup_timeout, |_| {
+                is_listening(*port)
+            })?;
+        }
+        sim.robot_objects()?;
         Ok(sim)
     }
 
-    /// Where clients connect: the switch, `tcp:127.0.0.1:SWITCH_PORT`.
+    /// Where clients connect: the (first) switch, `tcp:127.0.0.1:SWITCH_PORT`.
     pub fn address(&self) -> RobotAddress {
+        self.switch_address(0)
+    }
+
+    /// Where switch `k` (of [`PlaygroundConfig::switches`]) listens.
+    ///
+    /// # Panics
+    /// If there is no switch `k`.
+    pub fn switch_address(&self, k: usize) -> RobotAddress {
         RobotAddress::Tcp {
             host: "127.0.0.1".to_owned(),
-            port: self.switch_port,
+            port: self.switch_ports[k],
         }
     }
 
-    /// The robot's own port on the playground (connect to the switch instead).
+    /// The first robot's own port on the playground (connect to the switch instead).
     pub fn playground_port(&self) -> u16 {
-        self.playground_port
+        self.robot_ports[0]
     }
 
-    /// The switch's port.
+    /// The first switch's port.
     pub fn switch_port(&self) -> u16 {
-        self.switch_port
+        self.switch_ports[0]
     }
 
     /// The private bus's address, for `DBUS_SESSION_BUS_ADDRESS`.
@@ -448,14 +511,29 @@ impl Playground {
             .map(Process::log_tail)
     }
 
-    /// The robot's ground-truth pose, read over D-Bus.
+    /// The (first) robot's ground-truth pose, read over D-Bus.
     ///
     /// # Errors
     /// [`PlaygroundError::DBus`] if the playground does not answer or the answer cannot be read.
     pub fn pose(&self) -> Result<Pose, PlaygroundError> {
-        let object = self.robot_object()?;
+        self.pose_of(0)
+    }
+
+    /// Robot `i`'s ground-truth pose (node `i + 1`), read over D-Bus.
+    ///
+    /// # Errors
+    /// As [`pose`](Self::pose).
+    ///
+    /// # Panics
+    /// If there is no robot `i`.
+    pub fn pose_of(&self, i: usize) -> Result<Pose, PlaygroundError> {
+        let object = self.robot_objects()?[i].clone();
+        self.object_pose(&object)
+    }
+
+    fn object_pose(&self, object: &str) -> Result<Pose, PlaygroundError> {
         let method = "org.freedesktop.DBus.Properties.GetAll";
-        let out = self.gdbus(&object, method, &[DBUS_OBJECT_INTERFACE])?;
+        let out = self.gdbus(object, method, &[DBUS_OBJECT_INTERFACE])?;
         let field = |name: &str| {
             variant_double(&out, name).ok_or_else(|| PlaygroundError::DBus {
                 call: method.to_owned(),
@@ -474,7 +552,7 @@ impl Playground {
     /// # Errors
     /// [`PlaygroundError::DBus`] if the playground does not answer.
     pub fn set_pose(&self, pose: Pose) -> Result<(), PlaygroundError> {
-        let object = self.robot_object()?;
+        let object = self.robot_objects()?[0].clone();
         for (name, value) in [("x", pose.x), ("y", pose.y), ("angle", pose.angle)] {
             self.gdbus(
                 &object,
@@ -485,40 +563,57 @@ impl Playground {
         Ok(())
     }
 
-    /// The D-Bus object path of the (first) Thymio, looked up once. The playground registers
-    /// its D-Bus objects around the time its port opens, so the lookup is retried for up to
-    /// 5 s.
-    fn robot_object(&self) -> Result<String, PlaygroundError> {
-        if let Some(path) = self.robot_object.get() {
-            return Ok(path.clone());
+    /// The D-Bus object paths of the Thymios, node 1 first, looked up once (at the start,
+    /// before anything moves). The playground registers its D-Bus objects around the time its
+    /// ports open, so the lookup is retried for up to 5 s; the objects come in no set order,
+    /// so each is matched to the nearest start pose.
+    fn robot_objects(&self) -> Result<Vec<String>, PlaygroundError> {
+        if let Some(paths) = self.robot_objects.get() {
+            return Ok(paths.clone());
         }
+        let starts = self.world.robots();
         let deadline = Instant::now() + Duration::from_secs(5);
-        let id = loop {
+        let ids = loop {
             let call = self.gdbus(
                 "/world",
                 "ch.epfl.mobots.EnkiWorld.PhysicalObjectsByType",
                 &["Thymio2"],
             );
-            match call.map(|out| (first_quoted(&out), out)) {
-                Ok((Some(id), _)) => break id,
-                Ok((None, _)) | Err(_) if Instant::now() < deadline => {
+            match call.map(|out| (all_quoted(&out), out)) {
+                Ok((ids, _)) if ids.len() == starts.len() => break ids,
+                Ok(_) | Err(_) if Instant::now() < deadline => {
                     std::thread::sleep(Duration::from_millis(100));
                 }
-                Ok((None, out)) => {
+                Ok((_, out)) => {
                     return Err(PlaygroundError::DBus {
                         call: "PhysicalObjectsByType(\"Thymio2\")".to_owned(),
-                        detail: format!("no Thymio2 in the world: {out:?}"),
+                        detail: format!("not {} Thymio2 in the world: {out:?}", starts.len()),
                     });
                 }
                 Err(e) => return Err(e),
             }
         };
-        let out = self.gdbus("/world", "ch.epfl.mobots.EnkiWorld.PhysicalObject", &[&id])?;
-        let path = first_quoted(&out).ok_or_else(|| PlaygroundError::DBus {
-            call: format!("PhysicalObject({id:?})"),
-            detail: format!("no object path in {out:?}"),
-        })?;
-        Ok(self.robot_object.get_or_init(|| path).clone())
+        let mut found: Vec<(String, Pose)> = Vec::new();
+        for id in &ids {
+            let out = self.gdbus("/world", "ch.epfl.mobots.EnkiWorld.PhysicalObject", &[id])?;
+            let path = first_quoted(&out).ok_or_else(|| PlaygroundError::DBus {
+                call: format!("PhysicalObject({id:?})"),
+                detail: format!("no object path in {out:?}"),
+            })?;
+            let pose = self.object_pose(&path)?;
+            found.push((path, pose));
+        }
+        let mut paths = Vec::new();
+        for start in &starts {
+            let nearest = found
+                .iter()
+                .enumerate()
+                .min_by(|(_, a), (_, b)| a.1.distance(start).total_cmp(&b.1.distance(start)))
+                .map(|(i, _)| i)
+                .expect("as many objects as robots");
+            paths.push(found.remove(nearest).0);
+        }
+        Ok(self.robot_objects.get_or_init(|| paths).clone())
     }
 
     /// `gdbus call` on the private bus, bounded by `timeout 10`.
@@ -693,6 +788,15 @@ fn first_quoted(text: &str) -> Option<String> {
     Some(value.to_owned())
 }
 
+/// Every `'...'` string in gdbus output, in order.
+fn all_quoted(text: &str) -> Vec<String> {
+    text.split('\'')
+        .skip(1)
+        .step_by(2)
+        .map(str::to_owned)
+        .collect()
+}
+
 /// The double `<…>` after `'name': ` in gdbus output (`({'angle': <0.0>, 'x': <50.0>},)`).
 fn variant_double(text: &str, name: &str) -> Option<f64> {
     let key = format!("'{name}': <");
@@ -722,17 +826,34 @@ mod tests {
             Some("/world/objects/0000562e5a19b460")
         );
         assert_eq!(first_quoted("([],)"), None);
+        assert_eq!(all_quoted("(['a', 'b'],)"), ["a", "b"]);
+        assert!(all_quoted("([],)").is_empty());
     }
 
     #[test]
     fn world_file_has_one_thymio_on_white() {
-        let text = World::default().to_playground(40001);
+        let text = World::default().to_playground(&[40001]);
         assert!(
             text.contains("<world w=\"160\" h=\"120\" color=\"white\" />"),
             "{text}"
         );
         assert!(text.contains("type=\"thymio2\" x=\"40\" y=\"60\" angle=\"0\" port=\"40001\""));
         assert_eq!(text.matches("<robot").count(), 1);
+        let two = World {
+            more_robots: vec![Pose {
+                x: 80.0,
+                y: 60.0,
+                angle: 1.0,
+            }],
+            ..World::default()
+        };
+        let text = two.to_playground(&[40001, 40003]);
+        assert!(
+            text.contains(
+                "x=\"80\" y=\"60\" angle=\"1\" port=\"40003\" name=\"thymio2\" nodeId=\"2\""
+            ),
+            "{text}"
+        );
     }
 
     #[test]

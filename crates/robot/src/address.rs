@@ -1,4 +1,5 @@
-//! Where a robot is: `tcp:HOST:PORT` or `serial:PATH`.
+//! Where a robot is: `tcp:HOST:PORT` or `serial:PATH` for the link ([`RobotAddress`]), and
+//! `#N` after it for one node behind that link ([`NodeAddress`]).
 //!
 //! The syntax is this project's own, chosen to read like a URL scheme and to be easy to type on
 //! a command line. Aseba's tools use Dashel targets (`tcp:host;port`, `ser:device=...`): they are
@@ -114,9 +115,124 @@ impl fmt::Display for RobotAddress {
     }
 }
 
+/// The serial ports a Thymio II on USB (or its wireless dongle) shows up as: `/dev/ttyACM*`,
+/// in name order. Read from `/dev` rather than through libudev, so that the crate needs no C
+/// library; elsewhere than Linux the list is empty.
+pub fn serial_ports() -> Vec<RobotAddress> {
+    let Ok(entries) = std::fs::read_dir("/dev") else {
+        return Vec::new();
+    };
+    let mut names: Vec<String> = entries
+        .filter_map(|e| e.ok())
+        .filter_map(|e| e.file_name().into_string().ok())
+        .filter(|n| n.starts_with("ttyACM"))
+        .collect();
+    names.sort_by_key(|n| (n.len(), n.clone()));
+    names
+        .into_iter()
+        .map(|n| RobotAddress::Serial {
+            path: format!("/dev/{n}"),
+        })
+        .collect()
+}
+
+/// One node behind a link: `tcp:HOST:PORT#N`, `serial:PATH#N`, or the link alone when it
+/// leads to a single robot.
+///
+/// Several robots behind one address are how Thymio's wireless dongles and Aseba switches
+/// present them; each answers with its own node id.
+///
+/// ```
+/// use hpl_robot::NodeAddress;
+///
+/// let a: NodeAddress = "tcp:127.0.0.1:33334#2".parse().unwrap();
+/// assert_eq!(a.node, Some(2));
+/// assert_eq!(a.link.to_string(), "tcp:127.0.0.1:33334");
+/// assert_eq!(a.to_string(), "tcp:127.0.0.1:33334#2");
+/// let s: NodeAddress = "serial:/dev/ttyACM0".parse().unwrap();
+/// assert_eq!(s.node, None);
+/// assert!("tcp:127.0.0.1:33334#two".parse::<NodeAddress>().is_err());
+/// ```
+#[derive(Debug, Clone, PartialEq, Eq, Hash)]
+pub struct NodeAddress {
+    /// The link.
+    pub link: RobotAddress,
+    /// The node id, when one is named.
+    pub node: Option<u16>,
+}
+
+impl NodeAddress {
+    /// The node `node` behind `link`.
+    pub fn new(link: RobotAddress, node: Option<u16>) -> NodeAddress {
+        NodeAddress { link, node }
+    }
+}
+
+impl From<RobotAddress> for NodeAddress {
+    fn from(link: RobotAddress) -> NodeAddress {
+        NodeAddress { link, node: None }
+    }
+}
+
+impl FromStr for NodeAddress {
+    type Err = Error;
+
+    fn from_str(input: &str) -> Result<Self, Error> {
+        let Some((link, node)) = input.rsplit_once('#') else {
+            return Ok(NodeAddress {
+                link: input.parse()?,
+                node: None,
+            });
+        };
+        let node =
+            node.parse::<u16>()
+                .ok()
+                .filter(|&n| n > 0)
+                .ok_or_else(|| Error::InvalidAddress {
+                    input: input.to_owned(),
+                    reason: format!("after '#' comes a node id from 1 to 65535, not {node:?}"),
+                })?;
+        Ok(NodeAddress {
+            link: link.parse()?,
+            node: Some(node),
+        })
+    }
+}
+
+impl fmt::Display for NodeAddress {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self.node {
+            Some(node) => write!(f, "{}#{node}", self.link),
+            None => write!(f, "{}", self.link),
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn node_addresses_parse_and_round_trip() {
+        for text in [
+            "tcp:127.0.0.1:33334#2",
+            "tcp:[::1]:33334#65535",
+            "serial:/dev/ttyACM0#1",
+            "serial:/dev/ttyACM0",
+        ] {
+            let a: NodeAddress = text.parse().unwrap();
+            assert_eq!(a.to_string(), text);
+        }
+        for (text, reason) in [
+            ("tcp:host:1#0", "node id from 1"),
+            ("tcp:host:1#", "node id from 1"),
+            ("tcp:host:1#x", "node id from 1"),
+            ("tcp:host#2", "missing ':PORT'"),
+        ] {
+            let msg = text.parse::<NodeAddress>().unwrap_err().to_string();
+            assert!(msg.contains(reason), "{text:?}: {msg}");
+        }
+    }
 
     fn tcp(host: &str, port: u16) -> RobotAddress {
         RobotAddress::Tcp {

@@ -16,7 +16,9 @@ use std::time::Duration;
 #[non_exhaustive]
 pub enum Error {
     /// A robot address string is not `tcp:HOST:PORT` or `serial:PATH`.
-    #[error("invalid robot address {input:?}: {reason} (expected tcp:HOST:PORT or serial:PATH)")]
+    #[error(
+        "invalid robot address {input:?}: {reason} (expected tcp:HOST:PORT or serial:PATH, and #N for one node behind it)"
+    )]
     InvalidAddress {
         /// The string as given.
         input: String,
@@ -81,6 +83,54 @@ pub enum Error {
     /// The node's description is inconsistent.
     #[error("invalid node description: {0}")]
     Description(#[source] hpl_aseba::Error),
+
+    /// Several nodes answer behind one address, and none was named.
+    #[error("{peer} leads to {} robots (nodes {}): name one, e.g. {peer}#{}", .nodes.len(), list(.nodes), .nodes.first().copied().unwrap_or(1))]
+    SeveralNodes {
+        /// The link's peer.
+        peer: String,
+        /// The node ids that answered, in increasing order.
+        nodes: Vec<u16>,
+    },
+
+    /// The node named is not among those that answer.
+    #[error("no node {node} answers at {peer}{}", present(.nodes))]
+    NoSuchNode {
+        /// The link's peer.
+        peer: String,
+        /// The node asked for.
+        node: u16,
+        /// The node ids that answered.
+        nodes: Vec<u16>,
+    },
+
+    /// Another run holds the robot.
+    #[error("{robot} is busy: {holder}; wait for it to end, or stop it with `hpl stop {robot}`")]
+    Busy {
+        /// The robot, as `ADDRESS#NODE`.
+        robot: String,
+        /// Who holds it, in words.
+        holder: String,
+    },
+
+    /// The claims folder cannot be used.
+    #[error("cannot record the claim on the robot in {path}: {source}")]
+    Claim {
+        /// The claim file or its folder.
+        path: String,
+        /// The underlying error.
+        #[source]
+        source: io::Error,
+    },
+
+    /// The robots file cannot be used.
+    #[error("robots file {path}: {reason}")]
+    Roster {
+        /// The file.
+        path: String,
+        /// What is wrong with it.
+        reason: String,
+    },
 
     /// No expected reply arrived in time.
     #[error("timed out after {after:?} waiting for {what}")]
@@ -173,6 +223,35 @@ pub enum Error {
     /// The on-robot program is not in a state the host expects (it was replaced or reset).
     #[error("the robot's program is not running as expected: {0}")]
     ProgramLost(String),
+}
+
+/// Node ids as `1, 2, 3`.
+fn list(nodes: &[u16]) -> String {
+    nodes
+        .iter()
+        .map(u16::to_string)
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// `" (nodes 1, 2 answer)"`, or `" (no node answers)"`.
+fn present(nodes: &[u16]) -> String {
+    match nodes {
+        [] => " (no node answers)".to_owned(),
+        [one] => format!(" (node {one} answers)"),
+        _ => format!(" (nodes {} answer)", list(nodes)),
+    }
+}
+
+impl Error {
+    /// Whether the link to the robot is gone or unusable, so that nothing more reaches the
+    /// robot (it stops by itself when its watchdog runs out).
+    pub fn is_link_lost(&self) -> bool {
+        matches!(
+            self,
+            Error::Disconnected { .. } | Error::Io { .. } | Error::CorruptStream { .. }
+        )
+    }
 }
 
 /// Shorthand for results of this crate.

@@ -2,7 +2,8 @@
 //! or over USB serial (a real robot), with one code path for both.
 //!
 //! Layers, one module each, on top of the pure codec [`hpl_aseba`]:
-//! - [`address`]: [`RobotAddress`], parsed from `tcp:HOST:PORT` or `serial:PATH`.
+//! - [`address`]: [`RobotAddress`], parsed from `tcp:HOST:PORT` or `serial:PATH`, and
+//!   [`NodeAddress`], one node behind it (`#N`); [`serial_ports`] lists the USB robots.
 //! - [`link`]: [`Link`], an open byte stream with a background reader thread that frames and
 //!   decodes messages; receives take a timeout; malformed frames are skipped and counted, a
 //!   corrupt stream or a peer that closes gives an error, never a panic.
@@ -11,7 +12,9 @@
 //!   the motors whenever it lets go of the robot, including on drop.
 //! - [`runner`]: the host side of a run of the step program ([`hpl_step_program`]): upload,
 //!   send a table, feed the watchdog, follow the progress, stop on cancel; the motors end at 0
-//!   on every path.
+//!   on every path. It also tells whether a run is under way on a robot, and asks one to stop.
+//! - [`claim`]: [`Claim`], one program per robot at a time among the processes of a computer.
+//! - [`roster`]: [`Roster`], the class's robots by name (a TOML file) and their profiles.
 //!
 //! ```no_run
 //! use std::time::Duration;
@@ -47,13 +50,17 @@
 #![deny(missing_docs)]
 
 pub mod address;
+pub mod claim;
 mod error;
 pub mod link;
 pub mod node;
+pub mod roster;
 pub mod runner;
 
-pub use address::RobotAddress;
+pub use address::{NodeAddress, RobotAddress, serial_ports};
+pub use claim::Claim;
 pub use error::{Error, Result};
 pub use hpl_aseba::{ExecutionFlags, Message, NodeDescription};
 pub use link::{Link, Received};
-pub use node::{ExecutionState, MAX_SPEED, Node};
+pub use node::{ExecutionState, MAX_SPEED, Node, NodePresence, discover};
+pub use roster::{Roster, RosterRobot};

@@ -1,28 +1,36 @@
 //! A node: one Thymio II (real or simulated) on a [`Link`], with its description.
 //!
 //! Design choices:
-//! - **Everything comes from the node's description.** [`Node::connect`] discovers the node
-//!   (ListNodes → the first NodePresent's source is the node id), asks for its description
-//!   (GetNodeDescription, protocol 5) and assembles it with
-//!   [`DescriptionBuilder`]. Variable addresses, memory sizes and
-//!   the bytecode size are then looked up in it, never hard-coded: the playground's Thymio and
-//!   a real one have different variable layouts.
+//! - **Everything comes from the node's description.** [`Node::connect_to`] discovers the nodes
+//!   behind the link ([`discover`]: ListNodes, then every NodePresent; the frame's source is the
+//!   node id), picks the one named (`ADDRESS#N`) or the only one, refuses with the list when
+//!   several answer and none is named, asks for its description (GetNodeDescription, protocol
+//!   5) and assembles it with [`DescriptionBuilder`]. Variable addresses, memory sizes and the
+//!   bytecode size are then looked up in it, never hard-coded: the playground's Thymio and a
+//!   real one have different variable layouts.
 //! - **Requests are checked before they are sent.** An unknown variable, a write of the wrong
 //!   length, an address range outside the variable memory, a motor speed outside ±500 or a
 //!   program larger than the bytecode memory are refused locally. This matters on the
 //!   playground, where a VM assertion aborts the whole simulator.
-//! - **Replies are matched, not assumed.** Behind `asebaswitch` a client also sees other
-//!   clients' traffic and the node's spontaneous messages. A reply is the first message *from
-//!   the node id* of the expected type (and, for Variables, the expected start and length);
-//!   other messages from the node are kept, up to [`STASH_LIMIT`], for
-//!   [`Node::next_message`], and messages from other sources are dropped.
-//! - **The motors are zeroed whenever this crate lets go of the robot.** Aseba's Stop and Reset
-//!   do not zero `motor.*.target`, so a robot left alone keeps driving. [`Node::stop_motors`]
-//!   writes 0 to both targets and reads them back; [`Node::stop`] stops the VM and then the
-//!   motors; failures of motion commands zero the motors best-effort before returning the error;
-//!   and dropping a [`Node`] stops the program it started (otherwise a running `motor` handler
-//!   could set the targets again) and zeroes the motors, best-effort, waiting at most
-//!   [`DROP_TIMEOUT`] for the node to confirm. Use [`Node::close`] to see whether that worked.
+//! - **Replies are matched, not assumed.** Behind `asebaswitch` every client sees every reply
+//!   to every client, and Aseba's messages carry no request id. A reply is a message *from the
+//!   node id* of the expected type; a variable read is fenced: it first asks for a marker range
+//!   (a start and length drawn at random for this read) and takes the first reply of the range
+//!   it wants only after the marker's reply, so that a reply to another client's earlier
+//!   request (stale values) is never taken for this one. The node handles messages in order,
+//!   so any reply after the marker's reflects the memory after this read was asked for. Other
+//!   messages from the node are kept, up to [`STASH_LIMIT`], for [`Node::next_message`];
+//!   replies to other clients' reads and messages from other sources are dropped.
+//! - **Read-only handles write nothing.** A handle that only reads (as `hpl robot list` does)
+//!   never writes to the robot, not even on close, so it cannot disturb another client's run.
+//! - **The motors are zeroed whenever this crate lets go of a robot it drove.** Aseba's Stop
+//!   and Reset do not zero `motor.*.target`, so a robot left alone keeps driving. Once a handle
+//!   has written to the robot, [`Node::stop_motors`] writes 0 to both targets and reads them
+//!   back; [`Node::stop`] stops the VM and then the motors; failures of motion commands zero the
+//!   motors best-effort before returning the error; and dropping a [`Node`] stops the program it
+//!   started (otherwise a running `motor` handler could set the targets again) and zeroes the
+//!   motors, best-effort, waiting at most [`DROP_TIMEOUT`] for the node to confirm. Use
+//!   [`Node::close`] to see whether that worked.
 
 use std::collections::VecDeque;
 use std::time::{Duration, Instant};
@@ -30,7 +38,7 @@ use std::time::{Duration, Instant};
 use hpl_aseba::message::MAX_BYTECODE_CHUNK;
 use hpl_aseba::{BuildStatus, DescriptionBuilder, ExecutionFlags, Message, NodeDescription};
 
-use crate::address::RobotAddress;
+use crate::address::{NodeAddress, RobotAddress};
 use crate::error::{Error, Result};
 use crate::link::{Link, Received};
 
@@ -56,6 +64,93 @@ pub const DROP_TIMEOUT: Duration = Duration::from_millis(500);
 /// Interval between repeated ListNodes while discovering a node.
 const LIST_NODES_INTERVAL: Duration = Duration::from_millis(500);
 
+/// How long discovery goes on listening after the last new node answered: a switch or a
+/// wireless dongle passes ListNodes to every robot behind it, and their answers arrive within
+/// a few tens of milliseconds of each other.
+pub const DISCOVERY_QUIET: Duration = Duration::from_millis(250);
+
+/// Longest marker range a fenced read asks for (see the module docs).
+const MARKER_MAX_WORDS: u16 = 32;
+
+/// A node that answered ListNodes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct NodePresence {
+    /// The node id.
+    pub id: u16,
+    /// The protocol version it speaks.
+    pub version: u16,
+}
+
+/// The nodes behind an open link, in increasing id order: sends ListNodes (again every
+/// 500 ms until one answers), then collects NodePresent answers until none new has come for
+/// [`DISCOVERY_QUIET`], or `wanted` has answered, or `timeout` has passed. Other messages are
+/// dropped. An empty list means that nothing answered within `timeout`.
+///
+/// # Errors
+/// The link's errors ([`Error::Disconnected`], [`Error::CorruptStream`], …).
+pub fn discover(
+    link: &mut Link,
+    timeout: Duration,
+    wanted: Option<u16>,
+) -> Result<Vec<NodePresence>> {
+    discover_keeping(link, timeout, wanted, &mut VecDeque::new())
+}
+
+/// [`discover`], keeping in `others` the messages of the nodes found that arrived meanwhile
+/// (a node may say more right after NodePresent).
+fn discover_keeping(
+    link: &mut Link,
+    timeout: Duration,
+    wanted: Option<u16>,
+    others: &mut VecDeque<Received>,
+) -> Result<Vec<NodePresence>> {
+    let start = Instant::now();
+    let deadline = start + timeout;
+    let mut next_ask = start;
+    let mut found: Vec<NodePresence> = Vec::new();
+    let mut last_new = start;
+    loop {
+        let now = Instant::now();
+        if now >= deadline || (!found.is_empty() && now >= last_new + DISCOVERY_QUIET) {
+            break;
+        }
+        if found.is_empty() && now >= next_ask {
+            link.send(&Message::ListNodes {
+                version: PROTOCOL_VERSION,
+            })?;
+            next_ask = now + LIST_NODES_INTERVAL;
+        }
+        let until = if found.is_empty() {
+            deadline.min(next_ask)
+        } else {
+            deadline.min(last_new + DISCOVERY_QUIET)
+        };
+        let Some(received) = link.recv(until.saturating_duration_since(now))? else {
+            continue;
+        };
+        if let Received {
+            source,
+            message: Message::NodePresent { version },
+        } = received
+        {
+            if !found.iter().any(|n| n.id == source) {
+                found.push(NodePresence {
+                    id: source,
+                    version,
+                });
+                last_new = Instant::now();
+            }
+            if wanted == Some(source) {
+                break;
+            }
+        } else if found.iter().any(|n| n.id == received.source) && others.len() < STASH_LIMIT {
+            others.push_back(received);
+        }
+    }
+    found.sort_by_key(|n| n.id);
+    Ok(found)
+}
+
 /// Most variable words in one SetVariables or GetVariables: a 516-byte payload holds
 /// `dest, start` and 256 words.
 const MAX_WORDS_PER_MESSAGE: usize = 256;
@@ -73,63 +168,94 @@ pub struct ExecutionState {
 #[derive(Debug)]
 pub struct Node {
     link: Link,
+    /// The address the link was opened from, when known.
+    address: Option<RobotAddress>,
     id: u16,
     description: NodeDescription,
     timeout: Duration,
     stash: VecDeque<Message>,
     /// Whether this handle sent Run since the last upload or Stop.
     program_started: bool,
+    /// Whether this handle has written anything to the robot (variables, bytecode, Run,
+    /// Stop): only then does letting go of it zero the motors.
+    wrote: bool,
+    /// The state of the generator of marker ranges (xorshift64).
+    marker_state: u64,
     /// Whether `close` already ran (so that `drop` does not repeat it).
     closed: bool,
 }
 
 impl Node {
-    /// Connects to the robot at `address`: opens the link, discovers the node and fetches its
-    /// description, all within `timeout`. `timeout` is also the time later requests wait for
-    /// their replies (see [`set_timeout`](Self::set_timeout)).
+    /// Connects to the only robot at `address`: opens the link, discovers the node and fetches
+    /// its description, all within `timeout`. `timeout` is also the time later requests wait
+    /// for their replies (see [`set_timeout`](Self::set_timeout)).
     ///
     /// # Errors
-    /// As [`Link::open`] and [`Node::from_link`].
+    /// [`Error::SeveralNodes`] when more than one node answers, and as [`Link::open`] and
+    /// [`Node::from_link`].
     pub fn connect(address: &RobotAddress, timeout: Duration) -> Result<Node> {
-        let link = Link::open(address, timeout)?;
-        Node::from_link(link, timeout)
+        Node::connect_to(&NodeAddress::from(address.clone()), timeout)
     }
 
-    /// Discovers the first node on an open link and fetches its description within `timeout`.
+    /// Connects to the node `address` names (or the only node behind its link): as
+    /// [`connect`](Self::connect).
     ///
-    /// ListNodes is repeated every 500 ms until a node answers, in case the peer (a switch
-    /// that is still connecting to its targets, a robot that is booting) missed the first.
+    /// # Errors
+    /// [`Error::NoSuchNode`] when the node named does not answer, [`Error::SeveralNodes`] when
+    /// none is named and several answer, and as [`Link::open`] and [`Node::from_link`].
+    pub fn connect_to(address: &NodeAddress, timeout: Duration) -> Result<Node> {
+        let link = Link::open(&address.link, timeout)?;
+        let mut node = Node::from_link_to(link, address.node, timeout)?;
+        node.address = Some(address.link.clone());
+        Ok(node)
+    }
+
+    /// Discovers the only node on an open link and fetches its description within `timeout`.
+    ///
+    /// # Errors
+    /// As [`from_link_to`](Self::from_link_to).
+    pub fn from_link(link: Link, timeout: Duration) -> Result<Node> {
+        Node::from_link_to(link, None, timeout)
+    }
+
+    /// Discovers the nodes on an open link ([`discover`]), picks node `wanted` (or the only
+    /// one) and fetches its description within `timeout`.
     ///
     /// # Errors
     /// [`Error::Timeout`] if no node answers or its description does not arrive in time,
+    /// [`Error::NoSuchNode`] / [`Error::SeveralNodes`] as in [`connect_to`](Self::connect_to),
     /// [`Error::Description`] if the description is inconsistent, and the link's errors
     /// ([`Error::Disconnected`], [`Error::CorruptStream`], …).
-    pub fn from_link(mut link: Link, timeout: Duration) -> Result<Node> {
+    pub fn from_link_to(mut link: Link, wanted: Option<u16>, timeout: Duration) -> Result<Node> {
         let start = Instant::now();
         let deadline = start + timeout;
-        let mut next_ask = start;
-        let (id, version) = loop {
-            let now = Instant::now();
-            if now >= deadline {
-                return Err(Error::Timeout {
-                    what: format!("a node on {} to answer ListNodes", link.peer()),
-                    after: timeout,
+        let mut early = VecDeque::new();
+        let present = discover_keeping(&mut link, timeout, wanted, &mut early)?;
+        if present.is_empty() {
+            return Err(Error::Timeout {
+                what: format!("a node on {} to answer ListNodes", link.peer()),
+                after: timeout,
+            });
+        }
+        let ids: Vec<u16> = present.iter().map(|n| n.id).collect();
+        let chosen = match wanted {
+            Some(node) => present
+                .iter()
+                .find(|n| n.id == node)
+                .ok_or(Error::NoSuchNode {
+                    peer: link.peer().to_owned(),
+                    node,
+                    nodes: ids,
+                })?,
+            None if present.len() == 1 => &present[0],
+            None => {
+                return Err(Error::SeveralNodes {
+                    peer: link.peer().to_owned(),
+                    nodes: ids,
                 });
             }
-            if now >= next_ask {
-                link.send(&Message::ListNodes {
-                    version: PROTOCOL_VERSION,
-                })?;
-                next_ask = now + LIST_NODES_INTERVAL;
-            }
-            if let Some(Received {
-                source,
-                message: Message::NodePresent { version },
-            }) = link.recv(deadline.min(next_ask) - now)?
-            {
-                break (source, version);
-            }
         };
+        let (id, version) = (chosen.id, chosen.version);
 
         link.send(&Message::GetNodeDescription {
             dest: id,
@@ -147,8 +273,12 @@ impl Node {
                     after: timeout,
                 });
             }
-            let Some(received) = link.recv(left)? else {
-                continue;
+            let received = match early.pop_front() {
+                Some(received) => received,
+                None => match link.recv(left)? {
+                    Some(received) => received,
+                    None => continue,
+                },
             };
             if received.source != id {
                 continue;
@@ -167,13 +297,23 @@ impl Node {
         let description = builder.finish().map_err(Error::Description)?;
         Ok(Node {
             link,
+            address: None,
             id,
             description,
             timeout,
             stash: VecDeque::new(),
             program_started: false,
+            wrote: false,
+            marker_state: marker_seed(id),
             closed: false,
         })
+    }
+
+    /// The node's address, `LINK#ID`, when the node was connected from an address.
+    pub fn address(&self) -> Option<NodeAddress> {
+        self.address
+            .clone()
+            .map(|link| NodeAddress::new(link, Some(self.id)))
     }
 
     /// The node id (the source of the node's frames).
@@ -254,10 +394,24 @@ impl Node {
         while left > 0 {
             let n = left.min(MAX_WORDS_PER_MESSAGE);
             let n16 = n as u16; // n <= 256
+            let (marker_start, marker_length) = self.next_marker(at, n16);
+            self.link.send(&Message::GetVariables {
+                dest: self.id,
+                start: marker_start,
+                length: marker_length,
+            })?;
             self.link.send(&Message::GetVariables {
                 dest: self.id,
                 start: at,
                 length: n16,
+            })?;
+            self.wait_reply("the reply that fences a variable read", |m| match m {
+                Message::Variables { start, values }
+                    if *start == marker_start && values.len() == usize::from(marker_length) =>
+                {
+                    Some(())
+                }
+                _ => None,
             })?;
             let chunk = self.wait_reply(
                 &format!(
@@ -287,6 +441,7 @@ impl Node {
     /// link's errors.
     pub fn write_memory(&mut self, start: u16, values: &[i16]) -> Result<()> {
         self.check_range(start, values.len())?;
+        self.wrote = true;
         let mut at = start;
         for chunk in values.chunks(MAX_WORDS_PER_MESSAGE) {
             self.link.send(&Message::SetVariables {
@@ -374,6 +529,7 @@ impl Node {
             });
         }
         let messages = Message::set_bytecode(self.id, 0, words).map_err(Error::Encode)?;
+        self.wrote = true;
         let result = (|| {
             let mut state = None;
             for (i, message) in messages.iter().enumerate() {
@@ -393,6 +549,7 @@ impl Node {
     /// [`Error::Timeout`] if the VM does not answer, and the link's errors; the motors are then
     /// zeroed best-effort.
     pub fn run(&mut self) -> Result<ExecutionState> {
+        self.wrote = true;
         let result = self
             .link
             .send(&Message::Run { dest: self.id })
@@ -409,6 +566,7 @@ impl Node {
     /// # Errors
     /// As [`run`](Self::run) and [`stop_motors`](Self::stop_motors).
     pub fn stop(&mut self) -> Result<ExecutionState> {
+        self.wrote = true;
         let state = self
             .link
             .send(&Message::Stop { dest: self.id })
@@ -457,9 +615,10 @@ impl Node {
         }
     }
 
-    /// Lets go of the robot: stops the program this handle started, zeroes the motors and
-    /// waits for the node to confirm, then closes the link. Dropping a node does the same,
-    /// best-effort and silently.
+    /// Lets go of the robot: when this handle wrote to it, stops the program this handle
+    /// started, zeroes the motors and waits for the node to confirm; then closes the link.
+    /// Dropping a node does the same, best-effort and silently. A handle that only read writes
+    /// nothing.
     ///
     /// # Errors
     /// As [`stop_motors`](Self::stop_motors).
@@ -471,6 +630,9 @@ impl Node {
     /// Stop the program if this handle started one, then zero the motors and confirm.
     /// The motors are zeroed even if sending Stop failed.
     fn halt(&mut self) -> Result<()> {
+        if !self.wrote {
+            return Ok(());
+        }
         let stopped = if self.program_started {
             self.program_started = false;
             self.link.send(&Message::Stop { dest: self.id })
@@ -499,6 +661,25 @@ impl Node {
             let _ = self.write_motor_targets(0, 0);
         }
         result
+    }
+
+    /// A marker range for a fenced read of `length` words at `start`: a random range inside the
+    /// variable memory that differs from the one read.
+    fn next_marker(&mut self, start: u16, length: u16) -> (u16, u16) {
+        let size = self.description.variables_size().max(1);
+        loop {
+            let mut x = self.marker_state;
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            self.marker_state = x;
+            let at = (x % u64::from(size)) as u16;
+            let room = (size - at).min(MARKER_MAX_WORDS);
+            let len = 1 + ((x >> 32) % u64::from(room)) as u16;
+            if (at, len) != (start, length) || size == 1 {
+                return (at, len);
+            }
+        }
     }
 
     fn check_range(&self, start: u16, length: usize) -> Result<()> {
@@ -554,6 +735,10 @@ impl Node {
             if let Some(value) = pick(&received.message) {
                 return Ok(value);
             }
+            if matches!(received.message, Message::Variables { .. }) {
+                // A reply to another read, this client's or another's: never unsolicited.
+                continue;
+            }
             if self.stash.len() == STASH_LIMIT {
                 self.stash.pop_front();
             }
@@ -569,6 +754,15 @@ impl Drop for Node {
             let _ = self.halt();
         }
     }
+}
+
+/// A seed for the marker generator that differs between processes, handles and moments.
+fn marker_seed(id: u16) -> u64 {
+    let nanos = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.as_nanos() as u64);
+    let seed = nanos ^ (u64::from(std::process::id()) << 32) ^ u64::from(id).rotate_left(17);
+    seed | 1 // xorshift never leaves 0
 }
 
 fn node_left(link: &Link, id: u16) -> Error {

@@ -14,6 +14,11 @@
 //!   Stopped` and zeroes the motors.
 //!
 //! Every error path zeroes the motors best-effort before returning the error.
+//!
+//! [`running_program`] tells, by reading only, whether a run of the step program is under way
+//! on a node (this host's or another's): a run that finds one refuses to start, `hpl robot
+//! list` calls the robot busy, and [`request_stop`] asks it to stop the way its own host would,
+//! so that the host reports the run as stopped by another client rather than losing it.
 
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
@@ -77,6 +82,8 @@ pub enum Outcome {
     HostLost,
     /// The caller cancelled the run; the robot was stopped.
     Cancelled,
+    /// Another client stopped the run (`hpl stop`, or the web app's stop).
+    StoppedElsewhere,
 }
 
 impl Outcome {
@@ -92,6 +99,7 @@ impl Outcome {
             Outcome::OutOfEnergy => "out of energy",
             Outcome::HostLost => "stopped by its watchdog (the host went silent)",
             Outcome::Cancelled => "stopped on request",
+            Outcome::StoppedElsewhere => "stopped by another client (hpl stop)",
         }
     }
 }
@@ -265,7 +273,8 @@ impl StepRunner {
                 RobotState::Done => break Outcome::Finished,
                 RobotState::OutOfEnergy => break Outcome::OutOfEnergy,
                 RobotState::HostLost => break Outcome::HostLost,
-                RobotState::Stopped => break Outcome::Cancelled,
+                RobotState::Stopped if cancel.load(Ordering::SeqCst) => break Outcome::Cancelled,
+                RobotState::Stopped => break Outcome::StoppedElsewhere,
                 RobotState::Idle => {
                     return Err(Error::ProgramLost(
                         "it went back to idle during the run (was it reset?)".into(),
@@ -304,6 +313,78 @@ impl StepRunner {
             clock: h[usize::from(offset::CLOCK)] as u16,
         })
     }
+}
+
+/// How long [`running_program`] waits between its two reads: long enough for several ticks of
+/// the robot's 100 Hz clock.
+const CLOCK_PROBE: Duration = Duration::from_millis(60);
+
+/// The progress of the step program's run on `node`, if one is under way (from this host or
+/// another): its header reads as running, with a consistent table, twice, and its clock moves
+/// between the two reads. Only reads.
+///
+/// # Errors
+/// The node's errors; [`Error::StepProgram`] when the node cannot hold the step program (then
+/// nothing of it runs there either).
+pub fn running_program(node: &mut Node) -> Result<Option<Progress>> {
+    let Some(first) = running_header(node)? else {
+        return Ok(None);
+    };
+    std::thread::sleep(CLOCK_PROBE);
+    Ok(running_header(node)?
+        .filter(|second| second.clock != first.clock && second.steps == first.steps))
+}
+
+/// The step program's header on `node`, if it reads as a run under way (state running, a
+/// consistent table), from one read.
+fn running_header(node: &mut Node) -> Result<Option<Progress>> {
+    let layout = Layout::for_node(node.description())?;
+    let h = node.read_memory(layout.at(offset::STATE), HEADER_WORDS)?;
+    let word = |o: u16| h[usize::from(o)];
+    let steps = word(offset::N_STEPS);
+    let step = word(offset::STEP);
+    let plausible = RobotState::from_value(word(offset::STATE)) == Some(RobotState::Running)
+        && (1..=layout.max_steps as i16).contains(&steps)
+        && (0..=steps).contains(&step);
+    Ok(plausible.then(|| Progress {
+        state: RobotState::Running,
+        step: step as u16,
+        steps: steps as u16,
+        energy: word(offset::ENERGY),
+        clock: word(offset::CLOCK) as u16,
+    }))
+}
+
+/// Asks a run of the step program under way on `node` to stop, as its own host does on
+/// Ctrl-C (`state = Stopped`: the robot zeroes its motors on its next tick, and the host sees
+/// that another client stopped it). Returns whether a run was found. It is meant to come
+/// right before stopping the node's program altogether ([`Node::stop`]), so one read of the
+/// header decides, without waiting for the clock to move.
+///
+/// # Errors
+/// As [`running_program`].
+pub fn request_stop(node: &mut Node) -> Result<bool> {
+    if running_header(node)?.is_none() {
+        return Ok(false);
+    }
+    let layout = Layout::for_node(node.description())?;
+    node.write_memory(layout.at(offset::STATE), &[RobotState::Stopped as i16])?;
+    Ok(true)
+}
+
+/// Lights the robot up and plays a sound ([`hpl_step_program::identify`]): uploads the identify
+/// program and runs it. Returns how long the lights stay on; closing the node afterwards stops
+/// the program. The motors are not touched.
+///
+/// # Errors
+/// [`Error::StepProgram`] when the node lacks the LEDs or the sound, and the node's errors.
+pub fn identify(node: &mut Node) -> Result<Duration> {
+    let words = hpl_step_program::identify::identify(node.description())?;
+    node.upload_bytecode(&words)?;
+    node.run()?;
+    Ok(Duration::from_secs_f64(
+        f64::from(hpl_step_program::identify::IDENTIFY_TICKS) / 100.0,
+    ))
 }
 
 /// Sleeps for `total`, waking every 5 ms to return early when `cancel` is set.

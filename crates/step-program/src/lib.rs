@@ -11,7 +11,8 @@
 //! - as **Aseba source** ([`source`]), wrapped by [`aesl::export`] in an Aseba Studio file that
 //!   runs on the robot by itself, without a computer.
 //!
-//! [`bytecode`] is the assembler for the Aseba VM that the first rendering uses.
+//! [`bytecode`] is the assembler for the Aseba VM that the first rendering uses; [`identify`]
+//! is a second, tiny program that lights a robot up so that a class can tell which one it is.
 //!
 //! The renderings cannot drift apart: both walk the same tree. The unit tests run the
 //! bytecode on a reference VM interpreter and the tree evaluated directly on the same steps and
@@ -42,6 +43,7 @@ pub mod definition;
 #[cfg(test)]
 mod eval;
 pub mod host;
+pub mod identify;
 pub mod source;
 pub mod tree;
 

@@ -1,0 +1,482 @@
+//! Several robots and several clients, as in a classroom, against the real Aseba playground:
+//! two and three Thymios behind one `asebaswitch`, and two switches at once. `hpl robot list`
+//! finds every robot and writes nothing, a run on node 2 moves only robot 2, a second run on a
+//! busy robot is refused, `hpl stop --all` stops every robot and their runs say so, SIGTERM
+//! and SIGHUP stop the motors, and a foreign client reading variables during a run changes
+//! nothing. Ground-truth poses come over D-Bus.
+//!
+//! `#[ignore]`d like the other simulator tests; `scripts/sim/run-tests.sh` runs them inside a
+//! private network namespace with `HPL_SIM=1`.
+
+#![cfg(target_os = "linux")]
+
+use std::process::{Child, Command, Output, Stdio};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::time::{Duration, Instant};
+
+use hpl_aseba::Message;
+use hpl_core::{Program, RobotProfile, motion};
+use hpl_robot::{Link, Node, NodeAddress};
+use hpl_robot_testkit::{Playground, PlaygroundConfig, Pose, World};
+use nix::sys::signal::{Signal, kill};
+use nix::unistd::Pid;
+use serde_json::Value;
+
+const WAIT: Duration = Duration::from_secs(5);
+
+/// A playground with robots at `starts` (nodes 1, 2, …) behind `switches` (empty: one switch
+/// for all).
+fn playground(starts: &[(f64, f64)], switches: Vec<Vec<usize>>) -> Playground {
+    if std::env::var("HPL_SIM").as_deref() != Ok("1") {
+        panic!("run `bash scripts/sim/run-tests.sh` (it sets HPL_SIM=1)");
+    }
+    let pose = |&(x, y): &(f64, f64)| Pose { x, y, angle: 0.0 };
+    let world = World {
+        width: 200.0,
+        height: 40.0 + 40.0 * starts.len() as f64,
+        robot: pose(&starts[0]),
+        more_robots: starts[1..].iter().map(pose).collect(),
+        ground_png: None,
+    };
+    Playground::start_with(&PlaygroundConfig {
+        world,
+        switches,
+        ..PlaygroundConfig::default()
+    })
+    .unwrap_or_else(|e| panic!("cannot start the playground: {e}"))
+}
+
+/// Robots 40 cm apart, facing +x, with room for 70 cm of driving.
+fn starts(n: usize) -> Vec<(f64, f64)> {
+    (0..n).map(|i| (30.0, 40.0 + 40.0 * i as f64)).collect()
+}
+
+/// A folder of claims of its own, so that parallel test binaries never share one.
+fn claims() -> tempfile::TempDir {
+    tempfile::tempdir().unwrap()
+}
+
+fn hpl(claims: &tempfile::TempDir, args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_hpl"))
+        .args(args)
+        .env("HPL_CLAIMS_DIR", claims.path())
+        .env("HPL_ROBOTS", claims.path().join("robots.toml"))
+        .output()
+        .expect("run hpl")
+}
+
+fn spawn_run(claims: &tempfile::TempDir, robot: &str, program: &str) -> Child {
+    Command::new(env!("CARGO_BIN_EXE_hpl"))
+        .args(["run", "--program", program, "--robot", robot, "--json"])
+        .env("HPL_CLAIMS_DIR", claims.path())
+        .env("HPL_ROBOTS", claims.path().join("robots.toml"))
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("spawn hpl run")
+}
+
+fn text(bytes: &[u8]) -> String {
+    String::from_utf8_lossy(bytes).into_owned()
+}
+
+fn pose_of(sim: &Playground, i: usize) -> Pose {
+    sim.pose_of(i)
+        .unwrap_or_else(|e| panic!("pose of robot {i}: {e}"))
+}
+
+fn wait_until_moved(sim: &Playground, i: usize, cm: f64) {
+    let start = pose_of(sim, i);
+    let deadline = Instant::now() + Duration::from_secs(15);
+    while pose_of(sim, i).distance(&start) < cm {
+        assert!(Instant::now() < deadline, "robot {i} never moved");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+/// How long after `since` robot `i` last moved, polling until it has been still for 300 ms.
+fn time_until_still(sim: &Playground, i: usize, since: Instant) -> Duration {
+    let mut last = pose_of(sim, i);
+    let mut moving_until = Instant::now();
+    let deadline = Instant::now() + Duration::from_secs(5);
+    while moving_until.elapsed() < Duration::from_millis(300) {
+        assert!(Instant::now() < deadline, "robot {i} keeps moving");
+        std::thread::sleep(Duration::from_millis(10));
+        let p = pose_of(sim, i);
+        if p.distance(&last) > 0.002 || (p.angle - last.angle).abs() > 1e-4 {
+            moving_until = Instant::now();
+        }
+        last = p;
+    }
+    moving_until.saturating_duration_since(since)
+}
+
+/// How long after `since` each of the first `n` robots last moved, polling them together until
+/// all have been still for 300 ms.
+fn times_until_all_still(sim: &Playground, n: usize, since: Instant) -> Vec<Duration> {
+    let mut last: Vec<Pose> = (0..n).map(|i| pose_of(sim, i)).collect();
+    let mut moved = vec![Instant::now(); n];
+    let deadline = Instant::now() + Duration::from_secs(8);
+    while moved
+        .iter()
+        .any(|t| t.elapsed() < Duration::from_millis(300))
+    {
+        assert!(Instant::now() < deadline, "a robot keeps moving");
+        for i in 0..n {
+            let p = pose_of(sim, i);
+            if p.distance(&last[i]) > 0.002 || (p.angle - last[i].angle).abs() > 1e-4 {
+                moved[i] = Instant::now();
+            }
+            last[i] = p;
+        }
+    }
+    moved
+        .iter()
+        .map(|t| t.saturating_duration_since(since))
+        .collect()
+}
+
+/// The motor targets of node `address`, read (a read-only handle writes nothing).
+fn motors(address: &NodeAddress) -> (i16, i16) {
+    let mut node = Node::connect_to(address, WAIT).unwrap();
+    let l = node.get_variable("motor.left.target").unwrap()[0];
+    let r = node.get_variable("motor.right.target").unwrap()[0];
+    (l, r)
+}
+
+fn node_of(sim: &Playground, switch: usize, id: u16) -> NodeAddress {
+    NodeAddress::new(sim.switch_address(switch), Some(id))
+}
+
+/// Where `program` ends by the ideal geometry from `start`, and how far `got` is from it in
+/// cm and degrees.
+fn off_ideal(start: Pose, program: &str, got: Pose) -> (f64, f64) {
+    let program: Program = program.parse().unwrap();
+    let want = *motion::ideal_path(
+        motion::Pose {
+            x: start.x,
+            y: start.y,
+            theta: start.angle,
+        },
+        &program.symbols,
+        &RobotProfile::default(),
+    )
+    .last()
+    .unwrap();
+    let cm = (got.x - want.x).hypot(got.y - want.y);
+    let deg = (got.angle - want.theta).to_degrees().rem_euclid(360.0);
+    (cm, deg.min(360.0 - deg))
+}
+
+fn list(claims: &tempfile::TempDir, robots: &[String]) -> Vec<Value> {
+    let mut args = vec!["robot", "list", "--json"];
+    for r in robots {
+        args.extend(["--robot", r.as_str()]);
+    }
+    let o = hpl(claims, &args);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    serde_json::from_slice(&o.stdout).unwrap()
+}
+
+#[test]
+#[ignore = "needs the Aseba playground in a private network namespace: run scripts/sim/run-tests.sh"]
+fn two_robots_behind_one_switch_are_listed_and_driven_one_at_a_time() {
+    let sim = playground(&starts(2), Vec::new());
+    let claims = claims();
+    let switch = sim.address().to_string();
+    let found = list(&claims, std::slice::from_ref(&switch));
+    println!("hpl robot list: {found:?}");
+    let nodes: Vec<i64> = found.iter().map(|r| r["node"].as_i64().unwrap()).collect();
+    assert_eq!(nodes, [1, 2]);
+    for (r, id) in found.iter().zip([1, 2]) {
+        assert_eq!(r["address"], format!("{switch}#{id}"));
+        assert_eq!(r["name"], "thymio-II");
+        assert_eq!(r["busy"], false);
+    }
+
+    // No node named: refused, listing them; nothing moves.
+    let o = hpl(&claims, &["run", "--program", "up", "--robot", &switch]);
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o.stderr));
+    assert!(
+        text(&o.stderr).contains("leads to 2 robots (nodes 1, 2)"),
+        "{}",
+        text(&o.stderr)
+    );
+
+    let before = [pose_of(&sim, 0), pose_of(&sim, 1)];
+    let program = "up up";
+    let o = hpl(
+        &claims,
+        &[
+            "run",
+            "--program",
+            program,
+            "--robot",
+            &format!("{switch}#2"),
+            "--json",
+        ],
+    );
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let v: Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["outcome"], "finished");
+    assert_eq!(v["robot"], format!("{switch}#2"));
+    let (cm, deg) = off_ideal(before[1], program, pose_of(&sim, 1));
+    let other = pose_of(&sim, 0).distance(&before[0]);
+    println!(
+        "run on node 2: robot 2 ends {cm:.2} cm / {deg:.2}° from the ideal pose; robot 1 moved {other:.3} cm"
+    );
+    assert!(cm < 1.5 && deg < 3.0, "{cm} cm, {deg}°");
+    assert!(other < 0.05, "robot 1 moved {other} cm");
+    // `--node` names the node too.
+    let o = hpl(
+        &claims,
+        &[
+            "run",
+            "--program",
+            "down",
+            "--robot",
+            &switch,
+            "--node",
+            "1",
+        ],
+    );
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    assert!(pose_of(&sim, 0).distance(&before[0]) > 9.0);
+}
+
+#[test]
+#[ignore = "needs the Aseba playground in a private network namespace: run scripts/sim/run-tests.sh"]
+fn a_busy_robot_is_refused_and_listing_it_during_a_run_changes_nothing() {
+    let sim = playground(&starts(1), Vec::new());
+    let claims = claims();
+    let robot = sim.address().to_string();
+    let start = pose_of(&sim, 0);
+    let program = "up up up up up";
+    let child = spawn_run(&claims, &robot, program);
+    wait_until_moved(&sim, 0, 2.0);
+
+    // A second run from this computer: refused at once, naming the holder.
+    let asked = Instant::now();
+    let o = hpl(&claims, &["run", "--program", "up", "--robot", &robot]);
+    let refused_after = asked.elapsed();
+    let err = text(&o.stderr);
+    println!(
+        "second hpl run refused after {:.0} ms: {}",
+        refused_after.as_secs_f64() * 1000.0,
+        err.trim()
+    );
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(err.contains("is busy"), "{err}");
+    assert!(
+        err.contains(&format!("hpl run (process {})", child.id())),
+        "{err}"
+    );
+    // A run from elsewhere (another claims folder stands for another computer): the robot
+    // itself shows the run under way.
+    let elsewhere = tempfile::tempdir().unwrap();
+    let o = hpl(&elsewhere, &["run", "--program", "up", "--robot", &robot]);
+    let err = text(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(err.contains("a run is under way on it"), "{err}");
+
+    // `hpl robot list` during the run, several times: it says busy and writes nothing.
+    for _ in 0..3 {
+        let found = list(&claims, std::slice::from_ref(&robot));
+        assert_eq!(found.len(), 1);
+        assert_eq!(found[0]["busy"], true, "{found:?}");
+        assert!(found[0]["holder"].as_str().unwrap().contains("hpl run"));
+    }
+    let o = child.wait_with_output().unwrap();
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let v: Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["outcome"], "finished");
+    assert_eq!(v["steps_done"], 5);
+    let (cm, deg) = off_ideal(start, program, pose_of(&sim, 0));
+    println!(
+        "with 3 `hpl robot list` and 2 refused runs during it, the run ends {cm:.2} cm / {deg:.2}° from the ideal pose"
+    );
+    assert!(cm < 1.5 && deg < 3.0, "{cm} cm, {deg}°");
+    // Free again once the run is over.
+    assert_eq!(
+        list(&claims, std::slice::from_ref(&robot))[0]["busy"],
+        false
+    );
+}
+
+#[test]
+#[ignore = "needs the Aseba playground in a private network namespace: run scripts/sim/run-tests.sh"]
+fn stop_all_stops_every_robot_behind_two_switches() {
+    // Robots 1 and 2 behind the first switch, robot 3 behind the second.
+    let sim = playground(&starts(3), vec![vec![0, 1], vec![2]]);
+    let claims = claims();
+    let (s1, s2) = (
+        sim.switch_address(0).to_string(),
+        sim.switch_address(1).to_string(),
+    );
+    let found = list(&claims, &[s1.clone(), s2.clone()]);
+    let addresses: Vec<&str> = found
+        .iter()
+        .map(|r| r["address"].as_str().unwrap())
+        .collect();
+    assert_eq!(
+        addresses,
+        [format!("{s1}#1"), format!("{s1}#2"), format!("{s2}#3")]
+    );
+
+    let runs: Vec<Child> = [format!("{s1}#1"), format!("{s1}#2"), s2.clone()]
+        .iter()
+        .map(|r| spawn_run(&claims, r, "up up up up up"))
+        .collect();
+    for i in 0..3 {
+        wait_until_moved(&sim, i, 2.0);
+    }
+    let sent = Instant::now();
+    let stop = Command::new(env!("CARGO_BIN_EXE_hpl"))
+        .args(["stop", "--all", "--robot", &s1, "--robot", &s2])
+        .env("HPL_CLAIMS_DIR", claims.path())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let still = times_until_all_still(&sim, 3, sent);
+    let o = stop.wait_with_output().unwrap();
+    println!(
+        "hpl stop --all: the robots stopped {:?} ms after it started",
+        still.iter().map(|d| d.as_millis()).collect::<Vec<_>>()
+    );
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    assert_eq!(text(&o.stdout).lines().count(), 3, "{}", text(&o.stdout));
+    for d in &still {
+        assert!(*d < Duration::from_millis(1000), "{still:?}");
+    }
+    for run in runs {
+        let o = run.wait_with_output().unwrap();
+        assert_eq!(o.status.code(), Some(7), "{}", text(&o.stderr));
+        let v: Value = serde_json::from_slice(&o.stdout).unwrap();
+        assert_eq!(v["outcome"], "stopped_elsewhere");
+        assert!(text(&o.stderr).contains("another client stopped the robot"));
+    }
+    for a in [
+        node_of(&sim, 0, 1),
+        node_of(&sim, 0, 2),
+        node_of(&sim, 1, 3),
+    ] {
+        assert_eq!(motors(&a), (0, 0), "{a}");
+    }
+    // Without --all and without a node, several robots are refused.
+    let o = hpl(&claims, &["stop", &s1]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        text(&o.stderr).contains("leads to 2 robots"),
+        "{}",
+        text(&o.stderr)
+    );
+}
+
+#[test]
+#[ignore = "needs the Aseba playground in a private network namespace: run scripts/sim/run-tests.sh"]
+fn sigterm_and_sighup_stop_the_motors() {
+    let sim = playground(&starts(1), Vec::new());
+    let claims = claims();
+    let robot = sim.address().to_string();
+    for signal in [Signal::SIGTERM, Signal::SIGHUP] {
+        let child = spawn_run(&claims, &robot, "up up up up up");
+        wait_until_moved(&sim, 0, 2.0);
+        let sent = Instant::now();
+        kill(Pid::from_raw(child.id() as i32), signal).unwrap();
+        let stopped = time_until_still(&sim, 0, sent);
+        let o = child.wait_with_output().unwrap();
+        println!(
+            "{signal:?}: the robot stopped {:.0} ms after it; hpl exited with {:?}",
+            stopped.as_secs_f64() * 1000.0,
+            o.status.code()
+        );
+        assert_eq!(o.status.code(), Some(130), "{}", text(&o.stderr));
+        let v: Value = serde_json::from_slice(&o.stdout).unwrap();
+        assert_eq!(v["outcome"], "cancelled");
+        assert!(stopped < Duration::from_millis(300), "{stopped:?}");
+        assert_eq!(motors(&node_of(&sim, 0, 1)), (0, 0));
+        // Back where a next run has room.
+        sim.set_pose(Pose {
+            x: 30.0,
+            y: 40.0,
+            angle: 0.0,
+        })
+        .unwrap();
+    }
+}
+
+#[test]
+#[ignore = "needs the Aseba playground in a private network namespace: run scripts/sim/run-tests.sh"]
+fn a_foreign_client_reading_variables_changes_nothing() {
+    let sim = playground(&starts(1), Vec::new());
+    let claims = claims();
+    let robot = sim.address().to_string();
+    // Another client reads the motor targets and the step program's header as fast as it can
+    // (its replies reach every client).
+    let d = Node::connect(&sim.address(), WAIT).unwrap();
+    let (motor, _) = d.variable("motor.left.target").unwrap();
+    let header = d.description().user_variables_start();
+    drop(d);
+    let stop = Arc::new(AtomicBool::new(false));
+    let reads = Arc::new(AtomicU64::new(0));
+    let reader = {
+        let (stop, reads, address) = (stop.clone(), reads.clone(), sim.address());
+        std::thread::spawn(move || {
+            let mut link = Link::open(&address, WAIT).unwrap();
+            while !stop.load(Ordering::Relaxed) {
+                for (start, length) in [(motor, 2), (header, 10)] {
+                    link.send(&Message::GetVariables {
+                        dest: 1,
+                        start,
+                        length,
+                    })
+                    .unwrap();
+                    reads.fetch_add(1, Ordering::Relaxed);
+                }
+                while let Ok(Some(_)) = link.try_recv() {}
+                std::thread::sleep(Duration::from_millis(5));
+            }
+        })
+    };
+    let start = pose_of(&sim, 0);
+    let program = "up rotate_left up forward_right";
+    let o = hpl(
+        &claims,
+        &["run", "--program", program, "--robot", &robot, "--json"],
+    );
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let (cm, deg) = off_ideal(start, program, pose_of(&sim, 0));
+    println!(
+        "with a foreign client reading: the run ends {cm:.2} cm / {deg:.2}° from the ideal pose"
+    );
+    assert!(cm < 1.5 && deg < 3.0, "{cm} cm, {deg}°");
+    // Ctrl-C while the foreign client reads: the stop is confirmed, never a stale reply.
+    for _ in 0..3 {
+        sim.set_pose(Pose {
+            x: 30.0,
+            y: 40.0,
+            angle: 0.0,
+        })
+        .unwrap();
+        let child = spawn_run(&claims, &robot, "up up up up up");
+        wait_until_moved(&sim, 0, 2.0);
+        kill(Pid::from_raw(child.id() as i32), Signal::SIGINT).unwrap();
+        let o = child.wait_with_output().unwrap();
+        assert_eq!(o.status.code(), Some(130), "{}", text(&o.stderr));
+        assert!(
+            !text(&o.stderr).contains("read back"),
+            "{}",
+            text(&o.stderr)
+        );
+    }
+    stop.store(true, Ordering::Relaxed);
+    reader.join().unwrap();
+    println!(
+        "the foreign client sent {} reads during the runs",
+        reads.load(Ordering::Relaxed)
+    );
+    assert!(reads.load(Ordering::Relaxed) > 500);
+    assert_eq!(motors(&node_of(&sim, 0, 1)), (0, 0));
+}
