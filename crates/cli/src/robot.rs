@@ -649,7 +649,8 @@ pub struct CalibrateArgs {
     /// Write the strip to print (PNG, 300 dpi, true scale)
     #[arg(long, value_name = "STRIP.png")]
     print: Option<PathBuf>,
-    /// Where to write the measured profile (JSON, for --profile)
+    /// Where to write the measured profile (JSON, for --profile); default for a robot named in
+    /// the robots file: its own profile, which runs on it then use
     #[arg(long, value_name = "PROFILE.json")]
     out: Option<PathBuf>,
     #[command(flatten)]
@@ -683,17 +684,21 @@ impl CalibrateArgs {
             }
             return Ok(ExitCode::SUCCESS);
         };
-        let Some(out) = &self.out else {
-            bail!("give --out PROFILE.json: where to write the measured profile");
+        let roster = robots::roster()?;
+        let chosen = robots::choose(&roster, robot, self.robot.node)?;
+        let out = match (&self.out, &chosen.profile_path) {
+            (Some(out), _) => out.clone(),
+            (None, Some(kept)) => kept.clone(),
+            (None, None) => bail!(
+                "give --out PROFILE.json: where to write the measured profile (a robot named in the robots file keeps its own)"
+            ),
         };
-        let prior = self.profile.load()?;
+        let prior = robots::profile(&self.profile, &chosen)?;
         let options = CalibrationOptions {
             speed_units: prior.cruise_speed_units as i16,
             prior: prior.clone(),
             ..CalibrationOptions::default()
         };
-        let roster = robots::roster()?;
-        let chosen = robots::choose(&roster, robot, self.robot.node)?;
         let cancel = robots::cancel_on_signals()?;
         let mut node = robots::connect(&chosen, &self.timeout)?;
         let _claim = robots::claim(&mut node, "hpl calibrate")?;
@@ -707,13 +712,23 @@ impl CalibrateArgs {
             .map_err(|e| flat("could not confirm the robot's motors are stopped", e))?;
         out!("{calibration}")?;
         let profile = calibration.apply(&prior);
-        std::fs::write(out, serde_json::to_string_pretty(&profile)? + "\n")
+        if let Some(folder) = out.parent().filter(|p| !p.as_os_str().is_empty()) {
+            std::fs::create_dir_all(folder)
+                .with_context(|| format!("cannot create {}", folder.display()))?;
+        }
+        std::fs::write(&out, serde_json::to_string_pretty(&profile)? + "\n")
             .with_context(|| format!("cannot write {}", out.display()))?;
-        out!(
-            "{}: this robot's profile; use it with hpl run --profile {}",
-            out.display(),
-            out.display()
-        )?;
+        match (&chosen.name, &self.out) {
+            (Some(name), None) => out!(
+                "{}: robot {name}'s profile; hpl run --robot {name} uses it",
+                out.display()
+            )?,
+            _ => out!(
+                "{}: this robot's profile; use it with hpl run --profile {}",
+                out.display(),
+                out.display()
+            )?,
+        }
         Ok(ExitCode::SUCCESS)
     }
 }

@@ -121,23 +121,23 @@ pub fn holder(node: &mut Node) -> Result<Option<String>> {
     })
 }
 
-/// The addresses to look at when none is given: every serial port, every robot of the robots
-/// file, and the default address (the playground's switch).
+/// The links to look at when no address is given, each once and without a node (every node
+/// behind each counts): every serial port, every robot's link in the robots file, and the
+/// default address (the playground's switch).
 pub fn every_address(roster: &Roster) -> Vec<NodeAddress> {
-    let mut all: Vec<NodeAddress> = hpl_robot::serial_ports()
-        .into_iter()
-        .map(NodeAddress::from)
-        .collect();
-    for robot in roster.robots.values() {
-        if !all.contains(&robot.address) {
-            all.push(robot.address.clone());
+    let default: RobotAddress = DEFAULT_ROBOT.parse().expect("a valid address");
+    let mut links: Vec<RobotAddress> = hpl_robot::serial_ports();
+    for link in roster
+        .robots
+        .values()
+        .map(|r| r.address.link.clone())
+        .chain([default])
+    {
+        if !links.contains(&link) {
+            links.push(link);
         }
     }
-    let default: NodeAddress = DEFAULT_ROBOT.parse().expect("a valid address");
-    if !all.iter().any(|a| a.link == default.link) {
-        all.push(default);
-    }
-    all
+    links.into_iter().map(NodeAddress::from).collect()
 }
 
 /// The node ids that answer behind `link`.

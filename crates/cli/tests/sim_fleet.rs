@@ -247,6 +247,94 @@ fn two_robots_behind_one_switch_are_listed_and_driven_one_at_a_time() {
 
 #[test]
 #[ignore = "needs the Aseba playground in a private network namespace: run scripts/sim/run-tests.sh"]
+fn a_class_names_its_robots_in_the_robots_file() {
+    let sim = playground(&starts(2), Vec::new());
+    let claims = claims();
+    let switch = sim.address().to_string();
+    std::fs::write(
+        claims.path().join("robots.toml"),
+        format!("[blue]\naddress = \"{switch}#2\"\n\n[red]\naddress = \"{switch}#1\"\n"),
+    )
+    .unwrap();
+    // Without --robot: every serial port (none here), every robot of the file, the default
+    // address (nothing listens there).
+    let found = list(&claims, &[]);
+    let names: Vec<&str> = found.iter().map(|r| r["name"].as_str().unwrap()).collect();
+    assert_eq!(names, ["red", "blue"], "{found:?}");
+    assert_eq!(found[1]["address"], format!("{switch}#2"));
+    assert_eq!(found[1]["node_name"], "thymio-II");
+
+    // Identify: lights and a sound, no motion, and the playground survives it.
+    let before = [pose_of(&sim, 0), pose_of(&sim, 1)];
+    let o = hpl(&claims, &["robot", "identify", "blue"]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    assert!(
+        text(&o.stdout).contains("(robot blue)"),
+        "{}",
+        text(&o.stdout)
+    );
+    for (i, b) in before.iter().enumerate() {
+        assert!(pose_of(&sim, i).distance(b) < 0.05, "robot {i} moved");
+    }
+
+    // A run by name, with the robot's own profile: blue's steps are 5.5 cm.
+    let profile = RobotProfile {
+        step_cm: 5.5,
+        ..RobotProfile::default()
+    };
+    std::fs::create_dir_all(claims.path().join("profiles")).unwrap();
+    std::fs::write(
+        claims.path().join("profiles/blue.json"),
+        serde_json::to_string(&profile).unwrap(),
+    )
+    .unwrap();
+    let o = hpl(&claims, &["run", "--program", "up up", "--robot", "blue"]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    assert!(
+        text(&o.stderr).contains("using robot blue's profile"),
+        "{}",
+        text(&o.stderr)
+    );
+    let moved = pose_of(&sim, 1).distance(&before[1]);
+    println!("hpl run --robot blue (5.5 cm steps): robot 2 moved {moved:.2} cm; robot 1 still");
+    assert!((moved - 11.0).abs() < 1.0, "{moved} cm");
+    assert!(pose_of(&sim, 0).distance(&before[0]) < 0.05);
+    let o = hpl(&claims, &["run", "--program", "up", "--robot", "green"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        text(&o.stderr).contains("names only blue, red"),
+        "{}",
+        text(&o.stderr)
+    );
+}
+
+#[test]
+#[ignore = "needs the Aseba playground in a private network namespace: run scripts/sim/run-tests.sh"]
+fn a_lost_link_is_reported_as_it_is() {
+    let mut sim = playground(&starts(1), Vec::new());
+    let claims = claims();
+    let robot = sim.address().to_string();
+    let child = spawn_run(&claims, &robot, "up up up up up");
+    wait_until_moved(&sim, 0, 2.0);
+    let cut = Instant::now();
+    sim.stop_switch(0);
+    let stopped = time_until_still(&sim, 0, cut);
+    let o = child.wait_with_output().unwrap();
+    let err = text(&o.stderr);
+    println!(
+        "link cut: the robot stopped {:.0} ms later (watchdog); hpl said: {}",
+        stopped.as_secs_f64() * 1000.0,
+        err.trim()
+    );
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(err.contains("the link to the robot is lost"), "{err}");
+    assert!(err.contains("its watchdog"), "{err}");
+    assert!(!err.contains("motors were set to 0"), "{err}");
+    assert!(stopped < Duration::from_secs(1), "{stopped:?}");
+}
+
+#[test]
+#[ignore = "needs the Aseba playground in a private network namespace: run scripts/sim/run-tests.sh"]
 fn a_busy_robot_is_refused_and_listing_it_during_a_run_changes_nothing() {
     let sim = playground(&starts(1), Vec::new());
     let claims = claims();

@@ -503,6 +503,21 @@ impl Playground {
             .try_for_each(Process::check_running)
     }
 
+    /// Stops switch `k` (SIGTERM, then SIGKILL): its clients lose their link at once, as when
+    /// a cable is pulled; the robots behind it keep their last motor targets.
+    ///
+    /// # Panics
+    /// If there is no switch `k`.
+    pub fn stop_switch(&mut self, k: usize) {
+        let process = self
+            .processes
+            .iter_mut()
+            .filter(|p| p.name == "asebaswitch")
+            .nth(k)
+            .expect("a switch of that number");
+        process.stop();
+    }
+
     /// The end of a process's log (`"dbus-daemon"`, `"asebaplayground"` or `"asebaswitch"`).
     pub fn log(&self, name: &str) -> Option<String> {
         self.processes
