@@ -82,7 +82,7 @@ impl SimArgs {
             language: self.lang.language(),
             json: self.json,
         };
-        simulate(&program, &profile, &EnergyRule::default(), &request)
+        simulate(&program, &profile, &profile.energy_rule(), &request)
     }
 }
 
@@ -120,7 +120,7 @@ impl PlanArgs {
     /// Prints the best program (exit 5 when the target cannot be reached).
     pub fn run(self) -> Result<ExitCode> {
         let profile = self.profile.load()?;
-        let rule = EnergyRule::default();
+        let rule = profile.energy_rule();
         let place = Place::of(
             self.task.as_deref(),
             self.map.as_deref(),
@@ -327,6 +327,8 @@ struct TasksCheckArgs {
     #[arg(long)]
     accept_unsure: bool,
     #[command(flatten)]
+    profile: ProfileArg,
+    #[command(flatten)]
     lang: LangArg,
     /// JSON instead of text
     #[arg(long)]
@@ -344,11 +346,12 @@ impl TasksCheckArgs {
         let Some(program) = self.source.obtain(&photo_options)? else {
             return Ok(ExitCode::from(UNSURE));
         };
+        let profile = self.profile.load()?;
         check_task(
             &self.task,
             &program,
-            &RobotProfile::default(),
-            &EnergyRule::default(),
+            &profile,
+            &profile.energy_rule(),
             self.render.as_deref(),
             self.lang.language(),
             self.json,

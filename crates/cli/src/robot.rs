@@ -14,7 +14,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use anyhow::{Context, Result, bail};
 use clap::{Args, Subcommand};
-use hpl_core::{EnergyRule, motion};
+use hpl_core::motion;
 use hpl_robot::runner::{Outcome, Progress, RunOptions, StepRunner};
 use indicatif::{ProgressBar, ProgressStyle};
 use serde_json::json;
@@ -173,7 +173,7 @@ impl RunArgs {
             return Ok(ExitCode::from(UNSURE));
         };
         let profile = self.profile.load()?;
-        let rule = EnergyRule::default();
+        let rule = profile.energy_rule();
         let Some(robot) = &self.robot.robot else {
             if !self.json {
                 let map = match &self.task {
@@ -347,7 +347,7 @@ impl ExportAeslArgs {
         let profile = self.profile.load()?;
         let segments = motion::segments(&program.symbols, &profile);
         let text =
-            hpl_step_program::aesl::export(&segments, &EnergyRule::default(), &program.to_string())
+            hpl_step_program::aesl::export(&segments, &profile.energy_rule(), &program.to_string())
                 .map_err(|e| anyhow::anyhow!("cannot export: {e}"))?;
         std::fs::write(&self.out, text)
             .with_context(|| format!("cannot write {}", self.out.display()))?;

@@ -23,6 +23,8 @@
 //! eighth is not used up, so the last one goes out at zero), the top LED is green above half,
 //! yellow above a fifth, red below.
 
+use crate::ground::GroundResponse;
+use crate::profile::RobotProfile;
 use serde::{Deserialize, Serialize};
 
 /// The sensor reading and cost constants of the energy rule.
@@ -79,6 +81,23 @@ impl TopColour {
 const MAX_SPEED: i32 = 500;
 
 impl EnergyRule {
+    /// The rule for the robot of `profile`: the default constants, with `white` and `black`
+    /// from its ground response, so that the robot's darkness runs from its own white paper to
+    /// its own black. The default profile gives the default rule.
+    pub fn for_profile(profile: &RobotProfile) -> EnergyRule {
+        profile.energy_rule()
+    }
+
+    /// This rule with `white` and `black` the readings of `ground` on grey 1 and grey 0,
+    /// rounded; every other constant is kept.
+    pub fn with_ground(self, ground: &GroundResponse) -> EnergyRule {
+        EnergyRule {
+            white: ground.reading_i16(1.0),
+            black: ground.reading_i16(0.0),
+            ..self
+        }
+    }
+
     /// Checks that every intermediate value fits the robot's 16-bit arithmetic.
     ///
     /// # Errors
@@ -264,6 +283,25 @@ mod tests {
             ..EnergyRule::default()
         };
         assert!(flat.validate().unwrap_err().contains("white"));
+    }
+
+    #[test]
+    fn the_default_profile_gives_the_default_rule() {
+        assert_eq!(RobotProfile::default().energy_rule(), EnergyRule::default());
+        assert_eq!(
+            EnergyRule::for_profile(&RobotProfile::default()),
+            EnergyRule::default()
+        );
+        let faded = GroundResponse {
+            patches: vec![(0.0, 195.4), (0.5, 755.0), (1.0, 932.3)],
+        };
+        let rule = EnergyRule {
+            capacity: 9000,
+            ..EnergyRule::default()
+        }
+        .with_ground(&faded);
+        assert_eq!((rule.white, rule.black, rule.capacity), (932, 195, 9000));
+        rule.validate().unwrap();
     }
 
     #[test]

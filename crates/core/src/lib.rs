@@ -13,6 +13,7 @@
 
 mod bbox;
 pub mod energy;
+pub mod ground;
 pub mod motion;
 mod profile;
 mod program;
@@ -21,6 +22,7 @@ mod truth;
 
 pub use bbox::BBox;
 pub use energy::{EnergyMeter, EnergyRule, TopColour};
+pub use ground::GroundResponse;
 pub use motion::{Pose, Segment};
 pub use profile::{Body, Bounds, RobotProfile};
 pub use program::{Program, ProgramParseError};

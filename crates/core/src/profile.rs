@@ -13,10 +13,18 @@
 //! of physics steps. On a real robot, where every tick counts, rounding to 30 ms moves a step by
 //! at most 1 mm, which the speed search in [`crate::motion`] then cancels.
 //!
+//! The profile also carries the robot's ground response ([`GroundResponse`]): what its ground
+//! sensors read on reference patches printed by the map's printer. The simulator predicts the
+//! readings on a map from it, and [`RobotProfile::energy_rule`] takes the energy rule's `white`
+//! and `black` readings from it, so that prediction, verdict and the robot's LEDs agree. The
+//! default is the playground's sensor model, which gives the rule's 938 and 77.
+//!
 //! The profile also carries the robot's [`Body`] as seen from above, which decides when the
 //! robot is still on a printed map: the simulator, the planner and the task check ask whether
 //! the whole body lies on the sheet, not only the point between the wheels.
 
+use crate::energy::EnergyRule;
+use crate::ground::GroundResponse;
 use crate::motion::Pose;
 use serde::{Deserialize, Serialize};
 
@@ -182,6 +190,9 @@ pub struct RobotProfile {
     pub tick_multiple: u32,
     /// The outline seen from above (Enki's Thymio II hull unless given).
     pub body: Body,
+    /// The ground sensors' readings on the printed greys (the playground's model unless
+    /// given; `hpl calibrate` measures them on the patch strip).
+    pub ground: GroundResponse,
 }
 
 impl Default for RobotProfile {
@@ -196,6 +207,7 @@ impl Default for RobotProfile {
             tick_hz: 100.0,
             tick_multiple: 3,
             body: Body::default(),
+            ground: GroundResponse::default(),
         }
     }
 }
@@ -206,14 +218,20 @@ impl RobotProfile {
         units * self.mm_per_s_per_unit / 10.0
     }
 
+    /// The energy rule for this robot: the default constants, with `white` and `black` the
+    /// readings of its ground response on white paper and on black ([`EnergyRule::for_profile`]).
+    pub fn energy_rule(&self) -> EnergyRule {
+        EnergyRule::default().with_ground(&self.ground)
+    }
+
     /// Seconds in `ticks` motor ticks.
     pub fn seconds(&self, ticks: u32) -> f64 {
         f64::from(ticks) / self.tick_hz
     }
 
     /// Checks that the profile describes a robot that can move: every length, speed and rate
-    /// positive and finite, the cruise speed within the Thymio's ±500, and a body
-    /// ([`Body::validate`]).
+    /// positive and finite, the cruise speed within the Thymio's ±500, a body
+    /// ([`Body::validate`]) and a ground response ([`GroundResponse::validate`]).
     ///
     /// # Errors
     /// A sentence naming the first field that is out of range.
@@ -250,7 +268,8 @@ impl RobotProfile {
                 self.tick_multiple
             ));
         }
-        self.body.validate()
+        self.body.validate()?;
+        self.ground.validate()
     }
 }
 
@@ -313,6 +332,46 @@ mod tests {
         assert_eq!(part.body.back_cm, 4.0);
         assert_eq!(part.body.front_radius_cm, 8.0);
         assert!(serde_json::from_str::<RobotProfile>(r#"{"body": {"radius": 4.0}}"#).is_err());
+    }
+
+    #[test]
+    fn a_profile_without_ground_readings_gets_the_playground_model() {
+        // A profile file as `hpl calibrate --out` wrote it before it measured the ground.
+        let old: RobotProfile = serde_json::from_str(
+            r#"{"step_cm": 11.0, "rotation_deg": 45.0, "arc_radius_cm": 11.0,
+                "wheel_base_cm": 9.3, "mm_per_s_per_unit": 0.31, "cruise_speed_units": 200,
+                "tick_hz": 100.0, "tick_multiple": 3,
+                "body": {"front_radius_cm": 8.0, "half_width_cm": 5.5, "back_cm": 3.0}}"#,
+        )
+        .unwrap();
+        old.validate().unwrap();
+        assert_eq!(old.ground, GroundResponse::default());
+        assert_eq!(old.energy_rule(), EnergyRule::default());
+        // Measured patches travel through JSON and set the rule's readings.
+        let measured = RobotProfile {
+            ground: GroundResponse {
+                patches: vec![(0.0, 195.0), (0.5, 760.0), (1.0, 931.6)],
+            },
+            ..old
+        };
+        let json = serde_json::to_string(&measured).unwrap();
+        let back: RobotProfile = serde_json::from_str(&json).unwrap();
+        assert_eq!(back, measured);
+        assert_eq!(
+            (back.energy_rule().white, back.energy_rule().black),
+            (932, 195)
+        );
+        let bad = RobotProfile {
+            ground: GroundResponse {
+                patches: vec![(0.0, 500.0), (1.0, 300.0)],
+            },
+            ..RobotProfile::default()
+        };
+        assert!(
+            bad.validate()
+                .unwrap_err()
+                .contains("rise from black to white")
+        );
     }
 
     /// Points spread over the outline: the front arc and the three straight edges.

@@ -68,8 +68,7 @@
 //! quarter arcs ending 11 cm ahead and 11 cm aside), so every shipped map puts them on an 11 cm
 //! grid and draws its roads along the grid lines.
 
-use hpl_core::energy::ground_reading;
-use hpl_core::{Body, Pose, RobotProfile};
+use hpl_core::{Body, GroundResponse, Pose, RobotProfile};
 use image::GrayImage;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -832,7 +831,9 @@ impl Map {
 }
 
 /// The ground as the simulator samples it: a raster of [`Map::gray_at`] (the world texture)
-/// and the noise-free sensor reading of every grey level.
+/// and the noise-free sensor reading of every grey level: the playground's sensor model unless
+/// a robot's [`GroundResponse`] is given ([`Ground::with_response`]; the simulator gives its
+/// profile's).
 #[derive(Debug, Clone)]
 pub struct Ground {
     image: GrayImage,
@@ -851,7 +852,7 @@ impl Ground {
     /// A ground from an image already rendered by [`Map::ground_image`] (or a texture file
     /// loaded back), stretched over the map's sheet as the playground does.
     pub fn from_image(map: &Map, image: GrayImage) -> Ground {
-        let readings = std::array::from_fn(|v| ground_reading(v as f64 / 255.0).round() as i16);
+        let readings = readings_of(&GroundResponse::default());
         Ground {
             px_per_cm_x: f64::from(image.width()) / map.width(),
             px_per_cm_y: f64::from(image.height()) / map.height(),
@@ -859,6 +860,12 @@ impl Ground {
             image,
             readings,
         }
+    }
+
+    /// This ground as the robot whose ground sensors respond as `response` reads it.
+    pub fn with_response(mut self, response: &GroundResponse) -> Ground {
+        self.readings = readings_of(response);
+        self
     }
 
     /// The image (row 0 = top of the sheet).
@@ -881,11 +888,16 @@ impl Ground {
         self.image.get_pixel(i, j).0[0]
     }
 
-    /// The ground sensor's reading over (x, y) (the playground's sensor model without noise).
+    /// The ground sensor's reading over (x, y), without noise.
     #[inline]
     pub fn reading_at(&self, x: f64, y: f64) -> i16 {
         self.readings[usize::from(self.value_at(x, y))]
     }
+}
+
+/// The reading of each of the 256 grey levels of a texture.
+fn readings_of(response: &GroundResponse) -> [i16; 256] {
+    std::array::from_fn(|v| response.reading_i16(v as f64 / 255.0))
 }
 
 #[cfg(test)]

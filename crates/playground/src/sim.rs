@@ -10,7 +10,10 @@
 //! (7.2 cm ahead of the wheel axis, 1.15 cm to either side; [`SENSOR_AHEAD_CM`]) at the pose the
 //! tick starts from, the meter charges the tick, then the robot moves for 10 ms. The ground is
 //! the map's raster ([`crate::map::Ground`], 10 px/cm, nearest pixel: the playground's texture),
-//! read through the playground's noise-free sensor model [`hpl_core::energy::ground_reading`].
+//! read through the profile's ground response ([`hpl_core::GroundResponse`], noise-free; the
+//! default profile's is the playground's sensor model [`hpl_core::energy::ground_reading`]).
+//! The energy rule is the caller's: give [`hpl_core::RobotProfile::energy_rule`] for the rule
+//! the robot of that profile runs.
 //!
 //! Each primitive's tick-by-tick motion is integrated once, from the origin, when the simulator
 //! is made, and then placed at the pose the primitive starts from (a rigid motion: the same
@@ -299,7 +302,8 @@ impl Simulator {
         Simulator::with_ground(map, Ground::new(map, GROUND_PX_PER_CM), profile, rule)
     }
 
-    /// A simulator on a given ground raster (for instance a world texture read back).
+    /// A simulator on a given ground raster (for instance a world texture read back), read
+    /// through `profile`'s ground response ([`Ground::with_response`]).
     ///
     /// # Errors
     /// As [`Simulator::new`].
@@ -317,7 +321,7 @@ impl Simulator {
             .collect();
         Ok(Simulator {
             map: map.clone(),
-            ground,
+            ground: ground.with_response(&profile.ground),
             profile: profile.clone(),
             rule: rule.clone(),
             primitives,
