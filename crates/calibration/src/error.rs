@@ -97,6 +97,38 @@ pub enum CalibrationError {
         /// Intervals measured.
         of: usize,
     },
+    /// A ground sensor read the same on every patch of the patch strip.
+    #[error(
+        "the {sensor} ground sensor read about {reading:.0} on every patch: is the robot on the patch strip, centred, with its wheel axle on the start line?"
+    )]
+    GroundFlat {
+        /// "left" or "right".
+        sensor: &'static str,
+        /// Its mean reading.
+        reading: f64,
+    },
+    /// A patch read as light as (or lighter than) a lighter patch before it.
+    #[error(
+        "the {:.0} % grey patch read {reading:.0}, not less than the lighter {:.0} % patch before it ({lighter_reading:.0}): readings must fall from white to black; is the patch strip laid with white at the start line, flat, evenly lit, and printed at 100 %?",
+        (1.0 - gray) * 100.0,
+        (1.0 - lighter_gray) * 100.0
+    )]
+    GroundNotMonotone {
+        /// The patch's grey level (1 white).
+        gray: f64,
+        /// Its reading (mean of both sensors).
+        reading: f64,
+        /// The grey level of the lighter patch before it.
+        lighter_gray: f64,
+        /// That patch's reading.
+        lighter_reading: f64,
+    },
+    /// A drive from patch to patch ended before its table did.
+    #[error("the drive to the next ground patch ended early: the robot {outcome}")]
+    GroundRunEnded {
+        /// How it ended, in words.
+        outcome: &'static str,
+    },
     /// The measured values do not make a usable profile.
     #[error("the measurement gives an unusable profile: {0}")]
     Implausible(String),

@@ -32,6 +32,7 @@ use hpl_core::RobotProfile;
 use hpl_robot::runner::Edge;
 
 use crate::CalibrationError;
+use crate::patches::GroundCalibration;
 use crate::protocol::CalibrationOptions;
 use crate::strip::{
     GROUND_SENSOR_AHEAD_CM, GROUND_SENSOR_SIDE_CM, MAX_START_OFFSET_CM, MIN_BARS, Strip,
@@ -138,16 +139,23 @@ pub struct Calibration {
     pub left: Option<SpinFit>,
     /// The clockwise spin.
     pub right: Option<SpinFit>,
+    /// The readings on the patch strip, when the ground was measured too
+    /// ([`crate::calibrate_ground`]).
+    pub ground: Option<GroundCalibration>,
 }
 
 impl Calibration {
-    /// `profile` with the measured speed and wheel base (which together give the turn rate);
-    /// everything else is kept.
+    /// `profile` with the measured speed and wheel base (which together give the turn rate)
+    /// and, when measured, the ground readings; everything else is kept.
     pub fn apply(&self, profile: &RobotProfile) -> RobotProfile {
-        RobotProfile {
+        let profile = RobotProfile {
             mm_per_s_per_unit: self.mm_per_s_per_unit,
             wheel_base_cm: self.wheel_base_cm,
             ..profile.clone()
+        };
+        match &self.ground {
+            Some(g) => g.apply(&profile),
+            None => profile,
         }
     }
 
@@ -202,7 +210,11 @@ impl fmt::Display for Calibration {
                 None => writeln!(f, "  {name}: no turn timed")?,
             }
         }
-        write!(f, "effective wheel base: {:.2} cm", self.wheel_base_cm)
+        write!(f, "effective wheel base: {:.2} cm", self.wheel_base_cm)?;
+        if let Some(g) = &self.ground {
+            write!(f, "\n{}", g.to_string().trim_end())?;
+        }
+        Ok(())
     }
 }
 

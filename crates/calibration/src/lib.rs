@@ -30,6 +30,10 @@
 //! - [`protocol`]: what the robot does ([`calibrate`]): six step-table runs over the strip,
 //!   executed by `hpl-robot`'s [`StepRunner`](hpl_robot::runner::StepRunner), each returning
 //!   the log of ground-sensor edges;
+//! - [`patches`]: the ground measurement ([`calibrate_ground`]), on a separate strip of grey
+//!   patches ([`PatchStrip`]) printed by the printer of the maps: what the robot's ground
+//!   sensors read, standing still, on white paper, three greys and black, which the profile
+//!   then predicts every grey and the energy rule's white and black from;
 //! - [`fit`]: what the edges say (pure functions): the speed of each pass, the turn rate, and
 //!   the profile they make ([`Calibration`]).
 //!
@@ -42,11 +46,15 @@
 
 mod error;
 pub mod fit;
+pub mod patches;
 pub mod picture;
 pub mod protocol;
 pub mod strip;
 
 pub use error::CalibrationError;
 pub use fit::{Calibration, Pass, SpeedFit, SpinFit};
+pub use patches::{
+    GroundCalibration, GroundOptions, PatchReading, PatchStrip, calibrate_ground, fit_ground,
+};
 pub use protocol::{CalibrationOptions, Stage, calibrate};
 pub use strip::{Bar, Strip};

@@ -15,13 +15,13 @@ use image::{GrayImage, Luma};
 
 /// Grey of the guides (outline, start line, centre line): light enough that a ground sensor
 /// reads it as white.
-const GUIDE: u8 = 150;
+pub(crate) const GUIDE: u8 = 150;
 /// Width of the guide lines, cm.
-const LINE_CM: f64 = 0.05;
+pub(crate) const LINE_CM: f64 = 0.05;
 /// Height of the title's capital letters, cm.
-const TITLE_CAPS_CM: f64 = 0.56;
+pub(crate) const TITLE_CAPS_CM: f64 = 0.56;
 /// Height of the instructions' capital letters, cm.
-const TEXT_CAPS_CM: f64 = 0.35;
+pub(crate) const TEXT_CAPS_CM: f64 = 0.35;
 /// Height of the capital letters of "START", under the arrow, cm.
 const START_CAPS_CM: f64 = 0.49;
 
@@ -249,7 +249,7 @@ impl Strip {
 }
 
 /// The shade at (x, y) cm of the marks painted in order: the last one there, or white.
-fn shade_at(marks: &[(Rect, u8)], x: f64, y: f64) -> u8 {
+pub(crate) fn shade_at(marks: &[(Rect, u8)], x: f64, y: f64) -> u8 {
     marks
         .iter()
         .rev()
@@ -258,7 +258,7 @@ fn shade_at(marks: &[(Rect, u8)], x: f64, y: f64) -> u8 {
 }
 
 /// A length in cm for a label: "40", or "40.5".
-fn cm(v: f64) -> String {
+pub(crate) fn cm(v: f64) -> String {
     if (v - v.round()).abs() < 1e-9 {
         format!("{v:.0}")
     } else {
@@ -268,13 +268,13 @@ fn cm(v: f64) -> String {
 
 /// The printed page in strip coordinates: `hpl-print`'s canvas (cm from the paper's top-left
 /// corner, y down) seen from the start line, y up.
-struct Page {
-    canvas: Canvas<Luma<u8>>,
-    paper: Rect,
+pub(crate) struct Page {
+    pub(crate) canvas: Canvas<Luma<u8>>,
+    pub(crate) paper: Rect,
 }
 
 impl Page {
-    fn fill(&mut self, rect: Rect, shade: u8) {
+    pub(crate) fn fill(&mut self, rect: Rect, shade: u8) {
         self.fill_where(rect, |_, _| true, shade);
     }
 
@@ -302,7 +302,7 @@ impl Page {
     }
 
     /// Black text, its capitals `cap_height_cm` tall with their top-left corner at (x, y).
-    fn text(&mut self, x: f64, y: f64, cap_height_cm: f64, text: &str) {
+    pub(crate) fn text(&mut self, x: f64, y: f64, cap_height_cm: f64, text: &str) {
         let p = self.paper;
         self.canvas
             .text_caps((x - p.x0, p.y1 - y), cap_height_cm, text, Luma([0]));

@@ -319,6 +319,7 @@ fn measure(
         passes,
         left,
         right,
+        ground: None,
     };
     calibration
         .apply(&options.prior)

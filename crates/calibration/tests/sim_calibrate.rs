@@ -162,3 +162,211 @@ fn a_robot_beside_the_strip_is_told_so_and_left_stopped() {
     );
     assert_stopped(&mut node, &sim);
 }
+
+/// A weak printer: grey level `g` (1 white, 0 black) comes out as `0.25 + 0.67 g`, so black
+/// prints as 25 % grey and white paper reads as 92 %.
+fn faded(g: f64) -> f64 {
+    0.25 + 0.67 * g
+}
+
+/// A map with bands of four greys across the robot's way, 10 cm each, from x = 22 cm.
+const BANDS_MAP: &str = r#"
+name = "bands"
+title = "Grey bands"
+size_cm = [88.0, 33.0]
+
+[start]
+location = "home"
+heading_deg = 0.0
+
+[[locations]]
+name = "home"
+x = 11.0
+y = 16.5
+
+[[locations]]
+name = "end"
+x = 66.0
+y = 16.5
+
+[[paths]]
+from = "home"
+to = "end"
+darkness = 0.0
+
+[[decorations]]
+shape = "rect"
+x = 22.0
+y = 8.0
+w = 10.0
+h = 17.0
+darkness = 0.5
+
+[[decorations]]
+shape = "rect"
+x = 32.0
+y = 8.0
+w = 10.0
+h = 17.0
+darkness = 1.0
+
+[[decorations]]
+shape = "rect"
+x = 42.0
+y = 8.0
+w = 10.0
+h = 17.0
+darkness = 0.75
+
+[[decorations]]
+shape = "rect"
+x = 52.0
+y = 8.0
+w = 10.0
+h = 17.0
+darkness = 0.25
+"#;
+
+/// The mean of `n` readings of both ground sensors, 40 ms apart (fresh noise each physics
+/// step), after letting the sensors settle.
+fn mean_ground(node: &mut hpl_robot::Node, n: usize) -> f64 {
+    std::thread::sleep(std::time::Duration::from_millis(150));
+    let mut sum = 0.0;
+    for _ in 0..n {
+        let v = node.get_variable("prox.ground.delta").unwrap();
+        sum += (f64::from(v[0]) + f64::from(v[1])) / 2.0;
+        std::thread::sleep(std::time::Duration::from_millis(40));
+    }
+    sum / n as f64
+}
+
+/// A PNG with `print` applied to every pixel's grey level.
+fn printed(png: &[u8], print: impl Fn(f64) -> f64) -> Vec<u8> {
+    let mut img = image::load_from_memory(png).unwrap().to_luma8();
+    for p in img.pixels_mut() {
+        p.0[0] = (print(f64::from(p.0[0]) / 255.0) * 255.0).round() as u8;
+    }
+    let mut out = Vec::new();
+    img.write_to(&mut std::io::Cursor::new(&mut out), image::ImageFormat::Png)
+        .unwrap();
+    out
+}
+
+#[test]
+#[ignore = "needs the Aseba playground in a private network namespace: run scripts/sim/run-tests.sh"]
+fn ground_calibration_on_a_faded_print_predicts_the_energy_used() {
+    use hpl_calibration::{GroundOptions, PatchStrip, calibrate_ground};
+    use hpl_core::energy::ground_reading;
+    use hpl_core::{Program, motion};
+    use hpl_playground::{Map, Simulator};
+    use hpl_robot::runner::{Outcome, RunOptions, StepRunner};
+
+    // 1. The patch strip, printed faded: what the calibration measures, against what the
+    // playground reads with the robot placed on each patch.
+    let strip = PatchStrip::default();
+    let (width, height) = strip.ground_size_cm(MARGIN_CM);
+    let (x, y) = strip.ground_start_cm(MARGIN_CM);
+    let world = World {
+        width,
+        height,
+        robot: Pose { x, y, angle: 0.0 },
+        ground_png: Some(strip.ground_png(PX_PER_CM, MARGIN_CM, faded).unwrap()),
+    };
+    let sim = launch(&world);
+    let mut node = connect(&sim);
+    let options = CalibrationOptions::default();
+    let ground = calibrate_ground(
+        &mut node,
+        &strip,
+        &options,
+        &GroundOptions::default(),
+        &never(),
+        |m| println!("  ground: {m}"),
+    )
+    .unwrap_or_else(|e| panic!("ground calibration failed: {e}"));
+    println!("{ground}");
+    assert_stopped(&mut node, &sim);
+    for (i, p) in ground.patches.iter().enumerate() {
+        let centre = x + strip.patch_centre_cm(i) - hpl_calibration::strip::GROUND_SENSOR_AHEAD_CM;
+        sim.set_pose(Pose {
+            x: centre,
+            y,
+            angle: 0.0,
+        })
+        .unwrap();
+        let placed = mean_ground(&mut node, 40);
+        let model = ground_reading(faded(p.gray));
+        let off = percent_off(p.reading(), placed);
+        println!(
+            "patch {:.0} % grey (printed {:.0} %): calibrated {:.1}, placed on it {placed:.1} ({off:+.2} %), sensor model {model:.1}",
+            (1.0 - p.gray) * 100.0,
+            (1.0 - faded(p.gray)) * 100.0,
+            p.reading()
+        );
+        assert!(off.abs() < 5.0, "patch {i}: {off:+.2} % off");
+    }
+    drop(node);
+    drop(sim);
+
+    // 2. A map printed as faded: the energy the robot uses, running the rule of each profile,
+    // against what the simulator predicts with that profile.
+    let calibrated = ground.apply(&RobotProfile::default());
+    calibrated.validate().unwrap();
+    let map = Map::from_toml_str(BANDS_MAP).unwrap();
+    let start = map.start_pose();
+    let texture = hpl_playground::world::texture_png(&map).unwrap();
+    let world = World {
+        width: map.width(),
+        height: map.height(),
+        robot: Pose {
+            x: start.x,
+            y: start.y,
+            angle: start.theta,
+        },
+        ground_png: Some(printed(&texture, faded)),
+    };
+    let sim = launch(&world);
+    let mut node = connect(&sim);
+    let program: Program = "up up up up up".parse().unwrap();
+    let mut gaps = Vec::new();
+    for (name, profile) in [
+        ("default", RobotProfile::default()),
+        ("calibrated", calibrated),
+    ] {
+        let rule = profile.energy_rule();
+        let predicted = Simulator::new(&map, &profile, &rule)
+            .unwrap()
+            .run(&program.symbols, start, None)
+            .unwrap()
+            .energy_used;
+        sim.set_pose(world.robot).unwrap();
+        std::thread::sleep(std::time::Duration::from_millis(100));
+        let runner = StepRunner::upload(
+            &mut node,
+            RunOptions {
+                rule: rule.clone(),
+                ..RunOptions::default()
+            },
+        )
+        .unwrap();
+        let segments = motion::segments(&program.symbols, &profile);
+        let report = runner.run(&mut node, &segments, &never(), |_| {}).unwrap();
+        assert_eq!(report.outcome, Outcome::Finished, "{report:?}");
+        let gap = percent_off(f64::from(predicted), f64::from(report.energy_used));
+        println!(
+            "{name} profile (white {}, black {}): `{program}` over the faded bands used {} on the robot, predicted {predicted} ({gap:+.2} %)",
+            rule.white, rule.black, report.energy_used
+        );
+        gaps.push(gap);
+    }
+    assert!(
+        gaps[1].abs() < 2.0,
+        "calibrated prediction {:+.2} % off",
+        gaps[1]
+    );
+    assert!(
+        gaps[0].abs() > gaps[1].abs() + 2.0,
+        "the default profile should miss by more: {gaps:?}"
+    );
+    assert_stopped(&mut node, &sim);
+}
