@@ -143,7 +143,7 @@ impl PatchStrip {
         if self.grays[0] != 1.0 || self.grays[n - 1] != 0.0 {
             return Err("the patches must run from white (grey 1) to black (grey 0)".into());
         }
-        if self.grays.windows(2).any(|w| !(w[1] < w[0])) {
+        if self.grays.windows(2).any(|w| w[1] >= w[0] || w[1].is_nan()) {
             return Err("each patch must be darker than the one before".into());
         }
         if !(self.patch_length_cm >= 3.0 && self.patch_length_cm <= 10.0) {
@@ -688,11 +688,16 @@ mod tests {
 
     #[test]
     fn bad_strips_are_refused() {
-        let mut s = PatchStrip::default();
-        s.grays = vec![1.0, 0.5, 0.6, 0.0];
-        assert!(s.validate().unwrap_err().contains("darker"));
-        s.grays = vec![0.9, 0.0];
-        assert!(s.validate().unwrap_err().contains("white"));
+        let unordered = PatchStrip {
+            grays: vec![1.0, 0.5, 0.6, 0.0],
+            ..PatchStrip::default()
+        };
+        assert!(unordered.validate().unwrap_err().contains("darker"));
+        let grey_start = PatchStrip {
+            grays: vec![0.9, 0.0],
+            ..PatchStrip::default()
+        };
+        assert!(grey_start.validate().unwrap_err().contains("white"));
         let narrow = PatchStrip {
             patch_width_cm: 3.0,
             ..PatchStrip::default()
