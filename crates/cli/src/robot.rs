@@ -16,7 +16,7 @@ use std::time::Duration;
 
 use anyhow::{Context, Result, bail};
 use clap::{Args, Subcommand};
-use hpl_core::{EnergyRule, motion};
+use hpl_core::motion;
 use hpl_robot::runner::{Outcome, Progress, RunOptions, StepRunner, request_stop};
 use hpl_robot::{NodeAddress, Roster};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -434,7 +434,7 @@ impl RunArgs {
             return Ok(ExitCode::from(UNSURE));
         };
         let profile = self.profile.load()?;
-        let rule = EnergyRule::default();
+        let rule = profile.energy_rule();
         let Some(robot) = &self.robot.robot else {
             if !self.json {
                 let map = match &self.task {
@@ -470,6 +470,7 @@ impl RunArgs {
         let roster = robots::roster()?;
         let chosen = robots::choose(&roster, robot, self.robot.node)?;
         let profile = robots::profile(&self.profile, &chosen)?;
+        let rule = profile.energy_rule();
         let segments = motion::segments(&program.symbols, &profile);
 
         // Ctrl-C, SIGTERM and SIGHUP set the flag; the run loop sees it within a few
@@ -623,7 +624,7 @@ impl ExportAeslArgs {
         let profile = self.profile.load()?;
         let segments = motion::segments(&program.symbols, &profile);
         let text =
-            hpl_step_program::aesl::export(&segments, &EnergyRule::default(), &program.to_string())
+            hpl_step_program::aesl::export(&segments, &profile.energy_rule(), &program.to_string())
                 .map_err(|e| anyhow::anyhow!("cannot export: {e}"))?;
         std::fs::write(&self.out, text)
             .with_context(|| format!("cannot write {}", self.out.display()))?;
