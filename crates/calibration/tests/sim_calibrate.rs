@@ -271,6 +271,7 @@ fn ground_calibration_on_a_faded_print_predicts_the_energy_used() {
         width,
         height,
         robot: Pose { x, y, angle: 0.0 },
+        more_robots: Vec::new(),
         ground_png: Some(strip.ground_png(PX_PER_CM, MARGIN_CM, faded).unwrap()),
     };
     let sim = launch(&world);
@@ -324,6 +325,7 @@ fn ground_calibration_on_a_faded_print_predicts_the_energy_used() {
             y: start.y,
             angle: start.theta,
         },
+        more_robots: Vec::new(),
         ground_png: Some(printed(&texture, faded)),
     };
     let sim = launch(&world);

@@ -18,6 +18,7 @@ mod print;
 mod program;
 mod read;
 mod robot;
+mod robot_check;
 mod robots;
 
 use std::process::ExitCode;

@@ -670,7 +670,7 @@ pub fn simulate(
 }
 
 /// The child's feedback, then the teacher's lines (indented), after `start` when given.
-fn print_feedback(
+pub fn print_feedback(
     child: &ChildFeedback,
     teacher: &TeacherFeedback,
     start: Option<&str>,
@@ -724,6 +724,36 @@ struct TaskCheckOutput<'a> {
     teacher: &'a TeacherFeedback,
 }
 
+/// The child's and the teacher's words on a task's `check`, the run ending at `pose`.
+pub fn task_feedback(
+    check: &tasks::TaskCheck,
+    map: &str,
+    to: &str,
+    program: &Program,
+    pose: hpl_playground::PoseDeg,
+    language: Language,
+) -> (ChildFeedback, TeacherFeedback) {
+    let words = Words::new(map, to)
+        .with_program(&program.symbols)
+        .about_energy(check.about_energy)
+        .with_pose(pose);
+    let child = hpl_words::task_feedback_for_child(
+        language,
+        &check.outcome,
+        &check.unmet,
+        check.passed,
+        &words,
+    );
+    let teacher = hpl_words::task_feedback_for_teacher(
+        language,
+        &check.outcome,
+        &check.unmet,
+        check.passed,
+        &words,
+    );
+    (child, teacher)
+}
+
 /// `hpl tasks check`, and `hpl run --task` without a robot: the run on the task's map, then
 /// the verdict. Exit 0 when the task is passed, 6 when not.
 pub fn check_task(
@@ -749,24 +779,7 @@ pub fn check_task(
         let png = run_picture::run_png(&m, &run, rule, &legend).map_err(|e| anyhow!("{e}"))?;
         write_file(out, &png)?;
     }
-    let words = Words::new(&t.map, &t.to)
-        .with_program(&program.symbols)
-        .about_energy(check.about_energy)
-        .with_pose(run.pose);
-    let child = hpl_words::task_feedback_for_child(
-        language,
-        &check.outcome,
-        &check.unmet,
-        check.passed,
-        &words,
-    );
-    let teacher = hpl_words::task_feedback_for_teacher(
-        language,
-        &check.outcome,
-        &check.unmet,
-        check.passed,
-        &words,
-    );
+    let (child, teacher) = task_feedback(&check, &t.map, &t.to, program, run.pose, language);
     if json {
         let output = TaskCheckOutput {
             task: &check.task,

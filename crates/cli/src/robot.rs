@@ -6,7 +6,9 @@
 //! included), 2 when the photo has symbols the model is unsure of (redraw them, or pass
 //! `--accept-unsure`), 3 when the robot ran out of energy, 4 when the robot stopped itself
 //! because the host went silent, 7 when another client stopped it (`hpl stop`), 130 when it
-//! was stopped with Ctrl-C, SIGTERM or SIGHUP. Without a robot (the simulator,
+//! was stopped with Ctrl-C, SIGTERM or SIGHUP. With `--task`, a run that ends (finished or out
+//! of energy) gives 0 when the task is passed and the robot did what the check predicts, 6
+//! when not. Without a robot (the simulator,
 //! [`crate::playground`]): 0, 3, 5 when the robot left the map or ended between places, 6 when
 //! a task is not passed.
 
@@ -25,6 +27,7 @@ use serde_json::json;
 use crate::args::{LangArg, ModeArg, ModelArg, ProfileArg, RobotArg, TimeoutArg, help};
 use crate::playground::{self, SimRequest};
 use crate::program::{PhotoOptions, ProgramArgs, UNSURE};
+use crate::robot_check;
 use crate::robots::{self, Chosen};
 
 /// Talk to Thymio IIs (or the Aseba playground's simulated ones)
@@ -276,6 +279,7 @@ impl StopArgs {
         let mut nodes = Vec::new();
         for (target, ids) in targets.iter().zip(found) {
             match ids {
+                Ok(ids) if ids.is_empty() => nodes.push(target.address.clone()),
                 Ok(ids) => nodes.extend(
                     ids.into_iter()
                         .map(|id| NodeAddress::new(target.address.link.clone(), Some(id))),
@@ -284,7 +288,7 @@ impl StopArgs {
                 Err(e) => failures.push(e),
             }
         }
-        let results: Vec<Result<bool>> = std::thread::scope(|scope| {
+        let results: Vec<Result<(NodeAddress, bool)>> = std::thread::scope(|scope| {
             let stops: Vec<_> = nodes
                 .iter()
                 .map(|address| scope.spawn(move || stop_one(address, timeout)))
@@ -297,7 +301,7 @@ impl StopArgs {
         let mut stopped = 0;
         for (address, result) in nodes.iter().zip(results) {
             match result {
-                Ok(run_told) => {
+                Ok((address, run_told)) => {
                     stopped += 1;
                     let run = if run_told {
                         " (a run was under way: it is told it was stopped)"
@@ -322,9 +326,9 @@ impl StopArgs {
     }
 }
 
-/// The nodes of `target` to stop: the one it names, or every one with `all`, or the only
-/// one. An error is the sentence to report, empty for a scanned address where nothing
-/// listens.
+/// The nodes of `target` to stop: the one it names, or every one with `all`; none for the
+/// only one behind it (found when it is connected). An error is the sentence to report, empty
+/// for a scanned address where nothing listens.
 fn nodes_to_stop(
     target: &Chosen,
     all: bool,
@@ -334,32 +338,33 @@ fn nodes_to_stop(
     if let Some(id) = target.address.node {
         return Ok(vec![id]);
     }
+    if !all {
+        // The only node behind the link: found as the node is connected (one discovery).
+        return Ok(Vec::new());
+    }
     let link = &target.address.link;
     match robots::nodes_behind(link, timeout) {
         Ok(ids) if ids.is_empty() => Err(format!("{link}: nothing answers")),
-        Ok(ids) if ids.len() > 1 && !all => Err(hpl_robot::Error::SeveralNodes {
-            peer: link.to_string(),
-            nodes: ids,
-        }
-        .to_string()
-            + ", or give --all"),
         Ok(ids) => Ok(ids),
         Err(hpl_robot::Error::Connect { .. }) if scanning => Err(String::new()),
         Err(e) => Err(format!("no robot answers at {link}: {e}")),
     }
 }
 
-/// Stops one node; returns whether a step-program run was under way on it.
-fn stop_one(address: &NodeAddress, timeout: Duration) -> Result<bool> {
-    let mut node = hpl_robot::Node::connect_to(address, timeout)
-        .map_err(|e| anyhow::anyhow!("no robot answers at {address}: {e}"))?;
+/// Stops one node; returns its address and whether a step-program run was under way on it.
+fn stop_one(address: &NodeAddress, timeout: Duration) -> Result<(NodeAddress, bool)> {
+    let mut node = hpl_robot::Node::connect_to(address, timeout).map_err(|e| match e {
+        hpl_robot::Error::SeveralNodes { .. } => anyhow::anyhow!("{e}, or give --all"),
+        e => anyhow::anyhow!("no robot answers at {address}: {e}"),
+    })?;
     // Best-effort: a robot that cannot hold the step program has no run to tell.
     let run_told = request_stop(&mut node).unwrap_or(false);
+    let stopped = node.address().unwrap_or_else(|| address.clone());
     node.stop()
         .map_err(|e| flat("could not stop the robot", e))?;
     node.close()
         .map_err(|e| flat("could not confirm the robot's motors are stopped", e))?;
-    Ok(run_told)
+    Ok((stopped, run_told))
 }
 
 /// Run a program on a Thymio II: from a photo, or from --program text. Without --robot,
@@ -393,7 +398,8 @@ pub struct RunArgs {
     /// Draw what was read on the photo and save it here
     #[arg(long, value_name = "OUT.png", requires = "photo")]
     overlay: Option<PathBuf>,
-    /// A task (see `hpl tasks list`): without --robot, run on its map and check the program
+    /// A task (see `hpl tasks list`): run from its start and give its verdict (on a robot: the
+    /// robot must agree with the check's prediction)
     #[arg(long, value_name = "T")]
     task: Option<String>,
     /// Without --robot: the map to simulate on (a shipped map's name or a TOML file)
@@ -472,6 +478,15 @@ impl RunArgs {
         let profile = robots::profile(&self.profile, &chosen)?;
         let rule = profile.energy_rule();
         let segments = motion::segments(&program.symbols, &profile);
+        let language = self.lang.language();
+        let prediction =
+            robot_check::predict(self.task.as_deref(), &program, &segments, &profile, &rule)?;
+        if let (Some((_, check)), Some((map, _))) = (&prediction.task, &prediction.map_and_target) {
+            note!(
+                "put the robot on the task's start: {}",
+                hpl_words::start_for_teacher(language, map, &check.start)
+            );
+        }
 
         // Ctrl-C, SIGTERM and SIGHUP set the flag; the run loop sees it within a few
         // milliseconds, writes 0 to the motors, and returns.
@@ -527,20 +542,56 @@ impl RunArgs {
         } else {
             usize::from(report.last.step).saturating_sub(1)
         };
+        let compared = robot_check::compare(&prediction, &report, &segments, &profile);
+        let judged = report.outcome.finished() || report.outcome == Outcome::OutOfEnergy;
+        let task = prediction
+            .task
+            .as_ref()
+            .zip(prediction.map_and_target.as_ref())
+            .filter(|_| judged)
+            .map(|((run, check), (map, to))| {
+                let (child, teacher) =
+                    playground::task_feedback(check, map, to, &program, run.pose, language);
+                (check, child, teacher, map)
+            });
+        let passed = task
+            .as_ref()
+            .map(|(check, ..)| check.passed && compared.agrees);
         if self.json {
-            out!(
-                "{}",
-                json!({
-                    "program": program.symbols.iter().map(|s| s.id()).collect::<Vec<_>>(),
-                    "robot": robot,
-                    "outcome": outcome_id(report.outcome),
-                    "steps": program.len(),
-                    "steps_done": done,
-                    "energy_used": report.energy_used,
-                    "energy_left": report.last.energy,
-                    "seconds": report.wall.as_secs_f64(),
-                })
-            )?;
+            let mut v = json!({
+                "program": program.symbols.iter().map(|s| s.id()).collect::<Vec<_>>(),
+                "robot": robot,
+                "outcome": outcome_id(report.outcome),
+                "steps": program.len(),
+                "steps_done": done,
+                "energy_used": report.energy_used,
+                "energy_left": report.last.energy,
+                "seconds": report.wall.as_secs_f64(),
+                "start": robot_check::pose_json(&prediction.start),
+                "predicted_end": robot_check::pose_json(&prediction.end),
+                "estimated_end": robot_check::pose_json(&compared.estimated_end),
+                "estimate_off_cm": compared.off_cm,
+                "estimate_off_deg": compared.off_deg,
+                "as_predicted": compared.agrees,
+                "differences": compared.differences,
+            });
+            if let Some((check, child, teacher, _)) = &task {
+                v["task"] = json!({
+                    "task": check.task,
+                    "passed": passed,
+                    "verdict": check.verdict,
+                    "predicted_energy_used": check.energy_used,
+                    "best_energy": check.best_energy,
+                    "outcome": check.outcome,
+                    "unmet": check.unmet,
+                    "confirmed_by_the_robot": compared.agrees,
+                    "start": check.start,
+                    "language": language.code(),
+                    "child": child,
+                    "teacher": teacher,
+                });
+            }
+            out!("{v}")?;
         } else {
             out!(
                 "{}: {} of {} steps done, energy used {} of {} ({} left), {:.1} s",
@@ -552,6 +603,25 @@ impl RunArgs {
                 report.last.energy,
                 report.wall.as_secs_f64()
             )?;
+            if judged {
+                out!(
+                    "the robot's own estimate (from the wheel speeds it measured) ends {:.1} cm / {:.1}° from the predicted end",
+                    compared.off_cm,
+                    compared.off_deg
+                )?;
+            }
+            if let Some((check, child, teacher, map)) = task.as_ref().filter(|_| compared.agrees) {
+                let start = hpl_words::start_for_teacher(language, map, &check.start);
+                playground::print_feedback(child, teacher, Some(&start))?;
+            }
+        }
+        for difference in &compared.differences {
+            note!("hpl: warning: {difference}");
+        }
+        if task.is_some() && !compared.agrees {
+            note!(
+                "hpl: the robot did not do what the task's check predicts, so its verdict is not confirmed: calibrate the robot (hpl calibrate), put it on the start, and run again"
+            );
         }
         match report.outcome {
             Outcome::Cancelled => note!("hpl: stopped: the robot's motors are at 0"),
@@ -560,7 +630,11 @@ impl RunArgs {
             }
             _ => {}
         }
-        Ok(outcome_code(report.outcome))
+        Ok(match passed {
+            Some(true) => ExitCode::SUCCESS,
+            Some(false) => ExitCode::from(6),
+            None => outcome_code(report.outcome),
+        })
     }
 }
 
@@ -638,7 +712,8 @@ impl ExportAeslArgs {
     }
 }
 
-/// Measure a robot's speed and turn rate on the printed calibration strip
+/// Measure a robot's speed and turn rate on the printed calibration strip, or (--ground) its
+/// ground sensors on the printed grey patches
 #[derive(Args)]
 #[command(mut_arg(
     "profile",
@@ -650,6 +725,14 @@ pub struct CalibrateArgs {
     /// Write the strip to print (PNG, 300 dpi, true scale)
     #[arg(long, value_name = "STRIP.png")]
     print: Option<PathBuf>,
+    /// Write the strip of grey patches to print (PNG, 300 dpi, true scale), for --ground
+    #[arg(long, value_name = "PATCHES.png")]
+    print_patches: Option<PathBuf>,
+    /// Measure the ground sensors on the patch strip instead of speed and turn rate: the
+    /// readings on white, the greys and black go into the profile, and with them the energy
+    /// rule that predictions, verdicts and the robot's lights use
+    #[arg(long)]
+    ground: bool,
     /// Where to write the measured profile (JSON, for --profile); default for a robot named in
     /// the robots file: its own profile, which runs on it then use
     #[arg(long, value_name = "PROFILE.json")]
@@ -677,10 +760,23 @@ impl CalibrateArgs {
                 strip.length_cm()
             )?;
         }
+        if let Some(path) = &self.print_patches {
+            let patches = hpl_calibration::PatchStrip::default();
+            let png = patches
+                .render_png(300.0)
+                .map_err(|e| anyhow::anyhow!("cannot draw the patch strip: {e}"))?;
+            std::fs::write(path, png)
+                .with_context(|| format!("cannot write {}", path.display()))?;
+            out!(
+                "{}: the ground patch strip, {:.1} cm long at 300 dpi: print it at 100 % (A4 landscape) on the printer and paper of the class's maps",
+                path.display(),
+                patches.length_cm()
+            )?;
+        }
         let Some(robot) = &self.robot.robot else {
-            if self.print.is_none() {
+            if self.print.is_none() && self.print_patches.is_none() {
                 bail!(
-                    "give --robot ADDR to measure a robot on the strip (print the strip with --print strip.png)"
+                    "give --robot ADDR to measure a robot on the strip (print the strip with --print strip.png, the ground patches with --print-patches patches.png)"
                 );
             }
             return Ok(ExitCode::SUCCESS);
@@ -703,6 +799,24 @@ impl CalibrateArgs {
         let cancel = robots::cancel_on_signals()?;
         let mut node = robots::connect(&chosen, &self.timeout)?;
         let _claim = robots::claim(&mut node, "hpl calibrate")?;
+        if self.ground {
+            note!(
+                "put the robot on the patch strip: wheel axle on the start line, facing the patches; it stops on each patch and reads the ground"
+            );
+            let ground = hpl_calibration::calibrate_ground(
+                &mut node,
+                &hpl_calibration::PatchStrip::default(),
+                &options,
+                &hpl_calibration::GroundOptions::default(),
+                &cancel,
+                |m| note!("  {m}"),
+            )
+            .map_err(|e| anyhow::anyhow!("ground calibration failed (the motors are at 0): {e}"))?;
+            node.close()
+                .map_err(|e| flat("could not confirm the robot's motors are stopped", e))?;
+            out!("{ground}")?;
+            return write_profile(&ground.apply(&prior), &out, &chosen, self.out.is_none());
+        }
         note!(
             "put the robot on the strip: wheel axle on the start line, facing along the arrow; it drives forward and back and spins on the spot"
         );
@@ -712,26 +826,40 @@ impl CalibrateArgs {
         node.close()
             .map_err(|e| flat("could not confirm the robot's motors are stopped", e))?;
         out!("{calibration}")?;
-        let profile = calibration.apply(&prior);
-        if let Some(folder) = out.parent().filter(|p| !p.as_os_str().is_empty()) {
-            std::fs::create_dir_all(folder)
-                .with_context(|| format!("cannot create {}", folder.display()))?;
-        }
-        std::fs::write(&out, serde_json::to_string_pretty(&profile)? + "\n")
-            .with_context(|| format!("cannot write {}", out.display()))?;
-        match (&chosen.name, &self.out) {
-            (Some(name), None) => out!(
-                "{}: robot {name}'s profile; hpl run --robot {name} uses it",
-                out.display()
-            )?,
-            _ => out!(
-                "{}: this robot's profile; use it with hpl run --profile {}",
-                out.display(),
-                out.display()
-            )?,
-        }
-        Ok(ExitCode::SUCCESS)
+        write_profile(
+            &calibration.apply(&prior),
+            &out,
+            &chosen,
+            self.out.is_none(),
+        )
     }
+}
+
+/// Writes a measured profile to `out` (the robot's own when `kept`) and says how to use it.
+fn write_profile(
+    profile: &hpl_core::RobotProfile,
+    out: &std::path::Path,
+    chosen: &Chosen,
+    kept: bool,
+) -> Result<ExitCode> {
+    if let Some(folder) = out.parent().filter(|p| !p.as_os_str().is_empty()) {
+        std::fs::create_dir_all(folder)
+            .with_context(|| format!("cannot create {}", folder.display()))?;
+    }
+    std::fs::write(out, serde_json::to_string_pretty(profile)? + "\n")
+        .with_context(|| format!("cannot write {}", out.display()))?;
+    match &chosen.name {
+        Some(name) if kept => out!(
+            "{}: robot {name}'s profile; hpl run --robot {name} uses it",
+            out.display()
+        )?,
+        _ => out!(
+            "{}: this robot's profile; use it with hpl run --profile {}",
+            out.display(),
+            out.display()
+        )?,
+    }
+    Ok(ExitCode::SUCCESS)
 }
 
 /// A robot error as one message: its `Display` already includes its source, so the `{:#}`

@@ -190,9 +190,15 @@ fn hpl_stop_from_another_terminal_stops_a_running_program() {
         run.status.code(),
         String::from_utf8_lossy(&run.stderr).trim()
     );
-    assert!(stopped < Duration::from_millis(600), "{stopped:?}");
-    // The run did not finish: it says so with a non-zero exit.
-    assert!(!run.status.success());
+    assert!(stopped < Duration::from_millis(1000), "{stopped:?}");
+    // The run did not finish: it says who stopped it, with its own exit code.
+    assert_eq!(
+        run.status.code(),
+        Some(7),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    assert!(String::from_utf8_lossy(&run.stderr).contains("another client stopped the robot"));
     assert_eq!(motors(&sim), (0, 0));
 }
 

@@ -568,3 +568,143 @@ fn a_foreign_client_reading_variables_changes_nothing() {
     assert!(reads.load(Ordering::Relaxed) > 500);
     assert_eq!(motors(&node_of(&sim, 0, 1)), (0, 0));
 }
+
+#[test]
+#[ignore = "needs the Aseba playground in a private network namespace: run scripts/sim/run-tests.sh"]
+fn calibrate_ground_keeps_the_readings_in_the_named_robots_profile() {
+    if std::env::var("HPL_SIM").as_deref() != Ok("1") {
+        panic!("run `bash scripts/sim/run-tests.sh` (it sets HPL_SIM=1)");
+    }
+    // The patch strip printed faded, as by a weak printer: black comes out 25 % grey.
+    let faded = |g: f64| 0.25 + 0.67 * g;
+    let strip = hpl_calibration::PatchStrip::default();
+    const MARGIN_CM: f64 = 5.0;
+    let (width, height) = strip.ground_size_cm(MARGIN_CM);
+    let (x, y) = strip.ground_start_cm(MARGIN_CM);
+    let world = World {
+        width,
+        height,
+        robot: Pose { x, y, angle: 0.0 },
+        more_robots: Vec::new(),
+        ground_png: Some(strip.ground_png(10.0, MARGIN_CM, faded).unwrap()),
+    };
+    let sim = Playground::start(&world).unwrap_or_else(|e| panic!("cannot start: {e}"));
+    let claims = claims();
+    std::fs::write(
+        claims.path().join("robots.toml"),
+        format!("[blue]\naddress = \"{}\"\n", sim.address()),
+    )
+    .unwrap();
+    let o = hpl(&claims, &["calibrate", "--robot", "blue", "--ground"]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    assert!(
+        text(&o.stdout).contains("robot blue's profile"),
+        "{}",
+        text(&o.stdout)
+    );
+    let kept = claims.path().join("profiles/blue.json");
+    let profile: RobotProfile =
+        serde_json::from_str(&std::fs::read_to_string(&kept).unwrap()).unwrap();
+    let mut worst: f64 = 0.0;
+    for &(gray, reading) in &profile.ground.patches {
+        let model = hpl_core::energy::ground_reading(faded(gray));
+        worst = worst.max((reading - model).abs() / model * 100.0);
+    }
+    let rule = profile.energy_rule();
+    println!(
+        "hpl calibrate --ground: patches within {worst:.2} % of the sensor model on the faded print; rule white {} black {}",
+        rule.white, rule.black
+    );
+    assert!(worst < 5.0, "{worst} %");
+    assert!(rule.black > 150, "black reads {}", rule.black);
+}
+
+/// A playground for `task`'s map, the robot at the task's start; on plain white ground
+/// instead of the map's when `white` (a robot put on the wrong sheet).
+fn task_playground(task: &str, white: bool) -> Playground {
+    if std::env::var("HPL_SIM").as_deref() != Ok("1") {
+        panic!("run `bash scripts/sim/run-tests.sh` (it sets HPL_SIM=1)");
+    }
+    let t = hpl_playground::tasks::find(task).unwrap();
+    let map = t.load_map().unwrap();
+    let start = t.start(&map).unwrap();
+    let world = World {
+        width: map.width(),
+        height: map.height(),
+        robot: Pose {
+            x: start.x,
+            y: start.y,
+            angle: start.theta,
+        },
+        more_robots: Vec::new(),
+        ground_png: (!white).then(|| hpl_playground::world::texture_png(&map).unwrap()),
+    };
+    Playground::start(&world).unwrap_or_else(|e| panic!("cannot start the playground: {e}"))
+}
+
+#[test]
+#[ignore = "needs the Aseba playground in a private network namespace: run scripts/sim/run-tests.sh"]
+fn a_task_run_on_the_robot_gets_the_tasks_verdict() {
+    let claims = claims();
+    let program = "up up forward_left up";
+    for white in [false, true] {
+        let sim = task_playground("luzern-cheap", white);
+        let robot = sim.address().to_string();
+        let o = hpl(
+            &claims,
+            &[
+                "run",
+                "--task",
+                "luzern-cheap",
+                "--program",
+                program,
+                "--robot",
+                &robot,
+                "--json",
+            ],
+        );
+        let v: Value = serde_json::from_slice(&o.stdout)
+            .unwrap_or_else(|e| panic!("{e}: {}", text(&o.stderr)));
+        let got = pose_of(&sim, 0);
+        let predicted = &v["predicted_end"];
+        let real_off = (got.x - predicted["x"].as_f64().unwrap())
+            .hypot(got.y - predicted["y"].as_f64().unwrap());
+        println!(
+            "task on the robot ({}): exit {:?}, passed {}, energy {} vs {} predicted, estimate {:.2} cm / {:.2}° from the predicted end (the playground's pose {real_off:.2} cm), differences {}",
+            if white {
+                "on white ground"
+            } else {
+                "on the map"
+            },
+            o.status.code(),
+            v["task"]["passed"],
+            v["energy_used"],
+            v["task"]["predicted_energy_used"],
+            v["estimate_off_cm"].as_f64().unwrap(),
+            v["estimate_off_deg"].as_f64().unwrap(),
+            v["differences"]
+        );
+        assert_eq!(v["outcome"], "finished");
+        assert_eq!(v["task"]["task"], "luzern-cheap");
+        assert!(v["estimate_off_cm"].as_f64().unwrap() < 2.2);
+        assert!(real_off < 1.5, "{real_off} cm");
+        if white {
+            // The robot reads white where the map is grey: it uses less energy than the
+            // check predicts, so the verdict is not confirmed.
+            assert_eq!(o.status.code(), Some(6), "{}", text(&o.stderr));
+            assert_eq!(v["task"]["passed"], false);
+            assert_eq!(v["task"]["confirmed_by_the_robot"], false);
+            assert!(v["differences"][0].as_str().unwrap().contains("energy"));
+            assert!(
+                text(&o.stderr).contains("not confirmed"),
+                "{}",
+                text(&o.stderr)
+            );
+        } else {
+            assert!(o.status.success(), "{}", text(&o.stderr));
+            assert_eq!(v["task"]["passed"], true);
+            assert_eq!(v["task"]["confirmed_by_the_robot"], true);
+            assert_eq!(v["as_predicted"], true);
+        }
+    }
+}

@@ -119,7 +119,12 @@ impl fmt::Display for RobotAddress {
 /// in name order. Read from `/dev` rather than through libudev, so that the crate needs no C
 /// library; elsewhere than Linux the list is empty.
 pub fn serial_ports() -> Vec<RobotAddress> {
-    let Ok(entries) = std::fs::read_dir("/dev") else {
+    serial_ports_in(std::path::Path::new("/dev"))
+}
+
+/// [`serial_ports`] in the folder `dev`.
+fn serial_ports_in(dev: &std::path::Path) -> Vec<RobotAddress> {
+    let Ok(entries) = std::fs::read_dir(dev) else {
         return Vec::new();
     };
     let mut names: Vec<String> = entries
@@ -131,7 +136,7 @@ pub fn serial_ports() -> Vec<RobotAddress> {
     names
         .into_iter()
         .map(|n| RobotAddress::Serial {
-            path: format!("/dev/{n}"),
+            path: dev.join(n).display().to_string(),
         })
         .collect()
 }
@@ -211,6 +216,26 @@ impl fmt::Display for NodeAddress {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn serial_ports_are_the_acm_devices_in_number_order() {
+        let dev = std::env::temp_dir().join(format!("hpl-dev-test-{}", std::process::id()));
+        std::fs::create_dir_all(&dev).unwrap();
+        for name in ["ttyACM10", "ttyS0", "ttyACM2", "ttyACM0", "ttyUSB0"] {
+            std::fs::write(dev.join(name), "").unwrap();
+        }
+        let found: Vec<String> = serial_ports_in(&dev)
+            .iter()
+            .map(ToString::to_string)
+            .collect();
+        let want: Vec<String> = ["ttyACM0", "ttyACM2", "ttyACM10"]
+            .iter()
+            .map(|n| format!("serial:{}", dev.join(n).display()))
+            .collect();
+        assert_eq!(found, want);
+        std::fs::remove_dir_all(&dev).unwrap();
+        assert!(serial_ports_in(&dev).is_empty());
+    }
 
     #[test]
     fn node_addresses_parse_and_round_trip() {

@@ -93,15 +93,18 @@ pub fn discover(
     timeout: Duration,
     wanted: Option<u16>,
 ) -> Result<Vec<NodePresence>> {
-    discover_keeping(link, timeout, wanted, &mut VecDeque::new())
+    discover_keeping(link, timeout, wanted, false, &mut VecDeque::new())
 }
 
 /// [`discover`], keeping in `others` the messages of the nodes found that arrived meanwhile
-/// (a node may say more right after NodePresent).
+/// (a node may say more right after NodePresent). With `describe_first`, the first node to
+/// answer is asked for its description at once, so that it arrives while discovery listens
+/// for more nodes.
 fn discover_keeping(
     link: &mut Link,
     timeout: Duration,
     wanted: Option<u16>,
+    describe_first: bool,
     others: &mut VecDeque<Received>,
 ) -> Result<Vec<NodePresence>> {
     let start = Instant::now();
@@ -134,6 +137,12 @@ fn discover_keeping(
         } = received
         {
             if !found.iter().any(|n| n.id == source) {
+                if found.is_empty() && describe_first && wanted.is_none() {
+                    link.send(&Message::GetNodeDescription {
+                        dest: source,
+                        version: PROTOCOL_VERSION,
+                    })?;
+                }
                 found.push(NodePresence {
                     id: source,
                     version,
@@ -230,7 +239,7 @@ impl Node {
         let start = Instant::now();
         let deadline = start + timeout;
         let mut early = VecDeque::new();
-        let present = discover_keeping(&mut link, timeout, wanted, &mut early)?;
+        let present = discover_keeping(&mut link, timeout, wanted, true, &mut early)?;
         if present.is_empty() {
             return Err(Error::Timeout {
                 what: format!("a node on {} to answer ListNodes", link.peer()),
@@ -257,10 +266,13 @@ impl Node {
         };
         let (id, version) = (chosen.id, chosen.version);
 
-        link.send(&Message::GetNodeDescription {
-            dest: id,
-            version: PROTOCOL_VERSION,
-        })?;
+        // The only node was asked for its description during discovery.
+        if wanted.is_some() {
+            link.send(&Message::GetNodeDescription {
+                dest: id,
+                version: PROTOCOL_VERSION,
+            })?;
+        }
         let mut builder = DescriptionBuilder::new();
         loop {
             let left = deadline.saturating_duration_since(Instant::now());

@@ -10,6 +10,8 @@
 //!   stall for half a second without stopping the robot, short enough that a killed host leaves
 //!   it running for well under a second);
 //! - reads the program's header (state, step, energy, clock) and reports it to the caller;
+//! - reads the wheel speeds the robot measures (`motor.*.speed`), kept per step for the
+//!   robot's own estimate of where it went ([`RunReport::estimated_end`]);
 //! - checks the caller's cancel flag (set by Ctrl-C in the CLI), and on it writes `state =
 //!   Stopped` and zeroes the motors.
 //!
@@ -69,6 +71,8 @@ pub struct Progress {
     pub energy: i16,
     /// Ticks since the start (wraps after 327 s).
     pub clock: u16,
+    /// Ticks left of the current segment.
+    pub ticks_left: i16,
 }
 
 /// How a run ended.
@@ -105,7 +109,7 @@ impl Outcome {
 }
 
 /// The end of a run.
-#[derive(Debug, Clone, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct RunReport {
     /// How it ended.
     pub outcome: Outcome,
@@ -117,6 +121,91 @@ pub struct RunReport {
     pub edges: Vec<Edge>,
     /// Wall time from start to end.
     pub wall: Duration,
+    /// The wheel speeds the robot measured during each segment, `(left, right)` in motor
+    /// units, averaged over the polls that fell well inside it; `None` for a segment no poll
+    /// measured (too short, not reached, or a robot without `motor.*.speed`).
+    pub wheel_speeds: Vec<Option<(f64, f64)>>,
+}
+
+/// Polls that fall within this many ticks of a segment's start or end are not used for its
+/// measured speed: the wheels are still changing speed there.
+const SPEED_SETTLE_TICKS: i16 = 5;
+
+impl RunReport {
+    /// The robot's own estimate of where the run took it from `start` (odometry): each
+    /// segment done, with the wheel speeds the robot measured during it (the commanded ones
+    /// where it measured none), for as many ticks as it ran.
+    pub fn estimated_end(
+        &self,
+        start: hpl_core::motion::Pose,
+        segments: &[Segment],
+        profile: &hpl_core::RobotProfile,
+    ) -> hpl_core::motion::Pose {
+        let current = usize::from(self.last.step);
+        let mut pose = start;
+        for (i, segment) in segments.iter().enumerate().take(current) {
+            let ticks = if i + 1 == current && !self.outcome.finished() {
+                let left = self.last.ticks_left.clamp(0, segment.ticks as i16) as u16;
+                segment.ticks - left
+            } else {
+                segment.ticks
+            };
+            let (left, right) = self
+                .wheel_speeds
+                .get(i)
+                .copied()
+                .flatten()
+                .unwrap_or((f64::from(segment.left), f64::from(segment.right)));
+            let measured = Segment {
+                left: left.round() as i16,
+                right: right.round() as i16,
+                ticks,
+            };
+            pose = hpl_core::motion::advance(pose, measured, profile);
+        }
+        pose
+    }
+}
+
+/// Sums of the measured wheel speeds per segment.
+#[derive(Debug, Default, Clone)]
+struct SpeedLog {
+    sums: Vec<(f64, f64, u32)>,
+}
+
+impl SpeedLog {
+    fn new(n: usize) -> SpeedLog {
+        SpeedLog {
+            sums: vec![(0.0, 0.0, 0); n],
+        }
+    }
+
+    /// Keeps `(left, right)` for the segment running at `p`, unless the poll is close to the
+    /// segment's start or end.
+    fn record(&mut self, p: &Progress, segments: &[Segment], left: i16, right: i16) {
+        let Some(i) = usize::from(p.step).checked_sub(1) else {
+            return;
+        };
+        let (Some(segment), Some(sum)) = (segments.get(i), self.sums.get_mut(i)) else {
+            return;
+        };
+        let elapsed = segment.ticks as i32 - i32::from(p.ticks_left);
+        if p.state == RobotState::Running
+            && elapsed >= i32::from(SPEED_SETTLE_TICKS)
+            && p.ticks_left >= SPEED_SETTLE_TICKS
+        {
+            sum.0 += f64::from(left);
+            sum.1 += f64::from(right);
+            sum.2 += 1;
+        }
+    }
+
+    fn means(&self) -> Vec<Option<(f64, f64)>> {
+        self.sums
+            .iter()
+            .map(|&(l, r, n)| (n > 0).then(|| (l / f64::from(n), r / f64::from(n))))
+            .collect()
+    }
 }
 
 /// The step program, uploaded and running on one node.
@@ -238,6 +327,7 @@ impl StepRunner {
                 energy_used: 0,
                 edges: Vec::new(),
                 wall: Duration::ZERO,
+                wheel_speeds: vec![None; segments.len()],
             });
         }
         let started = Instant::now();
@@ -248,6 +338,8 @@ impl StepRunner {
         // A clock that stops while the state says running means the VM itself was stopped
         // (another client sent Stop, as `hpl stop` does).
         let mut clock_seen = (0u16, Instant::now());
+        let speeds_at = measured_speeds_address(node);
+        let mut speeds = SpeedLog::new(segments.len());
         let outcome = loop {
             if cancel.load(Ordering::SeqCst) {
                 node.write_memory(l.at(offset::STATE), &[RobotState::Stopped as i16])?;
@@ -259,6 +351,10 @@ impl StepRunner {
             }
             let p = self.read_progress(node, n)?;
             progress(&p);
+            if let Some(at) = speeds_at {
+                let lr = node.read_memory(at, 2)?;
+                speeds.record(&p, segments, lr[0], lr[1]);
+            }
             if p.clock != clock_seen.0 {
                 clock_seen = (p.clock, Instant::now());
             } else if p.state == RobotState::Running && clock_seen.1.elapsed() > STALLED_AFTER {
@@ -294,6 +390,7 @@ impl StepRunner {
             energy_used: i32::from(rule.capacity) - i32::from(last.energy),
             edges,
             wall: started.elapsed(),
+            wheel_speeds: speeds.means(),
         })
     }
 
@@ -311,8 +408,17 @@ impl StepRunner {
             steps,
             energy: h[usize::from(offset::ENERGY)],
             clock: h[usize::from(offset::CLOCK)] as u16,
+            ticks_left: h[usize::from(offset::REMAINING)],
         })
     }
+}
+
+/// The address of `motor.left.speed`, when `motor.right.speed` follows it (as on a Thymio),
+/// so that one read gives both.
+fn measured_speeds_address(node: &Node) -> Option<u16> {
+    let (l, _) = node.variable("motor.left.speed").ok()?;
+    let (r, _) = node.variable("motor.right.speed").ok()?;
+    (u32::from(r) == u32::from(l) + 1).then_some(l)
 }
 
 /// How long [`running_program`] waits between its two reads: long enough for several ticks of
@@ -352,6 +458,7 @@ fn running_header(node: &mut Node) -> Result<Option<Progress>> {
         steps: steps as u16,
         energy: word(offset::ENERGY),
         clock: word(offset::CLOCK) as u16,
+        ticks_left: word(offset::REMAINING),
     }))
 }
 
