@@ -516,6 +516,74 @@ fn robot_commands_without_a_robot_fail_clearly() {
     assert!(stderr(&o).contains("--robot"), "{}", stderr(&o));
 }
 
+/// `hpl` with the robots file `roster` (its text) and a claims folder of its own.
+fn hpl_with_robots(roster: &str, args: &[&str]) -> Output {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("robots.toml");
+    std::fs::write(&file, roster).unwrap();
+    Command::new(env!("CARGO_BIN_EXE_hpl"))
+        .args(args)
+        .env("LC_ALL", "C")
+        .env("HPL_ROBOTS", &file)
+        .env("HPL_CLAIMS_DIR", dir.path().join("claims"))
+        .output()
+        .expect("run hpl")
+}
+
+#[test]
+fn robots_by_name_and_node_fail_clearly() {
+    let robot = dead_robot();
+    let roster = format!("[blue]\naddress = \"{robot}#2\"\n");
+    for (args, want) in [
+        (
+            vec!["run", "--program", "up", "--robot", "green"],
+            "names only blue",
+        ),
+        (
+            vec!["run", "--program", "up", "--robot", "tcp:127.0.0.1:1#x"],
+            "after '#' comes a node id",
+        ),
+        (
+            vec![
+                "run",
+                "--program",
+                "up",
+                "--robot",
+                "blue",
+                "--timeout",
+                "1",
+            ],
+            &format!("no robot answers at {robot}#2"),
+        ),
+        (
+            vec!["run", "--program", "up", "--robot", "blue", "--node", "3"],
+            "--node 3 disagrees",
+        ),
+        (vec!["robot", "identify", "nobody"], "names only blue"),
+        (
+            vec!["stop", "blue", "--timeout", "1"],
+            &format!("no robot answers at {robot}#2"),
+        ),
+    ] {
+        let o = hpl_with_robots(&roster, &args);
+        assert_eq!(o.status.code(), Some(1), "{args:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains(want), "{args:?}: {}", stderr(&o));
+        assert!(stdout(&o).is_empty(), "{args:?}: {}", stdout(&o));
+    }
+    // A robots file that is not one says what is wrong with it, and nothing runs.
+    let o = hpl_with_robots(
+        "[blue]\nadress = \"tcp:a:1\"\n",
+        &["robot", "list", "--json"],
+    );
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("unknown field"), "{}", stderr(&o));
+    // Listing one dead address: nothing found, said on stderr; the JSON is an empty array.
+    let o = hpl_with_robots(&roster, &["robot", "list", "--json", "--robot", &robot]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert_eq!(stdout(&o).trim(), "[]");
+    assert!(stderr(&o).contains("cannot connect"), "{}", stderr(&o));
+}
+
 #[test]
 fn run_without_a_robot_simulates_it_on_a_map() {
     let dir = tempfile::tempdir().unwrap();
