@@ -16,7 +16,7 @@ use hpl_calibration::{Calibration, CalibrationError, CalibrationOptions, Pass, S
 use hpl_core::RobotProfile;
 use hpl_robot_testkit::{Pose, World};
 
-use hpl_robot_testkit::helpers::{assert_stopped, connect, launch, never};
+use hpl_robot_testkit::helpers::{self, assert_stopped, connect, launch, never};
 
 /// White ground around the strip, so that the arena's walls stay clear of the robot.
 const MARGIN_CM: f64 = 10.0;
@@ -317,17 +317,12 @@ fn ground_calibration_on_a_faded_print_predicts_the_energy_used() {
     let map = Map::from_toml_str(BANDS_MAP).unwrap();
     let start = map.start_pose();
     let texture = hpl_playground::world::texture_png(&map).unwrap();
-    let world = World {
-        width: map.width(),
-        height: map.height(),
-        robot: Pose {
-            x: start.x,
-            y: start.y,
-            angle: start.theta,
-        },
-        more_robots: Vec::new(),
-        ground_png: Some(printed(&texture, faded)),
-    };
+    let world = helpers::world(
+        map.width(),
+        map.height(),
+        start,
+        Some(printed(&texture, faded)),
+    );
     let sim = launch(&world);
     let mut node = connect(&sim);
     let program: Program = "up up up up up".parse().unwrap();

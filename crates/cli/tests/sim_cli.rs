@@ -9,7 +9,8 @@
 use std::process::{Child, Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
-use hpl_core::{Program, RobotProfile, motion};
+use hpl_core::{Program, RobotProfile};
+use hpl_robot_testkit::helpers::{self, off_ideal, time_until_still, wait_until_moved};
 use hpl_robot_testkit::{Playground, Pose, World};
 use nix::sys::signal::{Signal, kill};
 use nix::unistd::Pid;
@@ -32,18 +33,12 @@ fn simulator_on_map(name: &str) -> (Playground, hpl_playground::Map) {
         panic!("run `bash scripts/sim/run-tests.sh` (it sets HPL_SIM=1)");
     }
     let map = hpl_playground::Map::builtin(name).unwrap();
-    let start = map.start_pose();
-    let world = World {
-        width: map.width(),
-        height: map.height(),
-        robot: Pose {
-            x: start.x,
-            y: start.y,
-            angle: start.theta,
-        },
-        more_robots: Vec::new(),
-        ground_png: Some(hpl_playground::world::texture_png(&map).unwrap()),
-    };
+    let world = helpers::world(
+        map.width(),
+        map.height(),
+        map.start_pose(),
+        Some(hpl_playground::world::texture_png(&map).unwrap()),
+    );
     let sim =
         Playground::start(&world).unwrap_or_else(|e| panic!("cannot start the simulator: {e}"));
     (sim, map)
@@ -80,34 +75,6 @@ fn pose(sim: &Playground) -> Pose {
     sim.pose().unwrap_or_else(|e| panic!("pose: {e}"))
 }
 
-/// Waits until the robot has moved `cm` from where it was.
-fn wait_until_moved(sim: &Playground, cm: f64) {
-    let start = pose(sim);
-    let deadline = Instant::now() + Duration::from_secs(15);
-    while pose(sim).distance(&start) < cm {
-        assert!(Instant::now() < deadline, "the robot never moved");
-        std::thread::sleep(Duration::from_millis(20));
-    }
-}
-
-/// Polls the pose until the robot has not moved for 300 ms; returns when it last moved,
-/// measured from `since`.
-fn time_until_still(sim: &Playground, since: Instant) -> Duration {
-    let mut last = pose(sim);
-    let mut moving_until = Instant::now();
-    let deadline = Instant::now() + Duration::from_secs(5);
-    while moving_until.elapsed() < Duration::from_millis(300) {
-        assert!(Instant::now() < deadline, "the robot keeps moving");
-        std::thread::sleep(Duration::from_millis(10));
-        let p = pose(sim);
-        if p.distance(&last) > 0.002 || (p.angle - last.angle).abs() > 1e-4 {
-            moving_until = Instant::now();
-        }
-        last = p;
-    }
-    moving_until.saturating_duration_since(since)
-}
-
 fn motors(sim: &Playground) -> (i16, i16) {
     let mut node = hpl_robot::Node::connect(&sim.address(), Duration::from_secs(5)).unwrap();
     let l = node.get_variable("motor.left.target").unwrap()[0];
@@ -128,19 +95,12 @@ fn hpl_run_drives_the_program_and_reports_it() {
     assert_eq!(v["steps_done"], 4);
     assert!(v["energy_used"].as_i64().unwrap() > 0);
     let program: Program = text.parse().unwrap();
-    let want = *motion::ideal_path(
-        motion::Pose {
-            x: start.x,
-            y: start.y,
-            theta: start.angle,
-        },
+    let (off, _) = off_ideal(
+        start,
         &program.symbols,
         &RobotProfile::default(),
-    )
-    .last()
-    .unwrap();
-    let got = pose(&sim);
-    let off = (got.x - want.x).hypot(got.y - want.y);
+        pose(&sim),
+    );
     println!("hpl run `{text}`: {off:.2} cm from the ideal end pose; {v}");
     assert!(off < 1.5, "{off} cm");
     assert_eq!(motors(&sim), (0, 0));
@@ -151,10 +111,10 @@ fn hpl_run_drives_the_program_and_reports_it() {
 fn ctrl_c_stops_the_robot_and_exits_130() {
     let sim = simulator();
     let child = spawn_run(&sim, "up up up up up");
-    wait_until_moved(&sim, 3.0);
+    wait_until_moved(&sim, 0, 3.0);
     let sent = Instant::now();
     kill(Pid::from_raw(child.id() as i32), Signal::SIGINT).unwrap();
-    let stopped = time_until_still(&sim, sent);
+    let stopped = time_until_still(&sim, 0, sent);
     let o = child.wait_with_output().unwrap();
     println!(
         "Ctrl-C: the robot stopped {:.0} ms after SIGINT; hpl exited with {:?}",
@@ -178,11 +138,11 @@ fn ctrl_c_stops_the_robot_and_exits_130() {
 fn hpl_stop_from_another_terminal_stops_a_running_program() {
     let sim = simulator();
     let child = spawn_run(&sim, "up up up up up");
-    wait_until_moved(&sim, 3.0);
+    wait_until_moved(&sim, 0, 3.0);
     let sent = Instant::now();
     let o = hpl(&["stop", "--robot", &robot(&sim)]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let stopped = time_until_still(&sim, sent);
+    let stopped = time_until_still(&sim, 0, sent);
     let run = child.wait_with_output().unwrap();
     println!(
         "hpl stop: the robot stopped {:.0} ms after `hpl stop` started; hpl run exited with {:?}: {}",
@@ -207,12 +167,12 @@ fn hpl_stop_from_another_terminal_stops_a_running_program() {
 fn a_killed_host_leaves_a_robot_that_stops_within_a_second() {
     let sim = simulator();
     let mut child = spawn_run(&sim, "up up up up up");
-    wait_until_moved(&sim, 3.0);
+    wait_until_moved(&sim, 0, 3.0);
     let killed = Instant::now();
     // SIGKILL: no handler runs, the link just drops.
     child.kill().unwrap();
     child.wait().unwrap();
-    let stopped = time_until_still(&sim, killed);
+    let stopped = time_until_still(&sim, 0, killed);
     println!(
         "link loss (hpl killed): the robot stopped {:.0} ms after the kill",
         stopped.as_secs_f64() * 1000.0

@@ -16,8 +16,11 @@ use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::time::{Duration, Instant};
 
 use hpl_aseba::Message;
-use hpl_core::{Program, RobotProfile, motion};
+use hpl_core::{Program, RobotProfile};
 use hpl_robot::{Link, Node, NodeAddress};
+use hpl_robot_testkit::helpers::{
+    self, pose_of, time_until_still, times_until_still, wait_until_moved,
+};
 use hpl_robot_testkit::{Playground, PlaygroundConfig, Pose, World};
 use nix::sys::signal::{Signal, kill};
 use nix::unistd::Pid;
@@ -81,62 +84,6 @@ fn text(bytes: &[u8]) -> String {
     String::from_utf8_lossy(bytes).into_owned()
 }
 
-fn pose_of(sim: &Playground, i: usize) -> Pose {
-    sim.pose_of(i)
-        .unwrap_or_else(|e| panic!("pose of robot {i}: {e}"))
-}
-
-fn wait_until_moved(sim: &Playground, i: usize, cm: f64) {
-    let start = pose_of(sim, i);
-    let deadline = Instant::now() + Duration::from_secs(15);
-    while pose_of(sim, i).distance(&start) < cm {
-        assert!(Instant::now() < deadline, "robot {i} never moved");
-        std::thread::sleep(Duration::from_millis(20));
-    }
-}
-
-/// How long after `since` robot `i` last moved, polling until it has been still for 300 ms.
-fn time_until_still(sim: &Playground, i: usize, since: Instant) -> Duration {
-    let mut last = pose_of(sim, i);
-    let mut moving_until = Instant::now();
-    let deadline = Instant::now() + Duration::from_secs(5);
-    while moving_until.elapsed() < Duration::from_millis(300) {
-        assert!(Instant::now() < deadline, "robot {i} keeps moving");
-        std::thread::sleep(Duration::from_millis(10));
-        let p = pose_of(sim, i);
-        if p.distance(&last) > 0.002 || (p.angle - last.angle).abs() > 1e-4 {
-            moving_until = Instant::now();
-        }
-        last = p;
-    }
-    moving_until.saturating_duration_since(since)
-}
-
-/// How long after `since` each of the first `n` robots last moved, polling them together until
-/// all have been still for 300 ms.
-fn times_until_all_still(sim: &Playground, n: usize, since: Instant) -> Vec<Duration> {
-    let mut last: Vec<Pose> = (0..n).map(|i| pose_of(sim, i)).collect();
-    let mut moved = vec![Instant::now(); n];
-    let deadline = Instant::now() + Duration::from_secs(8);
-    while moved
-        .iter()
-        .any(|t| t.elapsed() < Duration::from_millis(300))
-    {
-        assert!(Instant::now() < deadline, "a robot keeps moving");
-        for i in 0..n {
-            let p = pose_of(sim, i);
-            if p.distance(&last[i]) > 0.002 || (p.angle - last[i].angle).abs() > 1e-4 {
-                moved[i] = Instant::now();
-            }
-            last[i] = p;
-        }
-    }
-    moved
-        .iter()
-        .map(|t| t.saturating_duration_since(since))
-        .collect()
-}
-
 /// The motor targets of node `address`, read (a read-only handle writes nothing).
 fn motors(address: &NodeAddress) -> (i16, i16) {
     let mut node = Node::connect_to(address, WAIT).unwrap();
@@ -149,24 +96,10 @@ fn node_of(sim: &Playground, switch: usize, id: u16) -> NodeAddress {
     NodeAddress::new(sim.switch_address(switch), Some(id))
 }
 
-/// Where `program` ends by the ideal geometry from `start`, and how far `got` is from it in
-/// cm and degrees.
+/// How far `got` is from where `program` ends by the ideal geometry from `start`: cm, degrees.
 fn off_ideal(start: Pose, program: &str, got: Pose) -> (f64, f64) {
     let program: Program = program.parse().unwrap();
-    let want = *motion::ideal_path(
-        motion::Pose {
-            x: start.x,
-            y: start.y,
-            theta: start.angle,
-        },
-        &program.symbols,
-        &RobotProfile::default(),
-    )
-    .last()
-    .unwrap();
-    let cm = (got.x - want.x).hypot(got.y - want.y);
-    let deg = (got.angle - want.theta).to_degrees().rem_euclid(360.0);
-    (cm, deg.min(360.0 - deg))
+    helpers::off_ideal(start, &program.symbols, &RobotProfile::default(), got)
 }
 
 fn list(claims: &tempfile::TempDir, robots: &[String]) -> Vec<Value> {
@@ -390,6 +323,28 @@ fn a_busy_robot_is_refused_and_listing_it_during_a_run_changes_nothing() {
         list(&claims, std::slice::from_ref(&robot))[0]["busy"],
         false
     );
+
+    // A run whose process is killed holds nothing: once the robot's watchdog has stopped it,
+    // the next run goes.
+    sim.set_pose(Pose {
+        x: 30.0,
+        y: 40.0,
+        angle: 0.0,
+    })
+    .unwrap();
+    let mut child = spawn_run(&claims, &robot, program);
+    wait_until_moved(&sim, 0, 2.0);
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let killed = Instant::now();
+    time_until_still(&sim, 0, killed);
+    let o = hpl(&claims, &["run", "--program", "up", "--robot", &robot]);
+    println!(
+        "after the owner was killed: the next run started {:.0} ms later and exited {:?}",
+        killed.elapsed().as_secs_f64() * 1000.0,
+        o.status.code()
+    );
+    assert!(o.status.success(), "{}", text(&o.stderr));
 }
 
 #[test]
@@ -427,7 +382,7 @@ fn stop_all_stops_every_robot_behind_two_switches() {
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
-    let still = times_until_all_still(&sim, 3, sent);
+    let still = times_until_still(&sim, &[0, 1, 2], sent);
     let o = stop.wait_with_output().unwrap();
     println!(
         "hpl stop --all: the robots stopped {:?} ms after it started",
@@ -627,18 +582,12 @@ fn task_playground(task: &str, white: bool) -> Playground {
     }
     let t = hpl_playground::tasks::find(task).unwrap();
     let map = t.load_map().unwrap();
-    let start = t.start(&map).unwrap();
-    let world = World {
-        width: map.width(),
-        height: map.height(),
-        robot: Pose {
-            x: start.x,
-            y: start.y,
-            angle: start.theta,
-        },
-        more_robots: Vec::new(),
-        ground_png: (!white).then(|| hpl_playground::world::texture_png(&map).unwrap()),
-    };
+    let world = helpers::world(
+        map.width(),
+        map.height(),
+        t.start(&map).unwrap(),
+        (!white).then(|| hpl_playground::world::texture_png(&map).unwrap()),
+    );
     Playground::start(&world).unwrap_or_else(|e| panic!("cannot start the playground: {e}"))
 }
 

@@ -4,7 +4,7 @@
 //! the energy the rule predicts on white ground, and the check that the robot is left stopped.
 
 use std::sync::atomic::AtomicBool;
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 use hpl_core::{EnergyMeter, EnergyRule, RobotProfile, Segment, Symbol, motion};
 use hpl_robot::Node;
@@ -106,6 +106,68 @@ pub fn ideal_end(world: &World, symbols: &[Symbol], profile: &RobotProfile) -> m
         );
     }
     *path.last().expect("the ideal path begins at the start")
+}
+
+/// How far `got` is from where `symbols` end by the ideal geometry from `start`: cm, and the
+/// heading error in degrees (0..=180).
+pub fn off_ideal(
+    start: playground::Pose,
+    symbols: &[Symbol],
+    profile: &RobotProfile,
+    got: playground::Pose,
+) -> (f64, f64) {
+    let want = *motion::ideal_path(motion_pose(start), symbols, profile)
+        .last()
+        .expect("the ideal path begins at the start");
+    let got = motion_pose(got);
+    (got.distance(&want), got.heading_error_deg(&want).abs())
+}
+
+/// Robot `i`'s ground-truth pose; panics if the playground does not answer.
+pub fn pose_of(sim: &Playground, i: usize) -> playground::Pose {
+    sim.pose_of(i)
+        .unwrap_or_else(|e| panic!("pose of robot {i}: {e}"))
+}
+
+/// Waits (at most 15 s) until robot `i` has moved `cm` from where it is now.
+pub fn wait_until_moved(sim: &Playground, i: usize, cm: f64) {
+    let start = pose_of(sim, i);
+    let deadline = Instant::now() + Duration::from_secs(15);
+    while pose_of(sim, i).distance(&start) < cm {
+        assert!(Instant::now() < deadline, "robot {i} never moved");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+/// How long after `since` each robot of `robots` last moved, polling them together until all
+/// have been still for 300 ms (at most 8 s).
+pub fn times_until_still(sim: &Playground, robots: &[usize], since: Instant) -> Vec<Duration> {
+    let mut last: Vec<playground::Pose> = robots.iter().map(|&i| pose_of(sim, i)).collect();
+    let mut moved = vec![Instant::now(); robots.len()];
+    let deadline = Instant::now() + Duration::from_secs(8);
+    while moved
+        .iter()
+        .any(|t| t.elapsed() < Duration::from_millis(300))
+    {
+        assert!(Instant::now() < deadline, "a robot keeps moving");
+        std::thread::sleep(Duration::from_millis(10));
+        for (k, &i) in robots.iter().enumerate() {
+            let p = pose_of(sim, i);
+            if p.distance(&last[k]) > 0.002 || (p.angle - last[k].angle).abs() > 1e-4 {
+                moved[k] = Instant::now();
+            }
+            last[k] = p;
+        }
+    }
+    moved
+        .iter()
+        .map(|t| t.saturating_duration_since(since))
+        .collect()
+}
+
+/// [`times_until_still`] for robot `i` alone.
+pub fn time_until_still(sim: &Playground, i: usize, since: Instant) -> Duration {
+    times_until_still(sim, &[i], since)[0]
 }
 
 /// A pose as `(x, y, θ°)`, for the figures the tests print.
