@@ -351,10 +351,14 @@ pub fn standalone(segments: &[Segment], rule: &EnergyRule) -> Program {
             },
             Handler {
                 event: "button.center",
-                about: "The centre button stops the robot.",
+                about: "The centre button stops the robot and shows the energy left.",
                 body: vec![when(
                     button("button.center"),
-                    vec![set(STATE, RobotState::Stopped as i16), call(STOP_MOTORS)],
+                    vec![
+                        set(STATE, RobotState::Stopped as i16),
+                        call(STOP_MOTORS),
+                        call("show_energy"),
+                    ],
                 )],
             },
             Handler {

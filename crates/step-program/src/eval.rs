@@ -347,6 +347,16 @@ mod tests {
             stop_at: Some(120),
         };
         assert_eq!(compare(&run), (123, RobotState::Stopped as i16));
+        // Stopped before the first tick: both show the full energy on the lights.
+        for segments in [segments("up"), Vec::new()] {
+            let run = Run {
+                segments,
+                rule: EnergyRule::default(),
+                ground: banded(10),
+                stop_at: Some(0),
+            };
+            assert_eq!(compare(&run), (3, RobotState::Stopped as i16));
+        }
     }
 
     #[test]
