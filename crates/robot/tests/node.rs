@@ -200,6 +200,56 @@ fn dropping_a_node_stops_its_program_and_zeroes_the_motors() {
 }
 
 #[test]
+fn another_clients_stale_reply_is_never_taken_for_a_read() {
+    // The reply to another client's read, handled just before this client's write, reaches
+    // this client too: it holds the values from before the write.
+    let fake = FakeNode::start(FakeConfig {
+        stale_reply_before_writes: true,
+        ..FakeConfig::default()
+    });
+    let mut node = connect(&fake);
+    for speed in [200, -150, 0, 321] {
+        node.set_motors(speed, speed).unwrap();
+        assert_eq!(node.get_variable("motor.left.target").unwrap(), [speed]);
+        assert_eq!(node.get_variable("motor.right.target").unwrap(), [speed]);
+    }
+    // Stopping reads the targets back after writing 0: the stale 321 must not count.
+    node.stop_motors().unwrap();
+    node.close().unwrap();
+    // The fence: every read asks for a marker range first, then the wanted one.
+    let reads: Vec<(u16, u16)> = fake
+        .received()
+        .iter()
+        .filter_map(|m| match m {
+            Message::GetVariables { start, length, .. } => Some((*start, *length)),
+            _ => None,
+        })
+        .collect();
+    assert!(reads.len() >= 2 && reads.len() % 2 == 0, "{reads:?}");
+}
+
+#[test]
+fn a_read_only_handle_writes_nothing() {
+    let fake = FakeNode::start(FakeConfig::default());
+    fake.set_var("motor.left.target", 123);
+    let mut node = connect(&fake);
+    fake.clear_received();
+    assert_eq!(node.get_variable("motor.left.target").unwrap(), [123]);
+    node.close().unwrap();
+    let mut again = connect(&fake);
+    assert_eq!(again.get_variable("motor.left.target").unwrap(), [123]);
+    drop(again);
+    assert!(
+        fake.received()
+            .iter()
+            .all(|m| !matches!(m, Message::SetVariables { .. } | Message::Stop { .. })),
+        "{:?}",
+        fake.received()
+    );
+    assert_eq!(fake.var("motor.left.target"), 123);
+}
+
+#[test]
 fn noise_and_other_sources_are_skipped() {
     let noise = vec![
         // A NodePresent with a one-byte payload: a malformed frame, skipped and counted.

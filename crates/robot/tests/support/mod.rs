@@ -35,6 +35,9 @@ pub struct FakeConfig {
     pub noise_before_present: Vec<Vec<u8>>,
     /// Close the connection after handling this many messages.
     pub close_after: Option<usize>,
+    /// Before each write, answer a read of the same range with the values it overwrites, as a
+    /// switch passes on the reply to another client's read handled just before the write.
+    pub stale_reply_before_writes: bool,
 }
 
 impl Default for FakeConfig {
@@ -57,6 +60,7 @@ impl Default for FakeConfig {
             program_speed: 123,
             noise_before_present: Vec::new(),
             close_after: None,
+            stale_reply_before_writes: false,
         }
     }
 }
@@ -330,6 +334,13 @@ fn serve(
                     values,
                 } if dest == id => {
                     let s = usize::from(start);
+                    if config.stale_reply_before_writes {
+                        let old = Message::Variables {
+                            start,
+                            values: st.memory[s..s + values.len()].to_vec(),
+                        };
+                        let _ = send(&mut stream, id, &old);
+                    }
                     st.memory[s..s + values.len()].copy_from_slice(&values);
                     vec![]
                 }
