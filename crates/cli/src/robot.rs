@@ -587,9 +587,12 @@ impl RunArgs {
                     "confirmed_by_the_robot": compared.agrees,
                     "start": check.start,
                     "language": language.code(),
-                    "child": child,
-                    "teacher": teacher,
                 });
+                // The check's words hold only when the robot did what the check predicts.
+                if compared.agrees {
+                    v["task"]["child"] = json!(child);
+                    v["task"]["teacher"] = json!(teacher);
+                }
             }
             out!("{v}")?;
         } else {

@@ -649,11 +649,13 @@ fn a_task_run_on_the_robot_gets_the_tasks_verdict() {
                 "{}",
                 text(&o.stderr)
             );
+            assert!(v["task"].get("child").is_none(), "{v}");
         } else {
             assert!(o.status.success(), "{}", text(&o.stderr));
             assert_eq!(v["task"]["passed"], true);
             assert_eq!(v["task"]["confirmed_by_the_robot"], true);
             assert_eq!(v["as_predicted"], true);
+            assert!(v["task"]["child"]["headline"].is_string(), "{v}");
         }
     }
 }

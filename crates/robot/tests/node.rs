@@ -225,7 +225,10 @@ fn another_clients_stale_reply_is_never_taken_for_a_read() {
             _ => None,
         })
         .collect();
-    assert!(reads.len() >= 2 && reads.len() % 2 == 0, "{reads:?}");
+    assert!(
+        reads.len() >= 2 && reads.len().is_multiple_of(2),
+        "{reads:?}"
+    );
 }
 
 #[test]
