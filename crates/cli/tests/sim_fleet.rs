@@ -340,7 +340,7 @@ fn a_busy_robot_is_refused_and_listing_it_during_a_run_changes_nothing() {
     time_until_still(&sim, 0, killed);
     let o = hpl(&claims, &["run", "--program", "up", "--robot", &robot]);
     println!(
-        "after the owner was killed: the next run started {:.0} ms later and exited {:?}",
+        "after the owner was killed: the next run had ended {:.0} ms after the kill, exit {:?}",
         killed.elapsed().as_secs_f64() * 1000.0,
         o.status.code()
     );
