@@ -146,11 +146,13 @@ impl EnergyRule {
     }
 
     /// `white − black`.
+    #[inline]
     pub fn range(&self) -> i32 {
         i32::from(self.white) - i32::from(self.black)
     }
 
     /// The darkness under the robot in sixteenths (0 white … 16 black), from both ground sensors.
+    #[inline]
     pub fn darkness(&self, ground: [i16; 2]) -> i32 {
         let g = (i32::from(ground[0]) + i32::from(ground[1])) / 2;
         ((i32::from(self.white) - g) * 16 / self.range()).clamp(0, 16)
@@ -164,7 +166,9 @@ impl EnergyRule {
         self.darkness([reading, reading])
     }
 
-    /// The cost of one tick at these motor targets and ground readings.
+    /// The cost of one tick at these motor targets and ground readings (inlined: the simulator
+    /// and the planner call it for every tick they drive).
+    #[inline]
     pub fn tick_cost(&self, left: i16, right: i16, ground: [i16; 2]) -> i32 {
         let travel =
             (i32::from(left).abs().min(MAX_SPEED) + i32::from(right).abs().min(MAX_SPEED)) / 16;
