@@ -20,6 +20,7 @@ mod read;
 mod robot;
 mod robot_check;
 mod robots;
+mod serve;
 
 use std::process::ExitCode;
 
@@ -56,6 +57,7 @@ enum Command {
     Calibrate(robot::CalibrateArgs),
     Stop(robot::StopArgs),
     Compare(lab::CompareArgs),
+    Serve(serve::ServeArgs),
 }
 
 impl Command {
@@ -78,6 +80,7 @@ impl Command {
             Command::Calibrate(args) => args.run(),
             Command::Stop(args) => args.run(),
             Command::Compare(args) => args.run(),
+            Command::Serve(args) => args.run(),
         }
     }
 }

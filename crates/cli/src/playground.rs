@@ -9,14 +9,12 @@ use anyhow::{Context, Result, anyhow, bail};
 use clap::{ArgGroup, Args, Subcommand};
 use hpl_core::{EnergyRule, Program, RobotProfile, motion::Pose};
 use hpl_playground::map::Map;
-use hpl_playground::outcome::{Outcome, Unmet};
 use hpl_playground::planner::{Objective, Planner};
 use hpl_playground::run_picture;
-use hpl_playground::sim::{SimResult, Simulator, Verdict};
+use hpl_playground::sim::{SimResult, Verdict};
 use hpl_playground::tasks::{self, Format};
 use hpl_playground::{render, world};
-use hpl_words::{ChildFeedback, Context as Words, Language, TeacherFeedback};
-use serde::Serialize;
+use hpl_words::{ChildFeedback, Language, TeacherFeedback};
 use serde_json::json;
 
 use crate::args::{LangArg, ModelArg, ProfileArg, help};
@@ -575,52 +573,31 @@ pub fn simulate(
 ) -> Result<ExitCode> {
     let m = map(request.map)?;
     let from = start(&m, request.from, request.heading_deg)?;
-    let sim = Simulator::new(&m, profile, rule).map_err(|e| anyhow!("{e}"))?;
-    let result = sim
-        .run(&program.symbols, from, request.to)
-        .map_err(|e| anyhow!("{e}"))?;
     let language = request.language;
+    let report = hpl_app::simulate(
+        program,
+        profile,
+        rule,
+        &hpl_app::SimRequest {
+            map: &m,
+            from,
+            to: request.to,
+            language,
+        },
+    )
+    .map_err(|e| anyhow!("{e}"))?;
+    let result = &report.result;
     if let Some(out) = request.render {
         let legend = hpl_words::run_legend(language, &m);
-        let png = run_picture::run_png(&m, &result, rule, &legend).map_err(|e| anyhow!("{e}"))?;
+        let png = run_picture::run_png(&m, result, rule, &legend).map_err(|e| anyhow!("{e}"))?;
         write_file(out, &png)?;
         if !request.json {
             note!("{}: the map with the robot's path", out.display());
         }
     }
-    // With a target, what the child and the teacher read about the run.
-    let said = match request.to {
-        Some(to) => {
-            let feedback = Planner::new(sim)
-                .feedback(&program.symbols, from, to)
-                .map_err(|e| anyhow!("{e}"))?;
-            let words = Words::new(&m.name, to)
-                .with_program(&program.symbols)
-                .with_pose(result.pose);
-            let child = hpl_words::for_child(language, &feedback.outcome, &words);
-            let teacher = hpl_words::for_teacher(language, &feedback.outcome, &words);
-            Some((feedback.outcome, child, teacher))
-        }
-        // Without a target, a run that stopped early still says why, in words.
-        None => Outcome::stopped(&result).map(|outcome| {
-            let words = Words::new(&m.name, "")
-                .with_program(&program.symbols)
-                .with_pose(result.pose);
-            let child = hpl_words::for_child(language, &outcome, &words);
-            let teacher = hpl_words::for_teacher(language, &outcome, &words);
-            (outcome, child, teacher)
-        }),
-    };
     if request.json {
-        let output = SimOutput {
-            result: &result,
-            language: said.as_ref().map(|_| language.code()),
-            outcome: said.as_ref().map(|s| &s.0),
-            child: said.as_ref().map(|s| &s.1),
-            teacher: said.as_ref().map(|s| &s.2),
-        };
-        out!("{}", serde_json::to_string(&output)?)?;
-        return Ok(verdict_code(&result));
+        out!("{}", serde_json::to_string(&report)?)?;
+        return Ok(verdict_code(result));
     }
     out!(
         "{} on {} ({}), {}:",
@@ -663,10 +640,10 @@ pub fn simulate(
         rule.capacity,
         result.energy_left
     )?;
-    if let Some((_, child, teacher)) = &said {
+    if let (Some(child), Some(teacher)) = (&report.child, &report.teacher) {
         print_feedback(child, teacher, None)?;
     }
-    Ok(verdict_code(&result))
+    Ok(verdict_code(result))
 }
 
 /// The child's feedback, then the teacher's lines (indented), after `start` when given.
@@ -687,73 +664,6 @@ pub fn print_feedback(
     Ok(())
 }
 
-/// `hpl sim --json`: the run, and with `--to` what the child and the teacher read about it.
-#[derive(Serialize)]
-struct SimOutput<'a> {
-    #[serde(flatten)]
-    result: &'a SimResult,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    outcome: Option<&'a Outcome>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    language: Option<&'static str>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    child: Option<&'a ChildFeedback>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    teacher: Option<&'a TeacherFeedback>,
-}
-
-/// `hpl tasks check --json`: the check's figures and data, and what the child and the teacher
-/// read. `reasons` and `message` keep their meaning: what is missing, one sentence each, and
-/// the child's feedback as one paragraph.
-#[derive(Serialize)]
-struct TaskCheckOutput<'a> {
-    task: &'a str,
-    passed: bool,
-    verdict: Verdict,
-    energy_used: i32,
-    best_energy: Option<i32>,
-    steps: usize,
-    reasons: &'a [String],
-    message: String,
-    outcome: &'a Outcome,
-    unmet: &'a [Unmet],
-    about_energy: bool,
-    start: &'a hpl_playground::StartPose,
-    language: &'static str,
-    child: &'a ChildFeedback,
-    teacher: &'a TeacherFeedback,
-}
-
-/// The child's and the teacher's words on a task's `check`, the run ending at `pose`.
-pub fn task_feedback(
-    check: &tasks::TaskCheck,
-    map: &str,
-    to: &str,
-    program: &Program,
-    pose: hpl_playground::PoseDeg,
-    language: Language,
-) -> (ChildFeedback, TeacherFeedback) {
-    let words = Words::new(map, to)
-        .with_program(&program.symbols)
-        .about_energy(check.about_energy)
-        .with_pose(pose);
-    let child = hpl_words::task_feedback_for_child(
-        language,
-        &check.outcome,
-        &check.unmet,
-        check.passed,
-        &words,
-    );
-    let teacher = hpl_words::task_feedback_for_teacher(
-        language,
-        &check.outcome,
-        &check.unmet,
-        check.passed,
-        &words,
-    );
-    (child, teacher)
-}
-
 /// `hpl tasks check`, and `hpl run --task` without a robot: the run on the task's map, then
 /// the verdict. Exit 0 when the task is passed, 6 when not.
 pub fn check_task(
@@ -766,44 +676,22 @@ pub fn check_task(
     json: bool,
 ) -> Result<ExitCode> {
     let t = tasks::find(id).map_err(|e| anyhow!("{e}"))?;
-    let check = t
-        .check(&program.symbols, profile, rule)
-        .map_err(|e| anyhow!("{e}"))?;
-    let m = t.load_map().map_err(|e| anyhow!("{e}"))?;
-    let start = t.start(&m).map_err(|e| anyhow!("{e}"))?;
-    let run = Simulator::new(&m, profile, rule)
-        .and_then(|s| s.run(&program.symbols, start, Some(&t.to)))
-        .map_err(|e| anyhow!("{e}"))?;
+    let report =
+        hpl_app::check_task(&t, program, profile, rule, language).map_err(|e| anyhow!("{e}"))?;
     if let Some(out) = render {
-        let legend = hpl_words::run_legend(language, &m);
-        let png = run_picture::run_png(&m, &run, rule, &legend).map_err(|e| anyhow!("{e}"))?;
+        let legend = hpl_words::run_legend(language, &report.map);
+        let png = run_picture::run_png(&report.map, &report.run, rule, &legend)
+            .map_err(|e| anyhow!("{e}"))?;
         write_file(out, &png)?;
     }
-    let (child, teacher) = task_feedback(&check, &t.map, &t.to, program, run.pose, language);
+    let check = &report.check;
     if json {
-        let output = TaskCheckOutput {
-            task: &check.task,
-            passed: check.passed,
-            verdict: check.verdict,
-            energy_used: check.energy_used,
-            best_energy: check.best_energy,
-            steps: check.steps,
-            reasons: &child.reasons,
-            message: format!("{} — {}", child.headline, child.sentences.join(" ")),
-            outcome: &check.outcome,
-            unmet: &check.unmet,
-            about_energy: check.about_energy,
-            start: &check.start,
-            language: language.code(),
-            child: &child,
-            teacher: &teacher,
-        };
-        out!("{}", serde_json::to_string(&output)?)?;
+        out!("{}", serde_json::to_string(&report.json())?)?;
     } else {
         let title = hpl_words::task_title(language, &t.id).unwrap_or_else(|| t.title.clone());
         out!("{title} — {}", program.to_arrows())?;
         let start = hpl_words::start_for_teacher(language, &t.map, &check.start);
-        print_feedback(&child, &teacher, Some(&start))?;
+        print_feedback(&report.child, &report.teacher, Some(&start))?;
     }
     Ok(if check.passed {
         ExitCode::SUCCESS

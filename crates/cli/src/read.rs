@@ -70,14 +70,8 @@ impl ReadArgs {
     fn print_reading(&self, path: &Path, reading: &Reading) -> Result<()> {
         let unsure = reading.unsure_positions();
         if self.json {
-            let value = json!({
-                "path": path.display().to_string(),
-                "mode": reading.mode.id(),
-                "program": reading.symbols.iter().map(|s| s.class.id()).collect::<Vec<_>>(),
-                "symbols": reading.symbols,
-                "unsure": unsure,
-            });
-            out!("{value}")?;
+            let report = hpl_app::ReadReport::new(path.display().to_string(), reading);
+            out!("{}", report.to_json())?;
         } else {
             let words: Vec<String> = reading
                 .symbols

@@ -551,7 +551,7 @@ impl RunArgs {
             .filter(|_| judged)
             .map(|((run, check), (map, to))| {
                 let (child, teacher) =
-                    playground::task_feedback(check, map, to, &program, run.pose, language);
+                    hpl_app::task_words(check, map, to, &program, run.pose, language);
                 (check, child, teacher, map)
             });
         let passed = task

@@ -86,20 +86,10 @@ pub fn connect(chosen: &Chosen, timeout: &TimeoutArg) -> Result<Node> {
 /// Takes the robot for `doing` (`"hpl run"`): refused, saying who holds it, when another
 /// process of this computer holds it or a run is under way on the robot itself.
 pub fn claim(node: &mut Node, doing: &str) -> Result<Claim> {
-    let address = node
-        .address()
-        .ok_or_else(|| anyhow!("the robot's address is unknown"))?;
-    let key = hpl_robot::claim::claim_key(&address.link, node.id());
-    let claim = Claim::acquire(&key, doing).map_err(|e| anyhow!("{e}"))?;
-    match running_program(node) {
-        Ok(Some(p)) => bail!(
-            "{address} is busy: a run is under way on it (step {} of {}), from another computer or program; wait for it to end, or stop it with `hpl stop {address}`",
-            p.step,
-            p.steps
-        ),
-        Ok(None) | Err(RobotError::StepProgram(_)) => Ok(claim),
-        Err(e) => Err(anyhow!("cannot read the robot's state: {e}")),
-    }
+    hpl_robot::runner::claim(node, doing).map_err(|e| match e {
+        RobotError::Busy { .. } | RobotError::Claim { .. } => anyhow!("{e}"),
+        e => anyhow!("cannot read the robot's state: {e}"),
+    })
 }
 
 /// Who holds the robot `node`, if anyone does: a process of this computer (its claim), or a

@@ -27,6 +27,7 @@ use std::time::{Duration, Instant};
 
 use hpl_core::{EnergyRule, Segment};
 
+use crate::claim::Claim;
 use crate::error::{Error, Result};
 use crate::node::Node;
 pub use hpl_step_program::{Edge, RobotState};
@@ -460,6 +461,34 @@ fn running_header(node: &mut Node) -> Result<Option<Progress>> {
         clock: word(offset::CLOCK) as u16,
         ticks_left: word(offset::REMAINING),
     }))
+}
+
+/// Takes the robot `node` for `doing` (`"hpl run"`, `"hpl serve"`): its claim among the
+/// processes of this computer, then a look at the robot itself, where a run from another
+/// computer or program would be under way.
+///
+/// # Errors
+/// [`Error::Busy`] when another process holds the claim or a run is under way on the robot,
+/// [`Error::Claim`] when the claims folder cannot be used, and the node's errors while reading
+/// its state.
+pub fn claim(node: &mut Node, doing: &str) -> Result<Claim> {
+    let address = node.address().ok_or_else(|| Error::Busy {
+        robot: format!("node {}", node.id()),
+        holder: "its address is unknown, so it cannot be claimed".to_owned(),
+    })?;
+    let key = crate::claim::claim_key(&address.link, node.id());
+    let claim = Claim::acquire(&key, doing)?;
+    match running_program(node) {
+        Ok(Some(p)) => Err(Error::Busy {
+            robot: address.to_string(),
+            holder: format!(
+                "a run is under way on it (step {} of {}), from another computer or program",
+                p.step, p.steps
+            ),
+        }),
+        Ok(None) | Err(Error::StepProgram(_)) => Ok(claim),
+        Err(e) => Err(e),
+    }
 }
 
 /// Asks a run of the step program under way on `node` to stop, as its own host does on

@@ -222,3 +222,102 @@ print-key-number = Nr.
 print-key-task = Aufgabe und Hinweis
 print-key-program = Lösung
 print-key-rules = Regeln
+
+## Die Klassen-App (`hpl serve`): die Seite der Gruppe auf einem Handy, dann die Seiten der Lehrperson.
+web-join-title = Zu eurer Gruppe
+web-join-code = Der Code eurer Gruppe
+web-join-button = Beitreten
+web-join-unknown = Keine Gruppe hat diesen Code. Schaut den Code noch einmal an oder fragt eure Lehrperson.
+web-group-heading = Gruppe { $name }
+web-task-heading = Eure Aufgabe
+web-task-start = Start: { $place }
+web-task-goal = Ziel: { $place }
+web-task-energy = Die Energie des Roboters
+web-take-photo = Fotografiert eure Pfeile
+web-another-photo = Macht noch ein Foto
+web-uploading = Das Foto wird gesendet…
+web-reading = Eure Pfeile werden gelesen…
+web-retrying = Viele Fotos auf einmal. Neuer Versuch…
+web-upload-failed = Das Foto ist nicht ganz angekommen. Schickt es noch einmal.
+web-too-large = Dieses Foto ist zu gross. Macht es noch einmal.
+web-not-photo = Das ist kein Foto. Fotografiert eure Pfeile.
+web-no-arrows = Keine Pfeile gefunden. Ist die ganze Zeichnung auf dem Foto?
+web-read-heading = Das macht der Roboter
+web-arrows-count = { $count ->
+    [one] Ein Pfeil
+   *[other] { $count } Pfeile
+}
+web-unsure = Zeichnet diesen Pfeil neu oder tippt darauf, um zu wählen.
+web-ignored = Kein Pfeil: wird nicht gezählt.
+web-tap-to-change = Tippt auf einen Pfeil, um ihn zu ändern.
+web-choose-title = Welcher Pfeil ist es?
+web-not-an-arrow = Kein Pfeil
+web-cancel = Abbrechen
+web-try-map = Probiert es auf der Karte aus
+web-run-robot = Lasst den Roboter fahren
+web-stop = Stopp
+web-running-step = Schritt { $step } von { $steps }
+web-stopped = Der Roboter hat angehalten.
+web-failed = Mit dem Roboter ist etwas schiefgegangen. Fragt eure Lehrperson.
+web-robot-offline = Euer Roboter antwortet nicht. Fragt eure Lehrperson.
+web-no-robot = Eure Gruppe hat noch keinen Roboter. Fragt eure Lehrperson.
+web-robot-busy = Euer Roboter fährt noch. Drückt auf Stopp oder wartet.
+web-next-task = Nächste Aufgabe
+web-energy = Energie
+web-stars = { $stars ->
+    [one] Einer von drei Sternen
+   *[other] { $stars } von drei Sternen
+}
+web-check-first = Prüft zuerst die Pfeile mit einem Fragezeichen.
+web-all-tasks-done = Ihr habt alle Aufgaben geschafft!
+web-teacher-title = Lehrperson
+web-board = Die Klasse
+web-stop-all = ALLE STOPPEN
+web-stopped-all = { $count ->
+    [one] Ein Roboter angehalten.
+   *[other] { $count } Roboter angehalten.
+}
+web-col-group = Gruppe
+web-col-code = Code
+web-col-task = Aufgabe
+web-col-robot = Roboter
+web-col-state = Status
+web-col-attempts = Fotos
+web-col-energy = Energie (bester Weg / Gruppe)
+web-col-program = Letztes Programm
+web-state-none = noch kein Foto
+web-state-read = gelesen
+web-state-running = fährt
+web-state-done = fertig
+web-state-stopped = angehalten
+web-state-failed = fehlgeschlagen
+web-passed = gelöst
+web-robots = Roboter
+web-identify = Identifizieren
+web-online = antwortet
+web-offline = antwortet nicht
+web-robot-none = kein Roboter
+web-pair = Koppeln
+web-assign = Diese Aufgabe zuweisen
+web-assign-all = Diese Aufgabe allen Gruppen zuweisen
+web-add-group = Gruppe hinzufügen
+web-group-name = Name
+web-group-colour = Farbe
+web-save = Speichern
+web-language = Sprache
+web-class-language = Sprache der Klasse
+web-join-sheet = Anmeldeblatt (ein QR-Code pro Gruppe)
+web-join-sheet-title = Scannt den Code eurer Gruppe
+web-progress = Fortschritt
+web-progress-csv = Fortschritt als CSV herunterladen
+web-delete-class = Klasse und ihre Fotos löschen
+web-delete-confirm = Alle Fotos und Versuche dieser Klasse löschen? Das lässt sich nicht rückgängig machen.
+web-token-needed = Diese Seite braucht den Link für die Lehrperson, den `hpl serve` beim Start angezeigt hat.
+web-colour-red = Rot
+web-colour-blue = Blau
+web-colour-green = Grün
+web-colour-orange = Orange
+web-colour-purple = Violett
+web-colour-yellow = Gelb
+web-colour-pink = Rosa
+web-colour-brown = Braun

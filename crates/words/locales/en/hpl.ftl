@@ -230,3 +230,102 @@ print-key-number = No.
 print-key-task = Task and note
 print-key-program = Answer
 print-key-rules = Rules
+
+## The classroom app (`hpl serve`): the group's page on a phone, then the teacher's pages.
+web-join-title = Join your group
+web-join-code = Your group's code
+web-join-button = Join
+web-join-unknown = No group has this code. Look at the code again, or ask your teacher.
+web-group-heading = Group { $name }
+web-task-heading = Your task
+web-task-start = Start: { $place }
+web-task-goal = Goal: { $place }
+web-task-energy = The robot's energy
+web-take-photo = Take a photo of your arrows
+web-another-photo = Take another photo
+web-uploading = Sending the photo…
+web-reading = Reading your arrows…
+web-retrying = Many photos at once. Trying again…
+web-upload-failed = The photo did not arrive whole. Send it again.
+web-too-large = This photo is too big. Take it again.
+web-not-photo = This is not a photo. Take a photo of your arrows.
+web-no-arrows = No arrows found. Is the whole drawing in the photo?
+web-read-heading = What the robot will do
+web-arrows-count = { $count ->
+    [one] One arrow
+   *[other] { $count } arrows
+}
+web-unsure = Redraw this one, or tap to choose.
+web-ignored = Not an arrow: left out.
+web-tap-to-change = Tap an arrow to change it.
+web-choose-title = Which arrow is it?
+web-not-an-arrow = Not an arrow
+web-cancel = Cancel
+web-try-map = Try it on the map
+web-run-robot = Run the robot
+web-stop = Stop
+web-running-step = Step { $step } of { $steps }
+web-stopped = The robot stopped.
+web-failed = Something went wrong with the robot. Ask your teacher.
+web-robot-offline = Your robot does not answer. Ask your teacher.
+web-no-robot = Your group has no robot yet. Ask your teacher.
+web-robot-busy = Your robot is still driving. Press Stop or wait.
+web-next-task = Next task
+web-energy = Energy
+web-stars = { $stars ->
+    [one] One star of three
+   *[other] { $stars } stars of three
+}
+web-check-first = First check the arrows marked with a question mark.
+web-all-tasks-done = You have done every task!
+web-teacher-title = Teacher
+web-board = The class
+web-stop-all = STOP ALL
+web-stopped-all = { $count ->
+    [one] One robot stopped.
+   *[other] { $count } robots stopped.
+}
+web-col-group = Group
+web-col-code = Code
+web-col-task = Task
+web-col-robot = Robot
+web-col-state = State
+web-col-attempts = Photos
+web-col-energy = Energy (best / theirs)
+web-col-program = Last program
+web-state-none = no photo yet
+web-state-read = read
+web-state-running = running
+web-state-done = done
+web-state-stopped = stopped
+web-state-failed = failed
+web-passed = passed
+web-robots = Robots
+web-identify = Identify
+web-online = answers
+web-offline = does not answer
+web-robot-none = no robot
+web-pair = Pair
+web-assign = Give this task
+web-assign-all = Give this task to every group
+web-add-group = Add a group
+web-group-name = Name
+web-group-colour = Colour
+web-save = Save
+web-language = Language
+web-class-language = Language of the class
+web-join-sheet = Join sheet (one QR code per group)
+web-join-sheet-title = Scan the code of your group
+web-progress = Progress
+web-progress-csv = Download the progress as CSV
+web-delete-class = Delete the class and its photos
+web-delete-confirm = Delete every photo and attempt of this class? This cannot be undone.
+web-token-needed = This page needs the teacher's link that `hpl serve` printed when it started.
+web-colour-red = Red
+web-colour-blue = Blue
+web-colour-green = Green
+web-colour-orange = Orange
+web-colour-purple = Purple
+web-colour-yellow = Yellow
+web-colour-pink = Pink
+web-colour-brown = Brown

@@ -223,3 +223,102 @@ print-key-number = N°
 print-key-task = Tâche et remarque
 print-key-program = Solution
 print-key-rules = Règles
+
+## L'application de classe (`hpl serve`) : la page du groupe sur un téléphone, puis les pages de l'enseignant.
+web-join-title = Rejoignez votre groupe
+web-join-code = Le code de votre groupe
+web-join-button = Rejoindre
+web-join-unknown = Aucun groupe n'a ce code. Regardez encore le code, ou demandez à votre enseignant.
+web-group-heading = Groupe { $name }
+web-task-heading = Votre tâche
+web-task-start = Départ : { $place }
+web-task-goal = Arrivée : { $place }
+web-task-energy = L'énergie du robot
+web-take-photo = Prenez vos flèches en photo
+web-another-photo = Prenez une autre photo
+web-uploading = Envoi de la photo…
+web-reading = Lecture de vos flèches…
+web-retrying = Beaucoup de photos en même temps. Nouvel essai…
+web-upload-failed = La photo n'est pas arrivée en entier. Envoyez-la encore une fois.
+web-too-large = Cette photo est trop grande. Reprenez-la.
+web-not-photo = Ce n'est pas une photo. Prenez vos flèches en photo.
+web-no-arrows = Aucune flèche trouvée. Tout le dessin est-il bien sur la photo ?
+web-read-heading = Ce que le robot va faire
+web-arrows-count = { $count ->
+    [one] { $count } flèche
+   *[other] { $count } flèches
+}
+web-unsure = Redessinez cette flèche, ou touchez-la pour choisir.
+web-ignored = Pas une flèche : on ne la compte pas.
+web-tap-to-change = Touchez une flèche pour la changer.
+web-choose-title = Quelle flèche est-ce ?
+web-not-an-arrow = Pas une flèche
+web-cancel = Annuler
+web-try-map = Essayez sur la carte
+web-run-robot = Faites rouler le robot
+web-stop = Stop
+web-running-step = Étape { $step } sur { $steps }
+web-stopped = Le robot s'est arrêté.
+web-failed = Quelque chose n'a pas marché avec le robot. Demandez à votre enseignant.
+web-robot-offline = Votre robot ne répond pas. Demandez à votre enseignant.
+web-no-robot = Votre groupe n'a pas encore de robot. Demandez à votre enseignant.
+web-robot-busy = Votre robot roule encore. Appuyez sur Stop ou attendez.
+web-next-task = Tâche suivante
+web-energy = Énergie
+web-stars = { $stars ->
+    [one] { $stars } étoile sur trois
+   *[other] { $stars } étoiles sur trois
+}
+web-check-first = Vérifiez d'abord les flèches marquées d'un point d'interrogation.
+web-all-tasks-done = Vous avez fait toutes les tâches !
+web-teacher-title = Enseignant
+web-board = La classe
+web-stop-all = TOUT ARRÊTER
+web-stopped-all = { $count ->
+    [one] { $count } robot arrêté.
+   *[other] { $count } robots arrêtés.
+}
+web-col-group = Groupe
+web-col-code = Code
+web-col-task = Tâche
+web-col-robot = Robot
+web-col-state = État
+web-col-attempts = Photos
+web-col-energy = Énergie (meilleur chemin / groupe)
+web-col-program = Dernier programme
+web-state-none = pas encore de photo
+web-state-read = lu
+web-state-running = en cours
+web-state-done = terminé
+web-state-stopped = arrêté
+web-state-failed = échec
+web-passed = réussi
+web-robots = Robots
+web-identify = Identifier
+web-online = répond
+web-offline = ne répond pas
+web-robot-none = aucun robot
+web-pair = Associer
+web-assign = Attribuer cette tâche
+web-assign-all = Attribuer cette tâche à tous les groupes
+web-add-group = Ajouter un groupe
+web-group-name = Nom
+web-group-colour = Couleur
+web-save = Enregistrer
+web-language = Langue
+web-class-language = Langue de la classe
+web-join-sheet = Feuille de connexion (un code QR par groupe)
+web-join-sheet-title = Scannez le code de votre groupe
+web-progress = Progression
+web-progress-csv = Télécharger la progression en CSV
+web-delete-class = Supprimer la classe et ses photos
+web-delete-confirm = Supprimer toutes les photos et tous les essais de cette classe ? Cette action est irréversible.
+web-token-needed = Cette page demande le lien de l'enseignant que `hpl serve` a affiché au démarrage.
+web-colour-red = Rouge
+web-colour-blue = Bleu
+web-colour-green = Vert
+web-colour-orange = Orange
+web-colour-purple = Violet
+web-colour-yellow = Jaune
+web-colour-pink = Rose
+web-colour-brown = Brun

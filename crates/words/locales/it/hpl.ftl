@@ -222,3 +222,102 @@ print-key-number = N.
 print-key-task = Compito e nota
 print-key-program = Soluzione
 print-key-rules = Regole
+
+## L'app della classe (`hpl serve`): la pagina del gruppo su un telefono, poi le pagine dell'insegnante.
+web-join-title = Entrate nel vostro gruppo
+web-join-code = Il codice del vostro gruppo
+web-join-button = Entrare
+web-join-unknown = Nessun gruppo ha questo codice. Controllate di nuovo il codice o chiedete all'insegnante.
+web-group-heading = Gruppo { $name }
+web-task-heading = Il vostro compito
+web-task-start = Partenza: { $place }
+web-task-goal = Arrivo: { $place }
+web-task-energy = L'energia del robot
+web-take-photo = Fotografate le vostre frecce
+web-another-photo = Scattate un'altra foto
+web-uploading = Invio della foto…
+web-reading = Lettura delle vostre frecce…
+web-retrying = Tante foto tutte insieme. Nuovo tentativo…
+web-upload-failed = La foto non è arrivata intera. Mandatela di nuovo.
+web-too-large = Questa foto è troppo grande. Rifatela.
+web-not-photo = Questa non è una foto. Fotografate le vostre frecce.
+web-no-arrows = Nessuna freccia trovata. Tutto il disegno è nella foto?
+web-read-heading = Che cosa farà il robot
+web-arrows-count = { $count ->
+    [one] Una freccia
+   *[other] { $count } frecce
+}
+web-unsure = Ridisegnate questa freccia o toccatela per scegliere.
+web-ignored = Non è una freccia: non viene contata.
+web-tap-to-change = Toccate una freccia per cambiarla.
+web-choose-title = Che freccia è?
+web-not-an-arrow = Non è una freccia
+web-cancel = Annulla
+web-try-map = Provate sulla carta
+web-run-robot = Fate partire il robot
+web-stop = Stop
+web-running-step = Passo { $step } di { $steps }
+web-stopped = Il robot si è fermato.
+web-failed = Qualcosa non ha funzionato con il robot. Chiedete all'insegnante.
+web-robot-offline = Il vostro robot non risponde. Chiedete all'insegnante.
+web-no-robot = Il vostro gruppo non ha ancora un robot. Chiedete all'insegnante.
+web-robot-busy = Il vostro robot si sta ancora muovendo. Premete Stop o aspettate.
+web-next-task = Prossimo compito
+web-energy = Energia
+web-stars = { $stars ->
+    [one] Una stella su tre
+   *[other] { $stars } stelle su tre
+}
+web-check-first = Prima controllate le frecce segnate con un punto di domanda.
+web-all-tasks-done = Avete finito tutti i compiti!
+web-teacher-title = Insegnante
+web-board = La classe
+web-stop-all = FERMA TUTTI
+web-stopped-all = { $count ->
+    [one] Un robot fermato.
+   *[other] { $count } robot fermati.
+}
+web-col-group = Gruppo
+web-col-code = Codice
+web-col-task = Compito
+web-col-robot = Robot
+web-col-state = Stato
+web-col-attempts = Foto
+web-col-energy = Energia (strada migliore / gruppo)
+web-col-program = Ultimo programma
+web-state-none = ancora nessuna foto
+web-state-read = letto
+web-state-running = in corso
+web-state-done = finito
+web-state-stopped = fermato
+web-state-failed = fallito
+web-passed = superato
+web-robots = Robot
+web-identify = Identificare
+web-online = risponde
+web-offline = non risponde
+web-robot-none = nessun robot
+web-pair = Associare
+web-assign = Assegnare questo compito
+web-assign-all = Assegnare questo compito a tutti i gruppi
+web-add-group = Aggiungere un gruppo
+web-group-name = Nome
+web-group-colour = Colore
+web-save = Salvare
+web-language = Lingua
+web-class-language = Lingua della classe
+web-join-sheet = Foglio di accesso (un codice QR per gruppo)
+web-join-sheet-title = Scansionate il codice del vostro gruppo
+web-progress = Progressi
+web-progress-csv = Scaricare i progressi in CSV
+web-delete-class = Eliminare la classe e le sue foto
+web-delete-confirm = Eliminare tutte le foto e i tentativi di questa classe? L'operazione non si può annullare.
+web-token-needed = Questa pagina richiede il link per l'insegnante che `hpl serve` ha mostrato all'avvio.
+web-colour-red = Rosso
+web-colour-blue = Blu
+web-colour-green = Verde
+web-colour-orange = Arancione
+web-colour-purple = Viola
+web-colour-yellow = Giallo
+web-colour-pink = Rosa
+web-colour-brown = Marrone

@@ -1,0 +1,677 @@
+//! The server's endpoints in-process (tower's `oneshot`), against a real data folder (SQLite
+//! and photo files in a temporary folder), the shipped model and demo robots: every endpoint
+//! of the contract and every refusal.
+
+use std::path::Path;
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use axum::Router;
+use axum::body::Body;
+use axum::http::{Request, StatusCode, header};
+use hpl_classroom::{App, Config};
+use hpl_reader::{Model, Reader};
+use http_body_util::BodyExt;
+use serde_json::{Value, json};
+use tower::ServiceExt;
+
+const BOUNDARY: &str = "hplboundary7d3a";
+
+struct Class {
+    _dir: tempfile::TempDir,
+    app: App,
+    router: Router,
+    codes: Vec<String>,
+}
+
+fn reader() -> Reader {
+    Reader::new(Model::shipped().expect("the shipped model"))
+}
+
+fn example(name: &str) -> Vec<u8> {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../examples")
+        .join(name);
+    std::fs::read(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+fn class_with(groups: usize, configure: impl FnOnce(&mut Config)) -> Class {
+    let dir = tempfile::tempdir().unwrap();
+    let mut config = Config::new(dir.path().to_path_buf(), "http://127.0.0.1:9".into());
+    config.demo_groups = Some(groups);
+    config.demo_step = Duration::from_millis(20);
+    config.token = Some("0123456789abcdef0123456789abcdef".into());
+    configure(&mut config);
+    let app = App::start(config, reader()).unwrap();
+    let codes = app
+        .groups()
+        .unwrap()
+        .into_iter()
+        .map(|(g, _)| g.code)
+        .collect();
+    let router = app.router();
+    Class {
+        _dir: dir,
+        app,
+        router,
+        codes,
+    }
+}
+
+fn class(groups: usize) -> Class {
+    class_with(groups, |_| {})
+}
+
+fn multipart(field: &str, bytes: &[u8]) -> Vec<u8> {
+    let mut body = format!(
+        "--{BOUNDARY}\r\nContent-Disposition: form-data; name=\"{field}\"; filename=\"IMG_1234.jpg\"\r\nContent-Type: image/jpeg\r\n\r\n"
+    )
+    .into_bytes();
+    body.extend_from_slice(bytes);
+    body.extend_from_slice(format!("\r\n--{BOUNDARY}--\r\n").as_bytes());
+    body
+}
+
+fn upload_request(code: &str, body: Vec<u8>) -> Request<Body> {
+    Request::post(format!("/api/groups/{code}/photos"))
+        .header(
+            header::CONTENT_TYPE,
+            format!("multipart/form-data; boundary={BOUNDARY}"),
+        )
+        .header(header::CONTENT_LENGTH, body.len())
+        .body(Body::from(body))
+        .unwrap()
+}
+
+async fn send(
+    router: &Router,
+    request: Request<Body>,
+) -> (StatusCode, axum::http::HeaderMap, Vec<u8>) {
+    let response = router.clone().oneshot(request).await.unwrap();
+    let status = response.status();
+    let headers = response.headers().clone();
+    let body = response
+        .into_body()
+        .collect()
+        .await
+        .unwrap()
+        .to_bytes()
+        .to_vec();
+    (status, headers, body)
+}
+
+async fn json_of(router: &Router, request: Request<Body>) -> (StatusCode, Value) {
+    let (status, _, body) = send(router, request).await;
+    let value = serde_json::from_slice(&body).unwrap_or_else(|e| {
+        panic!(
+            "{status}: not JSON ({e}): {}",
+            String::from_utf8_lossy(&body)
+        )
+    });
+    (status, value)
+}
+
+async fn upload(class: &Class, code: &str, photo: &[u8]) -> (StatusCode, Value) {
+    json_of(
+        &class.router,
+        upload_request(code, multipart("photo", photo)),
+    )
+    .await
+}
+
+fn get(path: &str) -> Request<Body> {
+    Request::get(path).body(Body::empty()).unwrap()
+}
+
+fn post(path: &str, body: Option<Value>) -> Request<Body> {
+    let builder = Request::post(path);
+    match body {
+        Some(v) => builder
+            .header(header::CONTENT_TYPE, "application/json")
+            .body(Body::from(v.to_string()))
+            .unwrap(),
+        None => builder.body(Body::empty()).unwrap(),
+    }
+}
+
+/// Waits until the attempt leaves `running` (demo robots step every 20 ms).
+async fn until_ended(class: &Class, code: &str, id: i64) -> Value {
+    let start = Instant::now();
+    loop {
+        let (status, attempt) = json_of(
+            &class.router,
+            get(&format!("/api/groups/{code}/attempts/{id}")),
+        )
+        .await;
+        assert_eq!(status, StatusCode::OK);
+        if attempt["state"] != "running" {
+            return attempt;
+        }
+        assert!(
+            start.elapsed() < Duration::from_secs(20),
+            "still running: {attempt}"
+        );
+        tokio::time::sleep(Duration::from_millis(20)).await;
+    }
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_photo_is_read_as_hpl_read_reads_it_and_kept_by_its_content() {
+    let class = class(2);
+    let photo = example("sheet.jpg");
+    let (status, answer) = upload(&class, &class.codes[0], &photo).await;
+    assert_eq!(status, StatusCode::OK, "{answer}");
+    // The same reading path as the CLI: the reader on the same bytes.
+    let reading = reader().read_bytes(&photo, None).unwrap();
+    let hash = answer["path"]
+        .as_str()
+        .unwrap()
+        .trim_end_matches(".jpeg")
+        .to_owned();
+    let expected = serde_json::to_value(hpl_app::ReadReport::new(
+        answer["path"].as_str().unwrap(),
+        &reading,
+    ))
+    .unwrap();
+    for key in ["path", "mode", "program", "unsure"] {
+        assert_eq!(answer[key], expected[key], "{key}");
+    }
+    // The same symbols; confidences agree to rounding (the reader sums in parallel).
+    let (got, want) = (
+        answer["symbols"].as_array().unwrap(),
+        expected["symbols"].as_array().unwrap(),
+    );
+    assert_eq!(got.len(), want.len());
+    for (g, w) in got.iter().zip(want) {
+        for key in ["class", "box", "unsure", "row"] {
+            assert_eq!(g[key], w[key], "{key}");
+        }
+        let (a, b) = (
+            g["confidence"].as_f64().unwrap(),
+            w["confidence"].as_f64().unwrap(),
+        );
+        assert!((a - b).abs() < 1e-9, "{a} vs {b}");
+    }
+    assert_eq!(answer["program"].as_array().unwrap().len(), 8);
+    let id = answer["attempt"].as_i64().unwrap();
+    // Stored by the SHA-256 of its bytes, never by the name the phone sent.
+    let store = &class.app.state().store;
+    let stored = store.photo_path(&hash);
+    assert_eq!(std::fs::read(&stored).unwrap(), photo);
+    assert!(!stored.to_string_lossy().contains("IMG_1234"));
+    let (status, attempt) = json_of(
+        &class.router,
+        get(&format!("/api/groups/{}/attempts/{id}", class.codes[0])),
+    )
+    .await;
+    assert_eq!(status, StatusCode::OK);
+    assert_eq!(attempt["state"], "read");
+    assert_eq!(attempt["program"], answer["program"]);
+    assert_eq!(attempt["reading"]["size"], json!([1600, 1200]));
+    let (status, headers, body) = send(
+        &class.router,
+        get(&format!(
+            "/api/groups/{}/attempts/{id}/photo",
+            class.codes[0]
+        )),
+    )
+    .await;
+    assert_eq!(status, StatusCode::OK);
+    assert_eq!(headers[header::CONTENT_TYPE], "image/jpeg");
+    assert!(body.starts_with(&[0xFF, 0xD8]));
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn bad_uploads_get_clear_errors_and_leave_nothing_behind() {
+    let class = class(1);
+    let code = &class.codes[0];
+    let cases: Vec<(&str, Request<Body>, StatusCode, &str)> = vec![
+        (
+            "unknown code",
+            upload_request("AAAAAA", multipart("photo", &example("sheet.jpg"))),
+            StatusCode::NOT_FOUND,
+            "",
+        ),
+        (
+            "over 20 MB",
+            upload_request(code, multipart("photo", &vec![0xFF; 21 * 1024 * 1024])),
+            StatusCode::PAYLOAD_TOO_LARGE,
+            "",
+        ),
+        (
+            "not an image",
+            upload_request(code, multipart("photo", b"%PDF-1.7 this is a document")),
+            StatusCode::UNSUPPORTED_MEDIA_TYPE,
+            "not_photo",
+        ),
+        (
+            "a JPEG that is broken",
+            upload_request(
+                code,
+                multipart("photo", &[0xFF, 0xD8, 0xFF, 0xE0, 0, 16, 1, 2, 3]),
+            ),
+            StatusCode::BAD_REQUEST,
+            "unreadable",
+        ),
+        (
+            "no field photo",
+            upload_request(code, multipart("picture", &example("sheet.jpg"))),
+            StatusCode::BAD_REQUEST,
+            "no_photo",
+        ),
+        (
+            "an empty photo",
+            upload_request(code, multipart("photo", b"")),
+            StatusCode::BAD_REQUEST,
+            "interrupted",
+        ),
+    ];
+    for (what, request, expected, kind) in cases {
+        let (status, body) = json_of(&class.router, request).await;
+        assert_eq!(status, expected, "{what}: {body}");
+        assert!(
+            body["error"].as_str().is_some_and(|e| !e.is_empty()),
+            "{what}: {body}"
+        );
+        if !kind.is_empty() {
+            assert_eq!(body["kind"], kind, "{what}");
+        }
+    }
+    // An upload cut off in the middle (the body ends inside the photo).
+    let mut cut = multipart("photo", &example("sheet.jpg"));
+    cut.truncate(cut.len() / 2);
+    let request = Request::post(format!("/api/groups/{code}/photos"))
+        .header(
+            header::CONTENT_TYPE,
+            format!("multipart/form-data; boundary={BOUNDARY}"),
+        )
+        .body(Body::from(cut))
+        .unwrap();
+    let (status, body) = json_of(&class.router, request).await;
+    assert_eq!(status, StatusCode::BAD_REQUEST, "{body}");
+    assert_eq!(body["kind"], "interrupted");
+    assert!(body["error"].as_str().unwrap().contains("send it again"));
+    // A page with no arrows.
+    let white = image::RgbImage::from_pixel(800, 600, image::Rgb([250, 250, 250]));
+    let mut png = std::io::Cursor::new(Vec::new());
+    white.write_to(&mut png, image::ImageFormat::Png).unwrap();
+    let (status, body) = upload(&class, code, png.get_ref()).await;
+    assert_eq!(status, StatusCode::BAD_REQUEST, "{body}");
+    assert_eq!(body["kind"], "no_arrows");
+    // None of these made an attempt or kept a photo.
+    let group = class
+        .app
+        .state()
+        .store
+        .group_by_code(code)
+        .unwrap()
+        .unwrap();
+    assert!(
+        class
+            .app
+            .state()
+            .store
+            .attempts(group.id)
+            .unwrap()
+            .is_empty()
+    );
+    // And the group can upload at once afterwards.
+    let (status, body) = upload(&class, code, &example("sheet.jpg")).await;
+    assert_eq!(status, StatusCode::OK, "{body}");
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_full_queue_answers_503_with_retry_after_and_one_upload_per_group() {
+    let class = class_with(2, |c| c.reading_queue = 1);
+    let place = class.app.state().queue.enter().unwrap();
+    let (status, headers, body) = send(
+        &class.router,
+        upload_request(&class.codes[0], multipart("photo", &example("sheet.jpg"))),
+    )
+    .await;
+    assert_eq!(
+        status,
+        StatusCode::SERVICE_UNAVAILABLE,
+        "{}",
+        String::from_utf8_lossy(&body)
+    );
+    assert_eq!(headers[header::RETRY_AFTER], "2");
+    drop(place);
+    // A group whose photo is being read: its second upload waits its turn.
+    let group = class
+        .app
+        .state()
+        .store
+        .group_by_code(&class.codes[1])
+        .unwrap()
+        .unwrap();
+    class.app.state().uploading.lock().unwrap().insert(group.id);
+    let (status, body) = upload(&class, &class.codes[1], &example("sheet.jpg")).await;
+    assert_eq!(status, StatusCode::CONFLICT, "{body}");
+    assert_eq!(body["kind"], "busy");
+    // The other group is not held up.
+    let (status, body) = upload(&class, &class.codes[0], &example("sheet.jpg")).await;
+    assert_eq!(status, StatusCode::OK, "{body}");
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_group_sees_and_drives_only_its_own_attempts_and_robot() {
+    let class = class(2);
+    let (red, blue) = (&class.codes[0], &class.codes[1]);
+    let (_, answer) = upload(&class, red, &example("sheet.jpg")).await;
+    let id = answer["attempt"].as_i64().unwrap();
+    for request in [
+        get(&format!("/api/groups/{blue}/attempts/{id}")),
+        get(&format!("/api/groups/{blue}/attempts/{id}/photo")),
+        get(&format!("/api/groups/{blue}/attempts/{id}/preview")),
+        post(&format!("/api/groups/{blue}/attempts/{id}/run"), None),
+        post(
+            &format!("/api/groups/{blue}/attempts/{id}/corrections"),
+            Some(json!({"position": 0, "symbol": "up"})),
+        ),
+        get(&format!("/api/groups/ZZZZZZ/attempts/{id}")),
+        get("/api/groups/..%2F..%2Fetc/attempts/1"),
+    ] {
+        let path = request.uri().to_string();
+        let (status, body) = json_of(&class.router, request).await;
+        assert_eq!(status, StatusCode::NOT_FOUND, "{path}: {body}");
+    }
+    // Nothing outside the binary is served.
+    for path in [
+        "/assets/../Cargo.toml",
+        "/assets/app.css.bak",
+        "/maps/..%2F..%2Fetc%2Fpasswd",
+    ] {
+        let (status, _, _) = send(&class.router, get(path)).await;
+        assert_eq!(status, StatusCode::NOT_FOUND, "{path}");
+    }
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn corrections_change_the_program_and_are_kept() {
+    let class = class(1);
+    let code = &class.codes[0];
+    let (_, answer) = upload(&class, code, &example("sheet.jpg")).await;
+    let id = answer["attempt"].as_i64().unwrap();
+    let path = format!("/api/groups/{code}/attempts/{id}/corrections");
+    for (body, what) in [
+        (json!({"position": 99, "symbol": "up"}), "no such position"),
+        (
+            json!({"position": 0, "symbol": "sideways"}),
+            "unknown symbol",
+        ),
+        (json!({"symbol": "up"}), "no position"),
+    ] {
+        let (status, answer) = json_of(&class.router, post(&path, Some(body))).await;
+        assert_eq!(status, StatusCode::BAD_REQUEST, "{what}: {answer}");
+    }
+    let (status, attempt) = json_of(
+        &class.router,
+        post(&path, Some(json!({"position": 0, "symbol": "up"}))),
+    )
+    .await;
+    assert_eq!(status, StatusCode::OK, "{attempt}");
+    assert_eq!(attempt["program"][0], "up");
+    let (_, attempt) = json_of(
+        &class.router,
+        post(&path, Some(json!({"position": 1, "symbol": null}))),
+    )
+    .await;
+    assert_eq!(
+        attempt["program"].as_array().unwrap().len(),
+        7,
+        "not an arrow is left out"
+    );
+    assert_eq!(attempt["corrections"].as_array().unwrap().len(), 2);
+    // The reading itself is kept as read.
+    assert_eq!(attempt["reading"]["program"], answer["program"]);
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_run_on_the_groups_robot_ends_with_the_simulators_verdict_and_stop_stops_it() {
+    let class = class_with(1, |c| c.demo_step = Duration::from_millis(30));
+    let code = &class.codes[0];
+    let (_, answer) = upload(&class, code, &example("sheet.jpg")).await;
+    let id = answer["attempt"].as_i64().unwrap();
+    let (status, preview) = json_of(
+        &class.router,
+        get(&format!("/api/groups/{code}/attempts/{id}/preview")),
+    )
+    .await;
+    assert_eq!(status, StatusCode::OK);
+    let steps = preview["verdict"]["steps"].as_array().unwrap().len();
+    assert!(steps >= 1);
+    assert_eq!(preview["step_ends"].as_array().unwrap().len(), steps);
+    let (status, started) = json_of(
+        &class.router,
+        post(&format!("/api/groups/{code}/attempts/{id}/run"), None),
+    )
+    .await;
+    assert_eq!(status, StatusCode::ACCEPTED, "{started}");
+    let (status, again) = json_of(
+        &class.router,
+        post(&format!("/api/groups/{code}/attempts/{id}/run"), None),
+    )
+    .await;
+    assert_eq!(
+        status,
+        StatusCode::CONFLICT,
+        "a second run on a busy robot: {again}"
+    );
+    let done = until_ended(&class, code, id).await;
+    assert_eq!(done["state"], "done");
+    // The verdict is what `hpl sim --json` says for the task.
+    assert_eq!(done["verdict"], preview["verdict"]);
+    assert_eq!(done["task_check"]["task"], done["task"]);
+    // Stop: a run stopped at once ends `stopped`.
+    let (status, _) = json_of(
+        &class.router,
+        post(&format!("/api/groups/{code}/attempts/{id}/run"), None),
+    )
+    .await;
+    assert_eq!(status, StatusCode::ACCEPTED);
+    let (status, stop) = json_of(
+        &class.router,
+        post(&format!("/api/groups/{code}/stop"), None),
+    )
+    .await;
+    assert_eq!(status, StatusCode::OK);
+    assert_eq!(stop["stopped"], true);
+    let stopped = until_ended(&class, code, id).await;
+    assert_eq!(stopped["state"], "stopped");
+    assert!(stopped.get("verdict").is_none());
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn posts_from_another_sites_page_are_refused() {
+    let class = class(1);
+    let code = &class.codes[0];
+    let request = Request::post(format!("/api/groups/{code}/stop"))
+        .header(header::HOST, "192.168.1.20:8080")
+        .header(header::ORIGIN, "http://evil.example")
+        .body(Body::empty())
+        .unwrap();
+    let (status, _) = json_of(&class.router, request).await;
+    assert_eq!(status, StatusCode::FORBIDDEN);
+    let request = Request::post(format!("/api/groups/{code}/stop"))
+        .header(header::HOST, "192.168.1.20:8080")
+        .header(header::ORIGIN, "http://192.168.1.20:8080")
+        .body(Body::empty())
+        .unwrap();
+    let (status, _) = json_of(&class.router, request).await;
+    assert_eq!(status, StatusCode::OK);
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn the_teachers_pages_need_the_token_and_cookies_are_strict() {
+    let class = class(2);
+    let token = "0123456789abcdef0123456789abcdef";
+    for path in [
+        "/api/teacher/board",
+        "/teacher",
+        "/teacher/progress.csv",
+        "/teacher/join-sheet",
+    ] {
+        let (status, _, _) = send(&class.router, get(path)).await;
+        assert_eq!(status, StatusCode::UNAUTHORIZED, "{path}");
+        let (status, _, _) = send(&class.router, get(&format!("{path}?token=wrong"))).await;
+        assert_eq!(
+            status,
+            StatusCode::UNAUTHORIZED,
+            "{path} with a wrong token"
+        );
+    }
+    let (status, _) = json_of(&class.router, post("/api/teacher/stop-all", None)).await;
+    assert_eq!(status, StatusCode::UNAUTHORIZED);
+    let (status, headers, body) =
+        send(&class.router, get(&format!("/teacher?token={token}"))).await;
+    assert_eq!(status, StatusCode::OK);
+    let cookie = headers[header::SET_COOKIE].to_str().unwrap();
+    assert!(
+        cookie.contains("HttpOnly") && cookie.contains("SameSite=Strict"),
+        "{cookie}"
+    );
+    let html = String::from_utf8(body).unwrap();
+    for code in &class.codes {
+        assert!(html.contains(code.as_str()), "the board shows {code}");
+    }
+    let request = Request::get("/api/teacher/board")
+        .header(header::COOKIE, format!("hpl_teacher={token}"))
+        .body(Body::empty())
+        .unwrap();
+    let (status, board) = json_of(&class.router, request).await;
+    assert_eq!(status, StatusCode::OK);
+    assert_eq!(board["groups"].as_array().unwrap().len(), 2);
+    assert_eq!(board["robots"].as_array().unwrap().len(), 2);
+    let (status, headers, _) = send(&class.router, get(&format!("/g/{}", class.codes[0]))).await;
+    assert_eq!(status, StatusCode::OK);
+    let cookie = headers[header::SET_COOKIE].to_str().unwrap();
+    assert!(
+        cookie.contains("HttpOnly") && cookie.contains("SameSite=Strict"),
+        "{cookie}"
+    );
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn stop_all_stops_every_running_robot_and_progress_is_exported() {
+    let class = class_with(3, |c| c.demo_step = Duration::from_secs(5));
+    let bearer = "Bearer 0123456789abcdef0123456789abcdef";
+    let mut ids = Vec::new();
+    for code in &class.codes {
+        let (_, answer) = upload(&class, code, &example("sheet.jpg")).await;
+        let id = answer["attempt"].as_i64().unwrap();
+        let (status, _) = json_of(
+            &class.router,
+            post(&format!("/api/groups/{code}/attempts/{id}/run"), None),
+        )
+        .await;
+        assert_eq!(status, StatusCode::ACCEPTED);
+        ids.push(id);
+    }
+    let request = Request::post("/api/teacher/stop-all")
+        .header(header::AUTHORIZATION, bearer)
+        .body(Body::empty())
+        .unwrap();
+    let (status, answer) = json_of(&class.router, request).await;
+    assert_eq!(status, StatusCode::OK);
+    assert_eq!(answer["stopped"], 3);
+    for (code, id) in class.codes.iter().zip(&ids) {
+        assert_eq!(until_ended(&class, code, *id).await["state"], "stopped");
+    }
+    let request = Request::get("/teacher/progress.csv")
+        .header(header::AUTHORIZATION, bearer)
+        .body(Body::empty())
+        .unwrap();
+    let (status, headers, body) = send(&class.router, request).await;
+    assert_eq!(status, StatusCode::OK);
+    assert!(
+        headers[header::CONTENT_TYPE]
+            .to_str()
+            .unwrap()
+            .starts_with("text/csv")
+    );
+    let csv = String::from_utf8(body).unwrap();
+    let lines: Vec<&str> = csv.lines().collect();
+    assert_eq!(
+        lines[0],
+        "group,task,photos,runs,passed,first_passed_unix,best_energy,their_least_energy"
+    );
+    assert_eq!(lines.len(), 4, "{csv}");
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_typed_code_joins_and_a_wrong_one_is_told() {
+    let class = class(1);
+    let typed = class.codes[0].to_lowercase();
+    let request = Request::post("/join")
+        .header(header::CONTENT_TYPE, "application/x-www-form-urlencoded")
+        .body(Body::from(format!("code={typed}")))
+        .unwrap();
+    let (status, headers, _) = send(&class.router, request).await;
+    assert!(status.is_redirection(), "{status}");
+    assert_eq!(headers[header::LOCATION], format!("/g/{}", class.codes[0]));
+    let request = Request::post("/join")
+        .header(header::CONTENT_TYPE, "application/x-www-form-urlencoded")
+        .body(Body::from("code=WRONG1"))
+        .unwrap();
+    let (status, _, body) = send(&class.router, request).await;
+    assert_eq!(status, StatusCode::NOT_FOUND);
+    assert!(
+        String::from_utf8(body)
+            .unwrap()
+            .contains("No group has this code")
+    );
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn the_group_page_speaks_the_classs_language() {
+    let class = class_with(1, |c| c.language = hpl_words::Language::Fr);
+    let (status, _, body) = send(&class.router, get(&format!("/g/{}", class.codes[0]))).await;
+    assert_eq!(status, StatusCode::OK);
+    let html = String::from_utf8(body).unwrap();
+    assert!(html.contains("lang=\"fr\""));
+    assert!(html.contains(&hpl_words::message(
+        hpl_words::Language::Fr,
+        "web-take-photo",
+        &[]
+    )));
+    for outside in ["src=\"http", "href=\"http", "src=\"//", "href=\"//"] {
+        assert!(!html.contains(outside), "an outside resource: {outside}");
+    }
+    let (status, headers, body) = send(&class.router, get("/maps/first-steps.png")).await;
+    assert_eq!(status, StatusCode::OK);
+    assert_eq!(headers[header::CONTENT_TYPE], "image/png");
+    assert!(body.starts_with(b"\x89PNG"));
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_restart_marks_runs_cut_short_as_stopped() {
+    let dir = tempfile::tempdir().unwrap();
+    let start = |dir: &Path| {
+        let mut config = Config::new(dir.to_path_buf(), "http://127.0.0.1:9".into());
+        config.demo_groups = Some(1);
+        config.demo_step = Duration::from_secs(30);
+        App::start(config, reader()).unwrap()
+    };
+    let app = start(dir.path());
+    let router = app.router();
+    let code = app.groups().unwrap()[0].0.code.clone();
+    let (_, answer) = json_of(
+        &router,
+        upload_request(&code, multipart("photo", &example("sheet.jpg"))),
+    )
+    .await;
+    let id = answer["attempt"].as_i64().unwrap();
+    let (status, _) = json_of(
+        &router,
+        post(&format!("/api/groups/{code}/attempts/{id}/run"), None),
+    )
+    .await;
+    assert_eq!(status, StatusCode::ACCEPTED);
+    drop(router);
+    drop(app);
+    let again = start(dir.path());
+    let state = Arc::clone(again.state());
+    assert_eq!(state.store.attempt(id).unwrap().unwrap().state, "stopped");
+    assert_eq!(again.groups().unwrap()[0].0.code, code, "the class is kept");
+}
