@@ -5,10 +5,10 @@
 //! a simulated run or a task's verdict can never read one way on the laptop and another way on
 //! a phone.
 //!
-//! - [`read`]: a photo's reading as `hpl read --json` prints it ([`ReadReport`]).
-//! - [`simulate`]: a program run in the simulator, with the child's and the teacher's words
+//! - [`mod@read`]: a photo's reading as `hpl read --json` prints it ([`ReadReport`]).
+//! - [`mod@simulate`]: a program run in the simulator, with the child's and the teacher's words
 //!   when it has a target ([`SimReport`], the object of `hpl sim --json`).
-//! - [`task`]: a program checked against a task ([`TaskReport`], the object of
+//! - [`mod@task`]: a program checked against a task ([`TaskReport`], the object of
 //!   `hpl tasks check --json`, and the run behind it).
 
 #![deny(missing_docs)]

@@ -320,22 +320,26 @@
     if (animation) { clearInterval(animation); animation = null; }
   });
 
+  // The group's events: the run's steps, its end, the robot's link, the teacher's changes.
   function follow() {
     if (events) { return; }
     events = new EventSource(api + '/events');
     events.onmessage = function (m) {
       var e = JSON.parse(m.data);
-      if (!current || (e.attempt !== undefined && e.attempt !== current.attempt)) {
-        if (e.event === 'class') { location.reload(); }
+      if (e.event === 'robot') {
+        runSay(e.online ? '' : W['web-robot-offline']);
         return;
       }
+      if (e.event === 'class') {
+        if (!current || current.state !== 'running') { location.reload(); }
+        return;
+      }
+      if (!current || (e.attempt !== undefined && e.attempt !== current.attempt)) { return; }
       if (e.event === 'step') {
         highlight(e.step);
         energyBar(e.energy);
         runSay(setup.step_words.replace('{step}', e.step).replace('{steps}', e.steps));
       } else if (e.event === 'ended') {
-        events.close();
-        events = null;
         highlight(0);
         runSay('');
         loadAttempt(current.attempt);
@@ -395,6 +399,7 @@
   }
 
   // --- Back where the group was ------------------------------------------------------------
+  follow();
   fetch(api).then(function (r) { return r.json(); }).then(function (g) {
     if (!g.last_attempt) { return; }
     fetch(api + '/attempts/' + g.last_attempt).then(function (r) { return r.json(); })

@@ -614,7 +614,9 @@ pub async fn next_task(State(state): State<Arc<AppState>>, Path(code): Path<Stri
     };
     let task = next.clone();
     blocking(&state, move |s| s.store.set_task(group_id, &task)).await?;
-    state.events.send(crate::events::Event::Class);
+    state.events.send(crate::events::Event::Class {
+        group: Some(group_id),
+    });
     Ok(Json(json!({"task": next})).into_response())
 }
 

@@ -334,7 +334,7 @@ pub fn add_group(
     let (word, colour) = COLOURS[i % COLOURS.len()];
     let mut name = hpl_words::message(language, &format!("web-colour-{word}"), &[]);
     if i >= COLOURS.len() {
-        name = format!("{name} {}", i / COLOURS.len() + 1);
+        name = format!("{name}-{}", i / COLOURS.len() + 1);
     }
     // A drawn code that is taken already is drawn again.
     loop {

@@ -58,8 +58,12 @@ pub enum Event {
         /// The group it is paired with, if any.
         group: Option<i64>,
     },
-    /// The teacher changed the class (groups, tasks, pairings, language).
-    Class,
+    /// The teacher changed a group (its task, robot, name, language), or with no group the
+    /// whole class.
+    Class {
+        /// The group changed; `None` for the class.
+        group: Option<i64>,
+    },
 }
 
 impl Event {
@@ -70,8 +74,7 @@ impl Event {
             | Event::Step { group, .. }
             | Event::Ended { group, .. }
             | Event::Read { group, .. } => Some(*group),
-            Event::Robot { group, .. } => *group,
-            Event::Class => None,
+            Event::Robot { group, .. } | Event::Class { group } => *group,
         }
     }
 }

@@ -20,6 +20,7 @@
 //! - [`api`]: the group's JSON endpoints (the contract), [`pages`]: the children's pages,
 //!   [`teacher`]: the teacher's, [`guard`]: origin checks, cookies and the token,
 //!   [`icons`]: the arrows as pictures.
+//! - [`export`]: the class's confirmed and corrected glyphs as a training folder.
 //! - [`app`]: configuration, state, routes, and serving until a shutdown signal.
 //!
 //! The server binds no port itself: [`App::serve`] takes a listener and a shutdown future, so
@@ -32,6 +33,7 @@ pub mod api;
 pub mod app;
 pub mod codes;
 pub mod events;
+pub mod export;
 pub mod fleet;
 pub mod guard;
 pub mod icons;

@@ -121,7 +121,7 @@ fn board_markup(state: &AppState, rows: &[Row]) -> Markup {
             p #teacher-status.status role="status" {}
             table.board {
                 thead { tr {
-                    th { (say(language, "web-col-group")) }
+                    th { (say(language, "web-col-group")) " (" (say(language, "web-language")) ")" }
                     th { (say(language, "web-col-code")) }
                     th { (say(language, "web-col-task")) }
                     th { (say(language, "web-col-robot")) }
@@ -134,7 +134,19 @@ fn board_markup(state: &AppState, rows: &[Row]) -> Markup {
                     @for row in rows {
                         @let g = &row.group;
                         tr data-group=(g.id) {
-                            td { span.dot style=(format!("background: {}", g.colour)) {} " " (g.name) }
+                            td {
+                                form.inline method="post" action=(format!("/teacher/groups/{}", g.id)) {
+                                    input type="color" name="colour" value=(g.colour) aria-label=(say(language, "web-group-colour"));
+                                    input type="text" name="name" value=(g.name) size="8" maxlength="40" aria-label=(say(language, "web-group-name"));
+                                    select name="language" aria-label=(say(language, "web-language")) {
+                                        option value="" selected[g.language.is_none()] { "–" }
+                                        @for l in Language::ALL {
+                                            option value=(l.code()) selected[g.language.as_deref() == Some(l.code())] { (l.code()) }
+                                        }
+                                    }
+                                    button type="submit" { (say(language, "web-save")) }
+                                }
+                            }
                             td.code { (g.code) }
                             td {
                                 form.inline method="post" action=(format!("/teacher/groups/{}", g.id)) {
@@ -398,7 +410,7 @@ async fn change_group(state: &Arc<AppState>, id: i64, form: GroupForm) -> Result
         Ok(())
     })
     .await?;
-    state.events.send(Event::Class);
+    state.events.send(Event::Class { group: Some(id) });
     Ok(())
 }
 
@@ -450,12 +462,14 @@ async fn add_group_form(State(state): State<Arc<AppState>>, _: Teacher) -> Answe
     let class = state.class();
     let task = state.tasks[0].id.clone();
     let language: Language = class.language.parse().unwrap_or(Language::En);
-    blocking(&state, move |s| {
+    let group = blocking(&state, move |s| {
         let n = s.store.groups(class.id)?.len();
         add_group(&s.store, &class, n, &task, language)
     })
     .await?;
-    state.events.send(Event::Class);
+    state.events.send(Event::Class {
+        group: Some(group.id),
+    });
     Ok(Redirect::to("/teacher").into_response())
 }
 
@@ -484,7 +498,7 @@ async fn assign_all(
         Ok(())
     })
     .await?;
-    state.events.send(Event::Class);
+    state.events.send(Event::Class { group: None });
     Ok(Redirect::to("/teacher").into_response())
 }
 
@@ -509,7 +523,7 @@ async fn set_language(
     })
     .await?;
     crate::lock(&state.class).language = language.code().to_owned();
-    state.events.send(Event::Class);
+    state.events.send(Event::Class { group: None });
     Ok(Redirect::to("/teacher").into_response())
 }
 
@@ -524,7 +538,7 @@ async fn delete_class(State(state): State<Arc<AppState>>, _: Teacher) -> Answer 
     })
     .await?;
     *crate::lock(&state.class) = new;
-    state.events.send(Event::Class);
+    state.events.send(Event::Class { group: None });
     Ok(Redirect::to("/teacher").into_response())
 }
 

@@ -675,3 +675,47 @@ async fn a_restart_marks_runs_cut_short_as_stopped() {
     assert_eq!(state.store.attempt(id).unwrap().unwrap().state, "stopped");
     assert_eq!(again.groups().unwrap()[0].0.code, code, "the class is kept");
 }
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn the_glyphs_of_runs_export_as_a_training_folder_with_the_corrections() {
+    let class = class(1);
+    let code = &class.codes[0];
+    let (_, answer) = upload(&class, code, &example("sheet.jpg")).await;
+    let id = answer["attempt"].as_i64().unwrap();
+    let corrections = format!("/api/groups/{code}/attempts/{id}/corrections");
+    let (status, _) = json_of(
+        &class.router,
+        post(&corrections, Some(json!({"position": 0, "symbol": "up"}))),
+    )
+    .await;
+    assert_eq!(status, StatusCode::OK);
+    let (status, _) = json_of(
+        &class.router,
+        post(&corrections, Some(json!({"position": 7, "symbol": null}))),
+    )
+    .await;
+    assert_eq!(status, StatusCode::OK);
+    let out = tempfile::tempdir().unwrap();
+    // Read but never run: nothing is confirmed yet.
+    let none = hpl_classroom::export::glyphs(&class.app.state().store, out.path()).unwrap();
+    assert!(none.written.is_empty());
+    let (status, _) = json_of(
+        &class.router,
+        post(&format!("/api/groups/{code}/attempts/{id}/run"), None),
+    )
+    .await;
+    assert_eq!(status, StatusCode::ACCEPTED);
+    until_ended(&class, code, id).await;
+    let exported = hpl_classroom::export::glyphs(&class.app.state().store, out.path()).unwrap();
+    let total: usize = exported.written.values().sum();
+    assert_eq!(total, 7, "eight read, one not an arrow: {exported:?}");
+    assert_eq!(exported.corrected, 1);
+    let ups = std::fs::read_dir(out.path().join("up")).unwrap().count();
+    assert_eq!(ups, exported.written["up"]);
+    let mask = image::open(out.path().join("up").join(format!("class-{id}-0.png"))).unwrap();
+    assert!(mask.width() > 0);
+    // Again: every file is kept as it is.
+    let again = hpl_classroom::export::glyphs(&class.app.state().store, out.path()).unwrap();
+    assert!(again.written.is_empty());
+    assert_eq!(again.kept, 7);
+}

@@ -1,13 +1,14 @@
 //! The classroom app end to end in a real headless Chromium at a phone's size (390×844),
-//! driven through WebDriver (chromedriver): a group joins from its QR link, photographs
-//! `examples/sheet.jpg`, sees the arrows boxed and the strip, corrects an arrow, tries the
-//! program on the map, runs its robot and sees the verdict; the teacher's board follows, STOP
-//! ALL stops a running robot, and the class's language turns the group's page French.
+//! driven through WebDriver (chromedriver), with two Thymio VMs in the Aseba playground: a
+//! group joins from its QR link, photographs `examples/sheet.jpg`, sees the arrows boxed and
+//! the strip, corrects an arrow, tries the program on the map, runs its robot and sees the
+//! verdict; the teacher's board (a laptop's window) follows, STOP ALL stops the other group's
+//! running robot, and the class's language turns the group's page French.
 //!
-//! Needs `chromium` and `chromium-driver` (Debian) and runs inside a private network
-//! namespace (Chromium reaches out to services of its own at start; no test may send traffic
-//! off the machine): `scripts/web/run-tests.sh`. Screenshots go to `$HPL_SCREENSHOTS`
-//! (default `target/screenshots`).
+//! Needs `chromium` and `chromium-driver` (Debian) and the playground, and runs inside a
+//! private network namespace (Chromium reaches out to services of its own at start; no test
+//! may send traffic off the machine): `scripts/sim/run-tests.sh`, which sets `HPL_SIM=1`.
+//! Screenshots go to `$HPL_SCREENSHOTS` (default `target/screenshots`).
 
 use std::net::TcpListener as StdListener;
 use std::os::unix::process::CommandExt;
@@ -16,8 +17,12 @@ use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
 use fantoccini::{Client, ClientBuilder, Locator};
-use hpl_classroom::{App, Config};
+use hpl_classroom::{App, Config, RobotKind, RobotSpec};
+use hpl_core::RobotProfile;
 use hpl_reader::{Model, Reader};
+use hpl_robot::NodeAddress;
+use hpl_robot_testkit::helpers::time_until_still;
+use hpl_robot_testkit::{Playground, PlaygroundConfig, Pose, World};
 use serde_json::{Value, json};
 
 /// chromedriver in its own process group, killed with everything it started.
@@ -158,14 +163,28 @@ async fn tap(client: &Client, css: &str) {
     element.click().await.unwrap();
 }
 
+async fn post_json(url: &str, body: &Value) -> Value {
+    http("POST", url, Some(body)).await
+}
+
 async fn get_json(url: &str) -> Value {
-    // A tiny HTTP/1.1 GET over the loopback, to read the server's state beside the browser.
+    http("GET", url, None).await
+}
+
+async fn http(method: &'static str, url: &str, body: Option<&Value>) -> Value {
+    // A tiny HTTP/1.1 request over the loopback, to read and change the server's state beside
+    // the browser.
     use std::io::{Read, Write};
     let rest = url.strip_prefix("http://").unwrap().to_owned();
+    let body = body.map(|b| b.to_string()).unwrap_or_default();
     let response = tokio::task::spawn_blocking(move || {
         let (host, path) = rest.split_once('/').unwrap();
         let mut stream = std::net::TcpStream::connect(host).unwrap();
-        let request = format!("GET /{path} HTTP/1.1\r\nHost: {host}\r\nConnection: close\r\n\r\n");
+        let request = format!(
+            "{method} /{path} HTTP/1.1\r\nHost: {host}\r\nConnection: close\r\n\
+             Content-Type: application/json\r\nContent-Length: {}\r\n\r\n{body}",
+            body.len()
+        );
         stream.write_all(request.as_bytes()).unwrap();
         let mut response = Vec::new();
         stream.read_to_end(&mut response).unwrap();
@@ -179,16 +198,76 @@ async fn get_json(url: &str) -> Value {
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
-#[ignore = "needs chromium and chromedriver in a private network namespace: scripts/web/run-tests.sh"]
+#[ignore = "needs chromium, chromedriver and the playground: scripts/sim/run-tests.sh"]
 async fn a_group_photographs_corrects_previews_and_runs_and_the_teacher_stops_all() {
+    if std::env::var("HPL_SIM").as_deref() != Ok("1") {
+        panic!("run `bash scripts/sim/run-tests.sh` (it sets HPL_SIM=1)");
+    }
+    let at = |y: f64| Pose {
+        x: 30.0,
+        y,
+        angle: 0.0,
+    };
+    let sim = Playground::start_with(&PlaygroundConfig {
+        world: World {
+            width: 200.0,
+            height: 160.0,
+            robot: at(50.0),
+            more_robots: vec![at(110.0)],
+            ground_png: None,
+        },
+        ..PlaygroundConfig::default()
+    })
+    .expect("the playground");
+    let claims = tempfile::tempdir().unwrap();
+    // SAFETY: the simulator tests run one at a time, and nothing else reads the environment
+    // while this is set.
+    unsafe { std::env::set_var("HPL_CLAIMS_DIR", claims.path()) };
     let data = tempfile::tempdir().unwrap();
     let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
     let base = format!("http://{}", listener.local_addr().unwrap());
     let mut config = Config::new(data.path().to_path_buf(), base.clone());
-    config.demo_groups = Some(2);
-    config.demo_step = Duration::from_millis(1500);
+    let robot = |node: u16| {
+        let address = NodeAddress {
+            link: sim.address(),
+            node: Some(node),
+        };
+        RobotSpec {
+            key: address.to_string(),
+            label: format!("Thymio {node}"),
+            kind: RobotKind::Thymio {
+                address,
+                profile: Box::new(RobotProfile::default()),
+            },
+        }
+    };
+    config.robots = vec![robot(1), robot(2)];
     let reader = Reader::new(Model::shipped().unwrap());
     let app = App::start(config, reader).unwrap();
+    {
+        let state = app.state();
+        let class = state.class();
+        for i in 0..2 {
+            let group = hpl_classroom::app::add_group(
+                &state.store,
+                &class,
+                i,
+                "first-steps",
+                hpl_words::Language::En,
+            )
+            .unwrap();
+            let key = format!("{}#{}", sim.address(), i + 1);
+            state.store.pair(group.id, Some(&key)).unwrap();
+        }
+        let start = Instant::now();
+        while !state.fleet.statuses().iter().all(|r| r.online) {
+            assert!(
+                start.elapsed() < Duration::from_secs(15),
+                "the robots do not answer"
+            );
+            std::thread::sleep(Duration::from_millis(100));
+        }
+    }
     let groups = app.groups().unwrap();
     let teacher_url = app.teacher_url();
     let (stop_server, stopped) = tokio::sync::oneshot::channel::<()>();
@@ -280,6 +359,26 @@ async fn a_group_photographs_corrects_previews_and_runs_and_the_teacher_stops_al
         "the correction is kept: {stored}"
     );
     assert_eq!(stored["corrections"].as_array().unwrap().len(), 1);
+    // The rest of the sheet is taken as "not an arrow" (through the API: the robot's run
+    // stays short), and the page reloads the attempt.
+    for position in 2..8 {
+        post_json(
+            &format!(
+                "{base}/api/groups/{}/attempts/{attempt_id}/corrections",
+                red.code
+            ),
+            &json!({"position": position, "symbol": null}),
+        )
+        .await;
+    }
+    phone.refresh().await.unwrap();
+    let kept = until(
+        &phone,
+        "return document.querySelectorAll('#strip li[data-symbol]').length === 2",
+        20,
+    )
+    .await;
+    assert_eq!(kept, json!(true));
 
     // 4. Try it on the map: the path is drawn and the words come.
     tap(&phone, "#try-map").await;
@@ -353,6 +452,7 @@ async fn a_group_photographs_corrects_previews_and_runs_and_the_teacher_stops_al
     .await;
     tap(&phone, "#run-robot").await;
     until(&phone, "return document.querySelector('#strip li.now')", 10).await;
+    let asked = Instant::now();
     tap(&teacher, "#stop-all").await;
     let said = until(
         &teacher,
@@ -366,9 +466,13 @@ async fn a_group_photographs_corrects_previews_and_runs_and_the_teacher_stops_al
         &[("count", hpl_words::Arg::from(1))],
     );
     assert_eq!(said, json!(one));
+    let stopped_words = hpl_words::message(hpl_words::Language::En, "web-stopped", &[]);
     until(
         &phone,
-        "return document.getElementById('run-status').textContent",
+        &format!(
+            "return document.getElementById('run-status').textContent === {}",
+            json!(stopped_words)
+        ),
         10,
     )
     .await;
@@ -376,6 +480,11 @@ async fn a_group_photographs_corrects_previews_and_runs_and_the_teacher_stops_al
     let id = blue_attempt["last_attempt"].as_i64().unwrap();
     let stopped_attempt = get_json(&format!("{base}/api/groups/{}/attempts/{id}", blue.code)).await;
     assert_eq!(stopped_attempt["state"], "stopped");
+    let still = time_until_still(&sim, 1, asked);
+    eprintln!(
+        "STOP ALL in the browser: robot 2 still {} ms after the tap",
+        still.as_millis()
+    );
     shot(&phone, "7-stopped").await;
     teacher.refresh().await.unwrap();
     shot(&teacher, "8-teacher-board").await;
@@ -383,7 +492,7 @@ async fn a_group_photographs_corrects_previews_and_runs_and_the_teacher_stops_al
     // 7. The class in French: the teacher's form, then the group's page.
     teacher
         .execute(
-            "document.querySelector(\"select[name='language']\").value = 'fr'",
+            "document.querySelector(\"form[action='/teacher/language'] select\").value = 'fr'",
             vec![],
         )
         .await

@@ -58,6 +58,7 @@ enum Command {
     Stop(robot::StopArgs),
     Compare(lab::CompareArgs),
     Serve(serve::ServeArgs),
+    ExportGlyphs(serve::ExportGlyphsArgs),
 }
 
 impl Command {
@@ -81,6 +82,7 @@ impl Command {
             Command::Stop(args) => args.run(),
             Command::Compare(args) => args.run(),
             Command::Serve(args) => args.run(),
+            Command::ExportGlyphs(args) => args.run(),
         }
     }
 }

@@ -36,7 +36,7 @@ pub struct ServeArgs {
     robots: Vec<String>,
     /// A demo class of N groups, each with a simulated robot
     #[arg(long, value_name = "N", num_args = 0..=1, default_missing_value = "6",
-          value_parser = clap::value_parser!(u16).range(1..=24))]
+          value_parser = clap::value_parser!(u16).range(1..=40))]
     demo: Option<u16>,
     /// The start of the URLs the phones use (default: http://THIS-COMPUTER'S-ADDRESS:PORT)
     #[arg(long, value_name = "URL")]
@@ -212,5 +212,43 @@ async fn shutdown_signal() {
     tokio::select! {
         () = ctrl_c => {}
         () = other => {}
+    }
+}
+
+/// Write the glyphs a class confirmed (by running them) or corrected in `hpl serve` as a
+/// labelled glyph folder (OUT/<id>/*.png), to train on with synthetic glyphs
+#[derive(Args)]
+pub struct ExportGlyphsArgs {
+    /// The glyph folder to write (files already there are kept)
+    out: PathBuf,
+    /// The server's data folder (default: ~/.local/share/hpl/classroom)
+    #[arg(long, value_name = "DIR")]
+    data: Option<PathBuf>,
+}
+
+impl ExportGlyphsArgs {
+    /// Writes the folder and says how many glyphs of each symbol.
+    pub fn run(self) -> Result<ExitCode> {
+        let data = match self.data {
+            Some(d) => d,
+            None => default_data_dir()?,
+        };
+        if !data.join("classroom.sqlite").exists() {
+            anyhow::bail!("{} holds no class (no classroom.sqlite)", data.display());
+        }
+        let store = hpl_classroom::store::Store::open(&data).map_err(|e| anyhow!("{e}"))?;
+        let exported =
+            hpl_classroom::export::glyphs(&store, &self.out).map_err(|e| anyhow!("{e}"))?;
+        let total: usize = exported.written.values().sum();
+        for (symbol, n) in &exported.written {
+            out!("{symbol}: {n}")?;
+        }
+        note!(
+            "{total} glyphs written to {} ({} corrected by the children); {} already there were kept",
+            self.out.display(),
+            exported.corrected,
+            exported.kept
+        );
+        Ok(ExitCode::SUCCESS)
     }
 }

@@ -2,7 +2,7 @@
 //!
 //! The words live in one Fluent catalogue, `locales/<code>/hpl.ftl` per [`Language`],
 //! embedded in the binary and parsed once into thread-safe bundles (placeables are not
-//! wrapped in Unicode isolation marks). The command line and the coming web app take their
+//! wrapped in Unicode isolation marks). The command line and the classroom app take their
 //! sentences from here, so both say the same thing in the same words.
 //!
 //! - [`Language`]: `en`, `fr`, `de`, `it`, read from tags such as `fr-CH` or `de_CH.UTF-8`, a
@@ -42,6 +42,7 @@
 //! | `place-cell`, `place-any` | a grid cell, any other place | `$cell`, `$name` |
 //! | `map-<map>-title`, `map-<map>-description` | a shipped map | |
 //! | `task-<id>-title`, `task-<id>-text`, `task-<id>-teacher` | a task | `$max_steps`, `$budget` |
+//! | `web-…` | the classroom app's pages: the group's (for children) and the teacher's | `$name`, `$place`, `$count`, `$step`, `$steps`, `$stars` |
 //!
 //! Printed materials and the picture of a run:
 //!
