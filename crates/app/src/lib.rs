@@ -10,9 +10,11 @@
 //!   when it has a target ([`SimReport`], the object of `hpl sim --json`).
 //! - [`mod@task`]: a program checked against a task ([`TaskReport`], the object of
 //!   `hpl tasks check --json`, and the run behind it).
+//! - [`print`]: the class's printed materials with their words in a language.
 
 #![deny(missing_docs)]
 
+pub mod print;
 pub mod read;
 pub mod simulate;
 pub mod task;
@@ -37,4 +39,10 @@ pub enum AppError {
     /// The task is unknown or its map is broken.
     #[error(transparent)]
     Task(#[from] hpl_playground::tasks::TaskError),
+    /// A map or a printed page could not be drawn or laid out.
+    #[error(transparent)]
+    Print(#[from] hpl_print::PrintError),
+    /// A printed page lacks something it needs (a task's place).
+    #[error("{0}")]
+    Printing(String),
 }

@@ -305,9 +305,9 @@
         busy(true);
         $('verdict').hidden = true;
         follow();
-      } else if (r.status === 409 && /no robot/.test(r.body.error)) {
+      } else if (r.body.kind === 'no_robot') {
         runSay(W['web-no-robot']);
-      } else if (r.status === 409 && /busy/.test(r.body.error)) {
+      } else if (r.body.kind === 'busy') {
         runSay(W['web-robot-busy']);
       } else {
         runSay(W['web-robot-offline']);

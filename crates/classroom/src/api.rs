@@ -553,7 +553,7 @@ pub async fn run(
     let group = group_of(&state, &code).await?;
     let attempt = attempt_of(&state, &group, id).await?;
     let Some(robot) = group.robot.clone() else {
-        return Err(error(StatusCode::CONFLICT, "this group has no robot yet"));
+        return Err(run_error("no_robot", "this group has no robot yet"));
     };
     let program = program_of(&attempt)?;
     if program.is_empty() {
@@ -576,11 +576,21 @@ pub async fn run(
             Json(json!({"attempt": attempt.id, "state": "running"})),
         )
             .into_response()),
-        Err(e @ (FleetError::Busy | FleetError::Offline)) => {
-            Err(error(StatusCode::CONFLICT, e.to_string()))
+        Err(e @ FleetError::Busy) => Err(run_error("busy", e.to_string())),
+        Err(e @ (FleetError::Offline | FleetError::Unknown(_))) => {
+            Err(run_error("offline", e.to_string()))
         }
-        Err(e @ FleetError::Unknown(_)) => Err(error(StatusCode::CONFLICT, e.to_string())),
     }
+}
+
+/// A run that cannot start: 409 `{"error", "kind"}`, `kind` one of `no_robot`, `busy`,
+/// `offline`.
+fn run_error(kind: &str, message: impl Into<String>) -> Response {
+    (
+        StatusCode::CONFLICT,
+        Json(json!({"error": message.into(), "kind": kind})),
+    )
+        .into_response()
 }
 
 /// `POST /api/groups/CODE/stop`: stops the group's robot at once. `{"stopped": true}` when
@@ -635,6 +645,10 @@ pub fn events_stream(
     group: Option<i64>,
 ) -> Sse<impl Stream<Item = Result<SseEvent, Infallible>> + use<>> {
     let receiver = state.events.subscribe();
+    let mut closing = state.closing.subscribe();
+    let closed = async move {
+        let _ = closing.wait_for(|&c| c).await;
+    };
     let stream = futures_util::stream::unfold(receiver, move |mut receiver| async move {
         loop {
             match receiver.recv().await {
@@ -659,6 +673,7 @@ pub fn events_stream(
             }
         }
     });
+    let stream = futures_util::StreamExt::take_until(stream, closed);
     Sse::new(stream).keep_alive(KeepAlive::new().interval(Duration::from_secs(15)))
 }
 

@@ -114,6 +114,9 @@ pub struct AppState {
     pub public_url: String,
     /// Rendered map pictures by task id (PNG), made once.
     pub map_pictures: Mutex<BTreeMap<String, Arc<Vec<u8>>>>,
+    /// Becomes `true` when the server shuts down: the live pages' streams end, so that the
+    /// server does not wait for phones to close them.
+    pub closing: tokio::sync::watch::Sender<bool>,
 }
 
 impl std::fmt::Debug for AppState {
@@ -230,6 +233,7 @@ impl App {
             tasks,
             public_url: config.public_url.trim_end_matches('/').to_owned(),
             map_pictures: Mutex::new(BTreeMap::new()),
+            closing: tokio::sync::watch::channel(false).0,
         };
         Ok(App {
             state: Arc::new(state),
@@ -304,8 +308,9 @@ impl App {
             .with_state(Arc::clone(&self.state))
     }
 
-    /// Serves on `listener` until `shutdown` resolves, then stops every robot (waiting up to
-    /// two seconds for them to confirm).
+    /// Serves on `listener` until `shutdown` resolves. Then every robot is stopped at once,
+    /// the live pages' streams end, requests under way are answered, and the drivers are
+    /// waited for up to two seconds to confirm their robots stopped.
     ///
     /// # Errors
     /// The listener's I/O errors.
@@ -315,8 +320,13 @@ impl App {
         shutdown: impl Future<Output = ()> + Send + 'static,
     ) -> std::io::Result<()> {
         let router = self.router();
+        let state = Arc::clone(&self.state);
         let served = axum::serve(listener, router)
-            .with_graceful_shutdown(shutdown)
+            .with_graceful_shutdown(async move {
+                shutdown.await;
+                state.fleet.stop_all();
+                state.closing.send_replace(true);
+            })
             .await;
         self.state.fleet.shut_down(Duration::from_secs(2)).await;
         served

@@ -34,6 +34,7 @@ pub fn routes() -> Router<Arc<AppState>> {
         .route("/teacher/join-sheet", get(join_sheet))
         .route("/teacher/progress", get(progress_page))
         .route("/teacher/progress.csv", get(progress_csv))
+        .route("/teacher/print/{what}", get(print_pdf))
         .route("/api/teacher/board", get(board_json))
         .route("/api/teacher/stop-all", post(stop_all))
         .route("/api/teacher/events", get(teacher_events))
@@ -216,8 +217,14 @@ fn board_markup(state: &AppState, rows: &[Row]) -> Markup {
                     }
                     button type="submit" { (say(language, "web-save")) }
                 }
-                p {
+                p.print {
+                    (say(language, "web-print-centre")) ": "
                     a href="/teacher/join-sheet" { (say(language, "web-join-sheet")) }
+                    @for (file, id) in PRINTS {
+                        " · " a href=(format!("/teacher/print/{file}")) { (say(language, id)) }
+                    }
+                }
+                p {
                     " · "
                     a href="/teacher/progress" { (say(language, "web-progress")) }
                     " · "
@@ -583,6 +590,64 @@ async fn join_sheet(State(state): State<Arc<AppState>>, _: Teacher) -> Answer {
         None,
     );
     Ok(page.into_response())
+}
+
+/// The print centre's documents: (file name, catalogue word).
+const PRINTS: [(&str, &str); 7] = [
+    ("tasks.pdf", "web-print-tasks"),
+    ("cards.pdf", "web-print-cards"),
+    ("sheet.pdf", "web-print-sheet"),
+    ("rules.pdf", "web-print-rules"),
+    ("map-line.pdf", "web-print-map-line"),
+    ("map-grid.pdf", "web-print-map-grid"),
+    ("map-justhink.pdf", "web-print-map-justhink"),
+];
+
+/// `GET /teacher/print/WHAT.pdf`: a printed material in the class's language, as `hpl print`
+/// makes it (the maps on A4 tiles with their assembly sheet).
+async fn print_pdf(
+    State(state): State<Arc<AppState>>,
+    _: Teacher,
+    Path(what): Path<String>,
+) -> Answer {
+    if !PRINTS.iter().any(|(file, _)| *file == what) {
+        return Err(error(StatusCode::NOT_FOUND, format!("no print {what}")));
+    }
+    let language = state.class_language();
+    let name = what.clone();
+    let pages = tokio::task::spawn_blocking(move || -> Result<_, String> {
+        let e = |e: hpl_app::AppError| e.to_string();
+        Ok(match name.as_str() {
+            "tasks.pdf" => hpl_app::print::task_pages(language).map_err(e)?,
+            "cards.pdf" => vec![hpl_app::print::blank_cards(language).map_err(e)?],
+            "sheet.pdf" => vec![hpl_app::print::program_sheet(language).map_err(e)?],
+            "rules.pdf" => vec![hpl_app::print::rule_page(language).map_err(e)?],
+            map => {
+                let map = map.trim_start_matches("map-").trim_end_matches(".pdf");
+                let map = hpl_playground::Map::builtin(map).map_err(|e| e.to_string())?;
+                let layout =
+                    hpl_playground::render::Layout::Sheets(hpl_playground::render::Paper::A4);
+                hpl_app::print::map_print(&map, layout, false, language)
+                    .map_err(e)?
+                    .0
+            }
+        })
+    })
+    .await
+    .map_err(|e| error(StatusCode::INTERNAL_SERVER_ERROR, e.to_string()))?
+    .map_err(|e| error(StatusCode::INTERNAL_SERVER_ERROR, e))?;
+    let pdf = hpl_print::pdf::write(&pages);
+    Ok((
+        [
+            (header::CONTENT_TYPE, "application/pdf".to_owned()),
+            (
+                header::CONTENT_DISPOSITION,
+                format!("inline; filename=\"{what}\""),
+            ),
+        ],
+        pdf,
+    )
+        .into_response())
 }
 
 /// Progress rows: group, task, attempts, passed, first passed, best energy, theirs.

@@ -11,11 +11,11 @@ use axum::body::Body;
 use axum::http::{Request, StatusCode, header};
 use hpl_classroom::{App, Config};
 use hpl_reader::{Model, Reader};
-use http_body_util::BodyExt;
 use serde_json::{Value, json};
-use tower::ServiceExt;
 
-const BOUNDARY: &str = "hplboundary7d3a";
+mod common;
+
+use common::{BOUNDARY, example, get, json_of, multipart, post, send, upload_request};
 
 struct Class {
     _dir: tempfile::TempDir,
@@ -26,13 +26,6 @@ struct Class {
 
 fn reader() -> Reader {
     Reader::new(Model::shipped().expect("the shipped model"))
-}
-
-fn example(name: &str) -> Vec<u8> {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../examples")
-        .join(name);
-    std::fs::read(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
 }
 
 fn class_with(groups: usize, configure: impl FnOnce(&mut Config)) -> Class {
@@ -62,76 +55,12 @@ fn class(groups: usize) -> Class {
     class_with(groups, |_| {})
 }
 
-fn multipart(field: &str, bytes: &[u8]) -> Vec<u8> {
-    let mut body = format!(
-        "--{BOUNDARY}\r\nContent-Disposition: form-data; name=\"{field}\"; filename=\"IMG_1234.jpg\"\r\nContent-Type: image/jpeg\r\n\r\n"
-    )
-    .into_bytes();
-    body.extend_from_slice(bytes);
-    body.extend_from_slice(format!("\r\n--{BOUNDARY}--\r\n").as_bytes());
-    body
-}
-
-fn upload_request(code: &str, body: Vec<u8>) -> Request<Body> {
-    Request::post(format!("/api/groups/{code}/photos"))
-        .header(
-            header::CONTENT_TYPE,
-            format!("multipart/form-data; boundary={BOUNDARY}"),
-        )
-        .header(header::CONTENT_LENGTH, body.len())
-        .body(Body::from(body))
-        .unwrap()
-}
-
-async fn send(
-    router: &Router,
-    request: Request<Body>,
-) -> (StatusCode, axum::http::HeaderMap, Vec<u8>) {
-    let response = router.clone().oneshot(request).await.unwrap();
-    let status = response.status();
-    let headers = response.headers().clone();
-    let body = response
-        .into_body()
-        .collect()
-        .await
-        .unwrap()
-        .to_bytes()
-        .to_vec();
-    (status, headers, body)
-}
-
-async fn json_of(router: &Router, request: Request<Body>) -> (StatusCode, Value) {
-    let (status, _, body) = send(router, request).await;
-    let value = serde_json::from_slice(&body).unwrap_or_else(|e| {
-        panic!(
-            "{status}: not JSON ({e}): {}",
-            String::from_utf8_lossy(&body)
-        )
-    });
-    (status, value)
-}
-
 async fn upload(class: &Class, code: &str, photo: &[u8]) -> (StatusCode, Value) {
     json_of(
         &class.router,
         upload_request(code, multipart("photo", photo)),
     )
     .await
-}
-
-fn get(path: &str) -> Request<Body> {
-    Request::get(path).body(Body::empty()).unwrap()
-}
-
-fn post(path: &str, body: Option<Value>) -> Request<Body> {
-    let builder = Request::post(path);
-    match body {
-        Some(v) => builder
-            .header(header::CONTENT_TYPE, "application/json")
-            .body(Body::from(v.to_string()))
-            .unwrap(),
-        None => builder.body(Body::empty()).unwrap(),
-    }
 }
 
 /// Waits until the attempt leaves `running` (demo robots step every 20 ms).
@@ -291,6 +220,23 @@ async fn bad_uploads_get_clear_errors_and_leave_nothing_behind() {
     assert_eq!(status, StatusCode::BAD_REQUEST, "{body}");
     assert_eq!(body["kind"], "interrupted");
     assert!(body["error"].as_str().unwrap().contains("send it again"));
+    // A PNG whose header claims 100000 × 100000 pixels: refused by the pixel limit, not
+    // decoded.
+    let mut png = vec![0x89, b'P', b'N', b'G', 0x0d, 0x0a, 0x1a, 0x0a];
+    let mut chunk = b"IHDR".to_vec();
+    chunk.extend(100_000u32.to_be_bytes());
+    chunk.extend(100_000u32.to_be_bytes());
+    chunk.extend([8, 2, 0, 0, 0]);
+    png.extend(13u32.to_be_bytes());
+    png.extend(&chunk);
+    png.extend(crc32fast::hash(&chunk).to_be_bytes());
+    let (status, body) = upload(&class, code, &png).await;
+    assert_eq!(status, StatusCode::BAD_REQUEST, "{body}");
+    assert_eq!(body["kind"], "unreadable");
+    assert!(
+        body["error"].as_str().unwrap().contains("too large"),
+        "{body}"
+    );
     // A page with no arrows.
     let white = image::RgbImage::from_pixel(800, 600, image::Rgb([250, 250, 250]));
     let mut png = std::io::Cursor::new(Vec::new());
@@ -718,4 +664,77 @@ async fn the_glyphs_of_runs_export_as_a_training_folder_with_the_corrections() {
     let again = hpl_classroom::export::glyphs(&class.app.state().store, out.path()).unwrap();
     assert!(again.written.is_empty());
     assert_eq!(again.kept, 7);
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn shutting_down_stops_the_robots_and_does_not_wait_for_the_live_pages() {
+    use std::io::{Read, Write};
+    let class = class_with(1, |c| c.demo_step = Duration::from_secs(30));
+    let code = class.codes[0].clone();
+    let (_, answer) = upload(&class, &code, &example("sheet.jpg")).await;
+    let id = answer["attempt"].as_i64().unwrap();
+    let (status, _) = json_of(
+        &class.router,
+        post(&format!("/api/groups/{code}/attempts/{id}/run"), None),
+    )
+    .await;
+    assert_eq!(status, StatusCode::ACCEPTED);
+    let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
+    let address = listener.local_addr().unwrap();
+    let (stop, stopped) = tokio::sync::oneshot::channel::<()>();
+    let server = tokio::spawn(class.app.clone().serve(listener, async {
+        let _ = stopped.await;
+    }));
+    // A phone follows the group's events and never closes the stream.
+    let path = format!("/api/groups/{code}/events");
+    let phone = tokio::task::spawn_blocking(move || {
+        let mut stream = std::net::TcpStream::connect(address).unwrap();
+        let request = format!("GET {path} HTTP/1.1\r\nHost: {address}\r\n\r\n");
+        stream.write_all(request.as_bytes()).unwrap();
+        let mut head = [0u8; 256];
+        let n = stream.read(&mut head).unwrap();
+        assert!(String::from_utf8_lossy(&head[..n]).contains("text/event-stream"));
+        stream
+    })
+    .await
+    .unwrap();
+    let asked = Instant::now();
+    stop.send(()).unwrap();
+    let served = tokio::time::timeout(Duration::from_secs(5), server)
+        .await
+        .expect("the server waited for the phone's stream to close");
+    served.unwrap().unwrap();
+    assert!(asked.elapsed() < Duration::from_secs(3));
+    let attempt = class.app.state().store.attempt(id).unwrap().unwrap();
+    assert_eq!(
+        attempt.state, "stopped",
+        "the robot was stopped at shutdown"
+    );
+    drop(phone);
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn the_print_centre_sends_the_materials_as_pdf() {
+    let class = class(1);
+    let bearer = "Bearer 0123456789abcdef0123456789abcdef";
+    for (what, expected) in [
+        ("cards.pdf", StatusCode::OK),
+        ("map-line.pdf", StatusCode::OK),
+        ("tasks.pdf", StatusCode::OK),
+        ("../Cargo.toml", StatusCode::NOT_FOUND),
+        ("map-elsewhere.pdf", StatusCode::NOT_FOUND),
+    ] {
+        let request = Request::get(format!("/teacher/print/{what}"))
+            .header(header::AUTHORIZATION, bearer)
+            .body(Body::empty())
+            .unwrap();
+        let (status, headers, body) = send(&class.router, request).await;
+        assert_eq!(status, expected, "{what}");
+        if status == StatusCode::OK {
+            assert_eq!(headers[header::CONTENT_TYPE], "application/pdf");
+            assert!(body.starts_with(b"%PDF"), "{what}");
+        }
+    }
+    let (status, _, _) = send(&class.router, get("/teacher/print/cards.pdf")).await;
+    assert_eq!(status, StatusCode::UNAUTHORIZED);
 }

@@ -16,11 +16,11 @@ use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
+mod common;
+
 use fantoccini::{Client, ClientBuilder, Locator};
-use hpl_classroom::{App, Config, RobotKind, RobotSpec};
-use hpl_core::RobotProfile;
+use hpl_classroom::{App, Config};
 use hpl_reader::{Model, Reader};
-use hpl_robot::NodeAddress;
 use hpl_robot_testkit::helpers::time_until_still;
 use hpl_robot_testkit::{Playground, PlaygroundConfig, Pose, World};
 use serde_json::{Value, json};
@@ -163,6 +163,25 @@ async fn tap(client: &Client, css: &str) {
     element.click().await.unwrap();
 }
 
+/// Gives the photo to the page's camera input and waits for the strip: how many arrows.
+async fn photograph(phone: &Client, photo: &Path) -> u64 {
+    phone
+        .find(Locator::Id("photo-input"))
+        .await
+        .unwrap()
+        .send_keys(&photo.display().to_string())
+        .await
+        .unwrap();
+    until(
+        phone,
+        "return document.querySelectorAll('#strip li').length",
+        60,
+    )
+    .await
+    .as_u64()
+    .unwrap()
+}
+
 async fn post_json(url: &str, body: &Value) -> Value {
     http("POST", url, Some(body)).await
 }
@@ -227,47 +246,13 @@ async fn a_group_photographs_corrects_previews_and_runs_and_the_teacher_stops_al
     let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
     let base = format!("http://{}", listener.local_addr().unwrap());
     let mut config = Config::new(data.path().to_path_buf(), base.clone());
-    let robot = |node: u16| {
-        let address = NodeAddress {
-            link: sim.address(),
-            node: Some(node),
-        };
-        RobotSpec {
-            key: address.to_string(),
-            label: format!("Thymio {node}"),
-            kind: RobotKind::Thymio {
-                address,
-                profile: Box::new(RobotProfile::default()),
-            },
-        }
-    };
-    config.robots = vec![robot(1), robot(2)];
+    config.robots = vec![
+        common::thymio(&sim.address(), 1),
+        common::thymio(&sim.address(), 2),
+    ];
     let reader = Reader::new(Model::shipped().unwrap());
     let app = App::start(config, reader).unwrap();
-    {
-        let state = app.state();
-        let class = state.class();
-        for i in 0..2 {
-            let group = hpl_classroom::app::add_group(
-                &state.store,
-                &class,
-                i,
-                "first-steps",
-                hpl_words::Language::En,
-            )
-            .unwrap();
-            let key = format!("{}#{}", sim.address(), i + 1);
-            state.store.pair(group.id, Some(&key)).unwrap();
-        }
-        let start = Instant::now();
-        while !state.fleet.statuses().iter().all(|r| r.online) {
-            assert!(
-                start.elapsed() < Duration::from_secs(15),
-                "the robots do not answer"
-            );
-            std::thread::sleep(Duration::from_millis(100));
-        }
-    }
+    common::groups_on_robots(&app, &sim.address(), 2);
     let groups = app.groups().unwrap();
     let teacher_url = app.teacher_url();
     let (stop_server, stopped) = tokio::sync::oneshot::channel::<()>();
@@ -300,20 +285,7 @@ async fn a_group_photographs_corrects_previews_and_runs_and_the_teacher_stops_al
     // 2. Photograph the sheet: the file goes to the camera input.
     let sheet = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/sheet.jpg");
     let sheet = sheet.canonicalize().unwrap();
-    phone
-        .find(Locator::Id("photo-input"))
-        .await
-        .unwrap()
-        .send_keys(&sheet.display().to_string())
-        .await
-        .unwrap();
-    let arrows = until(
-        &phone,
-        "return document.querySelectorAll('#strip li').length",
-        60,
-    )
-    .await;
-    assert_eq!(arrows, json!(8));
+    assert_eq!(photograph(&phone, &sheet).await, 8);
     let boxes = until(
         &phone,
         "return document.querySelectorAll('#photo-boxes g.box').length",
@@ -437,19 +409,7 @@ async fn a_group_photographs_corrects_previews_and_runs_and_the_teacher_stops_al
         "{board}"
     );
     phone.goto(&groups[1].1).await.unwrap();
-    phone
-        .find(Locator::Id("photo-input"))
-        .await
-        .unwrap()
-        .send_keys(&sheet.display().to_string())
-        .await
-        .unwrap();
-    until(
-        &phone,
-        "return document.querySelectorAll('#strip li').length",
-        60,
-    )
-    .await;
+    photograph(&phone, &sheet).await;
     tap(&phone, "#run-robot").await;
     until(&phone, "return document.querySelector('#strip li.now')", 10).await;
     let asked = Instant::now();

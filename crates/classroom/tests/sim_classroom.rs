@@ -8,23 +8,21 @@
 
 #![cfg(target_os = "linux")]
 
-use std::path::Path;
 use std::time::{Duration, Instant};
 
 use axum::Router;
 use axum::body::Body;
-use axum::http::{Request, StatusCode, header};
-use hpl_classroom::{App, Config, RobotKind, RobotSpec};
+use axum::http::{Request, StatusCode};
+use hpl_classroom::{App, Config};
 use hpl_core::{Program, RobotProfile};
 use hpl_reader::{Model, Reader};
-use hpl_robot::NodeAddress;
 use hpl_robot_testkit::helpers::{off_ideal, pose_of, time_until_still, wait_until_moved};
 use hpl_robot_testkit::{Playground, PlaygroundConfig, Pose, World};
-use http_body_util::BodyExt;
 use serde_json::{Value, json};
-use tower::ServiceExt;
 
-const BOUNDARY: &str = "hplboundary7d3a";
+mod common;
+
+use common::{groups_on_robots, json_of, multipart, post, thymio, upload_request};
 
 fn playground(robots: usize) -> Playground {
     if std::env::var("HPL_SIM").as_deref() != Ok("1") {
@@ -66,40 +64,13 @@ fn class(sim: &Playground, n: usize) -> Class {
     let data = tempfile::tempdir().unwrap();
     let mut config = Config::new(data.path().to_path_buf(), "http://127.0.0.1:9".into());
     config.robots = (0..n)
-        .map(|i| {
-            let address = NodeAddress {
-                link: sim.address(),
-                node: Some(i as u16 + 1),
-            };
-            RobotSpec {
-                key: address.to_string(),
-                label: format!("robot {}", i + 1),
-                kind: RobotKind::Thymio {
-                    address,
-                    profile: Box::new(RobotProfile::default()),
-                },
-            }
-        })
+        .map(|i| thymio(&sim.address(), i as u16 + 1))
         .collect();
     let app = App::start(config, Reader::new(Model::shipped().unwrap())).unwrap();
-    let state = app.state();
-    let class = state.class();
-    let mut codes = Vec::new();
-    for i in 0..n {
-        let group = hpl_classroom::app::add_group(
-            &state.store,
-            &class,
-            i,
-            "first-steps",
-            hpl_words::Language::En,
-        )
-        .unwrap();
-        state
-            .store
-            .pair(group.id, Some(&format!("{}#{}", sim.address(), i + 1)))
-            .unwrap();
-        codes.push(group.code);
-    }
+    let codes = groups_on_robots(&app, &sim.address(), n)
+        .into_iter()
+        .map(|g| g.code)
+        .collect();
     let router = app.router();
     Class {
         _data: data,
@@ -110,43 +81,10 @@ fn class(sim: &Playground, n: usize) -> Class {
     }
 }
 
-async fn json_of(router: &Router, request: Request<Body>) -> (StatusCode, Value) {
-    let response = router.clone().oneshot(request).await.unwrap();
-    let status = response.status();
-    let body = response.into_body().collect().await.unwrap().to_bytes();
-    (status, serde_json::from_slice(&body).unwrap_or(Value::Null))
-}
-
-fn post(path: &str, body: Option<Value>) -> Request<Body> {
-    let builder = Request::post(path);
-    match body {
-        Some(v) => builder
-            .header(header::CONTENT_TYPE, "application/json")
-            .body(Body::from(v.to_string()))
-            .unwrap(),
-        None => builder.body(Body::empty()).unwrap(),
-    }
-}
-
 /// Uploads `examples/sheet.jpg` for the group and corrects its reading into `program` (the
 /// first symbols become the program's, the rest "not an arrow"): the attempt's id.
 async fn attempt_with(class: &Class, code: &str, program: &str) -> i64 {
-    let photo =
-        std::fs::read(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/sheet.jpg"))
-            .unwrap();
-    let mut body = format!(
-        "--{BOUNDARY}\r\nContent-Disposition: form-data; name=\"photo\"; filename=\"p.jpg\"\r\n\r\n"
-    )
-    .into_bytes();
-    body.extend_from_slice(&photo);
-    body.extend_from_slice(format!("\r\n--{BOUNDARY}--\r\n").as_bytes());
-    let request = Request::post(format!("/api/groups/{code}/photos"))
-        .header(
-            header::CONTENT_TYPE,
-            format!("multipart/form-data; boundary={BOUNDARY}"),
-        )
-        .body(Body::from(body))
-        .unwrap();
+    let request = upload_request(code, multipart("photo", &common::example("sheet.jpg")));
     let (status, answer) = json_of(&class.router, request).await;
     assert_eq!(status, StatusCode::OK, "{answer}");
     let id = answer["attempt"].as_i64().unwrap();

@@ -8,15 +8,11 @@
 use crate::args::LangArg;
 use anyhow::{Context, Result, anyhow, bail};
 use clap::{Args, Subcommand};
-use hpl_core::Symbol;
 use hpl_playground::Map;
-use hpl_playground::print::{AnswerRow, TaskCardWords, answer_key, task_card, thumbnail_ground};
-use hpl_playground::render::{self, Layout, MapStyle, Paper};
-use hpl_playground::tasks::{self, Task};
-use hpl_print::cards::{self, RuleWords};
+use hpl_playground::render::{self, Layout, Paper};
+use hpl_print::Tiling;
 use hpl_print::drawing::Drawing;
-use hpl_print::{TileWords, Tiling};
-use hpl_words::{Arg, Language, message};
+use hpl_words::Language;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::path::Path;
 use std::process::ExitCode;
@@ -87,25 +83,22 @@ impl PrintArgs {
             }
             PrintWhat::Tasks(a) => {
                 let lang = a.lang.language();
-                let pages = task_pages(lang)?;
+                let pages = hpl_app::print::task_pages(lang).map_err(|e| anyhow!("{e}"))?;
                 write_pages(&a.out, &pages, "task cards and the teacher's sheet", a.dpi)
             }
             PrintWhat::Cards(a) => {
                 let lang = a.lang.language();
-                let header = message(lang, "print-blank-cards-caption", &[]);
-                let page = cards::card_page(&header).map_err(|e| anyhow!("{e}"))?;
+                let page = hpl_app::print::blank_cards(lang).map_err(|e| anyhow!("{e}"))?;
                 write_pages(&a.out, &[page], "blank arrow cards", a.dpi)
             }
             PrintWhat::Sheet(a) => {
                 let lang = a.lang.language();
-                let header = message(lang, "print-sheet-template-caption", &[]);
-                let page = cards::sheet_page(&header).map_err(|e| anyhow!("{e}"))?;
+                let page = hpl_app::print::program_sheet(lang).map_err(|e| anyhow!("{e}"))?;
                 write_pages(&a.out, &[page], "the program sheet", a.dpi)
             }
             PrintWhat::Rules(a) => {
                 let lang = a.lang.language();
-                let card = Arc::new(rule_card(lang)?);
-                let page = cards::two_up(&card, Some(&card)).map_err(|e| anyhow!("{e}"))?;
+                let page = hpl_app::print::rule_page(lang).map_err(|e| anyhow!("{e}"))?;
                 write_pages(
                     &a.out,
                     &[page],
@@ -125,46 +118,6 @@ pub fn layout(paper: &str) -> Result<Layout> {
         "a3" => Layout::Sheets(Paper::A3),
         "poster" | "none" => Layout::Poster,
         other => bail!("--paper must be a4, a3 or poster, not {other:?}"),
-    })
-}
-
-/// The words on a map's tiles and its assembly sheet.
-pub fn tile_words(lang: Language) -> TileWords {
-    let sheet = hpl_words::assembly_sheet(lang);
-    TileWords {
-        print_note: message(lang, "print-print-note", &[]),
-        cut_note: message(lang, "print-cut-along-marks", &[]),
-        assembly_title: sheet.title,
-        assembly_steps: sheet.lines,
-    }
-}
-
-/// How `map` is printed in `lang`: its places under their names in that language.
-pub fn map_style(map: &Map, ink_saver: bool, lang: Language) -> MapStyle {
-    MapStyle {
-        ink_saver,
-        labels: map
-            .locations
-            .iter()
-            .map(|l| {
-                (
-                    l.name.clone(),
-                    hpl_words::place_name(lang, &map.name, &l.name),
-                )
-            })
-            .collect(),
-        no_names: false,
-    }
-}
-
-/// The map's title in `lang`, else its own.
-fn map_title(map: &Map, lang: Language) -> String {
-    hpl_words::map_title(lang, &map.name).unwrap_or_else(|| {
-        if map.title.is_empty() {
-            map.name.clone()
-        } else {
-            map.title.clone()
-        }
     })
 }
 
@@ -229,26 +182,16 @@ pub fn print_map(
     dpi: f64,
 ) -> Result<()> {
     let format = format_of(out)?;
-    let style = map_style(map, ink_saver, lang);
-    let words = tile_words(lang);
-    let title = map_title(map, lang);
     let plain = Tiling::new(map.width(), map.height(), layout, &[]).map_err(|e| anyhow!("{e}"))?;
     let tiles = plain.pages() + usize::from(!plain.is_single());
     let mut progress = Progress::new(1 + tiles as u64, "printing");
-    let print = render::print_map(map, layout, &style, &words).map_err(|e| anyhow!("{e}"))?;
+    let (pages, tiling) =
+        hpl_app::print::map_print(map, layout, ink_saver, lang).map_err(|e| anyhow!("{e}"))?;
     progress.step();
-    let mut pages = print.pages;
-    // The tiles' labels carry the map's title in the language.
-    if title != map.name {
-        pages = print
-            .tiling
-            .pages_of(&print.drawing, &title, &words)
-            .map_err(|e| anyhow!("{e}"))?;
-    }
     progress.expect(format, pages.len());
     let written = write_format(out, format, &pages, dpi, &mut progress)?;
     progress.done();
-    let t = &print.tiling;
+    let t = &tiling;
     let how = if t.is_single() {
         format!("one page of {:.1} × {:.1} cm", t.page_cm.0, t.page_cm.1)
     } else {
@@ -357,147 +300,6 @@ fn write_file(path: &Path, bytes: &[u8]) -> Result<()> {
     std::fs::write(path, bytes).with_context(|| format!("cannot write {}", path.display()))
 }
 
-/// The rule card in `lang`.
-pub fn rule_card(lang: Language) -> Result<Drawing> {
-    let words = hpl_words::rule_card(lang);
-    let rule = RuleWords {
-        title: words.title,
-        arrows: Symbol::ALL
-            .iter()
-            .map(|&s| (s.arrow(), hpl_words::arrow_name(lang, s)))
-            .collect(),
-        rules: words.lines,
-        gap_label: message(lang, "print-gap-label", &[]),
-    };
-    cards::rule_card(&rule).map_err(|e| anyhow!("{e}"))
-}
-
-/// The answer key of `task` as arrows, for the teacher's sheet.
-fn answer_of(task: &Task) -> Result<String> {
-    let answer = task.answer_program().map_err(|e| anyhow!("{e}"))?;
-    Ok(answer.to_arrows())
-}
-
-/// The words of `task`'s card.
-fn card_words(lang: Language, number: usize, task: &Task, map: &Map) -> TaskCardWords {
-    let place = |loc: &str| hpl_words::place_name(lang, &map.name, loc);
-    let mut rules = Vec::new();
-    if !task.must_use.is_empty() {
-        let arrows: Vec<String> = task
-            .must_use
-            .iter()
-            .map(|&s| format!("{} {}", s.arrow(), hpl_words::arrow_name(lang, s)))
-            .collect();
-        rules.push(message(
-            lang,
-            "print-rule-must-use",
-            &[("arrows", Arg::from(arrows.join(", ").as_str()))],
-        ));
-    }
-    if let Some(n) = task.max_steps {
-        rules.push(message(
-            lang,
-            "print-rule-max-steps",
-            &[("max_steps", Arg::from(n))],
-        ));
-    }
-    if let Some(b) = task.budget {
-        rules.push(message(
-            lang,
-            "print-rule-budget",
-            &[(
-                "budget",
-                Arg::from(hpl_words::format_integer(lang, i64::from(b)).as_str()),
-            )],
-        ));
-    }
-    if task.best_within_percent.is_some() {
-        rules.push(message(lang, "print-rule-best", &[]));
-    }
-    TaskCardWords {
-        number: message(lang, "print-task-number", &[("number", Arg::from(number))]),
-        title: hpl_words::task_title(lang, &task.id).unwrap_or_else(|| task.title.clone()),
-        story: hpl_words::task_text(lang, &task.id).unwrap_or_else(|| task.text.clone()),
-        start: message(
-            lang,
-            "print-start-at",
-            &[("place", Arg::from(place(&task.from).as_str()))],
-        ),
-        goal: message(
-            lang,
-            "print-goal-at",
-            &[("place", Arg::from(place(&task.to).as_str()))],
-        ),
-        rules,
-        write_on: message(lang, "print-write-on", &[]),
-        start_name: message(lang, "print-start", &[]),
-        goal_name: message(lang, "print-goal", &[]),
-    }
-}
-
-/// Every task's card, two to an A4 page, then the teacher's sheet.
-pub fn task_pages(lang: Language) -> Result<Vec<Drawing>> {
-    let all = tasks::all().map_err(|e| anyhow!("{e}"))?;
-    let mut grounds: Vec<(String, Map, Arc<Drawing>)> = Vec::new();
-    let mut cards_made = Vec::new();
-    let mut rows = Vec::new();
-    for (i, task) in all.iter().enumerate() {
-        if !grounds.iter().any(|g| g.0 == task.map) {
-            let map = task.load_map().map_err(|e| anyhow!("{e}"))?;
-            let ground = thumbnail_ground(&map).map_err(|e| anyhow!("{e}"))?;
-            grounds.push((task.map.clone(), map, ground));
-        }
-        let (_, map, ground) = grounds
-            .iter()
-            .find(|g| g.0 == task.map)
-            .context("the task's map")?;
-        let start = task.start(map).map_err(|e| anyhow!("{e}"))?;
-        let goal = map
-            .location(&task.to)
-            .map(|l| (l.x, l.y))
-            .with_context(|| format!("task {}: no place {:?} on {}", task.id, task.to, map.name))?;
-        let words = card_words(lang, i + 1, task, map);
-        let card = task_card(map, ground, start, goal, &words)
-            .map_err(|e| anyhow!("task {}: {e}", task.id))?;
-        cards_made.push(Arc::new(card));
-        let place = |loc: &str| hpl_words::place_name(lang, &map.name, loc);
-        rows.push(AnswerRow {
-            number: (i + 1).to_string(),
-            title: words.title.clone(),
-            route: message(
-                lang,
-                "print-task-route",
-                &[
-                    ("map", Arg::from(map_title(map, lang).as_str())),
-                    ("from", Arg::from(place(&task.from).as_str())),
-                    ("to", Arg::from(place(&task.to).as_str())),
-                ],
-            ),
-            program: answer_of(task)?,
-            cost: words.rules.join("; "),
-            note: hpl_words::task_teacher(lang, &task.id).unwrap_or_else(|| task.teacher.clone()),
-        });
-    }
-    let mut pages = Vec::new();
-    for pair in cards_made.chunks(2) {
-        pages.push(cards::two_up(&pair[0], pair.get(1)).map_err(|e| anyhow!("{e}"))?);
-    }
-    let headings = [
-        message(lang, "print-key-number", &[]),
-        message(lang, "print-key-task", &[]),
-        message(lang, "print-key-program", &[]),
-        message(lang, "print-key-rules", &[]),
-    ];
-    let key = answer_key(
-        &message(lang, "print-teacher-title", &[]),
-        [&headings[0], &headings[1], &headings[2], &headings[3]],
-        &rows,
-    )
-    .map_err(|e| anyhow!("{e}"))?;
-    pages.extend(key);
-    Ok(pages)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -507,10 +309,11 @@ mod tests {
         for name in Map::builtin_names() {
             let map = Map::builtin(name).unwrap();
             for lang in Language::ALL {
-                let style = map_style(&map, false, lang);
+                let style = hpl_app::print::map_style(&map, false, lang);
                 for layout in [Layout::Sheets(Paper::A4), Layout::Sheets(Paper::A3)] {
-                    let print = render::print_map(&map, layout, &style, &tile_words(lang))
-                        .unwrap_or_else(|e| panic!("{name} in {lang}: {e}"));
+                    let print =
+                        render::print_map(&map, layout, &style, &hpl_app::print::tile_words(lang))
+                            .unwrap_or_else(|e| panic!("{name} in {lang}: {e}"));
                     assert_eq!(print.names_cut(), Vec::<(String, String)>::new());
                     // The names printed are the language's.
                     for l in &map.locations {

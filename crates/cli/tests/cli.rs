@@ -1076,3 +1076,83 @@ fn collect_files_a_photos_glyphs_under_its_program_and_loses_nothing() {
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(model.exists());
 }
+
+#[test]
+fn serve_prints_its_links_answers_an_upload_and_stops_on_sigterm() {
+    use std::io::{BufRead, BufReader, Read, Write};
+    let data = tempfile::tempdir().unwrap();
+    let mut server = Command::new(env!("CARGO_BIN_EXE_hpl"))
+        .args(["serve", "--demo", "2", "--addr", "127.0.0.1:0", "--data"])
+        .arg(data.path())
+        .env("LC_ALL", "C")
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .expect("hpl serve");
+    let mut lines = BufReader::new(server.stdout.take().unwrap()).lines();
+    let teacher = lines.next().unwrap().unwrap();
+    let url = teacher
+        .strip_prefix("teacher: ")
+        .expect("`teacher: URL` first");
+    assert!(
+        url.starts_with("http://127.0.0.1:") && url.contains("/teacher?token="),
+        "{url}"
+    );
+    let host = url["http://".len()..].split('/').next().unwrap().to_owned();
+    let groups: Vec<Vec<String>> = (0..2)
+        .map(|_| {
+            let line = lines.next().unwrap().unwrap();
+            line.split_whitespace().map(str::to_owned).collect()
+        })
+        .collect();
+    for g in &groups {
+        // group NAME CODE URL
+        assert_eq!(g.len(), 4, "{g:?}");
+        assert_eq!(g[0], "group");
+        assert_eq!(g[3], format!("http://{host}/g/{}", g[2]));
+    }
+    assert_eq!(groups[0][1], "Red");
+    // One upload over HTTP, as a script would send it.
+    let photo =
+        std::fs::read(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/sheet.jpg"))
+            .unwrap();
+    let mut body =
+        b"--b\r\nContent-Disposition: form-data; name=\"photo\"; filename=\"a.jpg\"\r\n\r\n"
+            .to_vec();
+    body.extend(&photo);
+    body.extend(b"\r\n--b--\r\n");
+    let mut stream = std::net::TcpStream::connect(&host).unwrap();
+    write!(
+        stream,
+        "POST /api/groups/{}/photos HTTP/1.1\r\nHost: {host}\r\nConnection: close\r\nContent-Type: multipart/form-data; boundary=b\r\nContent-Length: {}\r\n\r\n",
+        groups[0][2],
+        body.len()
+    )
+    .unwrap();
+    stream.write_all(&body).unwrap();
+    let mut answer = String::new();
+    stream.read_to_string(&mut answer).unwrap();
+    assert!(answer.starts_with("HTTP/1.1 200"), "{answer}");
+    let json: Value = serde_json::from_str(answer.split_once("\r\n\r\n").unwrap().1).unwrap();
+    assert_eq!(json["attempt"], 1);
+    assert_eq!(json["program"].as_array().unwrap().len(), 8);
+    // SIGTERM ends it.
+    nix::sys::signal::kill(
+        nix::unistd::Pid::from_raw(server.id() as i32),
+        nix::sys::signal::Signal::SIGTERM,
+    )
+    .unwrap();
+    let start = std::time::Instant::now();
+    loop {
+        if let Some(status) = server.try_wait().unwrap() {
+            assert!(status.success(), "{status}");
+            break;
+        }
+        assert!(
+            start.elapsed() < std::time::Duration::from_secs(10),
+            "still serving after SIGTERM"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    assert!(data.path().join("classroom.sqlite").exists());
+}
