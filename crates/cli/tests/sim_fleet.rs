@@ -2,8 +2,9 @@
 //! two and three Thymios behind one `asebaswitch`, and two switches at once. `hpl robot list`
 //! finds every robot and writes nothing, a run on node 2 moves only robot 2, a second run on a
 //! busy robot is refused, `hpl stop --all` stops every robot and their runs say so, SIGTERM
-//! and SIGHUP stop the motors, and a foreign client reading variables during a run changes
-//! nothing. Ground-truth poses come over D-Bus.
+//! and SIGHUP stop the motors, a foreign client reading variables during a run changes
+//! nothing, and `hpl serve` killed mid-run leaves the robot to its watchdog. Ground-truth poses
+//! come over D-Bus.
 //!
 //! `#[ignore]`d like the other simulator tests; `scripts/sim/run-tests.sh` runs them inside a
 //! private network namespace with `HPL_SIM=1`.
@@ -658,4 +659,150 @@ fn a_task_run_on_the_robot_gets_the_tasks_verdict() {
             assert!(v["task"]["child"]["headline"].is_string(), "{v}");
         }
     }
+}
+
+/// One HTTP/1.1 request to `host`: the status and the body as JSON (`Null` when it is none).
+fn http(
+    host: &str,
+    method: &str,
+    path: &str,
+    headers: &[(&str, &str)],
+    body: &[u8],
+) -> (u16, Value) {
+    use std::io::{Read, Write};
+    let mut stream = std::net::TcpStream::connect(host).unwrap();
+    let mut head = format!(
+        "{method} {path} HTTP/1.1\r\nHost: {host}\r\nConnection: close\r\nContent-Length: {}\r\n",
+        body.len()
+    );
+    for (k, v) in headers {
+        head.push_str(&format!("{k}: {v}\r\n"));
+    }
+    head.push_str("\r\n");
+    stream.write_all(head.as_bytes()).unwrap();
+    stream.write_all(body).unwrap();
+    let mut answer = Vec::new();
+    stream.read_to_end(&mut answer).unwrap();
+    let answer = text(&answer);
+    let status = answer.split_whitespace().nth(1).unwrap().parse().unwrap();
+    let body = answer.split_once("\r\n\r\n").map_or("", |(_, b)| b);
+    (status, serde_json::from_str(body).unwrap_or(Value::Null))
+}
+
+#[test]
+#[ignore = "needs the Aseba playground in a private network namespace: run scripts/sim/run-tests.sh"]
+fn a_server_killed_mid_run_leaves_the_robot_to_its_watchdog() {
+    use std::io::{BufRead, BufReader};
+    let sim = playground(&starts(1), Vec::new());
+    let claims = claims();
+    let data = tempfile::tempdir().unwrap();
+    let robot = format!("{}#1", sim.address());
+    let mut server = Command::new(env!("CARGO_BIN_EXE_hpl"))
+        .args([
+            "serve",
+            "--addr",
+            "127.0.0.1:0",
+            "--robot",
+            &robot,
+            "--data",
+        ])
+        .arg(data.path())
+        .env("HPL_CLAIMS_DIR", claims.path())
+        .env("HPL_ROBOTS", claims.path().join("robots.toml"))
+        .stdout(Stdio::piped())
+        .stderr(Stdio::null())
+        .spawn()
+        .expect("hpl serve");
+    let first = BufReader::new(server.stdout.take().unwrap())
+        .lines()
+        .next()
+        .unwrap()
+        .unwrap();
+    let url = first
+        .strip_prefix("teacher: http://")
+        .expect("the teacher's link");
+    let host = url.split('/').next().unwrap().to_owned();
+    let token = url.split("token=").nth(1).unwrap().to_owned();
+    let bearer = format!("Bearer {token}");
+    let teacher = [("Authorization", bearer.as_str())];
+    // The teacher adds a group and pairs the robot with it.
+    let (status, _) = http(&host, "POST", "/teacher/groups", &teacher, b"");
+    assert_eq!(status, 303);
+    let (_, board) = http(&host, "GET", "/api/teacher/board", &teacher, b"");
+    let group = &board["groups"][0];
+    let (id, code) = (
+        group["id"].as_i64().unwrap(),
+        group["code"].as_str().unwrap().to_owned(),
+    );
+    let json = [
+        ("Authorization", bearer.as_str()),
+        ("Content-Type", "application/json"),
+    ];
+    let (status, _) = http(
+        &host,
+        "POST",
+        &format!("/api/teacher/groups/{id}/robot"),
+        &json,
+        format!("{{\"robot\": \"{robot}\"}}").as_bytes(),
+    );
+    assert_eq!(status, 200);
+    let start = Instant::now();
+    while http(&host, "GET", "/api/teacher/board", &teacher, b"").1["robots"][0]["online"] != true {
+        assert!(start.elapsed() < WAIT * 3, "the robot does not answer");
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    // The group photographs its sheet and keeps four arrows, all ↑.
+    let photo = std::fs::read(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../examples/sheet.jpg"
+    ))
+    .unwrap();
+    let mut body =
+        b"--b\r\nContent-Disposition: form-data; name=\"photo\"; filename=\"a.jpg\"\r\n\r\n"
+            .to_vec();
+    body.extend(&photo);
+    body.extend(b"\r\n--b--\r\n");
+    let form = [("Content-Type", "multipart/form-data; boundary=b")];
+    let (status, read) = http(
+        &host,
+        "POST",
+        &format!("/api/groups/{code}/photos"),
+        &form,
+        &body,
+    );
+    assert_eq!(status, 200, "{read}");
+    let attempt = read["attempt"].as_i64().unwrap();
+    for position in 0..8 {
+        let symbol = if position < 4 { "\"up\"" } else { "null" };
+        let (status, _) = http(
+            &host,
+            "POST",
+            &format!("/api/groups/{code}/attempts/{attempt}/corrections"),
+            &[("Content-Type", "application/json")],
+            format!("{{\"position\": {position}, \"symbol\": {symbol}}}").as_bytes(),
+        );
+        assert_eq!(status, 200);
+    }
+    let (status, _) = http(
+        &host,
+        "POST",
+        &format!("/api/groups/{code}/attempts/{attempt}/run"),
+        &[],
+        b"",
+    );
+    assert_eq!(status, 202);
+    wait_until_moved(&sim, 0, 3.0);
+    // The laptop's server dies mid-run.
+    let killed = Instant::now();
+    kill(Pid::from_raw(server.id() as i32), Signal::SIGKILL).unwrap();
+    server.wait().unwrap();
+    let still = time_until_still(&sim, 0, killed);
+    println!(
+        "hpl serve killed mid-run: the robot still {} ms later (its watchdog)",
+        still.as_millis()
+    );
+    assert!(
+        still < Duration::from_millis(1500),
+        "the robot drove on for {still:?}"
+    );
 }
