@@ -280,11 +280,7 @@ pub async fn upload_photo(
             program: &program,
             glyphs,
         })?;
-        let view_path = s.store.photo_path(&format!("{}.view.jpg", attempt.photo));
-        std::fs::write(&view_path, &view).map_err(|error| crate::store::StoreError::Io {
-            path: view_path,
-            error,
-        })?;
+        s.store.save_view(&attempt.photo, &view)?;
         Ok(attempt)
     })
     .await?;
@@ -453,9 +449,7 @@ pub async fn photo(
 ) -> Answer {
     let group = group_of(&state, &code).await?;
     let attempt = attempt_of(&state, &group, id).await?;
-    let path = state
-        .store
-        .photo_path(&format!("{}.view.jpg", attempt.photo));
+    let path = state.store.view_path(&attempt.photo);
     let bytes = tokio::fs::read(&path)
         .await
         .map_err(|_| error(StatusCode::NOT_FOUND, "this attempt's picture is gone"))?;

@@ -394,11 +394,12 @@ impl Store {
             orphans
         };
         for hash in &orphans {
-            let path = self.photo_path(hash);
-            match std::fs::remove_file(&path) {
-                Ok(()) => {}
-                Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
-                Err(e) => return Err(io(&path)(e)),
+            for path in [self.photo_path(hash), self.view_path(hash)] {
+                match std::fs::remove_file(&path) {
+                    Ok(()) => {}
+                    Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+                    Err(e) => return Err(io(&path)(e)),
+                }
             }
         }
         Ok(orphans.len())
@@ -529,6 +530,17 @@ impl Store {
     /// Where a photo's file is.
     pub fn photo_path(&self, hash: &str) -> PathBuf {
         self.photos.join(hash)
+    }
+
+    /// Where the picture of a photo that the pages show is (the reader's working copy, JPEG).
+    pub fn view_path(&self, hash: &str) -> PathBuf {
+        self.photos.join(format!("{hash}.view.jpg"))
+    }
+
+    /// Keeps the picture the pages show of the photo `hash`.
+    pub fn save_view(&self, hash: &str, jpeg: &[u8]) -> Result<(), StoreError> {
+        let path = self.view_path(hash);
+        std::fs::write(&path, jpeg).map_err(io(&path))
     }
 
     /// Stores the photo (once per content) and the attempt with its glyphs; the new attempt.

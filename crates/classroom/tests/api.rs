@@ -738,3 +738,36 @@ async fn the_print_centre_sends_the_materials_as_pdf() {
     let (status, _, _) = send(&class.router, get("/teacher/print/cards.pdf")).await;
     assert_eq!(status, StatusCode::UNAUTHORIZED);
 }
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn deleting_the_class_deletes_its_photos_and_groups() {
+    let class = class(2);
+    let bearer = "Bearer 0123456789abcdef0123456789abcdef";
+    let (status, _) = upload(&class, &class.codes[0], &example("sheet.jpg")).await;
+    assert_eq!(status, StatusCode::OK);
+    let photos = class
+        .app
+        .state()
+        .store
+        .photo_path("x")
+        .parent()
+        .unwrap()
+        .to_path_buf();
+    assert!(std::fs::read_dir(&photos).unwrap().count() >= 1);
+    let request = Request::post("/teacher/delete-class")
+        .header(header::AUTHORIZATION, bearer)
+        .body(Body::empty())
+        .unwrap();
+    let (status, _, _) = send(&class.router, request).await;
+    assert!(status.is_redirection(), "{status}");
+    let left: Vec<_> = std::fs::read_dir(&photos).unwrap().collect();
+    assert!(left.is_empty(), "photos left: {left:?}");
+    let (status, _) = upload(&class, &class.codes[0], &example("sheet.jpg")).await;
+    assert_eq!(status, StatusCode::NOT_FOUND, "the group is gone");
+    let request = Request::get("/api/teacher/board")
+        .header(header::AUTHORIZATION, bearer)
+        .body(Body::empty())
+        .unwrap();
+    let (_, board) = json_of(&class.router, request).await;
+    assert_eq!(board["groups"].as_array().unwrap().len(), 0);
+}
