@@ -10,7 +10,7 @@
 //!   when it has a target ([`SimReport`], the object of `hpl sim --json`).
 //! - [`mod@task`]: a program checked against a task ([`TaskReport`], the object of
 //!   `hpl tasks check --json`, and the run behind it).
-//! - [`print`]: the class's printed materials with their words in a language.
+//! - [`mod@print`]: the class's printed materials with their words in a language.
 
 #![deny(missing_docs)]
 
