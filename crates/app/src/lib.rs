@@ -10,12 +10,15 @@
 //!   when it has a target ([`SimReport`], the object of `hpl sim --json`).
 //! - [`mod@task`]: a program checked against a task ([`TaskReport`], the object of
 //!   `hpl tasks check --json`, and the run behind it).
+//! - [`mod@robot_check`]: a run on a robot against what the program should have done (the
+//!   robot's odometry, its energy and how it ended).
 //! - [`mod@print`]: the class's printed materials with their words in a language.
 
 #![deny(missing_docs)]
 
 pub mod print;
 pub mod read;
+pub mod robot_check;
 pub mod simulate;
 pub mod task;
 

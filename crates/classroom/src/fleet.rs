@@ -533,6 +533,7 @@ fn drive(
     profile: &RobotProfile,
     request: &RunRequest,
 ) -> DriveResult {
+    use hpl_app::robot_check;
     use hpl_robot::runner::{Outcome, RunOptions, StepRunner};
     let failed = |e: hpl_robot::Error| (e.is_link_lost(), e.to_string());
     let rule = profile.energy_rule();
@@ -574,10 +575,28 @@ fn drive(
         Outcome::Finished | Outcome::OutOfEnergy => {
             let verdict = simulated_verdict(request, profile, &rule).map_err(|e| (false, e))?;
             let (mut value, _, passed, _) = verdict;
+            // The robot's odometry, energy and ending against the prediction, as `hpl run
+            // --task --robot` checks them: a robot that did not do what was predicted (not
+            // calibrated, not on the map) is told to the teacher.
+            let prediction = robot_check::predict(
+                Some(&request.task.id),
+                &request.program,
+                &segments,
+                profile,
+                &rule,
+            )
+            .map_err(|e| (false, e.to_string()))?;
+            let compared = robot_check::compare(&prediction, &report, &segments, profile);
             value["robot"] = json!({
                 "energy_used": report.energy_used,
                 "outcome": report.outcome.describe(),
                 "seconds": report.wall.as_secs_f64(),
+                "predicted_end": robot_check::pose_json(&prediction.end),
+                "estimated_end": robot_check::pose_json(&compared.estimated_end),
+                "off_cm": compared.off_cm,
+                "off_deg": compared.off_deg,
+                "agrees": compared.agrees,
+                "differences": compared.differences,
             });
             Ok(("done", Some((value, i64::from(report.energy_used), passed))))
         }

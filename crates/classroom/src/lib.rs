@@ -19,7 +19,7 @@
 //! - [`events`]: what happens, for the live pages (Server-Sent Events).
 //! - [`api`]: the group's JSON endpoints (the contract), [`pages`]: the children's pages,
 //!   [`teacher`]: the teacher's, [`guard`]: origin checks, cookies and the token,
-//!   [`icons`]: the arrows as pictures.
+//!   [`icons`]: the arrows as pictures, [`chart`]: progress over time as a picture.
 //! - [`export`]: the class's confirmed and corrected glyphs as a training folder.
 //! - [`app`]: configuration, state, routes, and serving until a shutdown signal.
 //!
@@ -31,6 +31,7 @@
 
 pub mod api;
 pub mod app;
+pub mod chart;
 pub mod codes;
 pub mod events;
 pub mod export;

@@ -1,6 +1,6 @@
 //! The teacher's pages and endpoints, all behind the token: the live board of every group,
 //! the robots and their pairings, tasks for one or all groups, STOP ALL, the class's
-//! progress (a table and CSV), the join sheet of QR codes, and deleting the class.
+//! progress (a chart per task, a table, and CSV), the join sheet of QR codes, and deleting the class.
 
 use std::sync::Arc;
 
@@ -17,6 +17,7 @@ use serde_json::{Value, json};
 
 use crate::api::{Answer, blocking, error, events_stream};
 use crate::app::{AppState, COLOURS, add_group};
+use crate::chart;
 use crate::events::Event;
 use crate::guard::{TEACHER_COOKIE, Teacher, cookie};
 use crate::pages::{layout, say, say_with};
@@ -34,6 +35,7 @@ pub fn routes() -> Router<Arc<AppState>> {
         .route("/teacher/join-sheet", get(join_sheet))
         .route("/teacher/progress", get(progress_page))
         .route("/teacher/progress.csv", get(progress_csv))
+        .route("/teacher/attempts.csv", get(attempts_csv))
         .route("/teacher/print/{what}", get(print_pdf))
         .route("/api/teacher/board", get(board_json))
         .route("/api/teacher/stop-all", post(stop_all))
@@ -87,6 +89,14 @@ fn arrows(program: &str) -> String {
     Program::parse(program)
         .map(|p| p.to_arrows())
         .unwrap_or_default()
+}
+
+/// The robot's check of an attempt's run (`agrees`, `differences`), when it ran on a Thymio.
+fn robot_check(attempt: Option<&Attempt>) -> Option<Value> {
+    let result: Value = serde_json::from_str(attempt?.result.as_deref()?).ok()?;
+    let robot = result.get("robot")?;
+    robot.get("agrees")?;
+    Some(json!({"agrees": robot["agrees"], "differences": robot["differences"]}))
 }
 
 fn state_word(language: Language, attempt: Option<&Attempt>) -> String {
@@ -174,7 +184,17 @@ fn board_markup(state: &AppState, rows: &[Row]) -> Markup {
                                     button type="submit" { (say(language, "web-pair")) }
                                 }
                             }
-                            td.state { (state_word(language, row.last())) }
+                            td.state {
+                                (state_word(language, row.last()))
+                                @if let Some(check) = robot_check(row.last()).filter(|c| c["agrees"] == false) {
+                                    p.warn {
+                                        (say(language, "web-robot-disagrees"))
+                                        @for d in check["differences"].as_array().into_iter().flatten() {
+                                            br; small { (d.as_str().unwrap_or_default()) }
+                                        }
+                                    }
+                                }
+                            }
                             td { (row.attempts.len()) }
                             td { @if let Some((best, theirs)) = row.energy() {
                                 (best.map_or_else(|| "–".to_owned(), |b| b.to_string())) " / " (theirs)
@@ -277,6 +297,7 @@ async fn board_json(State(state): State<Arc<AppState>>, _: Teacher) -> Answer {
                 "last_attempt": last.map(|a| a.id),
                 "program": last.map(|a| a.program.split_whitespace().collect::<Vec<_>>()),
                 "passed": last.and_then(|a| a.passed),
+                "robot_check": robot_check(last),
                 "energy": row.energy().map(|(best, theirs)| json!({"best": best, "theirs": theirs})),
             })
         })
@@ -407,7 +428,16 @@ async fn change_group(state: &Arc<AppState>, id: i64, form: GroupForm) -> Result
                 .chars()
                 .take(40)
                 .collect::<String>();
-            let colour = form.colour.as_deref().unwrap_or(&group.colour);
+            // Only `#rrggbb`: the colour goes into the pages' styles.
+            let colour = form
+                .colour
+                .as_deref()
+                .filter(|c| {
+                    c.len() == 7
+                        && c.starts_with('#')
+                        && c[1..].chars().all(|d| d.is_ascii_hexdigit())
+                })
+                .unwrap_or(&group.colour);
             s.store.rename_group(id, &name, colour)?;
         }
         if let Some(language) = &form.language {
@@ -689,6 +719,88 @@ fn progress(state: &AppState, rows: &[Row]) -> Vec<[String; 8]> {
     out
 }
 
+/// Every group's runs of `task` that ended (in the order they ended, minutes since the first
+/// of them in the class) and the task's least energy, for the progress chart.
+fn task_series(rows: &[Row], task: &str) -> (Vec<chart::Series>, Option<i64>) {
+    let ended = |a: &&Attempt| a.task == task && a.state == "done" && a.energy.is_some();
+    let start = rows
+        .iter()
+        .flat_map(|r| r.attempts.iter().filter(ended))
+        .filter_map(|a| a.finished)
+        .min();
+    let Some(start) = start else {
+        return (Vec::new(), None);
+    };
+    let mut best = None;
+    let series = rows
+        .iter()
+        .map(|row| {
+            let mut runs: Vec<&Attempt> = row.attempts.iter().filter(ended).collect();
+            runs.sort_by_key(|a| (a.finished, a.id));
+            best = best.or_else(|| {
+                runs.iter()
+                    .filter_map(|a| a.result.as_deref())
+                    .filter_map(|r| serde_json::from_str::<Value>(r).ok())
+                    .find_map(|v| v["task"]["best_energy"].as_i64())
+            });
+            chart::Series {
+                name: row.group.name.clone(),
+                colour: row.group.colour.clone(),
+                runs: runs
+                    .iter()
+                    .map(|a| chart::Run {
+                        minutes: (a.finished.unwrap_or(start) - start) as f64 / 60.0,
+                        energy: a.energy.unwrap_or(0),
+                        passed: a.passed == Some(true),
+                    })
+                    .collect(),
+            }
+        })
+        .collect();
+    (series, best)
+}
+
+const ATTEMPTS_HEADER: [&str; 8] = [
+    "group",
+    "task",
+    "attempt",
+    "created_unix",
+    "finished_unix",
+    "state",
+    "passed",
+    "energy",
+];
+
+/// `GET /teacher/attempts.csv`: every attempt of the class, a line each, in the order they
+/// were made: progress over time.
+async fn attempts_csv(State(state): State<Arc<AppState>>, _: Teacher) -> Answer {
+    let rows = rows(&state).await?;
+    let mut lines: Vec<(i64, i64, [String; 8])> = rows
+        .iter()
+        .flat_map(|row| {
+            row.attempts.iter().map(|a| {
+                (
+                    a.created,
+                    a.id,
+                    [
+                        row.group.name.clone(),
+                        a.task.clone(),
+                        a.id.to_string(),
+                        a.created.to_string(),
+                        a.finished.map(|t| t.to_string()).unwrap_or_default(),
+                        a.state.clone(),
+                        a.passed.map(|p| p.to_string()).unwrap_or_default(),
+                        a.energy.map(|e| e.to_string()).unwrap_or_default(),
+                    ],
+                )
+            })
+        })
+        .collect();
+    lines.sort_by_key(|(created, id, _)| (*created, *id));
+    let table: Vec<[String; 8]> = lines.into_iter().map(|(_, _, l)| l).collect();
+    Ok(csv_answer(&ATTEMPTS_HEADER, &table, "hpl-attempts.csv"))
+}
+
 const PROGRESS_HEADER: [&str; 8] = [
     "group",
     "task",
@@ -705,17 +817,38 @@ async fn progress_page(State(state): State<Arc<AppState>>, _: Teacher) -> Answer
     let rows = rows(&state).await?;
     let language = state.class_language();
     let table = progress(&state, &rows);
+    let charts: Vec<Markup> = state
+        .tasks
+        .iter()
+        .map(|task| {
+            let (series, best) = task_series(&rows, &task.id);
+            let labels = chart::Labels {
+                title: hpl_words::task_title(language, &task.id)
+                    .unwrap_or_else(|| task.title.clone()),
+                minutes: say(language, "web-chart-minutes"),
+                energy: say(language, "web-chart-energy"),
+                best: say(language, "web-chart-best"),
+            };
+            chart::task_chart(&series, best, &labels)
+        })
+        .collect();
     Ok(layout(
         language,
         &say(language, "web-progress"),
         html! {
             main.teacher {
                 h1 { (say(language, "web-progress")) }
+                p { (say(language, "web-progress-chart-intro")) }
+                @for chart in &charts { (chart) }
                 table.board {
                     thead { tr { @for h in PROGRESS_HEADER { th { (h) } } } }
                     tbody { @for r in &table { tr { @for cell in r { td { (cell) } } } } }
                 }
-                p { a href="/teacher/progress.csv" { (say(language, "web-progress-csv")) } }
+                p {
+                    a href="/teacher/progress.csv" { (say(language, "web-progress-csv")) }
+                    " · "
+                    a href="/teacher/attempts.csv" { (say(language, "web-attempts-csv")) }
+                }
             }
         },
         None,
@@ -740,24 +873,33 @@ fn csv_field(field: &str) -> String {
 /// `GET /teacher/progress.csv`: the progress table as CSV.
 async fn progress_csv(State(state): State<Arc<AppState>>, _: Teacher) -> Answer {
     let rows = rows(&state).await?;
-    let mut csv = PROGRESS_HEADER.join(",");
+    Ok(csv_answer(
+        &PROGRESS_HEADER,
+        &progress(&state, &rows),
+        "hpl-progress.csv",
+    ))
+}
+
+/// A CSV download of `table` under `header`.
+fn csv_answer(columns: &[&str], table: &[[String; 8]], file: &str) -> Response {
+    let mut csv = columns.join(",");
     csv.push('\n');
-    for r in progress(&state, &rows) {
+    for r in table {
         let line: Vec<String> = r.iter().map(|f| csv_field(f)).collect();
         csv.push_str(&line.join(","));
         csv.push('\n');
     }
-    Ok((
+    (
         [
-            (header::CONTENT_TYPE, "text/csv; charset=utf-8"),
+            (header::CONTENT_TYPE, "text/csv; charset=utf-8".to_owned()),
             (
                 header::CONTENT_DISPOSITION,
-                "attachment; filename=\"hpl-progress.csv\"",
+                format!("attachment; filename=\"{file}\""),
             ),
         ],
         csv,
     )
-        .into_response())
+        .into_response()
 }
 
 /// The default colours, for the tests.

@@ -456,6 +456,8 @@ async fn the_teachers_pages_need_the_token_and_cookies_are_strict() {
         "/api/teacher/board",
         "/teacher",
         "/teacher/progress.csv",
+        "/teacher/progress",
+        "/teacher/attempts.csv",
         "/teacher/join-sheet",
     ] {
         let (status, _, _) = send(&class.router, get(path)).await;
@@ -543,6 +545,61 @@ async fn stop_all_stops_every_running_robot_and_progress_is_exported() {
         "group,task,photos,runs,passed,first_passed_unix,best_energy,their_least_energy"
     );
     assert_eq!(lines.len(), 4, "{csv}");
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn progress_over_time_is_a_chart_per_task_and_a_csv_of_every_attempt() {
+    let class = class(2);
+    let bearer = "Bearer 0123456789abcdef0123456789abcdef";
+    let code = &class.codes[0];
+    for _ in 0..2 {
+        let (_, answer) = upload(&class, code, &example("sheet.jpg")).await;
+        let id = answer["attempt"].as_i64().unwrap();
+        let (status, _) = json_of(
+            &class.router,
+            post(&format!("/api/groups/{code}/attempts/{id}/run"), None),
+        )
+        .await;
+        assert_eq!(status, StatusCode::ACCEPTED);
+        assert_eq!(until_ended(&class, code, id).await["state"], "done");
+    }
+    // The other group has a photo it did not run: a line of the CSV, not a dot of the chart.
+    let (status, _) = upload(&class, &class.codes[1], &example("sheet.jpg")).await;
+    assert_eq!(status, StatusCode::OK);
+
+    let teacher_get = |path: &str| {
+        Request::get(path)
+            .header(header::AUTHORIZATION, bearer)
+            .body(Body::empty())
+            .unwrap()
+    };
+    let (status, _, body) = send(&class.router, teacher_get("/teacher/progress")).await;
+    assert_eq!(status, StatusCode::OK);
+    let page = String::from_utf8(body).unwrap();
+    assert_eq!(page.matches("<svg").count(), 1, "one task was run: {page}");
+    assert_eq!(page.matches("<circle").count(), 2, "two runs");
+    assert!(
+        page.contains("stroke-dasharray"),
+        "the least energy is drawn"
+    );
+
+    let (status, headers, body) = send(&class.router, teacher_get("/teacher/attempts.csv")).await;
+    assert_eq!(status, StatusCode::OK);
+    assert!(
+        headers[header::CONTENT_DISPOSITION]
+            .to_str()
+            .unwrap()
+            .contains("hpl-attempts.csv")
+    );
+    let csv = String::from_utf8(body).unwrap();
+    let lines: Vec<&str> = csv.lines().collect();
+    assert_eq!(
+        lines[0],
+        "group,task,attempt,created_unix,finished_unix,state,passed,energy"
+    );
+    assert_eq!(lines.len(), 4, "{csv}");
+    assert_eq!(lines.iter().filter(|l| l.contains(",done,")).count(), 2);
+    assert_eq!(lines.iter().filter(|l| l.contains(",read,")).count(), 1);
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]

@@ -483,6 +483,21 @@ async fn a_group_photographs_corrects_previews_and_runs_and_the_teacher_stops_al
     );
     shot(&phone, "9-group-french").await;
 
+    // 8. Progress over time: red's run is a dot of the first task's chart.
+    teacher
+        .goto(&format!("{base}/teacher/progress"))
+        .await
+        .unwrap();
+    let dots = teacher
+        .execute(
+            "return document.querySelectorAll('figure.chart circle').length",
+            vec![],
+        )
+        .await
+        .unwrap();
+    assert_eq!(dots, json!(1), "red's one run that ended");
+    shot(&teacher, "10-progress").await;
+
     teacher.close().await.unwrap();
     phone.close().await.unwrap();
     drop(driver);

@@ -1,7 +1,9 @@
 //! The classroom server driving real Thymio VMs in the Aseba playground: three groups, each
 //! paired with its own robot in one world, photograph, correct and run their programs at
 //! once, and each robot's ground-truth end pose matches its own group's program; the group's
-//! Stop stops its robot; a robot whose switch goes away is shown offline.
+//! Stop stops its robot; a robot whose switch goes away is shown offline, and picked up again
+//! when the switch comes back; a run the robot does not confirm (its energy, its odometry) is
+//! told on the teacher's board.
 //!
 //! `#[ignore]`d like the other simulator tests; `scripts/sim/run-tests.sh` runs them inside a
 //! private network namespace with `HPL_SIM=1`.
@@ -182,6 +184,18 @@ async fn three_groups_run_at_once_and_each_robot_follows_its_own_groups_program(
         let done = until_ended(&class, code, *id, Duration::from_secs(60)).await;
         assert_eq!(done["state"], "done", "{done}");
         walls.push(done["robot"]["seconds"].as_f64().unwrap());
+        // The robot's own estimate of its end (odometry) agrees with the program's prediction;
+        // the energy may not, the playground's ground being white and the task's map not.
+        let robot = &done["robot"];
+        let (cm, deg) = (
+            robot["off_cm"].as_f64().unwrap(),
+            robot["off_deg"].as_f64().unwrap(),
+        );
+        eprintln!(
+            "group {code}: the robot's estimate {cm:.2} cm / {deg:.2}° from the prediction; agrees: {}, {}",
+            robot["agrees"], robot["differences"]
+        );
+        assert!(cm < 2.2 && deg < 5.0, "{robot}");
     }
     eprintln!(
         "three runs at once: all ended {:.2} s after the first started; each took {walls:.2?} s on its robot \
@@ -219,7 +233,7 @@ async fn three_groups_run_at_once_and_each_robot_follows_its_own_groups_program(
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 #[ignore = "needs the Aseba playground: scripts/sim/run-tests.sh"]
-async fn the_groups_stop_stops_its_robot_and_a_lost_switch_shows_offline() {
+async fn the_groups_stop_stops_its_robot_and_a_lost_switch_shows_offline_until_it_is_back() {
     let mut sim = playground(1);
     let class = class(&sim, 1);
     until_online(&class).await;
@@ -267,4 +281,102 @@ async fn the_groups_stop_stops_its_robot_and_a_lost_switch_shows_offline() {
     )
     .await;
     assert_eq!(status, StatusCode::CONFLICT, "{body}");
+
+    // The switch comes back (the cable plugged in again): the robot is picked up again and
+    // drives the group's next run to the end.
+    sim.restart_switch(0).expect("the switch starts again");
+    let start = Instant::now();
+    while !class.app.state().fleet.statuses()[0].online {
+        assert!(
+            start.elapsed() < Duration::from_secs(15),
+            "not picked up again: {:?}",
+            class.app.state().fleet.statuses()
+        );
+        tokio::time::sleep(Duration::from_millis(100)).await;
+    }
+    eprintln!(
+        "switch back: shown online again after {} ms",
+        start.elapsed().as_millis()
+    );
+    let before = pose_of(&sim, 0);
+    let id = attempt_with(&class, code, "up").await;
+    let (status, body) = json_of(
+        &class.router,
+        post(&format!("/api/groups/{code}/attempts/{id}/run"), None),
+    )
+    .await;
+    assert_eq!(status, StatusCode::ACCEPTED, "{body}");
+    let ended = until_ended(&class, code, id, Duration::from_secs(20)).await;
+    assert_eq!(ended["state"], "done", "{ended}");
+    let moved = pose_of(&sim, 0).distance(&before);
+    assert!(
+        moved > 5.0,
+        "the robot drove {moved:.1} cm after coming back"
+    );
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+#[ignore = "needs the Aseba playground: scripts/sim/run-tests.sh"]
+async fn a_run_the_robot_does_not_confirm_is_told_to_the_teacher() {
+    // luzern-cheap's answer crosses dark ground: on the printed map the robot's energy is
+    // what the program predicts; on white paper (the wrong sheet) it is not, and the board
+    // says so with the figures.
+    let program = "up up forward_left up";
+    for white in [false, true] {
+        let task = hpl_playground::tasks::find("luzern-cheap").unwrap();
+        let map = task.load_map().unwrap();
+        let world = hpl_robot_testkit::helpers::world(
+            map.width(),
+            map.height(),
+            task.start(&map).unwrap(),
+            (!white).then(|| hpl_playground::world::texture_png(&map).unwrap()),
+        );
+        let sim = Playground::start(&world)
+            .unwrap_or_else(|e| panic!("cannot start the playground: {e}"));
+        let class = class(&sim, 1);
+        until_online(&class).await;
+        let code = &class.codes[0];
+        let store = &class.app.state().store;
+        let group = store.group_by_code(code).unwrap().unwrap();
+        store.set_task(group.id, "luzern-cheap").unwrap();
+        let id = attempt_with(&class, code, program).await;
+        let (status, body) = json_of(
+            &class.router,
+            post(&format!("/api/groups/{code}/attempts/{id}/run"), None),
+        )
+        .await;
+        assert_eq!(status, StatusCode::ACCEPTED, "{body}");
+        let done = until_ended(&class, code, id, Duration::from_secs(60)).await;
+        assert_eq!(done["state"], "done", "{done}");
+        let robot = &done["robot"];
+        eprintln!(
+            "luzern-cheap on {}: energy {} vs {} predicted; agrees: {}, {}",
+            if white { "white paper" } else { "the map" },
+            robot["energy_used"],
+            done["verdict"]["energy_used"],
+            robot["agrees"],
+            robot["differences"]
+        );
+        assert_eq!(robot["agrees"], json!(!white), "{robot}");
+
+        let token = class
+            .app
+            .teacher_url()
+            .split_once("token=")
+            .map(|(_, t)| t.to_owned())
+            .unwrap();
+        let request = Request::get("/teacher")
+            .header("authorization", format!("Bearer {token}"))
+            .body(Body::empty())
+            .unwrap();
+        let (status, _, page) = common::send(&class.router, request).await;
+        assert_eq!(status, StatusCode::OK);
+        let page = String::from_utf8_lossy(&page);
+        let warning = hpl_words::message(hpl_words::Language::En, "web-robot-disagrees", &[]);
+        let shown = page.contains(&maud::html! { (warning) }.into_string());
+        assert_eq!(shown, white, "the board's warning");
+        if white {
+            assert!(page.contains("energy"), "the figures are on the board");
+        }
+    }
 }

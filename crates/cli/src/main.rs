@@ -18,7 +18,6 @@ mod print;
 mod program;
 mod read;
 mod robot;
-mod robot_check;
 mod robots;
 mod serve;
 

@@ -27,8 +27,8 @@ use serde_json::json;
 use crate::args::{LangArg, ModeArg, ModelArg, ProfileArg, RobotArg, TimeoutArg, help};
 use crate::playground::{self, SimRequest};
 use crate::program::{PhotoOptions, ProgramArgs, UNSURE};
-use crate::robot_check;
 use crate::robots::{self, Chosen};
+use hpl_app::robot_check;
 
 /// Talk to Thymio IIs (or the Aseba playground's simulated ones)
 #[derive(Args)]

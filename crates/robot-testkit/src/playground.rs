@@ -329,6 +329,10 @@ pub struct Playground {
     /// Each robot's own port, node 1 first.
     robot_ports: Vec<u16>,
     switch_ports: Vec<u16>,
+    /// Each switch's command line, to start it again.
+    switch_argv: Vec<Vec<String>>,
+    /// How long a process may run before `timeout` ends it.
+    max_lifetime: Duration,
     /// Each robot's D-Bus object, node 1 first, told apart by start position.
     robot_objects: OnceCell<Vec<String>>,
     world: World,
@@ -400,6 +404,8 @@ impl Playground {
             dbus_address: format!("unix:path={}", bus.display()),
             robot_ports: robot_ports.clone(),
             switch_ports: switch_ports.clone(),
+            switch_argv: Vec::new(),
+            max_lifetime: config.max_lifetime,
             robot_objects: OnceCell::new(),
             world: config.world.clone(),
             dir,
@@ -443,6 +449,8 @@ impl Playground {
             let mut argv = vec!["asebaswitch", "-p", &port_arg];
             argv.extend(targets.iter().map(String::as_str));
             sim.spawn("asebaswitch", config.max_lifetime, &argv)?;
+            sim.switch_argv
+                .push(argv.iter().map(|a| (*a).to_owned()).collect());
             sim.wait_until("asebaswitch", deadline, config.startup_timeout, |_| {
                 is_listening(*port)
             })?;
@@ -516,6 +524,39 @@ impl Playground {
             .nth(k)
             .expect("a switch of that number");
         process.stop();
+    }
+
+    /// Starts switch `k` again on its port after [`stop_switch`](Self::stop_switch), as when a
+    /// cable is plugged back in, and waits until it listens.
+    ///
+    /// # Errors
+    /// [`PlaygroundError::Exited`] or [`PlaygroundError::StartTimeout`] if it does not come up
+    /// within the start-up limit.
+    ///
+    /// # Panics
+    /// If there is no switch `k`.
+    pub fn restart_switch(&mut self, k: usize) -> Result<(), PlaygroundError> {
+        let index = self
+            .processes
+            .iter()
+            .enumerate()
+            .filter(|(_, p)| p.name == "asebaswitch")
+            .nth(k)
+            .map(|(i, _)| i)
+            .expect("a switch of that number");
+        self.processes[index].stop();
+        let argv = self.switch_argv[k].clone();
+        let argv: Vec<&str> = argv.iter().map(String::as_str).collect();
+        self.spawn("asebaswitch", self.max_lifetime, &argv)?;
+        let port = self.switch_ports[k];
+        let after = PlaygroundConfig::default().startup_timeout;
+        let deadline = Instant::now() + after;
+        // While it starts it is the last process, the one `wait_until` watches.
+        let up = self.wait_until("asebaswitch", deadline, after, |_| is_listening(port));
+        // Then it takes the old one's place, so that switch `k` stays the k-th.
+        let started = self.processes.pop().expect("the switch just started");
+        self.processes[index] = started;
+        up
     }
 
     /// The end of a process's log (`"dbus-daemon"`, `"asebaplayground"` or `"asebaswitch"`).

@@ -2,12 +2,13 @@
 //! on the task's map when a task is given) against the robot's own estimate (odometry from the
 //! wheel speeds it measured), and the task's verdict, which the robot's run confirms or not.
 
-use anyhow::{Result, anyhow};
 use hpl_core::{EnergyRule, Program, RobotProfile, Segment, motion};
 use hpl_playground::sim::{SimResult, Simulator, Verdict};
 use hpl_playground::tasks::{self, TaskCheck};
 use hpl_robot::runner::{Outcome, RunReport};
 use serde_json::{Value, json};
+
+use crate::AppError;
 
 /// How far the robot's estimate of its end may be from the predicted end: a fifth of a
 /// default step (11 cm), and 5°. A calibrated robot ends within 0.5 cm and 0.6° in the
@@ -34,13 +35,17 @@ pub struct Prediction {
 }
 
 /// The prediction for `program`: on the task's map from its start, or from the origin.
+///
+/// # Errors
+/// [`AppError::Task`] for an unknown task or a broken map; [`AppError::Sim`] when the profile
+/// or rule do not validate.
 pub fn predict(
     task: Option<&str>,
     program: &Program,
     segments: &[Segment],
     profile: &RobotProfile,
     rule: &EnergyRule,
-) -> Result<Prediction> {
+) -> Result<Prediction, AppError> {
     let Some(id) = task else {
         let start = motion::Pose {
             x: 0.0,
@@ -58,15 +63,11 @@ pub fn predict(
             map_and_target: None,
         });
     };
-    let t = tasks::find(id).map_err(|e| anyhow!("{e}"))?;
-    let check = t
-        .check(&program.symbols, profile, rule)
-        .map_err(|e| anyhow!("{e}"))?;
-    let map = t.load_map().map_err(|e| anyhow!("{e}"))?;
-    let start = t.start(&map).map_err(|e| anyhow!("{e}"))?;
-    let run = Simulator::new(&map, profile, rule)
-        .and_then(|s| s.run(&program.symbols, start, Some(&t.to)))
-        .map_err(|e| anyhow!("{e}"))?;
+    let t = tasks::find(id)?;
+    let check = t.check(&program.symbols, profile, rule)?;
+    let map = t.load_map()?;
+    let start = t.start(&map)?;
+    let run = Simulator::new(&map, profile, rule)?.run(&program.symbols, start, Some(&t.to))?;
     let end = motion::Pose::new_deg(run.pose.x, run.pose.y, run.pose.theta_deg);
     Ok(Prediction {
         start,
