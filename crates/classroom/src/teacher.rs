@@ -428,16 +428,7 @@ async fn change_group(state: &Arc<AppState>, id: i64, form: GroupForm) -> Result
                 .chars()
                 .take(40)
                 .collect::<String>();
-            // Only `#rrggbb`: the colour goes into the pages' styles.
-            let colour = form
-                .colour
-                .as_deref()
-                .filter(|c| {
-                    c.len() == 7
-                        && c.starts_with('#')
-                        && c[1..].chars().all(|d| d.is_ascii_hexdigit())
-                })
-                .unwrap_or(&group.colour);
+            let colour = form.colour.as_deref().unwrap_or(&group.colour);
             s.store.rename_group(id, &name, colour)?;
         }
         if let Some(language) = &form.language {

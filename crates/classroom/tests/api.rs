@@ -828,3 +828,41 @@ async fn deleting_the_class_deletes_its_photos_and_groups() {
     let (_, board) = json_of(&class.router, request).await;
     assert_eq!(board["groups"].as_array().unwrap().len(), 0);
 }
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_groups_name_and_colour_change_and_a_bad_colour_changes_nothing() {
+    let class = class(1);
+    let bearer = "Bearer 0123456789abcdef0123456789abcdef";
+    let board = |router: Router| async move {
+        let request = Request::get("/api/teacher/board")
+            .header(header::AUTHORIZATION, bearer)
+            .body(Body::empty())
+            .unwrap();
+        json_of(&router, request).await.1["groups"][0].clone()
+    };
+    let group = board(class.router.clone()).await;
+    let id = group["id"].as_i64().unwrap();
+    let form = |body: &str| {
+        Request::post(format!("/teacher/groups/{id}"))
+            .header(header::AUTHORIZATION, bearer)
+            .header(header::CONTENT_TYPE, "application/x-www-form-urlencoded")
+            .body(Body::from(body.to_owned()))
+            .unwrap()
+    };
+    let (status, _, _) = send(&class.router, form("name=Foxes&colour=%23123abc")).await;
+    assert!(status.is_redirection(), "{status}");
+    let group = board(class.router.clone()).await;
+    assert_eq!(group["name"], "Foxes");
+    assert_eq!(group["colour"], "#123abc");
+    // Not a colour (it would go into the pages' styles): refused, and nothing changes.
+    let (status, _, body) = send(
+        &class.router,
+        form("name=Owls&colour=red%3Bbackground%3Aurl(x)"),
+    )
+    .await;
+    assert_eq!(status, StatusCode::BAD_REQUEST);
+    assert!(String::from_utf8_lossy(&body).contains("#rrggbb"));
+    let group = board(class.router.clone()).await;
+    assert_eq!(group["name"], "Foxes");
+    assert_eq!(group["colour"], "#123abc");
+}
