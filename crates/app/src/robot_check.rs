@@ -159,6 +159,28 @@ pub fn compare(
     }
 }
 
+/// The comparison in JSON, the fields `hpl run --robot --json` and the classroom's attempts
+/// share: `start`, `predicted_end`, `estimated_end` (poses), `estimate_off_cm`,
+/// `estimate_off_deg`, `as_predicted` and `differences`.
+pub fn comparison_json(
+    prediction: &Prediction,
+    compared: &Comparison,
+) -> serde_json::Map<String, Value> {
+    let value = json!({
+        "start": pose_json(&prediction.start),
+        "predicted_end": pose_json(&prediction.end),
+        "estimated_end": pose_json(&compared.estimated_end),
+        "estimate_off_cm": compared.off_cm,
+        "estimate_off_deg": compared.off_deg,
+        "as_predicted": compared.agrees,
+        "differences": compared.differences,
+    });
+    match value {
+        Value::Object(map) => map,
+        _ => unreachable!("a JSON object"),
+    }
+}
+
 /// A pose in JSON: `{"x", "y", "theta_deg"}`.
 pub fn pose_json(p: &motion::Pose) -> Value {
     json!({"x": p.x, "y": p.y, "theta_deg": p.theta_deg()})

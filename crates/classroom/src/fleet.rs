@@ -587,17 +587,11 @@ fn drive(
             )
             .map_err(|e| (false, e.to_string()))?;
             let compared = robot_check::compare(&prediction, &report, &segments, profile);
-            value["robot"] = json!({
-                "energy_used": report.energy_used,
-                "outcome": report.outcome.describe(),
-                "seconds": report.wall.as_secs_f64(),
-                "predicted_end": robot_check::pose_json(&prediction.end),
-                "estimated_end": robot_check::pose_json(&compared.estimated_end),
-                "off_cm": compared.off_cm,
-                "off_deg": compared.off_deg,
-                "agrees": compared.agrees,
-                "differences": compared.differences,
-            });
+            let mut robot_json = robot_check::comparison_json(&prediction, &compared);
+            robot_json.insert("energy_used".into(), json!(report.energy_used));
+            robot_json.insert("outcome".into(), json!(report.outcome.describe()));
+            robot_json.insert("seconds".into(), json!(report.wall.as_secs_f64()));
+            value["robot"] = serde_json::Value::Object(robot_json);
             Ok(("done", Some((value, i64::from(report.energy_used), passed))))
         }
         Outcome::Cancelled | Outcome::StoppedElsewhere => Ok(("stopped", None)),

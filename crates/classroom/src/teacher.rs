@@ -91,12 +91,13 @@ fn arrows(program: &str) -> String {
         .unwrap_or_default()
 }
 
-/// The robot's check of an attempt's run (`agrees`, `differences`), when it ran on a Thymio.
+/// The robot's check of an attempt's run (`as_predicted`, `differences`), when it ran on a
+/// Thymio.
 fn robot_check(attempt: Option<&Attempt>) -> Option<Value> {
     let result: Value = serde_json::from_str(attempt?.result.as_deref()?).ok()?;
     let robot = result.get("robot")?;
-    robot.get("agrees")?;
-    Some(json!({"agrees": robot["agrees"], "differences": robot["differences"]}))
+    robot.get("as_predicted")?;
+    Some(json!({"as_predicted": robot["as_predicted"], "differences": robot["differences"]}))
 }
 
 fn state_word(language: Language, attempt: Option<&Attempt>) -> String {
@@ -186,7 +187,7 @@ fn board_markup(state: &AppState, rows: &[Row]) -> Markup {
                             }
                             td.state {
                                 (state_word(language, row.last()))
-                                @if let Some(check) = robot_check(row.last()).filter(|c| c["agrees"] == false) {
+                                @if let Some(check) = robot_check(row.last()).filter(|c| c["as_predicted"] == false) {
                                     p.warn {
                                         (say(language, "web-robot-disagrees"))
                                         @for d in check["differences"].as_array().into_iter().flatten() {

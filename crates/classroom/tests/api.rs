@@ -55,6 +55,37 @@ fn class(groups: usize) -> Class {
     class_with(groups, |_| {})
 }
 
+/// A GET with the teacher's token.
+fn teacher_get(path: &str) -> Request<Body> {
+    Request::get(path)
+        .header(
+            header::AUTHORIZATION,
+            "Bearer 0123456789abcdef0123456789abcdef",
+        )
+        .body(Body::empty())
+        .unwrap()
+}
+
+/// A teacher's CSV download: its lines, after checking that it is one.
+async fn teacher_csv(class: &Class, path: &str) -> Vec<String> {
+    let (status, headers, body) = send(&class.router, teacher_get(path)).await;
+    assert_eq!(status, StatusCode::OK, "{path}");
+    assert!(
+        headers[header::CONTENT_TYPE]
+            .to_str()
+            .unwrap()
+            .starts_with("text/csv")
+    );
+    assert!(
+        headers[header::CONTENT_DISPOSITION]
+            .to_str()
+            .unwrap()
+            .starts_with("attachment")
+    );
+    let csv = String::from_utf8(body).unwrap();
+    csv.lines().map(str::to_owned).collect()
+}
+
 async fn upload(class: &Class, code: &str, photo: &[u8]) -> (StatusCode, Value) {
     json_of(
         &class.router,
@@ -526,31 +557,17 @@ async fn stop_all_stops_every_running_robot_and_progress_is_exported() {
     for (code, id) in class.codes.iter().zip(&ids) {
         assert_eq!(until_ended(&class, code, *id).await["state"], "stopped");
     }
-    let request = Request::get("/teacher/progress.csv")
-        .header(header::AUTHORIZATION, bearer)
-        .body(Body::empty())
-        .unwrap();
-    let (status, headers, body) = send(&class.router, request).await;
-    assert_eq!(status, StatusCode::OK);
-    assert!(
-        headers[header::CONTENT_TYPE]
-            .to_str()
-            .unwrap()
-            .starts_with("text/csv")
-    );
-    let csv = String::from_utf8(body).unwrap();
-    let lines: Vec<&str> = csv.lines().collect();
+    let lines = teacher_csv(&class, "/teacher/progress.csv").await;
     assert_eq!(
         lines[0],
         "group,task,photos,runs,passed,first_passed_unix,best_energy,their_least_energy"
     );
-    assert_eq!(lines.len(), 4, "{csv}");
+    assert_eq!(lines.len(), 4, "{lines:?}");
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn progress_over_time_is_a_chart_per_task_and_a_csv_of_every_attempt() {
     let class = class(2);
-    let bearer = "Bearer 0123456789abcdef0123456789abcdef";
     let code = &class.codes[0];
     for _ in 0..2 {
         let (_, answer) = upload(&class, code, &example("sheet.jpg")).await;
@@ -567,12 +584,6 @@ async fn progress_over_time_is_a_chart_per_task_and_a_csv_of_every_attempt() {
     let (status, _) = upload(&class, &class.codes[1], &example("sheet.jpg")).await;
     assert_eq!(status, StatusCode::OK);
 
-    let teacher_get = |path: &str| {
-        Request::get(path)
-            .header(header::AUTHORIZATION, bearer)
-            .body(Body::empty())
-            .unwrap()
-    };
     let (status, _, body) = send(&class.router, teacher_get("/teacher/progress")).await;
     assert_eq!(status, StatusCode::OK);
     let page = String::from_utf8(body).unwrap();
@@ -583,21 +594,12 @@ async fn progress_over_time_is_a_chart_per_task_and_a_csv_of_every_attempt() {
         "the least energy is drawn"
     );
 
-    let (status, headers, body) = send(&class.router, teacher_get("/teacher/attempts.csv")).await;
-    assert_eq!(status, StatusCode::OK);
-    assert!(
-        headers[header::CONTENT_DISPOSITION]
-            .to_str()
-            .unwrap()
-            .contains("hpl-attempts.csv")
-    );
-    let csv = String::from_utf8(body).unwrap();
-    let lines: Vec<&str> = csv.lines().collect();
+    let lines = teacher_csv(&class, "/teacher/attempts.csv").await;
     assert_eq!(
         lines[0],
         "group,task,attempt,created_unix,finished_unix,state,passed,energy"
     );
-    assert_eq!(lines.len(), 4, "{csv}");
+    assert_eq!(lines.len(), 4, "{lines:?}");
     assert_eq!(lines.iter().filter(|l| l.contains(",done,")).count(), 2);
     assert_eq!(lines.iter().filter(|l| l.contains(",read,")).count(), 1);
 }

@@ -188,12 +188,12 @@ async fn three_groups_run_at_once_and_each_robot_follows_its_own_groups_program(
         // the energy may not, the playground's ground being white and the task's map not.
         let robot = &done["robot"];
         let (cm, deg) = (
-            robot["off_cm"].as_f64().unwrap(),
-            robot["off_deg"].as_f64().unwrap(),
+            robot["estimate_off_cm"].as_f64().unwrap(),
+            robot["estimate_off_deg"].as_f64().unwrap(),
         );
         eprintln!(
-            "group {code}: the robot's estimate {cm:.2} cm / {deg:.2}° from the prediction; agrees: {}, {}",
-            robot["agrees"], robot["differences"]
+            "group {code}: the robot's estimate {cm:.2} cm / {deg:.2}° from the prediction; as predicted: {}, {}",
+            robot["as_predicted"], robot["differences"]
         );
         assert!(cm < 2.2 && deg < 5.0, "{robot}");
     }
@@ -350,14 +350,14 @@ async fn a_run_the_robot_does_not_confirm_is_told_to_the_teacher() {
         assert_eq!(done["state"], "done", "{done}");
         let robot = &done["robot"];
         eprintln!(
-            "luzern-cheap on {}: energy {} vs {} predicted; agrees: {}, {}",
+            "luzern-cheap on {}: energy {} vs {} predicted; as predicted: {}, {}",
             if white { "white paper" } else { "the map" },
             robot["energy_used"],
             done["verdict"]["energy_used"],
-            robot["agrees"],
+            robot["as_predicted"],
             robot["differences"]
         );
-        assert_eq!(robot["agrees"], json!(!white), "{robot}");
+        assert_eq!(robot["as_predicted"], json!(!white), "{robot}");
 
         let token = class
             .app

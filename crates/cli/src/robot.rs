@@ -567,14 +567,10 @@ impl RunArgs {
                 "energy_used": report.energy_used,
                 "energy_left": report.last.energy,
                 "seconds": report.wall.as_secs_f64(),
-                "start": robot_check::pose_json(&prediction.start),
-                "predicted_end": robot_check::pose_json(&prediction.end),
-                "estimated_end": robot_check::pose_json(&compared.estimated_end),
-                "estimate_off_cm": compared.off_cm,
-                "estimate_off_deg": compared.off_deg,
-                "as_predicted": compared.agrees,
-                "differences": compared.differences,
             });
+            if let serde_json::Value::Object(fields) = &mut v {
+                fields.extend(robot_check::comparison_json(&prediction, &compared));
+            }
             if let Some((check, child, teacher, _)) = &task {
                 v["task"] = json!({
                     "task": check.task,
