@@ -271,7 +271,9 @@ impl EvalArgs {
                     "exact": result.exact, "exact_rate": result.exact_rate(),
                     "right_count": result.right_count, "right_mode": result.right_mode,
                     "missed": result.missed, "extra": result.extra,
+                    "wrong_unflagged": result.wrong_unflagged, "right_flagged": result.right_flagged,
                     "failures": result.failures, "matched_symbols": result.matrix.to_json(),
+                    "calibration": result.calibration,
                 })
             )?;
         } else {
@@ -290,11 +292,21 @@ impl EvalArgs {
                 result.pages
             )?;
             out!("symbols missed: {}, extra: {}", result.missed, result.extra)?;
+            out!(
+                "wrong with nothing flagged: {}/{} ({:.1}%); exact but a symbol flagged: {}/{}",
+                result.wrong_unflagged,
+                result.pages,
+                result.wrong_unflagged as f64 / result.pages.max(1) as f64 * 100.0,
+                result.right_flagged,
+                result.exact
+            )?;
             for (path, reason) in &result.failures {
                 out!("failed: {path}: {reason}")?;
             }
             out!("\nmatched symbols (rows true, columns predicted):")?;
             out!("{}", result.matrix.to_table())?;
+            out!("\nthe matched symbols' confidence:")?;
+            out!("{}", result.calibration.to_table())?;
         }
         let title = format!(
             "{kind} on {} photos: {:.1}% exact programs",
@@ -318,6 +330,7 @@ impl EvalArgs {
                     "kind": "glyphs", "classifier": kind,
                     "confusion": result.matrix.to_json(),
                     "unsure": result.unsure, "wrong": result.wrong, "wrong_and_unsure": result.unsure_wrong,
+                    "calibration": result.calibration,
                     "skipped": set.failures.len(),
                 })
             )?;
@@ -330,6 +343,8 @@ impl EvalArgs {
                 result.unsure_wrong,
                 result.wrong
             )?;
+            out!("\nconfidence against the share read right:")?;
+            out!("{}", result.calibration.to_table())?;
         }
         let title = format!("{kind} on {} glyphs", samples.len());
         Ok((result.matrix, title))

@@ -30,6 +30,13 @@ pub fn evaluate_glyphs(model: &Model, samples: &[&GlyphSample]) -> GlyphEvaluati
             )
         })
         .collect();
+    let calibration = crate::calibration::reliability(
+        &predictions
+            .iter()
+            .map(|(truth, p)| (p.confidence, *truth == p.class.index()))
+            .collect::<Vec<_>>(),
+        crate::calibration::BINS,
+    );
     let mut matrix = ConfusionMatrix::new();
     let mut unsure = 0;
     let mut unsure_wrong = 0;
@@ -48,6 +55,7 @@ pub fn evaluate_glyphs(model: &Model, samples: &[&GlyphSample]) -> GlyphEvaluati
         unsure,
         wrong,
         unsure_wrong,
+        calibration,
     }
 }
 
@@ -62,6 +70,8 @@ pub struct GlyphEvaluation {
     pub wrong: usize,
     /// Misclassified glyphs that were flagged unsure (the child would have been asked to redraw).
     pub unsure_wrong: usize,
+    /// How far the confidence is from the share read right.
+    pub calibration: crate::calibration::Reliability,
 }
 
 /// Result of [`evaluate_pages`].
@@ -79,10 +89,16 @@ pub struct PageEvaluation {
     pub missed: usize,
     /// Read symbols with no matching ground-truth symbol.
     pub extra: usize,
+    /// Photos read wrong with no symbol flagged unsure: the child would trust a wrong program.
+    pub wrong_unflagged: usize,
+    /// Photos read exactly but with a symbol flagged unsure: a needless "check this one".
+    pub right_flagged: usize,
     /// Photos that could not be read at all, with the reason.
     pub failures: Vec<(String, String)>,
     /// Matched symbols, rows true, columns predicted.
     pub matrix: ConfusionMatrix,
+    /// The matched symbols' confidence against the share read right.
+    pub calibration: crate::calibration::Reliability,
 }
 
 impl PageEvaluation {
@@ -115,6 +131,7 @@ pub fn evaluate_pages(
         pages: pages.len(),
         ..PageEvaluation::default()
     };
+    let mut confidences = Vec::new();
     for (page, outcome) in outcomes {
         let truth = &page.truth;
         let reading = match outcome {
@@ -135,7 +152,11 @@ pub fn evaluate_pages(
             }
         };
         eval.right_mode += (reading.mode == truth.mode) as usize;
-        eval.exact += (reading.program() == truth.program()) as usize;
+        let exact = reading.program() == truth.program();
+        let flagged = reading.symbols.iter().any(|s| s.unsure);
+        eval.exact += exact as usize;
+        eval.wrong_unflagged += (!exact && !flagged) as usize;
+        eval.right_flagged += (exact && flagged) as usize;
         eval.right_count += (reading.symbols.len() == truth.symbols.len()) as usize;
         let truth_boxes: Vec<BBox> = truth.symbols.iter().map(|s| s.bbox).collect();
         let read_boxes: Vec<BBox> = reading.symbols.iter().map(|s| s.bbox).collect();
@@ -148,10 +169,15 @@ pub fn evaluate_pages(
                 truth.symbols[ti].class.index(),
                 reading.symbols[ri].class.index(),
             );
+            confidences.push((
+                reading.symbols[ri].confidence,
+                truth.symbols[ti].class == reading.symbols[ri].class,
+            ));
         }
         eval.missed += truth_used.iter().filter(|u| !**u).count();
         eval.extra += read_used.iter().filter(|u| !**u).count();
     }
+    eval.calibration = crate::calibration::reliability(&confidences, crate::calibration::BINS);
     eval
 }
 

@@ -6,6 +6,7 @@
 //!   the glyph network averaged with it.
 //! * [`evaluation`]: confusion matrices on glyphs, the exact-program rate on pages, and the
 //!   seven-classifier comparison.
+//! * [`calibration`]: whether a confidence means probability (reliability bins, ECE).
 //! * [`plot`]: the confusion matrix as a picture.
 //! * [`collect`]: a photo plus the program its author meant → labelled training glyphs and a
 //!   labelled page, so that real drawings can be trained and evaluated on.
@@ -16,6 +17,7 @@
 
 #![deny(missing_docs)]
 
+pub mod calibration;
 pub mod collect;
 pub mod dataset;
 mod error;
