@@ -2,7 +2,10 @@
 //! reading confirmed by running it) or that a child corrected, written as a labelled glyph
 //! folder, `OUT/<symbol id>/class-<attempt>-<position>.png`, the layout `hpl train` reads and
 //! `hpl synth glyphs` writes, so that the two can be put in one folder and trained on together.
-//! Glyphs marked "not an arrow" are left out; a file already there is kept.
+//! Each glyph is written as a crop looks (ink black on white, with a margin,
+//! [`hpl_reader::mask_as_crop`]), as `hpl collect` writes them: the stored mask is white ink on
+//! black, which `hpl train` would read inside out. Glyphs marked "not an arrow" are left out; a
+//! file already there is kept.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -18,6 +21,18 @@ pub struct Exported {
     pub corrected: usize,
     /// Glyphs already in the folder, left as they were.
     pub kept: usize,
+}
+
+/// The stored mask (a PNG) as a glyph crop (a PNG).
+fn glyph_crop(mask_png: &[u8]) -> Result<Vec<u8>, std::io::Error> {
+    let mask = image::load_from_memory_with_format(mask_png, image::ImageFormat::Png)
+        .map_err(std::io::Error::other)?
+        .to_luma8();
+    let mut png = std::io::Cursor::new(Vec::new());
+    hpl_reader::mask_as_crop(&mask)
+        .write_to(&mut png, image::ImageFormat::Png)
+        .map_err(std::io::Error::other)?;
+    Ok(png.into_inner())
 }
 
 /// Writes the glyphs every class of `store` labelled into `out`.
@@ -39,8 +54,11 @@ pub fn glyphs(store: &Store, out: &Path) -> Result<Exported, StoreError> {
                 exported.kept += 1;
                 continue;
             }
-            std::fs::write(&path, &glyph.mask_png)
-                .map_err(|error| StoreError::Io { path, error })?;
+            let crop = glyph_crop(&glyph.mask_png).map_err(|error| StoreError::Io {
+                path: path.clone(),
+                error,
+            })?;
+            std::fs::write(&path, crop).map_err(|error| StoreError::Io { path, error })?;
             *exported.written.entry(glyph.label.clone()).or_default() += 1;
             exported.corrected += usize::from(glyph.corrected);
         }

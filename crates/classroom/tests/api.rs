@@ -717,8 +717,18 @@ async fn the_glyphs_of_runs_export_as_a_training_folder_with_the_corrections() {
     assert_eq!(exported.corrected, 1);
     let ups = std::fs::read_dir(out.path().join("up")).unwrap().count();
     assert_eq!(ups, exported.written["up"]);
-    let mask = image::open(out.path().join("up").join(format!("class-{id}-0.png"))).unwrap();
-    assert!(mask.width() > 0);
+    // Written as a glyph crop looks (what `hpl train` reads): black ink on white, with a
+    // white margin all round, not the stored white-on-black mask.
+    let crop = image::open(out.path().join("up").join(format!("class-{id}-0.png")))
+        .unwrap()
+        .to_luma8();
+    let (w, h) = crop.dimensions();
+    let border = (0..w)
+        .flat_map(|x| [(x, 0), (x, h - 1)])
+        .chain((0..h).flat_map(|y| [(0, y), (w - 1, y)]));
+    assert!(border.into_iter().all(|(x, y)| crop.get_pixel(x, y)[0] == 255));
+    let ink = crop.pixels().filter(|p| p[0] == 0).count();
+    assert!(ink > 0 && ink < (w * h / 2) as usize, "{ink} of {w}×{h}");
     // Again: every file is kept as it is.
     let again = hpl_classroom::export::glyphs(&class.app.state().store, out.path()).unwrap();
     assert!(again.written.is_empty());

@@ -36,7 +36,7 @@ fn harvest_page(
     for &(ti, gi) in &pairs {
         let dir = out.join(truth.symbols[ti].class.id());
         let path = dir.join(format!("{prefix}_{stem}_{ti:02}.png"));
-        hpl_lab::collect::mask_as_crop(&reading.symbols[gi].mask)
+        hpl_reader::mask_as_crop(&reading.symbols[gi].mask)
             .save(&path)
             .map_err(|e| format!("{}: {e}", path.display()))?;
     }

@@ -28,7 +28,6 @@
 use crate::LabError;
 use hpl_core::{GroundTruth, LayoutMode, Program, Symbol, TruthSymbol};
 use hpl_reader::Reader;
-use image::{GrayImage, Luma};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
@@ -42,23 +41,6 @@ pub struct Collected {
     /// Positions (0-based) where the model read another symbol than the program's, with what
     /// it read there.
     pub disagreements: Vec<(usize, Symbol)>,
-}
-
-/// The mask inverted (ink black) inside a white margin of a fifth of its long side, the way a
-/// glyph crop looks.
-pub fn mask_as_crop(mask: &GrayImage) -> GrayImage {
-    let margin = (mask.width().max(mask.height()) / 5).max(4);
-    let mut out = GrayImage::from_pixel(
-        mask.width() + 2 * margin,
-        mask.height() + 2 * margin,
-        Luma([255]),
-    );
-    for (x, y, p) in mask.enumerate_pixels() {
-        if p[0] > 127 {
-            out.put_pixel(x + margin, y + margin, Luma([0]));
-        }
-    }
-    out
 }
 
 /// Creates `path` (which must not exist yet) holding `bytes`.
@@ -142,7 +124,7 @@ pub fn collect(
     let mut save_all = || -> Result<(), LabError> {
         for (file, symbol) in glyph_files.iter().zip(&reading.symbols) {
             let mut png = Vec::new();
-            mask_as_crop(&symbol.mask)
+            hpl_reader::mask_as_crop(&symbol.mask)
                 .write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
                 .map_err(|e| LabError::ImageWrite {
                     path: file.clone(),

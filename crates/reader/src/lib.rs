@@ -26,4 +26,4 @@ mod reading;
 
 pub use error::ReadError;
 pub use model::{GlyphViews, Model, Prediction, TrainingSummary};
-pub use reading::{FIRST_LOOK_MIN_LONG_SIDE, ReadSymbol, Reader, Reading};
+pub use reading::{FIRST_LOOK_MIN_LONG_SIDE, ReadSymbol, Reader, Reading, mask_as_crop};

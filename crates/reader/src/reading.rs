@@ -12,7 +12,7 @@
 use crate::{Model, ReadError};
 use hpl_core::{BBox, LayoutMode, Program, Symbol};
 use hpl_vision::{LoadOptions, Page, Photo};
-use image::GrayImage;
+use image::{GrayImage, Luma};
 use rayon::prelude::*;
 use serde::Serialize;
 
@@ -47,6 +47,24 @@ pub struct Reading {
     pub rejected: Vec<BBox>,
     /// The working copy of the photo, for overlays.
     pub photo: Photo,
+}
+
+/// The mask inverted (ink black) inside a white margin of a fifth of its long side, the way a
+/// glyph crop looks: how a glyph folder (`DIR/<id>/*.png`, what `hpl train` reads) holds a
+/// glyph found on a page.
+pub fn mask_as_crop(mask: &GrayImage) -> GrayImage {
+    let margin = (mask.width().max(mask.height()) / 5).max(4);
+    let mut out = GrayImage::from_pixel(
+        mask.width() + 2 * margin,
+        mask.height() + 2 * margin,
+        Luma([255]),
+    );
+    for (x, y, p) in mask.enumerate_pixels() {
+        if p[0] > 127 {
+            out.put_pixel(x + margin, y + margin, Luma([0]));
+        }
+    }
+    out
 }
 
 impl Reading {
