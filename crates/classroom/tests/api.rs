@@ -723,10 +723,10 @@ async fn the_glyphs_of_runs_export_as_a_training_folder_with_the_corrections() {
         .unwrap()
         .to_luma8();
     let (w, h) = crop.dimensions();
-    let border = (0..w)
+    let mut border = (0..w)
         .flat_map(|x| [(x, 0), (x, h - 1)])
         .chain((0..h).flat_map(|y| [(0, y), (w - 1, y)]));
-    assert!(border.into_iter().all(|(x, y)| crop.get_pixel(x, y)[0] == 255));
+    assert!(border.all(|(x, y)| crop.get_pixel(x, y)[0] == 255));
     let ink = crop.pixels().filter(|p| p[0] == 0).count();
     assert!(ink > 0 && ink < (w * h / 2) as usize, "{ink} of {w}×{h}");
     // Again: every file is kept as it is.
