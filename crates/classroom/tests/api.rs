@@ -94,6 +94,19 @@ async fn upload(class: &Class, code: &str, photo: &[u8]) -> (StatusCode, Value) 
     .await
 }
 
+/// Uploads the example sheet for the group and starts its run: the attempt's id.
+async fn upload_and_run(class: &Class, code: &str) -> i64 {
+    let (_, answer) = upload(class, code, &example("sheet.jpg")).await;
+    let id = answer["attempt"].as_i64().unwrap();
+    let (status, _) = json_of(
+        &class.router,
+        post(&format!("/api/groups/{code}/attempts/{id}/run"), None),
+    )
+    .await;
+    assert_eq!(status, StatusCode::ACCEPTED);
+    id
+}
+
 /// Waits until the attempt leaves `running` (demo robots step every 20 ms).
 async fn until_ended(class: &Class, code: &str, id: i64) -> Value {
     let start = Instant::now();
@@ -537,14 +550,7 @@ async fn stop_all_stops_every_running_robot_and_progress_is_exported() {
     let bearer = "Bearer 0123456789abcdef0123456789abcdef";
     let mut ids = Vec::new();
     for code in &class.codes {
-        let (_, answer) = upload(&class, code, &example("sheet.jpg")).await;
-        let id = answer["attempt"].as_i64().unwrap();
-        let (status, _) = json_of(
-            &class.router,
-            post(&format!("/api/groups/{code}/attempts/{id}/run"), None),
-        )
-        .await;
-        assert_eq!(status, StatusCode::ACCEPTED);
+        let id = upload_and_run(&class, code).await;
         ids.push(id);
     }
     let request = Request::post("/api/teacher/stop-all")
@@ -570,14 +576,7 @@ async fn progress_over_time_is_a_chart_per_task_and_a_csv_of_every_attempt() {
     let class = class(2);
     let code = &class.codes[0];
     for _ in 0..2 {
-        let (_, answer) = upload(&class, code, &example("sheet.jpg")).await;
-        let id = answer["attempt"].as_i64().unwrap();
-        let (status, _) = json_of(
-            &class.router,
-            post(&format!("/api/groups/{code}/attempts/{id}/run"), None),
-        )
-        .await;
-        assert_eq!(status, StatusCode::ACCEPTED);
+        let id = upload_and_run(&class, code).await;
         assert_eq!(until_ended(&class, code, id).await["state"], "done");
     }
     // The other group has a photo it did not run: a line of the CSV, not a dot of the chart.
