@@ -6,8 +6,9 @@ use serde::Serialize;
 /// One photo's reading: `{"path", "mode", "program", "symbols", "unsure"}`.
 ///
 /// `program` is the symbols' ids in program order; `symbols` each symbol with its `class`,
-/// `confidence`, `box` (photo pixels, upright), `unsure` and `row`; `unsure` the 0-based
-/// positions of the symbols to check.
+/// `confidence`, `box` (photo pixels, upright), `unsure` and `row`; `unsure` the positions of
+/// the symbols to check, **counting from 1** as people do (`[3]` is the third symbol, the one
+/// `hpl read` calls "symbol 3").
 #[derive(Debug, Clone, Serialize)]
 pub struct ReadReport<'a> {
     /// The photo as the caller names it (a path given on the command line, or the stored
@@ -19,7 +20,7 @@ pub struct ReadReport<'a> {
     pub program: Vec<&'static str>,
     /// Every symbol read.
     pub symbols: &'a [ReadSymbol],
-    /// Positions (0-based) of the symbols the model is not sure of.
+    /// Positions, counting from 1, of the symbols the model is not sure of.
     pub unsure: Vec<usize>,
 }
 
@@ -31,7 +32,7 @@ impl<'a> ReadReport<'a> {
             mode: reading.mode.id(),
             program: reading.symbols.iter().map(|s| s.class.id()).collect(),
             symbols: &reading.symbols,
-            unsure: reading.unsure_positions(),
+            unsure: reading.unsure_positions().iter().map(|i| i + 1).collect(),
         }
     }
 
@@ -39,5 +40,46 @@ impl<'a> ReadReport<'a> {
     /// `hpl read --json` has always printed).
     pub fn to_json(&self) -> serde_json::Value {
         serde_json::to_value(self).unwrap_or(serde_json::Value::Null)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use hpl_core::{BBox, LayoutMode, Symbol};
+
+    fn symbol(class: Symbol, unsure: bool) -> ReadSymbol {
+        ReadSymbol {
+            class,
+            confidence: if unsure { 0.4 } else { 0.95 },
+            bbox: BBox::new(0, 0, 10, 10),
+            unsure,
+            row: 0,
+            mask: image::GrayImage::new(1, 1),
+        }
+    }
+
+    #[test]
+    fn unsure_positions_count_from_one_as_people_do() {
+        let reading = Reading {
+            mode: LayoutMode::Sheet,
+            symbols: vec![
+                symbol(Symbol::Up, false),
+                symbol(Symbol::RotateLeft, true),
+                symbol(Symbol::Down, false),
+                symbol(Symbol::Up, true),
+            ],
+            rejected: Vec::new(),
+            photo: hpl_vision::Photo {
+                rgb: image::RgbImage::new(4, 4),
+                scale: 1.0,
+                original_width: 4,
+                original_height: 4,
+            },
+        };
+        let json = ReadReport::new("a.jpg", &reading).to_json();
+        assert_eq!(json["unsure"], serde_json::json!([2, 4]));
+        assert_eq!(json["symbols"][1]["unsure"], true);
+        assert_eq!(json["program"][1], "rotate_left");
     }
 }

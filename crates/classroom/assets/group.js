@@ -86,7 +86,8 @@
   // --- What was read -----------------------------------------------------------------------
   function correctionAt(attempt, i) {
     var found = null;
-    (attempt.corrections || []).forEach(function (c) { if (c.position === i) { found = c; } });
+    // Positions in the API count from 1; `i` is an index into the symbols.
+    (attempt.corrections || []).forEach(function (c) { if (c.position === i + 1) { found = c; } });
     return found;
   }
 
@@ -190,7 +191,7 @@
     button.addEventListener('click', function () {
       var symbol = button.getAttribute('data-symbol') || null;
       chooser.close();
-      post('/attempts/' + current.attempt + '/corrections', { position: choosing, symbol: symbol })
+      post('/attempts/' + current.attempt + '/corrections', { position: choosing + 1, symbol: symbol })
         .then(function (r) { if (r.status === 200) { show(r.body); } });
     });
   });

@@ -149,7 +149,7 @@ async fn group_day(router: Router, code: String, sheets: Vec<PathBuf>) -> Tally 
                 &router,
                 post_json(
                     &format!("/api/groups/{code}/attempts/{id}/corrections"),
-                    Some(json!({ "position": position, "symbol": wanted })),
+                    Some(json!({ "position": position + 1, "symbol": wanted })),
                 ),
             )
             .await;

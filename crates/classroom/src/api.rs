@@ -299,10 +299,21 @@ fn program_of(attempt: &Attempt) -> Result<Program, Response> {
     Program::parse(&attempt.program).map_err(internal)
 }
 
-/// An attempt as the page and scripts read it.
+/// An attempt as the page and scripts read it. Positions count from 1, as in the reading's
+/// `unsure` (the store counts from 0).
 fn attempt_json(attempt: &Attempt, corrections: &[Correction], code: &str) -> Value {
     let reading: Value = serde_json::from_str(&attempt.reading).unwrap_or(Value::Null);
     let program: Vec<&str> = attempt.program.split_whitespace().collect();
+    let corrections: Vec<Value> = corrections
+        .iter()
+        .map(|c| {
+            json!({
+                "position": c.position + 1,
+                "read_as": c.read_as,
+                "corrected_to": c.corrected_to,
+            })
+        })
+        .collect();
     let mut value = json!({
         "attempt": attempt.id,
         "state": attempt.state,
@@ -359,11 +370,11 @@ pub async fn group(State(state): State<Arc<AppState>>, Path(code): Path<String>)
     .into_response())
 }
 
-/// A child's correction: the symbol at `position` (0-based, as in `unsure`) is `symbol`, or
-/// not an arrow (`null`).
+/// A child's correction: the symbol at `position` (counting from 1, as `unsure` does) is
+/// `symbol`, or not an arrow (`null`).
 #[derive(Debug, Deserialize)]
 pub struct CorrectionRequest {
-    /// The position in the reading.
+    /// The position in the reading, from 1.
     pub position: usize,
     /// The symbol's id, or `null` for "not an arrow".
     pub symbol: Option<String>,
@@ -395,11 +406,16 @@ pub async fn correct(
                 .collect()
         })
         .unwrap_or_default();
-    let Some(read_as) = read.get(request.position).cloned() else {
+    let Some(read_as) = request
+        .position
+        .checked_sub(1)
+        .and_then(|i| read.get(i))
+        .cloned()
+    else {
         return Err(error(
             StatusCode::BAD_REQUEST,
             format!(
-                "there is no symbol at position {} (the photo has {})",
+                "there is no symbol at position {} (positions count from 1; the photo has {})",
                 request.position,
                 read.len()
             ),
@@ -414,7 +430,7 @@ pub async fn correct(
         ));
     }
     let correction = Correction {
-        position: request.position as i64,
+        position: request.position as i64 - 1,
         read_as,
         corrected_to: request.symbol.clone(),
     };

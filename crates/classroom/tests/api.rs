@@ -357,7 +357,7 @@ async fn a_group_sees_and_drives_only_its_own_attempts_and_robot() {
         post(&format!("/api/groups/{blue}/attempts/{id}/run"), None),
         post(
             &format!("/api/groups/{blue}/attempts/{id}/corrections"),
-            Some(json!({"position": 0, "symbol": "up"})),
+            Some(json!({"position": 1, "symbol": "up"})),
         ),
         get(&format!("/api/groups/ZZZZZZ/attempts/{id}")),
         get("/api/groups/..%2F..%2Fetc/attempts/1"),
@@ -387,7 +387,11 @@ async fn corrections_change_the_program_and_are_kept() {
     for (body, what) in [
         (json!({"position": 99, "symbol": "up"}), "no such position"),
         (
-            json!({"position": 0, "symbol": "sideways"}),
+            json!({"position": 0, "symbol": "up"}),
+            "positions count from 1",
+        ),
+        (
+            json!({"position": 1, "symbol": "sideways"}),
             "unknown symbol",
         ),
         (json!({"symbol": "up"}), "no position"),
@@ -397,14 +401,15 @@ async fn corrections_change_the_program_and_are_kept() {
     }
     let (status, attempt) = json_of(
         &class.router,
-        post(&path, Some(json!({"position": 0, "symbol": "up"}))),
+        post(&path, Some(json!({"position": 1, "symbol": "up"}))),
     )
     .await;
     assert_eq!(status, StatusCode::OK, "{attempt}");
     assert_eq!(attempt["program"][0], "up");
+    assert_eq!(attempt["corrections"][0]["position"], 1, "{attempt}");
     let (_, attempt) = json_of(
         &class.router,
-        post(&path, Some(json!({"position": 1, "symbol": null}))),
+        post(&path, Some(json!({"position": 2, "symbol": null}))),
     )
     .await;
     assert_eq!(
@@ -689,13 +694,13 @@ async fn the_glyphs_of_runs_export_as_a_training_folder_with_the_corrections() {
     let corrections = format!("/api/groups/{code}/attempts/{id}/corrections");
     let (status, _) = json_of(
         &class.router,
-        post(&corrections, Some(json!({"position": 0, "symbol": "up"}))),
+        post(&corrections, Some(json!({"position": 1, "symbol": "up"}))),
     )
     .await;
     assert_eq!(status, StatusCode::OK);
     let (status, _) = json_of(
         &class.router,
-        post(&corrections, Some(json!({"position": 7, "symbol": null}))),
+        post(&corrections, Some(json!({"position": 8, "symbol": null}))),
     )
     .await;
     assert_eq!(status, StatusCode::OK);

@@ -333,7 +333,7 @@ async fn a_group_photographs_corrects_previews_and_runs_and_the_teacher_stops_al
     assert_eq!(stored["corrections"].as_array().unwrap().len(), 1);
     // The rest of the sheet is taken as "not an arrow" (through the API: the robot's run
     // stays short), and the page reloads the attempt.
-    for position in 2..8 {
+    for position in 3..=8 {
         post_json(
             &format!(
                 "{base}/api/groups/{}/attempts/{attempt_id}/corrections",

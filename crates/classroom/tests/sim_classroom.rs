@@ -101,7 +101,7 @@ async fn attempt_with(class: &Class, code: &str, program: &str) -> i64 {
             &class.router,
             post(
                 &format!("/api/groups/{code}/attempts/{id}/corrections"),
-                Some(json!({"position": position, "symbol": symbol})),
+                Some(json!({"position": position + 1, "symbol": symbol})),
             ),
         )
         .await;

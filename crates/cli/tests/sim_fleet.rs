@@ -772,8 +772,8 @@ fn a_server_killed_mid_run_leaves_the_robot_to_its_watchdog() {
     );
     assert_eq!(status, 200, "{read}");
     let attempt = read["attempt"].as_i64().unwrap();
-    for position in 0..8 {
-        let symbol = if position < 4 { "\"up\"" } else { "null" };
+    for position in 1..=8 {
+        let symbol = if position <= 4 { "\"up\"" } else { "null" };
         let (status, _) = http(
             &host,
             "POST",
