@@ -52,6 +52,7 @@ mod tests {
         ReadSymbol {
             class,
             confidence: if unsure { 0.4 } else { 0.95 },
+            classifier_confidence: if unsure { 0.4 } else { 0.95 },
             bbox: BBox::new(0, 0, 10, 10),
             unsure,
             row: 0,

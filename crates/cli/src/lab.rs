@@ -116,12 +116,33 @@ pub struct TrainArgs {
     /// Epochs of the glyph network averaged with the classifier (0: classifier alone)
     #[arg(long, default_value_t = hpl_classify::cnn::CNN_EPOCHS)]
     cnn_epochs: usize,
+    /// Glyph folder not trained on (best: another hand, `hpl synth glyphs --hand second`) on
+    /// which the model's confidence is calibrated so that it means probability
+    #[arg(long, value_name = "GLYPHS")]
+    calibrate_on: Option<PathBuf>,
+    /// Flag symbols read with a confidence below this as unsure (default: 0.9 for a model
+    /// calibrated with --calibrate-on, 0.6 otherwise)
+    #[arg(long, value_name = "P")]
+    unsure_below: Option<f64>,
 }
 
 impl TrainArgs {
     /// Fits and saves the model; says on stderr what it is and what it learnt from.
     pub fn run(self) -> Result<ExitCode> {
+        let unsure_below = self.unsure_below.unwrap_or(if self.calibrate_on.is_some() {
+            hpl_reader::CALIBRATED_UNSURE_BELOW
+        } else {
+            hpl_reader::DEFAULT_UNSURE_BELOW
+        });
+        if !(0.0..=1.0).contains(&unsure_below) {
+            bail!("--unsure-below must be a probability, between 0 and 1");
+        }
         let set = load_glyph_set(&self.data)?;
+        let held_out = self
+            .calibrate_on
+            .as_deref()
+            .map(load_glyph_set)
+            .transpose()?;
         let samples: Vec<_> = set.samples.iter().collect();
         let kind = self.classifier;
         note!("training {kind} on {} glyphs…", samples.len());
@@ -137,6 +158,19 @@ impl TrainArgs {
             },
         )?;
         bar.finish_and_clear();
+        let mut model = model;
+        model.unsure_below = unsure_below;
+        if let Some(held_out) = &held_out {
+            let glyphs: Vec<_> = held_out.samples.iter().collect();
+            let c = hpl_lab::calibration::calibrate_model(&mut model, &glyphs);
+            note!(
+                "calibrated on {} glyphs: temperature {:.3}, calibration error {:.3} → {:.3}",
+                glyphs.len(),
+                c.temperature,
+                c.before.ece,
+                c.after.ece
+            );
+        }
         model.save(&self.out)?;
         let counts: Vec<String> = Symbol::ALL
             .iter()
@@ -144,10 +178,11 @@ impl TrainArgs {
             .map(|(s, n)| format!("{}={n}", s.id()))
             .collect();
         note!(
-            "wrote {} ({}; {})",
+            "wrote {} ({}; {}; unsure below {})",
             self.out.display(),
             model.describe_kind(),
-            counts.join(", ")
+            counts.join(", "),
+            model.unsure_below
         );
         Ok(ExitCode::SUCCESS)
     }

@@ -7,6 +7,8 @@
 //! error* is the largest gap of a bin that holds any. Equal-width bins, as in Guo et al. (2017,
 //! "On calibration of modern neural networks"), so that figures compare with the literature.
 
+use hpl_core::SYMBOL_COUNT;
+use hpl_reader::calibrate;
 use serde::Serialize;
 
 /// Bins of the reliability table.
@@ -113,6 +115,91 @@ impl Reliability {
     }
 }
 
+/// Mean negative log-likelihood of the true classes after calibrating with `temperature`.
+fn mean_nll(samples: &[([f64; SYMBOL_COUNT], usize)], temperature: f64) -> f64 {
+    let total: f64 = samples
+        .iter()
+        .map(|(p, truth)| -calibrate(p, temperature)[*truth].max(1e-12).ln())
+        .sum();
+    total / samples.len().max(1) as f64
+}
+
+/// The temperature that makes the classifier's probabilities most likely on `samples` (each
+/// the classifier's probabilities and the true class index): the fit of temperature scaling,
+/// a golden-section search over its logarithm between 1/20 and 5 (the likelihood is unimodal
+/// in it). 1 when there are no samples.
+pub fn fit_temperature(samples: &[([f64; SYMBOL_COUNT], usize)]) -> f64 {
+    if samples.is_empty() {
+        return 1.0;
+    }
+    let ratio = (5f64.sqrt() - 1.0) / 2.0;
+    let (mut a, mut b) = ((0.05f64).ln(), 5f64.ln());
+    let f = |log_t: f64| mean_nll(samples, log_t.exp());
+    let mut c = b - ratio * (b - a);
+    let mut d = a + ratio * (b - a);
+    let (mut fc, mut fd) = (f(c), f(d));
+    for _ in 0..60 {
+        if fc < fd {
+            b = d;
+            (d, fd) = (c, fc);
+            c = b - ratio * (b - a);
+            fc = f(c);
+        } else {
+            a = c;
+            (c, fc) = (d, fd);
+            d = a + ratio * (b - a);
+            fd = f(d);
+        }
+    }
+    (0.5 * (a + b)).exp()
+}
+
+/// What calibrating a model did: the temperature fitted and the reliability before and after.
+#[derive(Debug, Clone, Serialize)]
+pub struct Calibration {
+    /// The fitted temperature, now the model's (see `hpl_reader::Model::temperature`).
+    pub temperature: f64,
+    /// Reliability of the model's confidence on the glyphs as it was trained.
+    pub before: Reliability,
+    /// Reliability on the same glyphs once calibrated.
+    pub after: Reliability,
+}
+
+/// Fits `model`'s temperature on `glyphs` (held out from its training; for the shipped model,
+/// a hand it was not trained on) and sets it.
+pub fn calibrate_model(
+    model: &mut hpl_reader::Model,
+    glyphs: &[&crate::dataset::GlyphSample],
+) -> Calibration {
+    use rayon::prelude::*;
+    let samples: Vec<([f64; SYMBOL_COUNT], usize)> = glyphs
+        .par_iter()
+        .map(|s| {
+            let p = model.predict_views(&s.features, &s.mirrored);
+            (p.probabilities, s.symbol.index())
+        })
+        .collect();
+    let reliability_at = |t: f64| {
+        let confidences: Vec<(f64, bool)> = samples
+            .iter()
+            .map(|(p, truth)| {
+                let c = calibrate(p, t);
+                let top = (0..SYMBOL_COUNT).fold(0, |b, k| if c[k] > c[b] { k } else { b });
+                (c[top], top == *truth)
+            })
+            .collect();
+        reliability(&confidences, BINS)
+    };
+    let before = reliability_at(1.0);
+    let temperature = fit_temperature(&samples);
+    model.temperature = temperature;
+    Calibration {
+        temperature,
+        before,
+        after: reliability_at(temperature),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -140,6 +227,65 @@ mod tests {
                 (acc - conf).abs() * k / n
             })
             .sum()
+    }
+
+    #[test]
+    fn the_fitted_temperature_undoes_a_known_distortion() {
+        // True probabilities q; the truth drawn from q; the classifier reports q flattened
+        // (an under-confident model, as the shipped one is) by temperature 2.
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        let mut uniform = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let samples: Vec<([f64; SYMBOL_COUNT], usize)> = (0..20_000)
+            .map(|_| {
+                let mut q = [0.0; SYMBOL_COUNT];
+                for v in &mut q {
+                    *v = uniform().powi(4) + 1e-3;
+                }
+                let sum: f64 = q.iter().sum();
+                q.iter_mut().for_each(|v| *v /= sum);
+                let r = uniform();
+                let mut acc = 0.0;
+                let truth = (0..SYMBOL_COUNT)
+                    .find(|&k| {
+                        acc += q[k];
+                        r < acc
+                    })
+                    .unwrap_or(SYMBOL_COUNT - 1);
+                (calibrate(&q, 2.0), truth)
+            })
+            .collect();
+        let t = fit_temperature(&samples);
+        assert!((t - 0.5).abs() < 0.03, "fitted {t}");
+        assert_eq!(fit_temperature(&[]), 1.0);
+        // Calibrated, the confidences are right as often as they say.
+        let calibrated: Vec<(f64, bool)> = samples
+            .iter()
+            .map(|(p, truth)| {
+                let c = calibrate(p, t);
+                let top = (0..SYMBOL_COUNT).fold(0, |b, k| if c[k] > c[b] { k } else { b });
+                (c[top], top == *truth)
+            })
+            .collect();
+        let raw: Vec<(f64, bool)> = samples
+            .iter()
+            .map(|(p, truth)| {
+                let top = (0..SYMBOL_COUNT).fold(0, |b, k| if p[k] > p[b] { k } else { b });
+                (p[top], top == *truth)
+            })
+            .collect();
+        let (after, before) = (
+            reliability(&calibrated, BINS).ece,
+            reliability(&raw, BINS).ece,
+        );
+        assert!(
+            after < 0.02 && after < before / 3.0,
+            "ECE {before} -> {after}"
+        );
     }
 
     #[test]

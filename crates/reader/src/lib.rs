@@ -25,5 +25,10 @@ pub mod overlay;
 mod reading;
 
 pub use error::ReadError;
-pub use model::{GlyphViews, Model, Prediction, TrainingSummary};
-pub use reading::{FIRST_LOOK_MIN_LONG_SIDE, ReadSymbol, Reader, Reading, mask_as_crop};
+pub use model::{
+    CALIBRATED_UNSURE_BELOW, DEFAULT_UNSURE_BELOW, GlyphViews, Model, Prediction, TrainingSummary,
+    calibrate,
+};
+pub use reading::{
+    FIRST_LOOK_MIN_LONG_SIDE, LOOK_AGAIN_BELOW, ReadSymbol, Reader, Reading, mask_as_crop,
+};

@@ -30,6 +30,12 @@ static SHIPPED_MODEL: &[u8] = include_bytes!("../../../models/default.safetensor
 /// Confidence below which a symbol is flagged as unsure unless the model says otherwise.
 pub const DEFAULT_UNSURE_BELOW: f64 = 0.6;
 
+/// The unsure threshold of a calibrated model (see [`Model::temperature`]): a symbol the model
+/// is less than nine times in ten right about is shown to the child to check. Chosen on
+/// tuning photos of both hands as the threshold that costs least when a photo wrong without a
+/// flag counts five times a needless flag (docs/decisions.md).
+pub const CALIBRATED_UNSURE_BELOW: f64 = 0.9;
+
 /// How a model was trained, kept for the record.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct TrainingSummary {
@@ -52,6 +58,11 @@ pub struct Model {
     pub cnn: Option<CnnModel>,
     /// Symbols with a confidence below this are flagged as unsure.
     pub unsure_below: f64,
+    /// Calibration: the classifier's probabilities `p` become `p^(1/T)`, renormalised, so that
+    /// a confidence of 0.9 is right nine times in ten (fitted on held-out glyphs by
+    /// `hpl_lab::calibration::fit_temperature`). 1 leaves them as they are; below 1 sharpens
+    /// an under-confident model.
+    pub temperature: f64,
     /// How the model was trained.
     pub training: TrainingSummary,
 }
@@ -86,12 +97,21 @@ impl GlyphViews {
 pub struct Prediction {
     /// Most probable class.
     pub class: Symbol,
-    /// Its probability.
+    /// Its probability, calibrated (see [`Model::temperature`]): what the child and teacher
+    /// are shown and what [`Model::unsure_below`] is compared with.
     pub confidence: f64,
-    /// Probabilities of all classes, in class-index order.
+    /// The classifier's own probabilities of all classes, in class-index order, before
+    /// calibration (what two views of a glyph average).
     pub probabilities: [f64; SYMBOL_COUNT],
     /// Whether the confidence is below the model's threshold.
     pub unsure: bool,
+}
+
+impl Prediction {
+    /// The classifier's own probability of the predicted class, before calibration.
+    pub fn classifier_confidence(&self) -> f64 {
+        self.probabilities[self.class.index()]
+    }
 }
 
 impl Model {
@@ -107,6 +127,7 @@ impl Model {
             classifier,
             cnn: None,
             unsure_below: DEFAULT_UNSURE_BELOW,
+            temperature: 1.0,
             training,
         }
     }
@@ -202,7 +223,13 @@ impl Model {
         self.prediction_from(probabilities)
     }
 
-    /// Turns class probabilities into a prediction with this model's unsure threshold.
+    /// The classifier's probabilities calibrated with this model's temperature.
+    pub fn calibrated(&self, probabilities: &[f64; SYMBOL_COUNT]) -> [f64; SYMBOL_COUNT] {
+        calibrate(probabilities, self.temperature)
+    }
+
+    /// Turns the classifier's class probabilities into a prediction: the most probable class,
+    /// its calibrated confidence and this model's unsure threshold.
     pub fn prediction_from(&self, probabilities: [f64; SYMBOL_COUNT]) -> Prediction {
         let (index, confidence) =
             probabilities
@@ -215,6 +242,11 @@ impl Model {
                         if p > best.1 { (i, p) } else { best }
                     },
                 );
+        let confidence = if self.temperature == 1.0 {
+            confidence
+        } else {
+            self.calibrated(&probabilities)[index]
+        };
         Prediction {
             class: Symbol::from_index(index).expect("index within SYMBOL_COUNT"),
             confidence,
@@ -243,8 +275,51 @@ impl Model {
     }
 }
 
+/// `probabilities` raised to the power `1 / temperature` and renormalised (temperature
+/// scaling on the log-probabilities, Guo et al. 2017). The order of the classes is kept.
+pub fn calibrate(probabilities: &[f64; SYMBOL_COUNT], temperature: f64) -> [f64; SYMBOL_COUNT] {
+    let t = if temperature.is_finite() && temperature > 0.0 {
+        temperature
+    } else {
+        1.0
+    };
+    let logs: Vec<f64> = probabilities
+        .iter()
+        .map(|p| p.max(1e-12).ln() / t)
+        .collect();
+    let top = logs.iter().copied().fold(f64::MIN, f64::max);
+    let mut out = [0.0; SYMBOL_COUNT];
+    let mut sum = 0.0;
+    for (o, l) in out.iter_mut().zip(&logs) {
+        *o = (l - top).exp();
+        sum += *o;
+    }
+    for o in &mut out {
+        *o /= sum;
+    }
+    out
+}
+
 #[cfg(test)]
 pub(crate) mod tests {
+    use super::calibrate;
+
+    #[test]
+    fn calibration_keeps_the_order_and_sums_to_one() {
+        let p = [0.5, 0.2, 0.1, 0.1, 0.05, 0.05];
+        let same = calibrate(&p, 1.0);
+        for (a, b) in p.iter().zip(same) {
+            assert!((a - b).abs() < 1e-12);
+        }
+        for t in [0.3, 0.7, 2.0] {
+            let c = calibrate(&p, t);
+            assert!((c.iter().sum::<f64>() - 1.0).abs() < 1e-12);
+            assert!(c.windows(2).all(|w| w[0] >= w[1]), "{c:?}");
+            // Below 1 the top class gains, above 1 it loses.
+            assert_eq!(c[0] > p[0], t < 1.0, "{t}: {c:?}");
+        }
+    }
+
     use super::*;
     use hpl_classify::Params;
 

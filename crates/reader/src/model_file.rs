@@ -16,6 +16,9 @@
 //!  "checksum":"78c4c61f"}
 //! ```
 //!
+//! A calibrated model also has `"temperature"` (see `Model::temperature`); without it the
+//! classifier's probabilities are used as they are.
+//!
 //! `checksum` is the CRC-32 of the header text (with the checksum written as `00000000`)
 //! followed by the tensor bytes, so that a damaged file is refused rather than read into a
 //! model that reads photos wrong. Reading refuses, each with its own message: a file that is
@@ -53,9 +56,22 @@ struct Header {
     /// Whether `cnn.*` tensors are there.
     cnn: bool,
     unsure_below: f64,
+    /// The calibration's temperature (see `Model::temperature`); absent means 1, no change.
+    #[serde(default = "no_calibration", skip_serializing_if = "is_no_calibration")]
+    temperature: f64,
     training: TrainingSummary,
     /// CRC-32, eight hex digits (see the module docs).
     checksum: String,
+}
+
+/// The temperature of a model whose confidences are the classifier's own.
+fn no_calibration() -> f64 {
+    1.0
+}
+
+/// Whether `t` leaves the classifier's confidences as they are (kept out of the header).
+fn is_no_calibration(t: &f64) -> bool {
+    *t == 1.0
 }
 
 /// The checksum field as it appears in the header text.
@@ -158,6 +174,7 @@ pub(crate) fn write(model: &Model) -> Vec<u8> {
         feature_count: model.feature_count,
         cnn: model.cnn.is_some(),
         unsure_below: model.unsure_below,
+        temperature: model.temperature,
         training: model.training.clone(),
         checksum: CHECKSUM_PLACEHOLDER.to_string(),
     };
@@ -286,12 +303,19 @@ pub(crate) fn read(bytes: &[u8], origin: &str) -> Result<Model, ReadError> {
             header.unsure_below
         )));
     }
+    if !(header.temperature.is_finite() && header.temperature > 0.0) {
+        return Err(bad(format!(
+            "damaged model file (temperature {} is not a positive number)",
+            header.temperature
+        )));
+    }
     Ok(Model {
         feature_count: header.feature_count,
         centroids,
         classifier,
         cnn,
         unsure_below: header.unsure_below,
+        temperature: header.temperature,
         training: header.training,
     })
 }
@@ -352,6 +376,23 @@ mod tests {
             text.starts_with("{\"format_version\":3,\"classifier\":\"tree\""),
             "{text}"
         );
+        // Uncalibrated, the header is as before; calibrated, the temperature comes back.
+        assert!(!text.contains("temperature"), "{text}");
+        assert_eq!(back.temperature, 1.0);
+        let mut calibrated = tiny_model();
+        calibrated.temperature = 0.52;
+        let back = read(&write(&calibrated), "m").unwrap();
+        assert_eq!(back.temperature.to_bits(), 0.52f64.to_bits());
+    }
+
+    #[test]
+    fn a_temperature_that_is_not_positive_is_refused() {
+        for t in [0.0, -1.0] {
+            let mut model = tiny_model();
+            model.temperature = t;
+            let e = read(&write(&model), "m").unwrap_err().to_string();
+            assert!(e.contains("temperature"), "{t}: {e}");
+        }
     }
 
     #[test]

@@ -21,8 +21,12 @@ use serde::Serialize;
 pub struct ReadSymbol {
     /// The most probable class.
     pub class: Symbol,
-    /// Its probability.
+    /// Its probability, calibrated (see `Model::temperature`).
     pub confidence: f64,
+    /// The classifier's own probability of it, before calibration: what the first look's
+    /// "look again" rule compares (see [`Reader::look_again_below`]).
+    #[serde(skip)]
+    pub classifier_confidence: f64,
     /// Where it is, in the stored photo's upright pixel coordinates.
     #[serde(rename = "box")]
     pub bbox: BBox,
@@ -73,7 +77,8 @@ impl Reading {
         Program::new(self.symbols.iter().map(|s| s.class).collect())
     }
 
-    /// Positions (0-based) of the symbols flagged as unsure.
+    /// Indices into [`Reading::symbols`] (from 0) of the symbols flagged as unsure. People and
+    /// JSON count from 1 (`hpl_app::ReadReport`).
     pub fn unsure_positions(&self) -> Vec<usize> {
         self.symbols
             .iter()
@@ -87,8 +92,9 @@ impl Reading {
 /// Share of a glyph's size added around its box when it is cropped for masking.
 const CROP_MARGIN: f64 = 0.2;
 
-/// Confidence, read from the page's own mask of a glyph, below which the glyph is looked at a
-/// second time, through a mask made from a crop of the photo (see [`Reader::classify_glyph`]).
+/// The classifier's own confidence (before calibration), read from the page's own mask of a
+/// glyph, below which the glyph is looked at a second time, through a mask made from a crop
+/// of the photo (see [`Reader::classify_glyph`]).
 pub const SECOND_LOOK_BELOW: f64 = 0.9;
 
 /// The glyph's mask made the way training masks are: from a colour crop of the photo around it
@@ -156,16 +162,24 @@ pub struct Reader {
     /// Decoding limits and working resolution.
     pub load_options: LoadOptions,
     /// A large photo is first read smaller: halved while its long side stays at least this
-    /// long (as [`LoadOptions::min_long_side`]). When that reading is sure of every symbol it
-    /// is the answer; otherwise (a symbol unsure, no arrows found, the page not analysed) the
-    /// photo is read again at the default working size. `None` reads every photo once, at the
-    /// default size.
+    /// long (as [`LoadOptions::min_long_side`]). When that reading is sure enough of every
+    /// symbol (see [`Reader::look_again_below`]) it is the answer; otherwise (a symbol in doubt,
+    /// no arrows found, the page not analysed) the photo is read again at the default working
+    /// size. `None` reads every photo once, at the default size.
     ///
     /// Why: a phone photo decoded at 1/4 is read in a fraction of the time it takes at the
-    /// default size, but alone that size reads fewer programs exactly; the model's doubt (by
-    /// its own `unsure_below`) is a good sign of when to look again.
+    /// default size, but alone that size reads fewer programs exactly; the classifier's doubt
+    /// is a good sign of when to look again.
     pub first_look: Option<u32>,
+    /// The first look is read again when the classifier's own probability of a symbol (before
+    /// calibration) is below this. It is the rule the first look was measured with, kept apart
+    /// from the model's unsure threshold so that moving that threshold changes what is flagged,
+    /// not how long a photo takes.
+    pub look_again_below: f64,
 }
+
+/// [`Reader::look_again_below`]'s default.
+pub const LOOK_AGAIN_BELOW: f64 = 0.6;
 
 impl Reader {
     /// A reader with default decoding limits.
@@ -174,6 +188,7 @@ impl Reader {
             model,
             load_options: LoadOptions::default(),
             first_look: Some(FIRST_LOOK_MIN_LONG_SIDE),
+            look_again_below: LOOK_AGAIN_BELOW,
         }
     }
 
@@ -210,8 +225,15 @@ impl Reader {
         }
         if let Ok(page) = first.page {
             match self.read_analysed(first.photo, page) {
-                Ok(reading) if reading.unsure_positions().is_empty() => return Ok(reading),
-                // Unsure, no arrows: looked at again below. Anything else is final.
+                Ok(reading)
+                    if reading
+                        .symbols
+                        .iter()
+                        .all(|s| s.classifier_confidence >= self.look_again_below) =>
+                {
+                    return Ok(reading);
+                }
+                // In doubt, no arrows: looked at again below. Anything else is final.
                 Ok(_) | Err(ReadError::NoArrows(_)) => {}
                 Err(e) => return Err(e),
             }
@@ -244,7 +266,8 @@ impl Reader {
                 return glyph_mask(rgb, glyph).map_or(Err(e), |m| self.model.classify_mask(&m));
             }
         };
-        if first.confidence >= SECOND_LOOK_BELOW {
+        // The classifier's own confidence decides: the rule was chosen before calibration.
+        if first.classifier_confidence() >= SECOND_LOOK_BELOW {
             return Ok(first);
         }
         let Some(mask) = glyph_mask(rgb, glyph) else {
@@ -281,6 +304,7 @@ impl Reader {
             .map(|(glyph, p)| ReadSymbol {
                 class: p.class,
                 confidence: p.confidence,
+                classifier_confidence: p.classifier_confidence(),
                 bbox: to_photo(&glyph.bbox),
                 unsure: p.unsure,
                 row: glyph.row,
@@ -329,7 +353,8 @@ mod tests {
             .map(|seed| mask_of(Symbol::Up, seed))
             .find_map(|m| {
                 let p = reader.model.classify_mask(&m).unwrap();
-                (p.class == Symbol::Up && p.confidence >= SECOND_LOOK_BELOW).then_some((m, p))
+                (p.class == Symbol::Up && p.classifier_confidence() >= SECOND_LOOK_BELOW)
+                    .then_some((m, p))
             })
             .expect("some synthetic ↑ is read with confidence");
         let photo = hpl_synth::render_glyph(Symbol::Down, 3);
@@ -351,7 +376,10 @@ mod tests {
             Luma([if (34.0..40.0).contains(&r) { 255 } else { 0 }])
         });
         let first = reader.model.classify_mask(&ring).unwrap();
-        assert!(first.confidence < SECOND_LOOK_BELOW, "{first:?}");
+        assert!(
+            first.classifier_confidence() < SECOND_LOOK_BELOW,
+            "{first:?}"
+        );
         let photo = hpl_synth::render_glyph(Symbol::RotateRight, 5);
         let glyph = glyph_on(&photo, ring);
         let crop = glyph_mask(&photo, &glyph).expect("the crop has ink");

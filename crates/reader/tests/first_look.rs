@@ -1,5 +1,6 @@
 //! The first look: a large photo is read at a quarter of its size first, and again at the
-//! default size only when that reading is unsure (`Reader::first_look`).
+//! default size only when the classifier doubts that reading (`Reader::first_look`,
+//! `Reader::look_again_below`).
 use hpl_core::LayoutMode;
 use hpl_reader::{Model, ReadError, Reader};
 use image::codecs::jpeg::JpegEncoder;
@@ -14,10 +15,14 @@ fn phone_photo() -> &'static (Vec<u8>, hpl_core::Program) {
     })
 }
 
+/// A reader that flags, and looks again at, every symbol below `threshold` (the model's
+/// unsure threshold and the first look's rule alike).
 fn reader_with_unsure_below(threshold: f64) -> Reader {
     let mut model = Model::shipped().expect("shipped model");
     model.unsure_below = threshold;
-    Reader::new(model)
+    let mut reader = Reader::new(model);
+    reader.look_again_below = threshold;
+    reader
 }
 
 #[test]
@@ -84,4 +89,17 @@ fn a_blank_phone_photo_says_no_arrows_after_both_looks() {
         }
         other => panic!("expected no arrows, got {other:?}"),
     }
+}
+
+#[test]
+fn the_unsure_threshold_changes_the_flags_not_the_looks() {
+    let (jpeg, _) = phone_photo();
+    // Everything flagged unsure, but the classifier sure enough: one look, at 1008×756.
+    let mut model = Model::shipped().expect("shipped model");
+    model.unsure_below = 1.01;
+    let mut reader = Reader::new(model);
+    reader.look_again_below = 0.0;
+    let reading = reader.read_bytes(jpeg, None).expect("read");
+    assert_eq!(reading.photo.rgb.dimensions(), (1008, 756));
+    assert!(reading.symbols.iter().all(|s| s.unsure));
 }
