@@ -3,12 +3,13 @@
 use hpl_reader::{ReadSymbol, Reading};
 use serde::Serialize;
 
-/// One photo's reading: `{"path", "mode", "program", "symbols", "unsure"}`.
+/// One photo's reading: `{"path", "mode", "program", "symbols", "unsure", "ignored"}`.
 ///
 /// `program` is the symbols' ids in program order; `symbols` each symbol with its `class`,
 /// `confidence`, `box` (photo pixels, upright), `unsure` and `row`; `unsure` the positions of
 /// the symbols to check, **counting from 1** as people do (`[3]` is the third symbol, the one
-/// `hpl read` calls "symbol 3").
+/// `hpl read` calls "symbol 3"); `ignored` the boxes of the marks that were left out as not
+/// arrows (specks, titles, stray lines), so that a page can show them as ignored.
 #[derive(Debug, Clone, Serialize)]
 pub struct ReadReport<'a> {
     /// The photo as the caller names it (a path given on the command line, or the stored
@@ -22,6 +23,8 @@ pub struct ReadReport<'a> {
     pub symbols: &'a [ReadSymbol],
     /// Positions, counting from 1, of the symbols the model is not sure of.
     pub unsure: Vec<usize>,
+    /// Marks left out as not arrows, in photo pixels (upright).
+    pub ignored: &'a [hpl_core::BBox],
 }
 
 impl<'a> ReadReport<'a> {
@@ -33,6 +36,7 @@ impl<'a> ReadReport<'a> {
             program: reading.symbols.iter().map(|s| s.class.id()).collect(),
             symbols: &reading.symbols,
             unsure: reading.unsure_positions().iter().map(|i| i + 1).collect(),
+            ignored: &reading.rejected,
         }
     }
 
@@ -70,7 +74,7 @@ mod tests {
                 symbol(Symbol::Down, false),
                 symbol(Symbol::Up, true),
             ],
-            rejected: Vec::new(),
+            rejected: vec![BBox::new(1, 2, 3, 4)],
             photo: hpl_vision::Photo {
                 rgb: image::RgbImage::new(4, 4),
                 scale: 1.0,
@@ -82,5 +86,6 @@ mod tests {
         assert_eq!(json["unsure"], serde_json::json!([2, 4]));
         assert_eq!(json["symbols"][1]["unsure"], true);
         assert_eq!(json["program"][1], "rotate_left");
+        assert_eq!(json["ignored"], serde_json::json!([[1, 2, 3, 4]]));
     }
 }

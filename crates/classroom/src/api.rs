@@ -170,10 +170,9 @@ async fn photo_field(multipart: Result<Multipart, MultipartRejection>) -> Result
     }
 }
 
-/// What is kept of a reading besides `hpl read --json`: the ignored marks and the photo's size.
+/// What is kept of a reading besides `hpl read --json`: the photo's size.
 fn stored_reading(report: &hpl_app::ReadReport<'_>, reading: &Reading) -> Value {
     let mut value = report.to_json();
-    value["ignored"] = json!(reading.rejected);
     value["size"] = json!([reading.photo.original_width, reading.photo.original_height]);
     value
 }

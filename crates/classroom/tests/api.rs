@@ -146,7 +146,7 @@ async fn a_photo_is_read_as_hpl_read_reads_it_and_kept_by_its_content() {
         &reading,
     ))
     .unwrap();
-    for key in ["path", "mode", "program", "unsure"] {
+    for key in ["path", "mode", "program", "unsure", "ignored"] {
         assert_eq!(answer[key], expected[key], "{key}");
     }
     // The same symbols; confidences agree to rounding (the reader sums in parallel).
