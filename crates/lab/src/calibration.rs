@@ -154,6 +154,22 @@ pub fn fit_temperature(samples: &[([f64; SYMBOL_COUNT], usize)]) -> f64 {
     (0.5 * (a + b)).exp()
 }
 
+/// Each sample's top-class confidence once calibrated with `temperature`, and whether that
+/// class is the true one: what [`reliability`] takes.
+pub fn top_confidences(
+    samples: &[([f64; SYMBOL_COUNT], usize)],
+    temperature: f64,
+) -> Vec<(f64, bool)> {
+    samples
+        .iter()
+        .map(|(p, truth)| {
+            let c = calibrate(p, temperature);
+            let top = (0..SYMBOL_COUNT).fold(0, |b, k| if c[k] > c[b] { k } else { b });
+            (c[top], top == *truth)
+        })
+        .collect()
+}
+
 /// What calibrating a model did: the temperature fitted and the reliability before and after.
 #[derive(Debug, Clone, Serialize)]
 pub struct Calibration {
@@ -179,17 +195,7 @@ pub fn calibrate_model(
             (p.probabilities, s.symbol.index())
         })
         .collect();
-    let reliability_at = |t: f64| {
-        let confidences: Vec<(f64, bool)> = samples
-            .iter()
-            .map(|(p, truth)| {
-                let c = calibrate(p, t);
-                let top = (0..SYMBOL_COUNT).fold(0, |b, k| if c[k] > c[b] { k } else { b });
-                (c[top], top == *truth)
-            })
-            .collect();
-        reliability(&confidences, BINS)
-    };
+    let reliability_at = |t: f64| reliability(&top_confidences(&samples, t), BINS);
     let before = reliability_at(1.0);
     let temperature = fit_temperature(&samples);
     model.temperature = temperature;
@@ -263,24 +269,9 @@ mod tests {
         assert!((t - 0.5).abs() < 0.03, "fitted {t}");
         assert_eq!(fit_temperature(&[]), 1.0);
         // Calibrated, the confidences are right as often as they say.
-        let calibrated: Vec<(f64, bool)> = samples
-            .iter()
-            .map(|(p, truth)| {
-                let c = calibrate(p, t);
-                let top = (0..SYMBOL_COUNT).fold(0, |b, k| if c[k] > c[b] { k } else { b });
-                (c[top], top == *truth)
-            })
-            .collect();
-        let raw: Vec<(f64, bool)> = samples
-            .iter()
-            .map(|(p, truth)| {
-                let top = (0..SYMBOL_COUNT).fold(0, |b, k| if p[k] > p[b] { k } else { b });
-                (p[top], top == *truth)
-            })
-            .collect();
         let (after, before) = (
-            reliability(&calibrated, BINS).ece,
-            reliability(&raw, BINS).ece,
+            reliability(&top_confidences(&samples, t), BINS).ece,
+            reliability(&top_confidences(&samples, 1.0), BINS).ece,
         );
         assert!(
             after < 0.02 && after < before / 3.0,
