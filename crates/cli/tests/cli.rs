@@ -320,6 +320,60 @@ fn classify_prints_one_tab_separated_line_per_image() {
 }
 
 #[test]
+fn a_model_trained_with_calibration_keeps_its_temperature_and_threshold() {
+    let dir = tempfile::tempdir().unwrap();
+    let (train, held_out) = (dir.path().join("train"), dir.path().join("second"));
+    for (out, hand, seed) in [(&train, "first", "12"), (&held_out, "second", "13")] {
+        let o = hpl(&[
+            "synth",
+            "glyphs",
+            "--out",
+            path_str(out),
+            "--count",
+            "120",
+            "--seed",
+            seed,
+            "--hand",
+            hand,
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+    }
+    let model = dir.path().join("model.safetensors");
+    let train_args = |extra: &[&str]| {
+        let mut args = vec![
+            "train",
+            path_str(&train),
+            "--out",
+            path_str(&model),
+            "--cnn-epochs",
+            "0",
+        ];
+        args.extend_from_slice(extra);
+        hpl(&args)
+    };
+    let o = train_args(&["--calibrate-on", path_str(&held_out)]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("calibrated on"), "{}", stderr(&o));
+    let m = hpl_reader::Model::load(&model).unwrap();
+    assert!(
+        m.temperature > 0.0 && m.temperature != 1.0,
+        "{}",
+        m.temperature
+    );
+    assert_eq!(m.unsure_below, hpl_reader::CALIBRATED_UNSURE_BELOW);
+    // Without calibration: the classifier's own confidence and the old threshold.
+    let o = train_args(&["--unsure-below", "0.7"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let m = hpl_reader::Model::load(&model).unwrap();
+    assert_eq!((m.temperature, m.unsure_below), (1.0, 0.7));
+    // A threshold that is no probability is refused before any work, the model kept.
+    let o = train_args(&["--unsure-below", "1.5"]);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("probability"), "{}", stderr(&o));
+    assert_eq!(hpl_reader::Model::load(&model).unwrap().unsure_below, 0.7);
+}
+
+#[test]
 fn train_eval_and_compare_on_a_small_set_with_missing_classes() {
     let dir = tempfile::tempdir().unwrap();
     let data = dir.path().join("glyphs");
