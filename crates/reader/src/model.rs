@@ -15,6 +15,10 @@
 //!
 //! Every glyph is looked at twice, as drawn and in a left–right mirror with the classes swapped
 //! back ([`GlyphViews`]); the reader, `hpl classify` and `hpl eval` all use the mean of the two.
+//!
+//! The mean's top probability is then calibrated ([`Model::temperature`], [`calibrate`]) so
+//! that a confidence is the chance of being right on writers the model was not trained on; the
+//! unsure threshold is compared with that calibrated confidence.
 
 use crate::ReadError;
 use hpl_classify::cnn::CnnModel;
@@ -302,24 +306,6 @@ pub fn calibrate(probabilities: &[f64; SYMBOL_COUNT], temperature: f64) -> [f64;
 
 #[cfg(test)]
 pub(crate) mod tests {
-    use super::calibrate;
-
-    #[test]
-    fn calibration_keeps_the_order_and_sums_to_one() {
-        let p = [0.5, 0.2, 0.1, 0.1, 0.05, 0.05];
-        let same = calibrate(&p, 1.0);
-        for (a, b) in p.iter().zip(same) {
-            assert!((a - b).abs() < 1e-12);
-        }
-        for t in [0.3, 0.7, 2.0] {
-            let c = calibrate(&p, t);
-            assert!((c.iter().sum::<f64>() - 1.0).abs() < 1e-12);
-            assert!(c.windows(2).all(|w| w[0] >= w[1]), "{c:?}");
-            // Below 1 the top class gains, above 1 it loses.
-            assert_eq!(c[0] > p[0], t < 1.0, "{t}: {c:?}");
-        }
-    }
-
     use super::*;
     use hpl_classify::Params;
 
@@ -364,6 +350,22 @@ pub(crate) mod tests {
                 seed: 1,
             },
         )
+    }
+
+    #[test]
+    fn calibration_keeps_the_order_and_sums_to_one() {
+        let p = [0.5, 0.2, 0.1, 0.1, 0.05, 0.05];
+        let same = calibrate(&p, 1.0);
+        for (a, b) in p.iter().zip(same) {
+            assert!((a - b).abs() < 1e-12);
+        }
+        for t in [0.3, 0.7, 2.0] {
+            let c = calibrate(&p, t);
+            assert!((c.iter().sum::<f64>() - 1.0).abs() < 1e-12);
+            assert!(c.windows(2).all(|w| w[0] >= w[1]), "{c:?}");
+            // Below 1 the top class gains, above 1 it loses.
+            assert_eq!(c[0] > p[0], t < 1.0, "{t}: {c:?}");
+        }
     }
 
     #[test]
