@@ -9,9 +9,9 @@
 //!   as one binary file ([`model_file`]); the shipped default is embedded in the binary
 //!   ([`Model::shipped`]).
 //! * [`Reader`]: photo bytes → [`Reading`] (program, per-symbol class, confidence, box, and an
-//!   `unsure` flag when the model's confidence is below the model's threshold — children are asked
-//!   to redraw those rather than have them silently guessed). [`Reader::read_bytes`] is the one
-//!   reading path.
+//!   `unsure` flag when the model's calibrated confidence is below its threshold — children are
+//!   asked to redraw those rather than have them silently guessed). [`Reader::read_bytes`] is
+//!   the one reading path.
 //! * [`overlay`]: what was read, drawn on the photo.
 //!
 //! Data sets, training, evaluation and plots are in the `hpl-lab` crate.
