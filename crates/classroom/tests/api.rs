@@ -744,14 +744,7 @@ async fn shutting_down_stops_the_robots_and_does_not_wait_for_the_live_pages() {
     use std::io::{Read, Write};
     let class = class_with(1, |c| c.demo_step = Duration::from_secs(30));
     let code = class.codes[0].clone();
-    let (_, answer) = upload(&class, &code, &example("sheet.jpg")).await;
-    let id = answer["attempt"].as_i64().unwrap();
-    let (status, _) = json_of(
-        &class.router,
-        post(&format!("/api/groups/{code}/attempts/{id}/run"), None),
-    )
-    .await;
-    assert_eq!(status, StatusCode::ACCEPTED);
+    let id = upload_and_run(&class, &code).await;
     let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
     let address = listener.local_addr().unwrap();
     let (stop, stopped) = tokio::sync::oneshot::channel::<()>();
