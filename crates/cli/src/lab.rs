@@ -147,7 +147,7 @@ impl TrainArgs {
         let kind = self.classifier;
         note!("training {kind} on {} glyphs…", samples.len());
         let bar = progress_bar(self.cnn_epochs, "glyph network, epoch");
-        let model = training::train_model(
+        let mut model = training::train_model(
             &samples,
             kind,
             self.seed,
@@ -158,7 +158,6 @@ impl TrainArgs {
             },
         )?;
         bar.finish_and_clear();
-        let mut model = model;
         model.unsure_below = unsure_below;
         if let Some(held_out) = &held_out {
             let glyphs: Vec<_> = held_out.samples.iter().collect();
