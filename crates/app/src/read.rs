@@ -25,6 +25,9 @@ pub struct ReadReport<'a> {
     pub unsure: Vec<usize>,
     /// Marks left out as not arrows, in photo pixels (upright).
     pub ignored: &'a [hpl_core::BBox],
+    /// Degrees clockwise (0, 90, 180 or 270) the photo was turned to read it, because its
+    /// marks said it was taken sideways or upside down; boxes are in the photo as stored.
+    pub turned: u32,
 }
 
 impl<'a> ReadReport<'a> {
@@ -37,6 +40,7 @@ impl<'a> ReadReport<'a> {
             symbols: &reading.symbols,
             unsure: reading.unsure_positions().iter().map(|i| i + 1).collect(),
             ignored: &reading.rejected,
+            turned: reading.turned.degrees(),
         }
     }
 
@@ -81,11 +85,13 @@ mod tests {
                 original_width: 4,
                 original_height: 4,
             },
+            turned: hpl_reader::orientation::Turn::None,
         };
         let json = ReadReport::new("a.jpg", &reading).to_json();
         assert_eq!(json["unsure"], serde_json::json!([2, 4]));
         assert_eq!(json["symbols"][1]["unsure"], true);
         assert_eq!(json["program"][1], "rotate_left");
         assert_eq!(json["ignored"], serde_json::json!([[1, 2, 3, 4]]));
+        assert_eq!(json["turned"], 0);
     }
 }

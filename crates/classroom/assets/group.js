@@ -34,6 +34,7 @@
   // --- The photo ---------------------------------------------------------------------------
   var uploadWords = {
     too_large: 'web-too-large', not_photo: 'web-not-photo', no_arrows: 'web-no-arrows',
+    sideways: 'web-sideways',
     interrupted: 'web-upload-failed', no_photo: 'web-upload-failed', unreadable: 'web-not-photo',
     busy: 'web-reading'
   };

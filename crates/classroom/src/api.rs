@@ -34,7 +34,7 @@ pub fn error(status: StatusCode, message: impl Into<String>) -> Response {
 
 /// An upload's error: `{"error", "kind"}`, `kind` telling the page which words to show
 /// (`busy`, `too_large`, `interrupted`, `no_photo`, `not_photo`, `unreadable`, `no_arrows`,
-/// `queue_full`).
+/// `sideways`, `queue_full`).
 pub fn upload_error(status: StatusCode, kind: &str, message: impl Into<String>) -> Response {
     (status, Json(json!({"error": message.into(), "kind": kind}))).into_response()
 }
@@ -247,6 +247,13 @@ pub async fn upload_photo(
                 StatusCode::BAD_REQUEST,
                 "no_arrows",
                 "no arrows found in the photo: is the whole drawing in it?",
+            ));
+        }
+        Err(ReadError::Sideways) => {
+            return Err(upload_error(
+                StatusCode::BAD_REQUEST,
+                "sideways",
+                "the photo is sideways: take it again with the arrows pointing up",
             ));
         }
         Err(e) => {

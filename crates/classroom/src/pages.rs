@@ -185,6 +185,7 @@ const SCRIPT_WORDS: &[&str] = &[
     "web-too-large",
     "web-not-photo",
     "web-no-arrows",
+    "web-sideways",
     "web-unsure",
     "web-ignored",
     "web-choose-title",

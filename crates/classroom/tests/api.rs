@@ -288,6 +288,19 @@ async fn bad_uploads_get_clear_errors_and_leave_nothing_behind() {
     let (status, body) = upload(&class, code, png.get_ref()).await;
     assert_eq!(status, StatusCode::BAD_REQUEST, "{body}");
     assert_eq!(body["kind"], "no_arrows");
+    // A page photographed sideways whose arrows (↑ ↓ ↺) do not say which way.
+    let (cards, _) = hpl_synth::render_page_by(
+        hpl_synth::Hand::First,
+        27,
+        Some(hpl_core::LayoutMode::Cards),
+    );
+    let mut jpeg = std::io::Cursor::new(Vec::new());
+    image::imageops::rotate90(&cards)
+        .write_to(&mut jpeg, image::ImageFormat::Jpeg)
+        .unwrap();
+    let (status, body) = upload(&class, code, jpeg.get_ref()).await;
+    assert_eq!(status, StatusCode::BAD_REQUEST, "{body}");
+    assert_eq!(body["kind"], "sideways");
     // None of these made an attempt or kept a photo.
     let group = class
         .app

@@ -80,6 +80,13 @@ impl ReadArgs {
                 .collect();
             out!("{}: {}", path.display(), words.join(" "))?;
         }
+        if reading.turned != hpl_reader::orientation::Turn::None {
+            note!(
+                "{}: the photo was sideways or upside down: read turned {}° clockwise",
+                path.display(),
+                reading.turned.degrees()
+            );
+        }
         for &i in &unsure {
             let s = &reading.symbols[i];
             note!(

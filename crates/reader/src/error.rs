@@ -16,6 +16,10 @@ pub enum ReadError {
     /// camera saw.
     #[error("no arrows found in the photo")]
     NoArrows(Box<crate::Reading>),
+    /// The photo is sideways and its marks do not say which way (see
+    /// [`crate::orientation`]): it is to be taken again, upright.
+    #[error("the photo is sideways: take it again with the drawing upright")]
+    Sideways,
     /// A model file is unusable.
     #[error("model {path}: {reason}")]
     Model {

@@ -21,6 +21,7 @@
 mod error;
 mod model;
 pub mod model_file;
+pub mod orientation;
 pub mod overlay;
 mod reading;
 

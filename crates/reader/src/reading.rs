@@ -9,6 +9,7 @@
 //! although the work is done on a downscaled copy: a program of a dozen arrows does not need 12
 //! megapixels, and decoding at reduced scale is most of the speed-up.
 
+use crate::orientation::{Turn, turn_scores, verdict};
 use crate::{Model, ReadError};
 use hpl_core::{BBox, LayoutMode, Program, Symbol};
 use hpl_vision::{LoadOptions, Page, Photo};
@@ -49,8 +50,12 @@ pub struct Reading {
     pub symbols: Vec<ReadSymbol>,
     /// Marks that were ignored (specks, titles, stray lines), in photo coordinates.
     pub rejected: Vec<BBox>,
-    /// The working copy of the photo, for overlays.
+    /// The working copy of the photo (as stored, not turned), for overlays.
     pub photo: Photo,
+    /// How far the photo was turned to read it: the marks said it was sideways or upside
+    /// down (see [`crate::orientation`]). Boxes are in the photo's pixels as stored all the
+    /// same; masks are upright.
+    pub turned: Turn,
 }
 
 /// The mask inverted (ink black) inside a white margin of a fifth of its long side, the way a
@@ -176,6 +181,30 @@ pub struct Reader {
     /// from the model's unsure threshold so that moving that threshold changes what is flagged,
     /// not how long a photo takes.
     pub look_again_below: f64,
+    /// A reading in doubt is checked for a photo taken sideways or upside down, and read
+    /// turned when the marks say so (see [`crate::orientation`]).
+    pub check_orientation: bool,
+}
+
+/// A reading is checked for its way up when at least this share of its symbols (and at least
+/// one) are in doubt (see [`Reader::look_again_below`]): turned, most of a page's symbols read
+/// badly, while one doubtful symbol among many is a badly drawn arrow.
+const ORIENTATION_DOUBT_SHARE: f64 = 0.15;
+
+/// A sideways photo read both ways round whose surer reading is surer by less than this (in
+/// mean log-confidence per symbol) is refused: nothing tells which way it is meant.
+const SIDEWAYS_READ_TIE: f64 = 0.05;
+
+/// The mean over a reading's symbols of the log of the classifier's confidence: how sure the
+/// reading is as a whole.
+fn mean_log_confidence(reading: &Reading) -> f64 {
+    let n = reading.symbols.len().max(1) as f64;
+    reading
+        .symbols
+        .iter()
+        .map(|s| s.classifier_confidence.max(1e-6).ln())
+        .sum::<f64>()
+        / n
 }
 
 /// [`Reader::look_again_below`]'s default.
@@ -189,6 +218,7 @@ impl Reader {
             load_options: LoadOptions::default(),
             first_look: Some(FIRST_LOOK_MIN_LONG_SIDE),
             look_again_below: LOOK_AGAIN_BELOW,
+            check_orientation: true,
         }
     }
 
@@ -221,7 +251,8 @@ impl Reader {
     ) -> Result<Reading, ReadError> {
         let first = first?;
         if first.is_default_size {
-            return self.read_analysed(first.photo, first.page?);
+            let reading = self.read_analysed(first.photo, first.page?)?;
+            return self.upright(reading, mode);
         }
         if let Ok(page) = first.page {
             match self.read_analysed(first.photo, page) {
@@ -240,7 +271,102 @@ impl Reader {
         }
         let photo = hpl_vision::load_photo(bytes, &self.load_options)?;
         let page = hpl_vision::analyse(&photo, mode)?;
-        self.read_analysed(photo, page)
+        let reading = self.read_analysed(photo, page)?;
+        self.upright(reading, mode)
+    }
+
+    /// `reading`, or the photo read turned when its marks say it is sideways or upside down;
+    /// an error when it is sideways and they do not say which way (see
+    /// [`crate::orientation`]). Only a reading in doubt is questioned (see
+    /// [`ORIENTATION_DOUBT_SHARE`]).
+    fn upright(&self, reading: Reading, mode: Option<LayoutMode>) -> Result<Reading, ReadError> {
+        let in_doubt = reading
+            .symbols
+            .iter()
+            .filter(|s| s.classifier_confidence < self.look_again_below)
+            .count();
+        if !self.check_orientation
+            || in_doubt == 0
+            || (in_doubt as f64) < ORIENTATION_DOUBT_SHARE * reading.symbols.len() as f64
+        {
+            return Ok(reading);
+        }
+        let scores = turn_scores(&self.model, reading.symbols.iter().map(|s| &s.mask));
+        let Some(turn) = verdict(&scores) else {
+            return Ok(reading);
+        };
+        // The turned photo is read afresh (its rows are not these rows); sideways, it is read
+        // both ways round, and the surer reading tells which way.
+        let candidates: &[Turn] = if turn == Turn::Half {
+            &[Turn::Half]
+        } else {
+            &[turn, turn.opposite()]
+        };
+        let mut readings: Vec<(Turn, Reading, f64)> = candidates
+            .par_iter()
+            .filter_map(|&t| {
+                let again = self.read_turned(&reading.photo, t, mode)?;
+                let sure = mean_log_confidence(&again);
+                Some((t, again, sure))
+            })
+            .collect();
+        readings.sort_by(|a, b| b.2.total_cmp(&a.2));
+        let mut readings = readings.into_iter();
+        let Some((turn, again, sure)) = readings.next() else {
+            return Ok(reading);
+        };
+        // Turned, the page reads no surer than as it is: it stands as it is.
+        let as_it_is = mean_log_confidence(&reading);
+        if sure <= as_it_is {
+            return Ok(reading);
+        }
+        // Both ways round read surer than as it is, and about as sure as each other.
+        let other = readings.next().map_or(f64::NEG_INFINITY, |r| r.2);
+        if other > as_it_is && sure - other < SIDEWAYS_READ_TIE {
+            return Err(ReadError::Sideways);
+        }
+        let (w, h) = (reading.photo.original_width, reading.photo.original_height);
+        let symbols = again
+            .symbols
+            .into_iter()
+            .map(|s| ReadSymbol {
+                bbox: turn.unturn_box(s.bbox, w, h),
+                ..s
+            })
+            .collect();
+        let rejected = again
+            .rejected
+            .iter()
+            .map(|b| turn.unturn_box(*b, w, h))
+            .collect();
+        Ok(Reading {
+            mode: again.mode,
+            symbols,
+            rejected,
+            photo: reading.photo,
+            turned: turn,
+        })
+    }
+
+    /// The photo read turned by `turn` (`None` when that finds no arrows or fails).
+    fn read_turned(&self, photo: &Photo, turn: Turn, mode: Option<LayoutMode>) -> Option<Reading> {
+        let quarter = turn != Turn::Half;
+        let turned = Photo {
+            rgb: turn.apply(&photo.rgb),
+            scale: photo.scale,
+            original_width: if quarter {
+                photo.original_height
+            } else {
+                photo.original_width
+            },
+            original_height: if quarter {
+                photo.original_width
+            } else {
+                photo.original_height
+            },
+        };
+        let page = hpl_vision::analyse(&turned, mode).ok()?;
+        self.read_analysed(turned, page).ok()
     }
 
     /// Classifies one glyph found on the photo.
@@ -316,6 +442,7 @@ impl Reader {
             symbols,
             rejected,
             photo,
+            turned: Turn::None,
         };
         if reading.symbols.is_empty() {
             return Err(ReadError::NoArrows(Box::new(reading)));

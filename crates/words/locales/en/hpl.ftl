@@ -250,6 +250,7 @@ web-upload-failed = The photo did not arrive whole. Send it again.
 web-too-large = This photo is too big. Take it again.
 web-not-photo = This is not a photo. Take a photo of your arrows.
 web-no-arrows = No arrows found. Is the whole drawing in the photo?
+web-sideways = The photo is on its side. Hold the phone so the arrows point up, and take it again.
 web-read-heading = What the robot will do
 web-arrows-count = { $count ->
     [one] One arrow
