@@ -80,7 +80,7 @@ fn main() {
         let count = |f: &dyn Fn(&Row) -> bool| of.iter().filter(|r| f(r)).count();
         let undo = Turn::ALL[(4 - turn.quarters()) % 4];
         println!(
-            "{:4}°   {:6}   {:>5} / {:>4} / {:>4}{:>37} / {:>4} / {:>4}{:>10}{:>24}",
+            "{:4}°   {:6}   {:>5} / {:>4} / {:>4}{:>37} / {:>4} / {:>4}{:>10}{:>24}{:>36}",
             turn.degrees(),
             of.len(),
             count(&|r| r.1 == Outcome::Exact),
@@ -91,6 +91,7 @@ fn main() {
             count(&|r| r.2 == Outcome::WrongUnflagged),
             count(&|r| r.3.is_none()),
             count(&|r| r.3 == Some(undo) && undo != Turn::None),
+            count(&|r| r.2 == Outcome::WrongUnflagged && r.3 == Some(undo)),
         );
     }
 }
