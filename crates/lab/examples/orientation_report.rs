@@ -42,22 +42,12 @@ fn main() {
         check_orientation: false,
         ..with.clone()
     };
-    let mut files: Vec<_> = std::fs::read_dir(&dir)
-        .expect("DIR")
-        .flatten()
-        .map(|e| e.path())
-        .filter(|p| p.extension().is_some_and(|e| e == "json"))
-        .collect();
-    files.sort();
-    let results: Vec<Row> = files
+    let pages = hpl_lab::dataset::load_pages(&dir).expect("a folder of pages");
+    let results: Vec<Row> = pages
         .par_iter()
-        .flat_map(|json| {
-            let truth: GroundTruth =
-                serde_json::from_str(&std::fs::read_to_string(json).expect("truth"))
-                    .expect("ground truth");
-            let img = image::open(json.with_file_name(&truth.image))
-                .expect("photo")
-                .to_rgb8();
+        .flat_map(|page| {
+            let truth = &page.truth;
+            let img = image::open(&page.image).expect("photo").to_rgb8();
             Turn::ALL
                 .into_iter()
                 .map(|turn| {
@@ -65,8 +55,8 @@ fn main() {
                     image::codecs::jpeg::JpegEncoder::new_with_quality(&mut jpeg, 88)
                         .encode_image(&turn.apply(&img))
                         .expect("encoding into memory");
-                    let (before, _) = outcome(&without, &jpeg, &truth);
-                    let (after, chose) = outcome(&with, &jpeg, &truth);
+                    let (before, _) = outcome(&without, &jpeg, truth);
+                    let (after, chose) = outcome(&with, &jpeg, truth);
                     (turn.quarters(), before, after, chose)
                 })
                 .collect::<Vec<_>>()
