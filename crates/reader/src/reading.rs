@@ -186,10 +186,11 @@ pub struct Reader {
     pub check_orientation: bool,
 }
 
-/// A reading is checked for its way up when at least this share of its symbols (and at least
-/// one) are in doubt (see [`Reader::look_again_below`]): turned, most of a page's symbols read
-/// badly, while one doubtful symbol among many is a badly drawn arrow.
-const ORIENTATION_DOUBT_SHARE: f64 = 0.15;
+/// A reading is checked for its way up when its mean log-confidence per symbol (see
+/// [`mean_log_confidence`]) is below this, about 0.86 on average: turned, most of a page's
+/// symbols read badly, while an upright page in doubt of one or two symbols among many stays
+/// above it.
+const ORIENTATION_CHECK_BELOW: f64 = -0.15;
 
 /// A sideways photo read both ways round whose surer reading is surer by less than this (in
 /// mean log-confidence per symbol) is refused: nothing tells which way it is meant.
@@ -278,17 +279,9 @@ impl Reader {
     /// `reading`, or the photo read turned when its marks say it is sideways or upside down;
     /// an error when it is sideways and they do not say which way (see
     /// [`crate::orientation`]). Only a reading in doubt is questioned (see
-    /// [`ORIENTATION_DOUBT_SHARE`]).
+    /// [`ORIENTATION_CHECK_BELOW`]).
     fn upright(&self, reading: Reading, mode: Option<LayoutMode>) -> Result<Reading, ReadError> {
-        let in_doubt = reading
-            .symbols
-            .iter()
-            .filter(|s| s.classifier_confidence < self.look_again_below)
-            .count();
-        if !self.check_orientation
-            || in_doubt == 0
-            || (in_doubt as f64) < ORIENTATION_DOUBT_SHARE * reading.symbols.len() as f64
-        {
+        if !self.check_orientation || mean_log_confidence(&reading) >= ORIENTATION_CHECK_BELOW {
             return Ok(reading);
         }
         let scores = turn_scores(&self.model, reading.symbols.iter().map(|s| &s.mask));
@@ -315,14 +308,20 @@ impl Reader {
         let Some((turn, again, sure)) = readings.next() else {
             return Ok(reading);
         };
-        // Turned, the page reads no surer than as it is: it stands as it is.
+        // Turned, the page reads no surer than as it is, or reads as the same program (a
+        // single ↻ reads as ↻ every way up): it stands as it is.
         let as_it_is = mean_log_confidence(&reading);
-        if sure <= as_it_is {
+        if sure <= as_it_is || again.program() == reading.program() {
             return Ok(reading);
         }
-        // Both ways round read surer than as it is, and about as sure as each other.
-        let other = readings.next().map_or(f64::NEG_INFINITY, |r| r.2);
-        if other > as_it_is && sure - other < SIDEWAYS_READ_TIE {
+        // Both ways round read surer than as it is, about as sure as each other, and as
+        // different programs: nothing tells which is meant. (The same program both ways, a
+        // single ↻ say, is the program whichever way the photo is.)
+        if let Some((_, other, other_sure)) = readings.next()
+            && other_sure > as_it_is
+            && sure - other_sure < SIDEWAYS_READ_TIE
+            && other.program() != again.program()
+        {
             return Err(ReadError::Sideways);
         }
         let (w, h) = (reading.photo.original_width, reading.photo.original_height);
