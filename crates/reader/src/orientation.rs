@@ -6,10 +6,11 @@
 //! no symbols, and ↱ and ↰ turned any way are no symbols either (upside down, ↱ is ↲).
 //!
 //! The method, and why:
-//! * Only a reading in doubt is questioned: one with a symbol the classifier is less than the
-//!   reader's `look_again_below` sure of. A sideways or upside-down page almost always has one
-//!   (→ is nothing the model knows), and an upright page read sure of every symbol — the usual
-//!   photo — costs nothing more.
+//! * Only a reading in doubt is questioned: one whose mean log-confidence per symbol is below
+//!   the reader's threshold (−0.15, about 0.86 on average). A sideways or upside-down page
+//!   almost always falls below it (→ is nothing the model knows, and ↱ upside down reads as a
+//!   loop at best), and an upright page read sure of its symbols — the usual photo — costs
+//!   nothing more.
 //! * Each glyph's mask is classified turned by each quarter turn ([`turn_scores`]); a turn's
 //!   score is the mean over the glyphs of the log-probability of the most probable class: how
 //!   well the marks read as symbols that way up. It reuses the masks already found, so the
@@ -17,13 +18,14 @@
 //! * The photo is turned only when another turn scores clearly better than the photo as it is
 //!   ([`TURN_MARGIN`]): the photo's own way up is the likelier, so a near tie stays as it is.
 //!   The turned photo is then read afresh (its rows are not the upright rows), and that reading
-//!   is kept only if its symbols are, on average, surer than the first reading's.
+//!   is kept only if its symbols are, on average, surer than the first reading's and it is a
+//!   different program (a lone ↻ reads as ↻ every way up: nothing to turn).
 //! * A photo that is sideways is read both ways round (turned left and turned right), and the
-//!   surer reading tells which way. When both read surer than the photo as it is, and the
-//!   surer by less than the reader's tie margin, the photo is refused: it is sideways, but
-//!   nothing tells which way (a page of ↑, ↓, ↻ and ↺ reads as well turned left as turned
-//!   right), and a guess would be a wrong program half the time. The child is asked to take
-//!   the photo again, upright.
+//!   surer reading tells which way. When both read surer than the photo as it is, the surer by
+//!   less than the reader's tie margin, and as different programs, the photo is refused: it is
+//!   sideways, but nothing tells which way (a page of ↑, ↓, ↻ and ↺ reads as well turned left
+//!   as turned right), and a guess would be a wrong program half the time. The child is asked
+//!   to take the photo again, upright.
 //!
 //! What it cannot do: a page of only ↑, ↓, ↻ and ↺ turned upside down is still a valid
 //! program (↑ becomes ↓, the order reverses, ↻ stays ↻); only the drawings' own habits then
