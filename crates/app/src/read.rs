@@ -3,13 +3,16 @@
 use hpl_reader::{ReadSymbol, Reading};
 use serde::Serialize;
 
-/// One photo's reading: `{"path", "mode", "program", "symbols", "unsure", "ignored"}`.
+/// One photo's reading: `{"path", "mode", "program", "symbols", "unsure", "ignored",
+/// "turned"}`.
 ///
 /// `program` is the symbols' ids in program order; `symbols` each symbol with its `class`,
-/// `confidence`, `box` (photo pixels, upright), `unsure` and `row`; `unsure` the positions of
-/// the symbols to check, **counting from 1** as people do (`[3]` is the third symbol, the one
-/// `hpl read` calls "symbol 3"); `ignored` the boxes of the marks that were left out as not
-/// arrows (specks, titles, stray lines), so that a page can show them as ignored.
+/// `confidence`, `box` (pixels of the photo as stored, EXIF applied), `unsure` and `row`;
+/// `unsure` the positions of the symbols to check, **counting from 1** as people do (`[3]` is
+/// the third symbol, the one `hpl read` calls "symbol 3"); `ignored` the boxes of the marks
+/// that were left out as not arrows (specks, titles, stray lines), so that a page can show
+/// them as ignored; `turned` the degrees clockwise the photo was turned to read it (see
+/// `hpl_reader::orientation`).
 #[derive(Debug, Clone, Serialize)]
 pub struct ReadReport<'a> {
     /// The photo as the caller names it (a path given on the command line, or the stored
@@ -23,7 +26,7 @@ pub struct ReadReport<'a> {
     pub symbols: &'a [ReadSymbol],
     /// Positions, counting from 1, of the symbols the model is not sure of.
     pub unsure: Vec<usize>,
-    /// Marks left out as not arrows, in photo pixels (upright).
+    /// Marks left out as not arrows, in pixels of the photo as stored.
     pub ignored: &'a [hpl_core::BBox],
     /// Degrees clockwise (0, 90, 180 or 270) the photo was turned to read it, because its
     /// marks said it was taken sideways or upside down; boxes are in the photo as stored.

@@ -198,8 +198,8 @@ fn mask_png(mask: &image::GrayImage) -> Vec<u8> {
 /// `POST /api/groups/CODE/photos`: reads the photo (multipart field `photo`) into a new
 /// attempt. 200 with the reading and `"attempt"`; 404 unknown code; 409 another upload of the
 /// group is being read; 413 over 20 MB; 415 not a JPEG or PNG; 400 an interrupted upload, a
-/// photo that does not decode or holds no arrows; 503 with `Retry-After` when the reading
-/// queue is full.
+/// photo that does not decode, holds no arrows or is sideways with nothing telling which way;
+/// 503 with `Retry-After` when the reading queue is full.
 pub async fn upload_photo(
     State(state): State<Arc<AppState>>,
     Path(code): Path<String>,

@@ -16,11 +16,11 @@ enum Outcome {
     WrongUnflagged,
 }
 
-/// The outcome of reading `jpeg`, and the turn it was read at (`None`: refused as sideways).
 /// One photo read at one turn: the turn (quarter turns clockwise), the outcome without the
 /// check and with it, and the turn it was read at with it (`None`: refused as sideways).
 type Row = (usize, Outcome, Outcome, Option<Turn>);
 
+/// The outcome of reading `jpeg`, and the turn it was read at (`None`: refused as sideways).
 fn outcome(reader: &Reader, jpeg: &[u8], truth: &GroundTruth) -> (Outcome, Option<Turn>) {
     match reader.read_bytes(jpeg, None) {
         Ok(r) if r.program() == truth.program() => (Outcome::Exact, Some(r.turned)),
@@ -63,7 +63,7 @@ fn main() {
         })
         .collect();
     println!(
-        "turned   photos   without the check: exact / told / wrong unflagged   with it: exact / told / wrong unflagged   refused as sideways  turned back"
+        "turned   photos   without the check: exact / told / wrong unflagged   with it: exact / told / wrong unflagged   refused as sideways  turned back   wrong unflagged at the right way up"
     );
     for turn in Turn::ALL {
         let of: Vec<_> = results.iter().filter(|r| r.0 == turn.quarters()).collect();

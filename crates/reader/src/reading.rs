@@ -263,7 +263,7 @@ impl Reader {
                         .iter()
                         .all(|s| s.classifier_confidence >= self.look_again_below) =>
                 {
-                    return Ok(reading);
+                    return self.upright(reading, mode);
                 }
                 // In doubt, no arrows: looked at again below. Anything else is final.
                 Ok(_) | Err(ReadError::NoArrows(_)) => {}

@@ -62,6 +62,30 @@ fn a_page_turned_any_way_is_read_turned_back_with_boxes_on_the_photo_as_sent() {
 }
 
 #[test]
+fn a_phone_size_photo_turned_is_read_turned_back_after_its_first_look() {
+    // 4032×3024, as a phone takes it: read first at a quarter of its size (`Reader::first_look`),
+    // and here that first look is final whatever its doubt: it is checked for its way up like
+    // any other reading.
+    let (img, truth) = hpl_synth::render_page_sized(1, Some(LayoutMode::Sheet), 4032, 3024);
+    let mut reader = Reader::new(Model::shipped().unwrap());
+    reader.look_again_below = 0.0;
+    let upright = reader
+        .read_bytes(&turned_jpeg(&img, Turn::None), None)
+        .unwrap();
+    assert_eq!(upright.program(), truth.program());
+    let reading = reader
+        .read_bytes(&turned_jpeg(&img, Turn::Right), None)
+        .unwrap();
+    assert_eq!(
+        reading.photo.rgb.dimensions(),
+        (756, 1008),
+        "read at the first look's size"
+    );
+    assert_eq!(reading.turned, Turn::Left);
+    assert_eq!(reading.program(), truth.program());
+}
+
+#[test]
 fn a_sideways_page_that_does_not_say_which_way_is_refused_with_a_reason() {
     // ↑ ↓ ↺ on cards: turned a quarter either way they read as well (↑ and ↓ swap, ↺ stays),
     // so nothing tells left from right.

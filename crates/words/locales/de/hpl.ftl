@@ -242,7 +242,7 @@ web-upload-failed = Das Foto ist nicht ganz angekommen. Schickt es noch einmal.
 web-too-large = Dieses Foto ist zu gross. Macht es noch einmal.
 web-not-photo = Das ist kein Foto. Fotografiert eure Pfeile.
 web-no-arrows = Keine Pfeile gefunden. Ist die ganze Zeichnung auf dem Foto?
-web-sideways = Das Foto liegt auf der Seite. Halte das Handy so, dass die Pfeile nach oben zeigen, und mach es noch einmal.
+web-sideways = Das Foto liegt auf der Seite. Haltet das Handy so, dass die Pfeile nach oben zeigen, und macht es noch einmal.
 web-read-heading = Das macht der Roboter
 web-arrows-count = { $count ->
     [one] Ein Pfeil

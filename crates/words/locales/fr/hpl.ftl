@@ -243,7 +243,7 @@ web-upload-failed = La photo n'est pas arrivée en entier. Envoyez-la encore une
 web-too-large = Cette photo est trop grande. Reprenez-la.
 web-not-photo = Ce n'est pas une photo. Prenez vos flèches en photo.
 web-no-arrows = Aucune flèche trouvée. Tout le dessin est-il bien sur la photo ?
-web-sideways = La photo est couchée. Tiens le téléphone pour que les flèches pointent vers le haut, et reprends-la.
+web-sideways = La photo est couchée. Tenez le téléphone pour que les flèches pointent vers le haut, et reprenez-la.
 web-read-heading = Ce que le robot va faire
 web-arrows-count = { $count ->
     [one] { $count } flèche

@@ -242,7 +242,7 @@ web-upload-failed = La foto non è arrivata intera. Mandatela di nuovo.
 web-too-large = Questa foto è troppo grande. Rifatela.
 web-not-photo = Questa non è una foto. Fotografate le vostre frecce.
 web-no-arrows = Nessuna freccia trovata. Tutto il disegno è nella foto?
-web-sideways = La foto è di lato. Tieni il telefono in modo che le frecce puntino in alto e rifalla.
+web-sideways = La foto è di lato. Tenete il telefono in modo che le frecce puntino in alto e rifatela.
 web-read-heading = Che cosa farà il robot
 web-arrows-count = { $count ->
     [one] Una freccia
