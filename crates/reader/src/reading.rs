@@ -281,7 +281,8 @@ impl Reader {
     /// [`crate::orientation`]). Only a reading in doubt is questioned (see
     /// [`ORIENTATION_CHECK_BELOW`]).
     fn upright(&self, reading: Reading, mode: Option<LayoutMode>) -> Result<Reading, ReadError> {
-        if !self.check_orientation || mean_log_confidence(&reading) >= ORIENTATION_CHECK_BELOW {
+        let as_it_is = mean_log_confidence(&reading);
+        if !self.check_orientation || as_it_is >= ORIENTATION_CHECK_BELOW {
             return Ok(reading);
         }
         let scores = turn_scores(&self.model, reading.symbols.iter().map(|s| &s.mask));
@@ -310,7 +311,6 @@ impl Reader {
         };
         // Turned, the page reads no surer than as it is, or reads as the same program (a
         // single ↻ reads as ↻ every way up): it stands as it is.
-        let as_it_is = mean_log_confidence(&reading);
         if sure <= as_it_is || again.program() == reading.program() {
             return Ok(reading);
         }
