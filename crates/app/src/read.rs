@@ -4,7 +4,7 @@ use hpl_reader::{ReadSymbol, Reading};
 use serde::Serialize;
 
 /// One photo's reading: `{"path", "mode", "program", "symbols", "unsure", "ignored",
-/// "turned"}`.
+/// "turned", "busy_table"}`.
 ///
 /// `program` is the symbols' ids in program order; `symbols` each symbol with its `class`,
 /// `confidence`, `box` (pixels of the photo as stored, EXIF applied), `unsure` and `row`;
@@ -12,7 +12,8 @@ use serde::Serialize;
 /// the third symbol, the one `hpl read` calls "symbol 3"); `ignored` the boxes of the marks
 /// that were left out as not arrows (specks, titles, stray lines), so that a page can show
 /// them as ignored; `turned` the degrees clockwise the photo was turned to read it (see
-/// `hpl_reader::orientation`).
+/// `hpl_reader::orientation`); `busy_table` whether the cards lay on a patterned table, where
+/// some may have gone unfound (check that every card was read).
 #[derive(Debug, Clone, Serialize)]
 pub struct ReadReport<'a> {
     /// The photo as the caller names it (a path given on the command line, or the stored
@@ -31,6 +32,9 @@ pub struct ReadReport<'a> {
     /// Degrees clockwise (0, 90, 180 or 270) the photo was turned to read it, because its
     /// marks said it was taken sideways or upside down; boxes are in the photo as stored.
     pub turned: u32,
+    /// The cards lay on a patterned table (a checked or striped tablecloth): some may have
+    /// gone unfound, so every card should be checked.
+    pub busy_table: bool,
 }
 
 impl<'a> ReadReport<'a> {
@@ -44,6 +48,7 @@ impl<'a> ReadReport<'a> {
             unsure: reading.unsure_positions().iter().map(|i| i + 1).collect(),
             ignored: &reading.rejected,
             turned: reading.turned.degrees(),
+            busy_table: reading.busy_table,
         }
     }
 
@@ -89,6 +94,7 @@ mod tests {
                 original_height: 4,
             },
             turned: hpl_reader::orientation::Turn::None,
+            busy_table: true,
         };
         let json = ReadReport::new("a.jpg", &reading).to_json();
         assert_eq!(json["unsure"], serde_json::json!([2, 4]));
@@ -96,5 +102,6 @@ mod tests {
         assert_eq!(json["program"][1], "rotate_left");
         assert_eq!(json["ignored"], serde_json::json!([[1, 2, 3, 4]]));
         assert_eq!(json["turned"], 0);
+        assert_eq!(json["busy_table"], true);
     }
 }

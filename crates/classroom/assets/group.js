@@ -156,7 +156,9 @@
       li.addEventListener('click', function () { choose(i); });
       strip.appendChild(li);
     });
-    $('reading-note').textContent = anyUnsure ? W['web-unsure'] : W['web-tap-to-change'];
+    var note = anyUnsure ? W['web-unsure'] : W['web-tap-to-change'];
+    if (attempt.reading.busy_table) { note = W['web-busy-table'] + ' ' + note; }
+    $('reading-note').textContent = note;
     return anyUnsure;
   }
 

@@ -186,6 +186,7 @@ const SCRIPT_WORDS: &[&str] = &[
     "web-not-photo",
     "web-no-arrows",
     "web-sideways",
+    "web-busy-table",
     "web-unsure",
     "web-ignored",
     "web-choose-title",

@@ -146,9 +146,18 @@ async fn a_photo_is_read_as_hpl_read_reads_it_and_kept_by_its_content() {
         &reading,
     ))
     .unwrap();
-    for key in ["path", "mode", "program", "unsure", "ignored"] {
+    for key in [
+        "path",
+        "mode",
+        "program",
+        "unsure",
+        "ignored",
+        "turned",
+        "busy_table",
+    ] {
         assert_eq!(answer[key], expected[key], "{key}");
     }
+    assert_eq!(answer["busy_table"], false, "a sheet on a plain table");
     // The same symbols; confidences agree to rounding (the reader sums in parallel).
     let (got, want) = (
         answer["symbols"].as_array().unwrap(),
@@ -192,6 +201,28 @@ async fn a_photo_is_read_as_hpl_read_reads_it_and_kept_by_its_content() {
     assert_eq!(status, StatusCode::OK);
     assert_eq!(headers[header::CONTENT_TYPE], "image/jpeg");
     assert!(body.starts_with(&[0xFF, 0xD8]));
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn cards_on_a_checked_tablecloth_are_read_with_a_warning() {
+    // Cards on a pink-and-white checked tablecloth (generated, first hand).
+    let class = class(1);
+    let (cards, truth) = hpl_synth::render_page_by(
+        hpl_synth::Hand::First,
+        hpl_synth::page_seed(43, 1),
+        Some(hpl_core::LayoutMode::Cards),
+    );
+    assert!(
+        truth.tags.iter().any(|t| t == "table:patterned"),
+        "{:?}",
+        truth.tags
+    );
+    let mut jpeg = std::io::Cursor::new(Vec::new());
+    cards.write_to(&mut jpeg, image::ImageFormat::Jpeg).unwrap();
+    let (status, answer) = upload(&class, &class.codes[0], jpeg.get_ref()).await;
+    assert_eq!(status, StatusCode::OK, "{answer}");
+    assert_eq!(answer["mode"], "cards");
+    assert_eq!(answer["busy_table"], true, "{answer}");
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]

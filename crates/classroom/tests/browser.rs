@@ -482,6 +482,27 @@ async fn a_group_photographs_corrects_previews_and_runs_and_the_teacher_stops_al
         hpl_words::message(hpl_words::Language::Fr, "web-take-photo", &[])
     );
     shot(&phone, "9-group-french").await;
+    // Cards on a checked tablecloth: the page says some may be hidden, in French.
+    let (cards, _) = hpl_synth::render_page_by(
+        hpl_synth::Hand::First,
+        hpl_synth::page_seed(43, 1),
+        Some(hpl_core::LayoutMode::Cards),
+    );
+    let tablecloth = data.path().join("tablecloth.jpg");
+    cards.save(&tablecloth).unwrap();
+    assert!(photograph(&phone, &tablecloth).await > 0);
+    let busy = hpl_words::message(hpl_words::Language::Fr, "web-busy-table", &[]);
+    // The strip of the last reading may still be there: wait for this one's note.
+    until(
+        &phone,
+        &format!(
+            "return document.getElementById('reading-note').textContent.startsWith({})",
+            json!(busy)
+        ),
+        60,
+    )
+    .await;
+    shot(&phone, "9b-tablecloth").await;
 
     // 8. Progress over time: red's run is a dot of the first task's chart.
     teacher

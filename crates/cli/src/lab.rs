@@ -305,7 +305,9 @@ impl EvalArgs {
                     "exact": result.exact, "exact_rate": result.exact_rate(),
                     "right_count": result.right_count, "right_mode": result.right_mode,
                     "missed": result.missed, "extra": result.extra,
-                    "wrong_unflagged": result.wrong_unflagged, "right_flagged": result.right_flagged,
+                    "wrong_unflagged": result.wrong_unflagged,
+                    "wrong_told_by_table": result.wrong_told_by_table,
+                    "right_flagged": result.right_flagged,
                     "failures": result.failures, "matched_symbols": result.matrix.to_json(),
                     "calibration": result.calibration,
                 })
@@ -327,10 +329,12 @@ impl EvalArgs {
             )?;
             out!("symbols missed: {}, extra: {}", result.missed, result.extra)?;
             out!(
-                "wrong with nothing flagged: {}/{} ({:.1}%); exact but a symbol flagged: {}/{}",
+                "wrong with nothing flagged: {}/{} ({:.1}%), {} more told only that the \
+                 tablecloth can hide cards; exact but flagged: {}/{}",
                 result.wrong_unflagged,
                 result.pages,
                 result.wrong_unflagged as f64 / result.pages.max(1) as f64 * 100.0,
+                result.wrong_told_by_table,
                 result.right_flagged,
                 result.exact
             )?;

@@ -87,6 +87,13 @@ impl ReadArgs {
                 reading.turned.degrees()
             );
         }
+        if reading.busy_table {
+            note!(
+                "{}: the tablecloth's pattern can hide cards: check that every card was read, \
+                 or put the cards on a plain table",
+                path.display()
+            );
+        }
         for &i in &unsure {
             let s = &reading.symbols[i];
             note!(

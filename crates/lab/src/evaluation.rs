@@ -89,9 +89,14 @@ pub struct PageEvaluation {
     pub missed: usize,
     /// Read symbols with no matching ground-truth symbol.
     pub extra: usize,
-    /// Photos read wrong with no symbol flagged unsure: the child would trust a wrong program.
+    /// Photos read wrong with no symbol flagged unsure and no warning that cards may be
+    /// missing: the child would trust a wrong program.
     pub wrong_unflagged: usize,
-    /// Photos read exactly but with a symbol flagged unsure: a needless "check this one".
+    /// Photos read wrong with no symbol flagged unsure, told only that the cards lay on a
+    /// patterned table where some may have gone unfound (`Reading::busy_table`).
+    pub wrong_told_by_table: usize,
+    /// Photos read exactly but with a symbol flagged unsure, or told that cards may be
+    /// missing: a needless "check this one".
     pub right_flagged: usize,
     /// Photos that could not be read at all, with the reason.
     pub failures: Vec<(String, String)>,
@@ -153,9 +158,11 @@ pub fn evaluate_pages(
         };
         eval.right_mode += (reading.mode == truth.mode) as usize;
         let exact = reading.program() == truth.program();
-        let flagged = reading.symbols.iter().any(|s| s.unsure);
+        let unsure = reading.symbols.iter().any(|s| s.unsure);
+        let flagged = unsure || reading.busy_table;
         eval.exact += exact as usize;
         eval.wrong_unflagged += (!exact && !flagged) as usize;
+        eval.wrong_told_by_table += (!exact && !unsure && reading.busy_table) as usize;
         eval.right_flagged += (exact && flagged) as usize;
         eval.right_count += (reading.symbols.len() == truth.symbols.len()) as usize;
         let truth_boxes: Vec<BBox> = truth.symbols.iter().map(|s| s.bbox).collect();

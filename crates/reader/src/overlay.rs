@@ -183,7 +183,11 @@ pub fn draw(reading: &Reading) -> RgbImage {
                 0 => String::new(),
                 n => format!(", {n} to redraw"),
             }
-        )
+        ) + if reading.busy_table {
+            "; check that every card has a box"
+        } else {
+            ""
+        }
     };
     let (banner_w, banner_h, _) = label_size(&banner, scale);
     let sizes: Vec<(u32, u32)> = texts

@@ -56,6 +56,9 @@ pub struct Reading {
     /// down (see [`crate::orientation`]). Boxes are in the photo's pixels as stored all the
     /// same; masks are upright.
     pub turned: Turn,
+    /// The cards lay on a patterned table, where some may have gone unfound: whoever took
+    /// the photo should check that every card was read.
+    pub busy_table: bool,
 }
 
 /// The mask inverted (ink black) inside a white margin of a fifth of its long side, the way a
@@ -344,6 +347,7 @@ impl Reader {
             rejected,
             photo: reading.photo,
             turned: turn,
+            busy_table: again.busy_table,
         })
     }
 
@@ -442,6 +446,7 @@ impl Reader {
             rejected,
             photo,
             turned: Turn::None,
+            busy_table: page.busy_table,
         };
         if reading.symbols.is_empty() {
             return Err(ReadError::NoArrows(Box::new(reading)));

@@ -28,8 +28,11 @@
 //! 3. **Rulings** of a squared or lined card are removed: thin (≤ `max(5, 5·u)` px) lines
 //!    across ≥ 60 % of the card, and only where at least 3 parallel ones are found (a single
 //!    long straight line is the arrow's shaft).
-//! 4. **The glyph** ([`glyph_on_card`]): specks dropped, and ink lying mostly within one block
-//!    of the card's outline (its edge, or table showing at it) dropped; the rest grouped by gaps
+//! 4. **The glyph** ([`glyph_on_card`]): solid blobs reaching in from the card's outline (a
+//!    shadow cast on it, table the card mask took in) cut out, so that a stroke running into
+//!    one does not carry it into the glyph ([`without_edge_blobs`]); specks dropped, and ink
+//!    lying mostly within one block of the card's outline (its edge, or table showing at it)
+//!    dropped; the rest grouped by gaps
 //!    (as on crops), and the group with the most ink is the card's glyph. No "long thin" rule:
 //!    the pixel mask keeps the card's edge out, and a pencil shaft is long and thin.
 
@@ -85,7 +88,9 @@ pub(crate) fn read_cards(rgb: &RgbImage, look: &FirstLook) -> Page {
         rejected.extend(cg.rejected.iter().copied());
         found.push((card.bbox, cg.bbox, cg.mask));
     }
-    found_page(LayoutMode::Cards, found, &ink, rejected)
+    let mut page = found_page(LayoutMode::Cards, found, &ink, rejected);
+    page.busy_table = look.layout.busy_table;
+    page
 }
 
 /// The glyph of one card.
@@ -305,6 +310,7 @@ fn glyph_on_card(
     unit: f64,
     crop: BBox,
 ) -> Option<CardGlyph> {
+    let ink = &without_edge_blobs(ink, mask, block);
     let labels = label(ink);
     let shift = |b: &BBox| {
         BBox::new(
@@ -356,6 +362,115 @@ fn glyph_on_card(
         ink: labels.labels.map(|&l| u8::from(l != 0 && keep[l as usize])),
         crop,
     })
+}
+
+/// The card's ink without the solid patches that reach into it from its outline: a shadow
+/// cast on the card, or table showing where the card's pixels were not told from it, binarise
+/// as broad blobs, and a stroke running into one would carry the blob into the glyph. A blob
+/// is what an opening by a square three strokes wide leaves (the strokes, as thick as the
+/// card's typical run of ink, vanish); those of its pieces within one block of the card's
+/// outline are cut out, with a pixel's rim. A filled head away from the edge stays.
+fn without_edge_blobs(ink: &Plane<u8>, mask: &Plane<u8>, block: usize) -> Plane<u8> {
+    let Some(stroke) = stroke_width(ink) else {
+        return ink.clone();
+    };
+    let mut solid = ink.clone();
+    open_square(&mut solid, stroke);
+    if solid.count_set() == 0 {
+        return ink.clone();
+    }
+    let inner = erode_square(mask, block);
+    let pieces = label(&solid);
+    let mut reaches_edge = vec![false; pieces.components.len() + 1];
+    for (&l, (&m, &i)) in pieces
+        .labels
+        .as_slice()
+        .iter()
+        .zip(mask.as_slice().iter().zip(inner.as_slice()))
+    {
+        if l != 0 && m != 0 && i == 0 {
+            reaches_edge[l as usize] = true;
+        }
+    }
+    for (k, c) in pieces.components.iter().enumerate() {
+        if (c.area as usize) < 16 * stroke * stroke {
+            reaches_edge[k + 1] = false;
+        }
+    }
+    if !reaches_edge.iter().any(|&r| r) {
+        return ink.clone();
+    }
+    let cut = dilate3(
+        &pieces
+            .labels
+            .map(|&l| u8::from(l != 0 && reaches_edge[l as usize])),
+    );
+    let left = Plane::from_fn(ink.width(), ink.height(), |x, y| {
+        u8::from(ink[(x, y)] != 0 && cut[(x, y)] == 0)
+    });
+    // Stubs of strokes that ran into a blob, too short to be a glyph's, go with it: on a sheet
+    // half in shadow that was taken for a card, they would be its "glyph".
+    let near_cut = dilate3(&cut);
+    let remnants = label(&left);
+    let mut stub = vec![false; remnants.components.len() + 1];
+    for (k, c) in remnants.components.iter().enumerate() {
+        stub[k + 1] = (c.bbox.width().max(c.bbox.height()) as usize) < 4 * stroke;
+    }
+    let mut touches = vec![false; stub.len()];
+    for (&l, &n) in remnants.labels.as_slice().iter().zip(near_cut.as_slice()) {
+        if l != 0 && n != 0 {
+            touches[l as usize] = true;
+        }
+    }
+    remnants
+        .labels
+        .map(|&l| u8::from(l != 0 && !(stub[l as usize] && touches[l as usize])))
+}
+
+/// The typical thickness of the ink in pixels: the median over its pixels of the shorter of
+/// the horizontal and vertical runs through each; `None` without ink.
+fn stroke_width(ink: &Plane<u8>) -> Option<usize> {
+    let (w, h) = ink.dimensions();
+    let mut across = Plane::new(w, h, 0u16);
+    for y in 0..h {
+        let row = ink.row(y);
+        let mut x = 0;
+        while x < w {
+            if row[x] == 0 {
+                x += 1;
+                continue;
+            }
+            let start = x;
+            while x < w && row[x] != 0 {
+                x += 1;
+            }
+            for v in &mut across.row_mut(y)[start..x] {
+                *v = (x - start).min(u16::MAX as usize) as u16;
+            }
+        }
+    }
+    let mut thickness = Vec::new();
+    for x in 0..w {
+        let mut y = 0;
+        while y < h {
+            if ink[(x, y)] == 0 {
+                y += 1;
+                continue;
+            }
+            let start = y;
+            while y < h && ink[(x, y)] != 0 {
+                y += 1;
+            }
+            for yy in start..y {
+                thickness.push(across[(x, yy)].min((y - start) as u16));
+            }
+        }
+    }
+    if thickness.is_empty() {
+        return None;
+    }
+    let mid = thickness.len() * 3 / 10;
+    Some(*thickness.select_nth_unstable(mid).1 as usize)
 }
 
 /// The tight mask (255 = ink) over box `b` of the labels `keep` holds.
@@ -419,6 +534,39 @@ mod tests {
         let l = largest_component(&m);
         assert_eq!(l[(0, 0)], 0);
         assert_eq!(l.count_set(), 5);
+    }
+
+    #[test]
+    fn a_blob_reaching_in_from_the_edge_is_cut_and_the_glyph_kept() {
+        // A 120 × 100 crop, the card's mask short of its border by 2 px; a shaft with a
+        // filled head in the middle, and a shadow blob in the bottom-left corner that a
+        // second stroke runs into.
+        let inside = |x: usize, y: usize, (x0, x1): (usize, usize), (y0, y1): (usize, usize)| {
+            (x0..x1).contains(&x) && (y0..y1).contains(&y)
+        };
+        let mask = Plane::from_fn(120, 100, |x, y| u8::from(inside(x, y, (2, 118), (2, 98))));
+        let ink = Plane::from_fn(120, 100, |x, y| {
+            u8::from(
+                inside(x, y, (60, 63), (20, 80))
+                    || inside(x, y, (55, 68), (15, 28))
+                    || inside(x, y, (2, 22), (82, 98))
+                    || inside(x, y, (12, 15), (40, 85)),
+            )
+        });
+        assert_eq!(stroke_width(&ink), Some(3));
+        let cut = without_edge_blobs(&ink, &mask, 8);
+        assert_eq!(cut[(10, 90)], 0, "the blob goes");
+        assert_eq!(cut[(61, 20)], 1, "the filled head away from the edge stays");
+        assert_eq!(cut[(61, 50)], 1, "the shaft stays");
+        assert_eq!(cut[(13, 50)], 1, "the stroke that ran into the blob stays");
+        // Without the blob nothing changes.
+        let clean = Plane::from_fn(120, 100, |x, y| {
+            u8::from(inside(x, y, (60, 63), (20, 80)) || inside(x, y, (55, 68), (15, 28)))
+        });
+        assert_eq!(
+            without_edge_blobs(&clean, &mask, 8).as_slice(),
+            clean.as_slice()
+        );
     }
 
     #[test]

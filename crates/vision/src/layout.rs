@@ -33,7 +33,9 @@
 //!   level over it. Candidates must be of similar size, within ×0.3…×3 of the typical
 //!   candidate, the median weighted by squared area (a crowd of small bright patches, such as
 //!   the white checks of a tablecloth, cannot define it). The card interior is its region
-//!   eroded by one block, which keeps the card's edge and shadow out.
+//!   eroded by one block, which keeps the card's edge and shadow out. A table with many edge
+//!   blocks away from the cards found is *busy* (a checked or striped tablecloth): there a
+//!   card can merge with a light check or stripe and go unfound, and the reading says so.
 //! * **Sheet**: the brightest region covering ≥ 8 % of the frame (and at least as bright as the
 //!   median block minus 10 levels; a dark table can be larger than the sheet), holes filled,
 //!   eroded by one block (paper edge, shadow). When no such region exists (the sheet fills the
@@ -44,7 +46,7 @@
 
 use crate::filters::components::label;
 use crate::filters::flood::{fill_holes, label4};
-use crate::filters::morphology::{erode_cross, open_square};
+use crate::filters::morphology::{dilate_square, erode_cross, open_square};
 use crate::plane::Plane;
 use crate::preprocess::strength::BlockMaps;
 use hpl_core::BBox;
@@ -79,6 +81,9 @@ pub(crate) struct Layout {
     pub card_ink: u64,
     /// Ink evidence inside the sheet mask, outside the cards.
     pub sheet_ink: u64,
+    /// The table around the cards is patterned (see [`BUSY_TABLE_EDGE_SHARE`]): cards on it
+    /// may have gone unfound.
+    pub busy_table: bool,
 }
 
 const EDGE_STEP: i32 = 16;
@@ -98,6 +103,13 @@ const MAX_CARD_INK_SHARE: f64 = 0.5;
 /// Smallest card, as a share of the frame's blocks.
 const MIN_CARD_SHARE: f64 = 0.0008;
 
+/// A table is busy (a checked or striped tablecloth) when at least this share of its blocks,
+/// away from the cards found, are edge blocks. Plain, dark, coloured and wooden tables have
+/// at most 0.12 (wood grain), patterned ones at least 0.15 (tuning photos, seeds 6 and 7).
+/// On a busy table cards as bright as its light parts merge with them and can go unfound,
+/// so a reading there says so.
+pub(crate) const BUSY_TABLE_EDGE_SHARE: f64 = 0.14;
+
 /// Analyses the block maps: edges, uniform regions, then the cards and the sheet among them.
 pub(crate) fn analyse_layout(maps: &BlockMaps) -> Layout {
     let mut regions = Regions::of(maps);
@@ -106,6 +118,7 @@ pub(crate) fn analyse_layout(maps: &BlockMaps) -> Layout {
     let card_ink = cards.iter().map(|(_, ink)| ink).sum();
     let cards: Vec<Card> = cards.into_iter().map(|(card, _)| card).collect();
     let (sheet, sheet_found) = find_sheet(&regions, &cards);
+    let busy_table = table_edge_share(&regions.edge, &cards) >= BUSY_TABLE_EDGE_SHARE;
     let ink = maps.ink.as_slice();
     let sheet_ink = (0..regions.n)
         .filter(|&i| sheet.as_slice()[i] != 0 && !cards.iter().any(|c| c.mask.as_slice()[i] != 0))
@@ -117,6 +130,36 @@ pub(crate) fn analyse_layout(maps: &BlockMaps) -> Layout {
         sheet_found,
         card_ink,
         sheet_ink,
+        busy_table,
+    }
+}
+
+/// The share of edge blocks among the blocks more than two blocks away from every card's
+/// region: how patterned the table is (0 with no block left).
+fn table_edge_share(edge: &Plane<bool>, cards: &[Card]) -> f64 {
+    let (bw, bh) = edge.dimensions();
+    let mut on_cards = Plane::new(bw, bh, 0u8);
+    for card in cards {
+        for (m, &r) in on_cards
+            .as_mut_slice()
+            .iter_mut()
+            .zip(card.region.as_slice())
+        {
+            *m |= r;
+        }
+    }
+    let near = dilate_square(&on_cards, 2);
+    let (mut edges, mut blocks) = (0usize, 0usize);
+    for (&e, &n) in edge.as_slice().iter().zip(near.as_slice()) {
+        if n == 0 {
+            blocks += 1;
+            edges += usize::from(e);
+        }
+    }
+    if blocks == 0 {
+        0.0
+    } else {
+        edges as f64 / blocks as f64
     }
 }
 
@@ -138,6 +181,8 @@ struct Regions {
     alive: Vec<bool>,
     /// Each block's region, as its number + 1 (0 on an edge).
     region_of: Plane<u32>,
+    /// The edge blocks the regions lie between.
+    edge: Plane<bool>,
     /// The block luma map.
     luma: Plane<u8>,
     /// The frame's median block luma (the table).
@@ -185,6 +230,7 @@ impl Regions {
             list,
             whole,
             region_of,
+            edge,
             luma: maps.luma.clone(),
             median: sorted[n / 2] as f64,
             n,
@@ -786,5 +832,34 @@ mod tests {
         assert_eq!(lay.cards.len(), 1);
         let b = lay.cards[0].bbox;
         assert!(b.x0 <= 12 * 8 && b.x1 >= 28 * 8, "the whole card: {b:?}");
+    }
+
+    /// Two cards (20 × 20 blocks, level 240, a thin stroke each) on a table of 80 × 40
+    /// blocks: checks of 4 blocks, alternately at `table` and `check`.
+    fn cards_on_checks(table: u8, check: u8) -> Layout {
+        let (bw, bh) = (80, 40);
+        let on_card = |x: usize, y: usize| {
+            (10..30).contains(&y) && ((10..30).contains(&x) || (45..65).contains(&x))
+        };
+        let luma = Plane::from_fn(bw, bh, |x, y| match on_card(x, y) {
+            true => 240,
+            false if (x / 4 + y / 4) % 2 == 0 => table,
+            false => check,
+        });
+        let ink = Plane::from_fn(bw, bh, |x, y| u16::from(on_card(x, y) && x % 35 == 20) * 3);
+        analyse_layout(&grey_maps(luma, ink))
+    }
+
+    #[test]
+    fn a_checked_tablecloth_is_a_busy_table_and_a_plain_one_is_not() {
+        let checked = cards_on_checks(120, 190);
+        assert_eq!(checked.cards.len(), 2);
+        assert!(checked.busy_table);
+        let plain = cards_on_checks(120, 120);
+        assert_eq!(plain.cards.len(), 2);
+        assert!(!plain.busy_table);
+        // The share is measured away from the cards: their own edges do not make a plain
+        // table busy, and neither do gentle steps below the edge threshold.
+        assert!(!cards_on_checks(120, 130).busy_table);
     }
 }

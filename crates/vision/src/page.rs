@@ -28,6 +28,9 @@ pub struct Page {
     pub ink: GrayImage,
     /// Boxes of marks dropped as noise or distractors, for the overlay.
     pub rejected: Vec<BBox>,
+    /// Cards read on a patterned table (a checked or striped tablecloth), where cards as
+    /// bright as its light parts can go unfound: the glyphs may not be all there are.
+    pub busy_table: bool,
 }
 
 /// The page a reading ends with: the glyphs found, each as the box it is ordered by, its own
@@ -56,5 +59,6 @@ pub(crate) fn found_page(
         glyphs,
         ink: ink.map(|&v| if v != 0 { 255 } else { 0 }).into_gray(),
         rejected,
+        busy_table: false,
     }
 }

@@ -244,6 +244,7 @@ web-too-large = Cette photo est trop grande. Reprenez-la.
 web-not-photo = Ce n'est pas une photo. Prenez vos flèches en photo.
 web-no-arrows = Aucune flèche trouvée. Tout le dessin est-il bien sur la photo ?
 web-sideways = La photo est couchée. Tenez le téléphone pour que les flèches pointent vers le haut, et reprenez-la.
+web-busy-table = Les motifs de la nappe peuvent cacher des cartes. Vérifiez que chaque carte a son numéro, ou posez les cartes sur une table unie.
 web-read-heading = Ce que le robot va faire
 web-arrows-count = { $count ->
     [one] { $count } flèche
