@@ -42,6 +42,7 @@ use crate::filters::extrema::{max_filter, min_filter};
 use crate::filters::flood::{fill_holes, label4};
 use crate::filters::hysteresis::hysteresis;
 use crate::filters::morphology::{close3_in_place, dilate3, erode_square, open_square};
+use crate::filters::transpose::transpose;
 use crate::layout::Card;
 use crate::look::FirstLook;
 use crate::page::{Page, found_page};
@@ -310,8 +311,6 @@ fn glyph_on_card(
     unit: f64,
     crop: BBox,
 ) -> Option<CardGlyph> {
-    let ink = &without_edge_blobs(ink, mask, block);
-    let labels = label(ink);
     let shift = |b: &BBox| {
         BBox::new(
             b.x0 + crop.x0,
@@ -320,7 +319,18 @@ fn glyph_on_card(
             b.y1 + crop.y0,
         )
     };
-    let mut rejected = Vec::new();
+    // What the blob cut takes out is shown as ignored.
+    let kept = without_edge_blobs(ink, mask, block);
+    let cut = Plane::from_fn(ink.width(), ink.height(), |x, y| {
+        u8::from(ink[(x, y)] != 0 && kept[(x, y)] == 0)
+    });
+    let mut rejected: Vec<BBox> = label(&cut)
+        .components
+        .iter()
+        .map(|c| shift(&c.bbox))
+        .collect();
+    let ink = &kept;
+    let labels = label(ink);
     // Ink hugging the card's outline (its edge or the table showing at it) is not the glyph:
     // a component with most of its pixels within one block of the outline is dropped.
     let hugging = on_outline(&labels, &erode_square(mask, block));
@@ -367,9 +377,11 @@ fn glyph_on_card(
 /// The card's ink without the solid patches that reach into it from its outline: a shadow
 /// cast on the card, or table showing where the card's pixels were not told from it, binarise
 /// as broad blobs, and a stroke running into one would carry the blob into the glyph. A blob
-/// is what an opening by a square three strokes wide leaves (the strokes, as thick as the
-/// card's typical run of ink, vanish); those of its pieces within one block of the card's
-/// outline are cut out, with a pixel's rim. A filled head away from the edge stays.
+/// is what an opening by a square of side two strokes and a pixel leaves (the strokes, as
+/// thick as the card's typical run of ink, vanish); those of its pieces that come within one
+/// block of the card's outline and cover at least 16 strokes squared are cut out, with a
+/// pixel's rim. A filled head away from the edge, or smaller, stays. A cut that would leave
+/// the card no ink longer than a stub is not made: the card's edge rules then decide.
 fn without_edge_blobs(ink: &Plane<u8>, mask: &Plane<u8>, block: usize) -> Plane<u8> {
     let Some(stroke) = stroke_width(ink) else {
         return ink.clone();
@@ -422,55 +434,55 @@ fn without_edge_blobs(ink: &Plane<u8>, mask: &Plane<u8>, block: usize) -> Plane<
             touches[l as usize] = true;
         }
     }
-    remnants
+    let kept = remnants
         .labels
-        .map(|&l| u8::from(l != 0 && !(stub[l as usize] && touches[l as usize])))
+        .map(|&l| u8::from(l != 0 && !(stub[l as usize] && touches[l as usize])));
+    if kept.count_set() == 0 {
+        return ink.clone();
+    }
+    kept
 }
 
-/// The typical thickness of the ink in pixels: the median over its pixels of the shorter of
-/// the horizontal and vertical runs through each; `None` without ink.
+/// The typical thickness of the ink in pixels: over its pixels, the 30th percentile of the
+/// shorter of the horizontal and vertical runs through each (low, so that a blob's pixels do
+/// not raise it); `None` without ink.
 fn stroke_width(ink: &Plane<u8>) -> Option<usize> {
+    let across = run_lengths(ink);
+    let down = run_lengths(&transpose(ink));
+    let mut thickness: Vec<u16> = ink
+        .as_slice()
+        .iter()
+        .enumerate()
+        .filter(|(_, v)| **v != 0)
+        .map(|(i, _)| {
+            let (x, y) = (i % ink.width(), i / ink.width());
+            across[(x, y)].min(down[(y, x)])
+        })
+        .collect();
+    if thickness.is_empty() {
+        return None;
+    }
+    let at = thickness.len() * 3 / 10;
+    Some(*thickness.select_nth_unstable(at).1 as usize)
+}
+
+/// At each set pixel, the length of the horizontal run of set pixels through it (0 elsewhere).
+fn run_lengths(ink: &Plane<u8>) -> Plane<u16> {
     let (w, h) = ink.dimensions();
-    let mut across = Plane::new(w, h, 0u16);
-    for y in 0..h {
-        let row = ink.row(y);
+    let mut out = Plane::new(w, h, 0u16);
+    for (row, lengths) in ink.rows().zip(out.rows_mut()) {
         let mut x = 0;
         while x < w {
-            if row[x] == 0 {
-                x += 1;
-                continue;
-            }
             let start = x;
             while x < w && row[x] != 0 {
                 x += 1;
             }
-            for v in &mut across.row_mut(y)[start..x] {
-                *v = (x - start).min(u16::MAX as usize) as u16;
-            }
+            let len = (x - start).min(u16::MAX as usize) as u16;
+            lengths[start..x].fill(len);
+            x += usize::from(x == start);
         }
     }
-    let mut thickness = Vec::new();
-    for x in 0..w {
-        let mut y = 0;
-        while y < h {
-            if ink[(x, y)] == 0 {
-                y += 1;
-                continue;
-            }
-            let start = y;
-            while y < h && ink[(x, y)] != 0 {
-                y += 1;
-            }
-            for yy in start..y {
-                thickness.push(across[(x, yy)].min((y - start) as u16));
-            }
-        }
-    }
-    if thickness.is_empty() {
-        return None;
-    }
-    let mid = thickness.len() * 3 / 10;
-    Some(*thickness.select_nth_unstable(mid).1 as usize)
+    out
 }
 
 /// The tight mask (255 = ink) over box `b` of the labels `keep` holds.
@@ -567,6 +579,21 @@ mod tests {
             without_edge_blobs(&clean, &mask, 8).as_slice(),
             clean.as_slice()
         );
+        // A filled head by the edge, smaller than a blob, stays too.
+        let by_edge = Plane::from_fn(120, 100, |x, y| {
+            u8::from(inside(x, y, (60, 63), (10, 80)) || inside(x, y, (55, 66), (3, 14)))
+        });
+        assert_eq!(
+            without_edge_blobs(&by_edge, &mask, 8).as_slice(),
+            by_edge.as_slice()
+        );
+        assert_eq!(stroke_width(&Plane::new(5, 5, 0u8)), None);
+    }
+
+    #[test]
+    fn run_lengths_are_each_pixels_row_run() {
+        let m = Plane::from_vec(7, 1, vec![1, 1, 0, 1, 1, 1, 0]);
+        assert_eq!(run_lengths(&m).into_vec(), vec![2, 2, 0, 3, 3, 3, 0]);
     }
 
     #[test]

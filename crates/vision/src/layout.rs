@@ -135,7 +135,7 @@ pub(crate) fn analyse_layout(maps: &BlockMaps) -> Layout {
 }
 
 /// The share of edge blocks among the blocks more than two blocks away from every card's
-/// region: how patterned the table is (0 with no block left).
+/// region: how patterned the table is (0 when under a tenth of the frame is left).
 fn table_edge_share(edge: &Plane<bool>, cards: &[Card]) -> f64 {
     let (bw, bh) = edge.dimensions();
     let mut on_cards = Plane::new(bw, bh, 0u8);
@@ -156,7 +156,8 @@ fn table_edge_share(edge: &Plane<bool>, cards: &[Card]) -> f64 {
             edges += usize::from(e);
         }
     }
-    if blocks == 0 {
+    // Cards filling most of the frame leave too little table to judge.
+    if blocks * 10 < edge.as_slice().len() {
         0.0
     } else {
         edges as f64 / blocks as f64
@@ -861,5 +862,20 @@ mod tests {
         // The share is measured away from the cards: their own edges do not make a plain
         // table busy, and neither do gentle steps below the edge threshold.
         assert!(!cards_on_checks(120, 130).busy_table);
+    }
+
+    #[test]
+    fn a_table_share_is_measured_only_on_enough_table() {
+        // One stripe on a plain table: a few edge blocks, not a pattern.
+        let edge = Plane::from_fn(80, 40, |x, _| x == 5 || x == 6);
+        let share = table_edge_share(&edge, &[]);
+        assert!(share > 0.0 && share < BUSY_TABLE_EDGE_SHARE, "{share}");
+        // A card region over all but a one-block frame leaves too little table.
+        let lay = cards_on_checks(120, 190);
+        let mut card = lay.cards[0].clone();
+        card.region = Plane::from_fn(80, 40, |x, y| {
+            u8::from((1..79).contains(&x) && (1..39).contains(&y))
+        });
+        assert_eq!(table_edge_share(&Plane::new(80, 40, true), &[card]), 0.0);
     }
 }

@@ -243,7 +243,7 @@ web-too-large = Dieses Foto ist zu gross. Macht es noch einmal.
 web-not-photo = Das ist kein Foto. Fotografiert eure Pfeile.
 web-no-arrows = Keine Pfeile gefunden. Ist die ganze Zeichnung auf dem Foto?
 web-sideways = Das Foto liegt auf der Seite. Haltet das Handy so, dass die Pfeile nach oben zeigen, und macht es noch einmal.
-web-busy-table = Das Muster der Tischdecke kann Karten verstecken. Schaut, ob jede Karte eine Nummer hat, oder legt die Karten auf einen einfarbigen Tisch.
+web-busy-table = Das Muster der Tischdecke kann Karten verstecken. Schaut nach, ob jede Karte ihre Nummer hat, oder legt die Karten auf einen einfarbigen Tisch.
 web-read-heading = Das macht der Roboter
 web-arrows-count = { $count ->
     [one] Ein Pfeil

@@ -243,7 +243,7 @@ web-too-large = Questa foto è troppo grande. Rifatela.
 web-not-photo = Questa non è una foto. Fotografate le vostre frecce.
 web-no-arrows = Nessuna freccia trovata. Tutto il disegno è nella foto?
 web-sideways = La foto è di lato. Tenete il telefono in modo che le frecce puntino in alto e rifatela.
-web-busy-table = Il disegno della tovaglia può nascondere delle carte. Controllate che ogni carta abbia il suo numero, o mettete le carte su un tavolo liscio.
+web-busy-table = I quadretti o le righe della tovaglia possono nascondere delle carte. Controllate che ogni carta abbia il suo numero, o mettete le carte su un tavolo a tinta unita.
 web-read-heading = Che cosa farà il robot
 web-arrows-count = { $count ->
     [one] Una freccia
