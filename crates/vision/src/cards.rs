@@ -388,9 +388,6 @@ fn without_edge_blobs(ink: &Plane<u8>, mask: &Plane<u8>, block: usize) -> Plane<
     };
     let mut solid = ink.clone();
     open_square(&mut solid, stroke);
-    if solid.count_set() == 0 {
-        return ink.clone();
-    }
     let inner = erode_square(mask, block);
     let pieces = label(&solid);
     let mut reaches_edge = vec![false; pieces.components.len() + 1];

@@ -870,12 +870,21 @@ mod tests {
         let edge = Plane::from_fn(80, 40, |x, _| x == 5 || x == 6);
         let share = table_edge_share(&edge, &[]);
         assert!(share > 0.0 && share < BUSY_TABLE_EDGE_SHARE, "{share}");
-        // A card region over all but a one-block frame leaves too little table.
+        // A card region that leaves 312 table blocks of 3 200 (under a tenth), all of them
+        // edges, leaves too little table to judge; one block narrower it is judged busy.
         let lay = cards_on_checks(120, 190);
         let mut card = lay.cards[0].clone();
+        let all_edges = Plane::new(80, 40, true);
         card.region = Plane::from_fn(80, 40, |x, y| {
-            u8::from((1..79).contains(&x) && (1..39).contains(&y))
+            u8::from((4..76).contains(&x) && (3..37).contains(&y))
         });
-        assert_eq!(table_edge_share(&Plane::new(80, 40, true), &[card]), 0.0);
+        assert_eq!(
+            table_edge_share(&all_edges, std::slice::from_ref(&card)),
+            0.0
+        );
+        card.region = Plane::from_fn(80, 40, |x, y| {
+            u8::from((5..75).contains(&x) && (3..37).contains(&y))
+        });
+        assert_eq!(table_edge_share(&all_edges, &[card]), 1.0);
     }
 }
