@@ -25,7 +25,10 @@
 //!   whose median is paper-like, a clean rectangle (fill ≥ 85 %) at least as bright as the
 //!   median − 10. It must hold ink (≥ 15 pixels of strength ≥ 32 in its interior: blank checks
 //!   are not cards), but ink on under half of its interior pixels (a coloured check seen
-//!   against white ones is "ink" all over). A *clean* candidate — a rectangle (fill ≥ 85 %)
+//!   against white ones is "ink" all over). A candidate inked all over is judged again against
+//!   its own paper, the median strength of its interior's pixels: a pastel card among white
+//!   checks, which set the page's paper estimate, then holds its glyph, and a coloured check is
+//!   blank. A *clean* candidate — a rectangle (fill ≥ 85 %)
 //!   clearly brighter than the table (+30) — is kept whatever its ink evidence, and the card's
 //!   own binarisation (`cards`, thresholds from the card's own pixels) decides whether it holds
 //!   a glyph: faint pencil on a small card gives less evidence than 15 pixels, and a grey card
@@ -48,7 +51,7 @@ use crate::filters::components::label;
 use crate::filters::flood::{fill_holes, label4};
 use crate::filters::morphology::{dilate_square, erode_cross, open_square};
 use crate::plane::Plane;
-use crate::preprocess::strength::BlockMaps;
+use crate::preprocess::strength::{BlockMaps, INK_EVIDENCE};
 use hpl_core::BBox;
 use imageproc::point::Point;
 
@@ -111,14 +114,15 @@ const MIN_CARD_SHARE: f64 = 0.0008;
 pub(crate) const BUSY_TABLE_EDGE_SHARE: f64 = 0.14;
 
 /// Analyses the block maps: edges, uniform regions, then the cards and the sheet among them.
-pub(crate) fn analyse_layout(maps: &BlockMaps) -> Layout {
+pub(crate) fn analyse_layout(maps: &BlockMaps, strength: &Plane<u8>) -> Layout {
     let mut regions = Regions::of(maps);
     let found = card_candidates(&mut regions);
-    let cards = cards_of(&regions, found, maps);
+    let cards = cards_of(&regions, found, maps, strength);
+    let busy_table = table_edge_share(&regions.edge, cards.iter().map(|(card, _)| card))
+        >= BUSY_TABLE_EDGE_SHARE;
     let card_ink = cards.iter().map(|(_, ink)| ink).sum();
     let cards: Vec<Card> = cards.into_iter().map(|(card, _)| card).collect();
     let (sheet, sheet_found) = find_sheet(&regions, &cards);
-    let busy_table = table_edge_share(&regions.edge, &cards) >= BUSY_TABLE_EDGE_SHARE;
     let ink = maps.ink.as_slice();
     let sheet_ink = (0..regions.n)
         .filter(|&i| sheet.as_slice()[i] != 0 && !cards.iter().any(|c| c.mask.as_slice()[i] != 0))
@@ -136,7 +140,7 @@ pub(crate) fn analyse_layout(maps: &BlockMaps) -> Layout {
 
 /// The share of edge blocks among the blocks more than two blocks away from every card's
 /// region: how patterned the table is (0 when under a tenth of the frame is left).
-fn table_edge_share(edge: &Plane<bool>, cards: &[Card]) -> f64 {
+fn table_edge_share<'a>(edge: &Plane<bool>, cards: impl IntoIterator<Item = &'a Card>) -> f64 {
     let (bw, bh) = edge.dimensions();
     let mut on_cards = Plane::new(bw, bh, 0u8);
     for card in cards {
@@ -459,8 +463,14 @@ fn repair_leak(regions: &Regions, cells: &[usize], fill: f64) -> Option<Repair> 
 }
 
 /// The cards among the candidates, each with the ink evidence of its interior: those that hold
-/// ink without being inked all over (or are clean), of a size near the typical card's.
-fn cards_of(regions: &Regions, mut found: Vec<Candidate>, maps: &BlockMaps) -> Vec<(Card, u64)> {
+/// ink without being inked all over (or are clean), of a size near the typical card's. The
+/// per-pixel `strength` is what a candidate inked all over is judged on again.
+fn cards_of(
+    regions: &Regions,
+    mut found: Vec<Candidate>,
+    maps: &BlockMaps,
+    strength: &Plane<u8>,
+) -> Vec<(Card, u64)> {
     let ink = |mask: &Plane<u8>| ink_in(mask, &maps.ink);
     let block_area = (maps.block * maps.block) as u64;
     // Only inked candidates define the typical card size. A glyph's strokes cover a small share
@@ -468,18 +478,33 @@ fn cards_of(regions: &Regions, mut found: Vec<Candidate>, maps: &BlockMaps) -> V
     // against the white ones, unless it is a clean bright rectangle: a grey card next to
     // brighter ones (whose level the page's paper estimate spreads over it) looks inked all
     // over too.
+    let inked = |evidence: u64, pixels: u64| {
+        evidence >= MIN_CARD_INK && (evidence as f64) < MAX_CARD_INK_SHARE * pixels as f64
+    };
+    let mut evidence_of = Vec::with_capacity(found.len());
     found.retain(|c| {
         let interior = erode_cross(&regions.mask(c.region));
         let evidence = ink(&interior);
-        let cells = interior.count_set() as u64;
-        let inked_all_over = (evidence as f64) >= MAX_CARD_INK_SHARE * (cells * block_area) as f64;
-        c.clean || (evidence >= MIN_CARD_INK && !inked_all_over)
+        let pixels = interior.count_set() as u64 * block_area;
+        if c.clean || inked(evidence, pixels) {
+            evidence_of.push(evidence);
+            return true;
+        }
+        // Inked all over against the page's paper estimate: a coloured check seen against
+        // white ones, or a pastel card among white checks. Against its own paper level the
+        // check is blank and the card holds its glyph.
+        let (own, pixels) = ink_against_own_paper(&interior, strength, maps.block);
+        let keep = evidence >= MIN_CARD_INK && inked(own, pixels);
+        if keep {
+            evidence_of.push(own);
+        }
+        keep
     });
     let Some(typical) = typical_area(&found) else {
         return Vec::new();
     };
     let mut cards = Vec::new();
-    for c in &found {
+    for (c, &evidence) in found.iter().zip(&evidence_of) {
         if c.area < 0.3 * typical || c.area > 3.0 * typical {
             continue;
         }
@@ -488,7 +513,6 @@ fn cards_of(regions: &Regions, mut found: Vec<Candidate>, maps: &BlockMaps) -> V
         let Some((x0, y0, x1, y1)) = mask.bounds(|&m| m != 0) else {
             continue;
         };
-        let evidence = ink(&mask);
         if evidence < MIN_CARD_INK && !c.clean {
             continue; // a blank patch (a check of the tablecloth, a blank card)
         }
@@ -557,6 +581,41 @@ fn find_sheet(regions: &Regions, cards: &[Card]) -> (Plane<u8>, bool) {
         }
     };
     (sheet, found)
+}
+
+/// The ink evidence of a card interior (in blocks) against the card's own paper level: the
+/// pixels whose strength exceeds the interior's median by [`INK_EVIDENCE`], and the number of
+/// pixels looked at. Most of a card is paper, so the median is its paper's strength.
+fn ink_against_own_paper(interior: &Plane<u8>, strength: &Plane<u8>, block: usize) -> (u64, u64) {
+    let (w, h) = strength.dimensions();
+    let mut hist = [0u64; 256];
+    for (i, _) in interior
+        .as_slice()
+        .iter()
+        .enumerate()
+        .filter(|(_, m)| **m != 0)
+    {
+        let (bx, by) = (i % interior.width(), i / interior.width());
+        let (x0, x1) = ((bx * block).min(w), ((bx + 1) * block).min(w));
+        for y in by * block..((by + 1) * block).min(h) {
+            for &v in &strength.row(y)[x0..x1] {
+                hist[v as usize] += 1;
+            }
+        }
+    }
+    let pixels: u64 = hist.iter().sum();
+    let mut below = 0;
+    let median = hist
+        .iter()
+        .position(|&n| {
+            below += n;
+            2 * below >= pixels
+        })
+        .unwrap_or(0);
+    let evidence = hist[(median + INK_EVIDENCE as usize).min(256)..]
+        .iter()
+        .sum();
+    (evidence, pixels)
 }
 
 fn ink_in(mask: &Plane<u8>, block_ink: &Plane<u16>) -> u64 {
@@ -659,6 +718,12 @@ fn open_cells(cells: &[usize], bw: usize, rad: usize) -> Vec<Vec<usize>> {
 mod tests {
     use super::*;
 
+    /// The layout of block maps over a photo without ink (every pixel's strength 0).
+    fn layout_of(maps: &BlockMaps) -> Layout {
+        let (bw, bh) = maps.luma.dimensions();
+        analyse_layout(maps, &Plane::new(bw * maps.block, bh * maps.block, 0u8))
+    }
+
     /// Block maps of one luma map, grey (all channels equal to it).
     fn grey_maps(luma: Plane<u8>, ink: Plane<u16>) -> BlockMaps {
         BlockMaps {
@@ -718,7 +783,7 @@ mod tests {
                 0
             }
         });
-        let lay = analyse_layout(&grey_maps(luma, ink));
+        let lay = layout_of(&grey_maps(luma, ink));
         let mut boxes: Vec<BBox> = lay.cards.iter().map(|c| c.bbox).collect();
         boxes.sort_by_key(|b| b.x0);
         assert_eq!(boxes.len(), 2, "{boxes:?}");
@@ -738,7 +803,7 @@ mod tests {
             (20, true) => 3,
             _ => 0,
         });
-        analyse_layout(&grey_maps(luma, ink))
+        layout_of(&grey_maps(luma, ink))
     }
 
     #[test]
@@ -801,7 +866,7 @@ mod tests {
             let [r, g, b] = [rgb[0][(x, y)], rgb[1][(x, y)], rgb[2][(x, y)]].map(u32::from);
             ((r + 2 * g + b) / 4) as u8
         });
-        analyse_layout(&BlockMaps {
+        layout_of(&BlockMaps {
             block: 8,
             luma,
             rgb,
@@ -848,7 +913,53 @@ mod tests {
             false => check,
         });
         let ink = Plane::from_fn(bw, bh, |x, y| u16::from(on_card(x, y) && x % 35 == 20) * 3);
-        analyse_layout(&grey_maps(luma, ink))
+        layout_of(&grey_maps(luma, ink))
+    }
+
+    /// Two pastel cards (20 × 20 blocks, level 180) among checks of 4 blocks at 120 and 205
+    /// (white checks not much brighter than the cards, so not clean candidates themselves):
+    /// against the page's paper, set by the white checks, the cards are ink all over. Their
+    /// pixels' strength is 40 (their own paper), and 160 on a stroke one pixel wide down
+    /// each card when `strokes`.
+    fn pastel_cards_on_white_checks(strokes: bool) -> Layout {
+        let (bw, bh) = (80, 40);
+        let on_card = |x: usize, y: usize| {
+            (10..30).contains(&y) && ((10..30).contains(&x) || (45..65).contains(&x))
+        };
+        let luma = Plane::from_fn(bw, bh, |x, y| match on_card(x, y) {
+            true => 180,
+            false if (x / 4 + y / 4) % 2 == 0 => 120,
+            false => 205,
+        });
+        let ink = Plane::from_fn(bw, bh, |x, y| u16::from(on_card(x, y)) * 64);
+        let strength = Plane::from_fn(bw * 8, bh * 8, |x, y| match on_card(x / 8, y / 8) {
+            true if strokes && x % 280 == 160 => 160,
+            true => 40,
+            false => 0,
+        });
+        analyse_layout(&grey_maps(luma, ink), &strength)
+    }
+
+    #[test]
+    fn pastel_cards_are_judged_against_their_own_paper() {
+        let cards = pastel_cards_on_white_checks(true);
+        assert_eq!(cards.cards.len(), 2);
+        // Without a stroke they are uniform patches, blank against their own paper: checks.
+        assert!(pastel_cards_on_white_checks(false).cards.is_empty());
+    }
+
+    #[test]
+    fn ink_against_own_paper_counts_what_is_darker_than_the_median() {
+        let interior = Plane::from_fn(4, 2, |x, _| u8::from(x < 2));
+        // Paper at 40 with a few pixels at 71 (under INK_EVIDENCE above it) and at 72 (ink);
+        // the blocks outside the interior are all ink and not looked at.
+        let strength = Plane::from_fn(32, 16, |x, y| match (x, y) {
+            (16.., _) => 255,
+            (0, 0..4) => 72,
+            (1, 0..3) => 71,
+            _ => 40,
+        });
+        assert_eq!(ink_against_own_paper(&interior, &strength, 8), (4, 256));
     }
 
     #[test]
@@ -868,7 +979,7 @@ mod tests {
     fn a_table_share_is_measured_only_on_enough_table() {
         // One stripe on a plain table: a few edge blocks, not a pattern.
         let edge = Plane::from_fn(80, 40, |x, _| x == 5 || x == 6);
-        let share = table_edge_share(&edge, &[]);
+        let share = table_edge_share(&edge, []);
         assert!(share > 0.0 && share < BUSY_TABLE_EDGE_SHARE, "{share}");
         // A card region that leaves 312 table blocks of 3 200 (under a tenth), all of them
         // edges, leaves too little table to judge; one block narrower it is judged busy.
@@ -878,13 +989,10 @@ mod tests {
         card.region = Plane::from_fn(80, 40, |x, y| {
             u8::from((4..76).contains(&x) && (3..37).contains(&y))
         });
-        assert_eq!(
-            table_edge_share(&all_edges, std::slice::from_ref(&card)),
-            0.0
-        );
+        assert_eq!(table_edge_share(&all_edges, [&card]), 0.0);
         card.region = Plane::from_fn(80, 40, |x, y| {
             u8::from((5..75).contains(&x) && (3..37).contains(&y))
         });
-        assert_eq!(table_edge_share(&all_edges, &[card]), 1.0);
+        assert_eq!(table_edge_share(&all_edges, [&card]), 1.0);
     }
 }

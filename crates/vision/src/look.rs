@@ -36,7 +36,7 @@ impl FirstLook {
             let (photo, sheet) = photo_and_sheet_strength(rgb);
             (photo, Some(sheet))
         };
-        let layout = analyse_layout(&strength.blocks);
+        let layout = analyse_layout(&strength.blocks, &strength.strength);
         Ok(FirstLook {
             strength,
             sheet_strength,
