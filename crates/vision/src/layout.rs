@@ -18,7 +18,10 @@
 //!   cards count). A card touching an equally bright part of the table (the white checks of a
 //!   tablecloth) leaks into it and fills its rectangle badly: such a region (fill < 85 %) is
 //!   opened by a square a fifth (then three tenths) of its size wide, which cuts the leaks off,
-//!   and judged on its largest remaining piece if that fills ≥ 80 %. The other pieces that fill
+//!   and judged on its largest remaining piece if that fills ≥ 80 %. A card joined by long pale
+//!   stripes makes a region so large that those squares are wider than the card itself: when
+//!   the first opening leaves nothing of card size, a square a tenth of the region's size wide
+//!   cuts the stripes and keeps the card. The other pieces that fill
 //!   ≥ 80 % of their rectangle are candidates too: cards joined by the same pale stripe of a
 //!   tablecloth are one region until the opening parts them. A card must be clearly brighter
 //!   than the frame's median block (the table: +30 levels), or, on a bright patterned table
@@ -430,36 +433,60 @@ fn card_candidates(regions: &mut Regions) -> Vec<Candidate> {
 /// A card whose edge touches an equally bright part of the table (the white checks of a
 /// tablecloth) leaks into it: an opening as wide as a fifth (then three tenths) of the card
 /// cuts the leaks off, and the card is judged on its largest piece when that fills its
-/// rectangle (≥ 80 %) better than the region did (`fill`).
+/// rectangle (≥ 80 %) better than the region did (`fill`). When the first opening leaves
+/// nothing of card size (pale stripes joined the card into a region many times its size), one
+/// a tenth as wide is tried instead.
 fn repair_leak(regions: &Regions, cells: &[usize], fill: f64) -> Option<Repair> {
+    let a = cells.len() as f64;
+    let opening = |frac: f64| {
+        let rad = (frac * a.sqrt()).ceil() as usize;
+        open_cells(cells, regions.width(), rad)
+    };
+    let card_sized = |piece: &Vec<usize>| piece.len() as f64 >= MIN_CARD_SHARE * regions.n as f64;
+    let pieces = opening(0.2);
+    if !pieces.first().is_some_and(card_sized) {
+        // Nothing of card size is left: stripes joined a card into a region many times its
+        // size, and only the narrow square can keep the card. What it leaves at the frame's
+        // border is the end of a stripe, cut off by the frame.
+        let (bw, bh) = regions.luma.dimensions();
+        let inside = |piece: &Vec<usize>| {
+            piece
+                .iter()
+                .all(|&i| i % bw != 0 && i % bw != bw - 1 && i >= bw && i < (bh - 1) * bw)
+        };
+        let pieces: Vec<Vec<usize>> = opening(0.1).into_iter().filter(inside).collect();
+        return card_among(regions, &pieces, fill);
+    }
+    card_among(regions, &pieces, fill).or_else(|| card_among(regions, &opening(0.3), fill))
+}
+
+/// The card an opening of a leaky region left: its largest piece, when that is of card size
+/// and fills its rectangle (≥ 80 %) better than the region did (`fill`), with the other pieces
+/// that fill theirs as well.
+fn card_among(regions: &Regions, pieces: &[Vec<usize>], fill: f64) -> Option<Repair> {
     let frame = regions.n as f64;
     let bw = regions.width();
-    let a = cells.len() as f64;
-    for frac in [0.2, 0.3] {
-        let rad = (frac * a.sqrt()).ceil() as usize;
-        let pieces = open_cells(cells, bw, rad);
-        let opened = pieces.first()?;
-        if (opened.len() as f64) < MIN_CARD_SHARE * frame {
-            return None;
-        }
-        let of = rect_fill(opened, bw);
-        if of >= 0.8 && of > fill {
-            let others = pieces[1..]
-                .iter()
-                .take_while(|piece| piece.len() as f64 >= MIN_CARD_SHARE * frame)
-                .map(|piece| (piece, rect_fill(piece, bw)))
-                .filter(|&(_, pf)| pf >= 0.8)
-                .map(|(piece, pf)| (piece.clone(), regions.mean_of(piece), pf))
-                .collect();
-            return Some(Repair {
-                cells: opened.clone(),
-                mean: regions.mean_of(opened),
-                fill: of,
-                others,
-            });
-        }
+    let opened = pieces.first()?;
+    if (opened.len() as f64) < MIN_CARD_SHARE * frame {
+        return None;
     }
-    None
+    let of = rect_fill(opened, bw);
+    if of < 0.8 || of <= fill {
+        return None;
+    }
+    let others = pieces[1..]
+        .iter()
+        .take_while(|piece| piece.len() as f64 >= MIN_CARD_SHARE * frame)
+        .map(|piece| (piece, rect_fill(piece, bw)))
+        .filter(|&(_, pf)| pf >= 0.8)
+        .map(|(piece, pf)| (piece.clone(), regions.mean_of(piece), pf))
+        .collect();
+    Some(Repair {
+        cells: opened.clone(),
+        mean: regions.mean_of(opened),
+        fill: of,
+        others,
+    })
 }
 
 /// The cards among the candidates, each with the ink evidence of its interior: those that hold
@@ -960,6 +987,34 @@ mod tests {
             _ => 40,
         });
         assert_eq!(ink_against_own_paper(&interior, &strength, 8), (4, 256));
+    }
+
+    #[test]
+    fn a_card_joined_by_long_pale_stripes_is_cut_free_of_them() {
+        // Slanted stripes six blocks wide, pale (230) and dark (100), over a frame of
+        // 100 × 160 blocks; a card (16 × 20 blocks, as bright as the pale stripes, a stroke
+        // down its middle) joins the stripes it touches into one region several times its
+        // size, whose openings a fifth and three tenths as wide leave nothing of it.
+        let (bw, bh) = (100, 160);
+        let on_card = |x: usize, y: usize| (42..58).contains(&x) && (70..90).contains(&y);
+        let luma = Plane::from_fn(bw, bh, |x, y| match on_card(x, y) {
+            true => 230,
+            false if (x + y / 2) % 12 < 6 => 230,
+            false => 100,
+        });
+        let ink = Plane::from_fn(bw, bh, |x, y| u16::from(on_card(x, y) && x == 50) * 3);
+        let lay = layout_of(&grey_maps(luma, ink));
+        assert_eq!(lay.cards.len(), 1);
+        let b = lay.cards[0].bbox;
+        // The interior (eroded by a block) of the card, within a block.
+        assert!(
+            (b.x0 as i64 - 43 * 8).abs() <= 8 && (b.x1 as i64 - 57 * 8).abs() <= 8,
+            "{b:?}"
+        );
+        assert!(
+            (b.y0 as i64 - 71 * 8).abs() <= 8 && (b.y1 as i64 - 89 * 8).abs() <= 8,
+            "{b:?}"
+        );
     }
 
     #[test]
