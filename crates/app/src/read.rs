@@ -4,7 +4,7 @@ use hpl_reader::{ReadSymbol, Reading};
 use serde::Serialize;
 
 /// One photo's reading: `{"path", "mode", "program", "symbols", "unsure", "ignored",
-/// "turned", "busy_table"}`.
+/// "turned", "busy_table", "blank_cards"}`.
 ///
 /// `program` is the symbols' ids in program order; `symbols` each symbol with its `class`,
 /// `confidence`, `box` (pixels of the photo as stored, EXIF applied), `unsure` and `row`;
@@ -13,7 +13,8 @@ use serde::Serialize;
 /// that were left out as not arrows (specks, titles, stray lines), so that a page can show
 /// them as ignored; `turned` the degrees clockwise the photo was turned to read it (see
 /// `hpl_reader::orientation`); `busy_table` whether the cards lay on a patterned table, where
-/// some may have gone unfound (check that every card was read).
+/// some may have gone unfound (check that every card was read); `blank_cards` the boxes of the
+/// cards found that gave no arrow (too faint or too small to read: check each of them).
 #[derive(Debug, Clone, Serialize)]
 pub struct ReadReport<'a> {
     /// The photo as the caller names it (a path given on the command line, or the stored
@@ -35,6 +36,9 @@ pub struct ReadReport<'a> {
     /// The cards lay on a patterned table (a checked or striped tablecloth): some may have
     /// gone unfound, so every card should be checked.
     pub busy_table: bool,
+    /// Cards found that gave no arrow, in pixels of the photo as stored: the program may lack
+    /// an arrow at each.
+    pub blank_cards: &'a [hpl_core::BBox],
 }
 
 impl<'a> ReadReport<'a> {
@@ -49,6 +53,7 @@ impl<'a> ReadReport<'a> {
             ignored: &reading.rejected,
             turned: reading.turned.degrees(),
             busy_table: reading.busy_table,
+            blank_cards: &reading.blank_cards,
         }
     }
 
@@ -95,6 +100,7 @@ mod tests {
             },
             turned: hpl_reader::orientation::Turn::None,
             busy_table: true,
+            blank_cards: vec![BBox::new(5, 6, 7, 8)],
         };
         let json = ReadReport::new("a.jpg", &reading).to_json();
         assert_eq!(json["unsure"], serde_json::json!([2, 4]));
@@ -103,5 +109,6 @@ mod tests {
         assert_eq!(json["ignored"], serde_json::json!([[1, 2, 3, 4]]));
         assert_eq!(json["turned"], 0);
         assert_eq!(json["busy_table"], true);
+        assert_eq!(json["blank_cards"], serde_json::json!([[5, 6, 7, 8]]));
     }
 }

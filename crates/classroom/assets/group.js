@@ -105,6 +105,19 @@
         stroke: '#888', 'stroke-width': unit * 0.4, 'stroke-dasharray': unit + ' ' + unit
       }));
     });
+    // A card that gave no arrow: an orange box with a question mark, to check.
+    (reading.blank_cards || []).forEach(function (b) {
+      boxes.appendChild(svgEl('rect', {
+        x: b[0], y: b[1], width: b[2] - b[0], height: b[3] - b[1], fill: 'none',
+        stroke: '#e0a000', 'stroke-width': unit * 0.8, 'class': 'blank-card'
+      }));
+      var q = svgEl('text', {
+        x: (b[0] + b[2]) / 2, y: (b[1] + b[3]) / 2 + unit * 2, 'text-anchor': 'middle',
+        'font-size': unit * 6, 'font-weight': 'bold', fill: '#e0a000'
+      });
+      q.textContent = '?';
+      boxes.appendChild(q);
+    });
     reading.symbols.forEach(function (s, i) {
       var c = correctionAt(attempt, i);
       var ignored = c && c.corrected_to === null;
@@ -158,6 +171,7 @@
     });
     var note = anyUnsure ? W['web-unsure'] : W['web-tap-to-change'];
     if (attempt.reading.busy_table) { note = W['web-busy-table'] + ' ' + note; }
+    if ((attempt.reading.blank_cards || []).length > 0) { note = W['web-card-without-arrow'] + ' ' + note; }
     $('reading-note').textContent = note;
     return anyUnsure;
   }

@@ -187,6 +187,7 @@ const SCRIPT_WORDS: &[&str] = &[
     "web-no-arrows",
     "web-sideways",
     "web-busy-table",
+    "web-card-without-arrow",
     "web-unsure",
     "web-ignored",
     "web-choose-title",

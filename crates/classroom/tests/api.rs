@@ -154,10 +154,16 @@ async fn a_photo_is_read_as_hpl_read_reads_it_and_kept_by_its_content() {
         "ignored",
         "turned",
         "busy_table",
+        "blank_cards",
     ] {
         assert_eq!(answer[key], expected[key], "{key}");
     }
     assert_eq!(answer["busy_table"], false, "a sheet on a plain table");
+    assert_eq!(
+        answer["blank_cards"],
+        serde_json::json!([]),
+        "a sheet has no cards"
+    );
     // The same symbols; confidences agree to rounding (the reader sums in parallel).
     let (got, want) = (
         answer["symbols"].as_array().unwrap(),

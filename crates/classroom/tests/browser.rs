@@ -482,7 +482,8 @@ async fn a_group_photographs_corrects_previews_and_runs_and_the_teacher_stops_al
         hpl_words::message(hpl_words::Language::Fr, "web-take-photo", &[])
     );
     shot(&phone, "9-group-french").await;
-    // Cards on a checked tablecloth: the page says some may be hidden, in French.
+    // Cards on a checked tablecloth: the page says some may be hidden, in French (after
+    // naming the cards found that gave no arrow).
     let (cards, _) = hpl_synth::render_page_by(
         hpl_synth::Hand::First,
         hpl_synth::page_seed(43, 1),
@@ -496,13 +497,39 @@ async fn a_group_photographs_corrects_previews_and_runs_and_the_teacher_stops_al
     until(
         &phone,
         &format!(
-            "return document.getElementById('reading-note').textContent.startsWith({})",
+            "return document.getElementById('reading-note').textContent.includes({})",
             json!(busy)
         ),
         60,
     )
     .await;
     shot(&phone, "9b-tablecloth").await;
+    // A card whose arrow is rubbed out: the page boxes the card with a `?` and asks, in
+    // French, to draw its arrow darker and bigger.
+    let (mut cards, truth) =
+        hpl_synth::render_page_by(hpl_synth::Hand::First, 5, Some(hpl_core::LayoutMode::Cards));
+    let gone = truth.symbols[1].bbox;
+    let paper = *cards.get_pixel(gone.x0 - 8, gone.y0 - 8);
+    for y in gone.y0 - 6..gone.y1 + 6 {
+        for x in gone.x0 - 6..gone.x1 + 6 {
+            cards.put_pixel(x, y, paper);
+        }
+    }
+    let rubbed = data.path().join("rubbed-out.jpg");
+    cards.save(&rubbed).unwrap();
+    assert!(photograph(&phone, &rubbed).await > 0);
+    let blank = hpl_words::message(hpl_words::Language::Fr, "web-card-without-arrow", &[]);
+    until(
+        &phone,
+        &format!(
+            "return document.getElementById('reading-note').textContent.startsWith({}) \
+             && document.querySelectorAll('#photo-boxes rect.blank-card').length === 1",
+            json!(blank)
+        ),
+        60,
+    )
+    .await;
+    shot(&phone, "9c-card-without-arrow").await;
 
     // 8. Progress over time: red's run is a dot of the first task's chart.
     teacher

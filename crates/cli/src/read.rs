@@ -94,6 +94,15 @@ impl ReadArgs {
                 path.display()
             );
         }
+        for card in &reading.blank_cards {
+            note!(
+                "{}: the card around ({}, {}) gave no arrow: check that its arrow is drawn \
+                 dark and big enough",
+                path.display(),
+                (card.x0 + card.x1) / 2,
+                (card.y0 + card.y1) / 2
+            );
+        }
         for &i in &unsure {
             let s = &reading.symbols[i];
             note!(

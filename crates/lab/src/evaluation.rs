@@ -89,8 +89,8 @@ pub struct PageEvaluation {
     pub missed: usize,
     /// Read symbols with no matching ground-truth symbol.
     pub extra: usize,
-    /// Photos read wrong with no symbol flagged unsure and no warning that cards may be
-    /// missing: the child would trust a wrong program.
+    /// Photos read wrong with no symbol flagged unsure, no card that gave no arrow and no
+    /// warning that cards may be missing: the child would trust a wrong program.
     pub wrong_unflagged: usize,
     /// Photos read wrong with no symbol flagged unsure, told only that the cards lay on a
     /// patterned table where some may have gone unfound (`Reading::busy_table`).
@@ -158,7 +158,8 @@ pub fn evaluate_pages(
         };
         eval.right_mode += (reading.mode == truth.mode) as usize;
         let exact = reading.program() == truth.program();
-        let unsure = reading.symbols.iter().any(|s| s.unsure);
+        // A card that gave no arrow points at a place to check, as an unsure symbol does.
+        let unsure = reading.symbols.iter().any(|s| s.unsure) || !reading.blank_cards.is_empty();
         let flagged = unsure || reading.busy_table;
         eval.exact += exact as usize;
         eval.wrong_unflagged += (!exact && !flagged) as usize;

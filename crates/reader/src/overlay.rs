@@ -2,7 +2,8 @@
 //!
 //! Each glyph gets a box and a label with its position in the program, its arrow and its
 //! confidence: green when sure, orange (and a `?`) when the child should redraw it. Ignored marks
-//! get a thin grey box so a teacher can see that the smudge was seen and skipped. A banner at the
+//! get a thin grey box so a teacher can see that the smudge was seen and skipped; a card that
+//! gave no arrow gets an orange box of its own. A banner at the
 //! top spells the whole program in arrows. The picture is drawn on the working copy of the photo
 //! (long side about 1600 px), which is plenty for a phone screen.
 //!
@@ -172,6 +173,9 @@ pub fn draw(reading: &Reading) -> RgbImage {
         let colour = if s.unsure { UNSURE } else { SURE };
         thick_box(&mut image, b, thickness, colour);
     }
+    for card in &reading.blank_cards {
+        thick_box(&mut image, &to_working(card), thickness, UNSURE);
+    }
     let banner = if reading.symbols.is_empty() {
         "no arrows found: draw them darker or closer, then take the photo again".to_string()
     } else {
@@ -187,7 +191,12 @@ pub fn draw(reading: &Reading) -> RgbImage {
             "; check that every card has a box"
         } else {
             ""
+        } + match reading.blank_cards.len() {
+            0 => String::new(),
+            1 => "; 1 card gave no arrow".to_string(),
+            n => format!("; {n} cards gave no arrow"),
         }
+        .as_str()
     };
     let (banner_w, banner_h, _) = label_size(&banner, scale);
     let sizes: Vec<(u32, u32)> = texts

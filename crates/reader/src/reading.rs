@@ -59,6 +59,10 @@ pub struct Reading {
     /// The cards lay on a patterned table, where some may have gone unfound: whoever took
     /// the photo should check that every card was read.
     pub busy_table: bool,
+    /// Cards that were found but gave no arrow (too faint or too small to read), in photo
+    /// coordinates: the program may lack an arrow at each, so whoever took the photo should
+    /// check them.
+    pub blank_cards: Vec<BBox>,
 }
 
 /// The mask inverted (ink black) inside a white margin of a fifth of its long side, the way a
@@ -341,6 +345,11 @@ impl Reader {
             .iter()
             .map(|b| turn.unturn_box(*b, w, h))
             .collect();
+        let blank_cards = again
+            .blank_cards
+            .iter()
+            .map(|b| turn.unturn_box(*b, w, h))
+            .collect();
         Ok(Reading {
             mode: again.mode,
             symbols,
@@ -348,6 +357,7 @@ impl Reader {
             photo: reading.photo,
             turned: turn,
             busy_table: again.busy_table,
+            blank_cards,
         })
     }
 
@@ -426,6 +436,7 @@ impl Reader {
             )
         };
         let rejected = page.rejected.iter().map(to_photo).collect();
+        let blank_cards = page.blank_cards.iter().map(to_photo).collect();
         let symbols = page
             .glyphs
             .into_iter()
@@ -447,6 +458,7 @@ impl Reader {
             photo,
             turned: Turn::None,
             busy_table: page.busy_table,
+            blank_cards,
         };
         if reading.symbols.is_empty() {
             return Err(ReadError::NoArrows(Box::new(reading)));

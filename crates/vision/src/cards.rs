@@ -72,10 +72,12 @@ pub(crate) fn read_cards(rgb: &RgbImage, look: &FirstLook) -> Page {
     let mut ink = Plane::new(w, h, 0u8);
     let mut rejected = Vec::new();
     let mut found = Vec::new();
+    let mut blank_cards = Vec::new();
     for card in &look.layout.cards {
         let strength = &look.strength.strength;
         let Some(cg) = card_glyph(rgb, strength, card, look.strength.blocks.block, look.unit)
         else {
+            blank_cards.push(card.bbox);
             continue;
         };
         let (cx, cy) = (cg.crop.x0 as usize, cg.crop.y0 as usize);
@@ -91,6 +93,7 @@ pub(crate) fn read_cards(rgb: &RgbImage, look: &FirstLook) -> Page {
     }
     let mut page = found_page(LayoutMode::Cards, found, &ink, rejected);
     page.busy_table = look.layout.busy_table;
+    page.blank_cards = blank_cards;
     page
 }
 

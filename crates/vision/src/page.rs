@@ -31,6 +31,9 @@ pub struct Page {
     /// Cards read on a patterned table (a checked or striped tablecloth), where cards as
     /// bright as its light parts can go unfound: the glyphs may not be all there are.
     pub busy_table: bool,
+    /// Cards found on the table that gave no glyph, in working pixels: a card whose arrow was
+    /// too faint or too small to read, so the program may lack an arrow there.
+    pub blank_cards: Vec<BBox>,
 }
 
 /// The page a reading ends with: the glyphs found, each as the box it is ordered by, its own
@@ -60,5 +63,6 @@ pub(crate) fn found_page(
         ink: ink.map(|&v| if v != 0 { 255 } else { 0 }).into_gray(),
         rejected,
         busy_table: false,
+        blank_cards: Vec::new(),
     }
 }
