@@ -14,7 +14,8 @@ use serde::Serialize;
 /// them as ignored; `turned` the degrees clockwise the photo was turned to read it (see
 /// `hpl_reader::orientation`); `busy_table` whether the cards lay on a patterned table, where
 /// some may have gone unfound (check that every card was read); `blank_cards` the boxes of the
-/// cards found that gave no arrow (too faint or too small to read: check each of them).
+/// cards found that gave no arrow (blank, or drawn too faint or too small to read: check each
+/// of them).
 #[derive(Debug, Clone, Serialize)]
 pub struct ReadReport<'a> {
     /// The photo as the caller names it (a path given on the command line, or the stored

@@ -509,9 +509,9 @@ async fn a_group_photographs_corrects_previews_and_runs_and_the_teacher_stops_al
     let (mut cards, truth) =
         hpl_synth::render_page_by(hpl_synth::Hand::First, 5, Some(hpl_core::LayoutMode::Cards));
     let gone = truth.symbols[1].bbox;
-    let paper = *cards.get_pixel(gone.x0 - 8, gone.y0 - 8);
-    for y in gone.y0 - 6..gone.y1 + 6 {
-        for x in gone.x0 - 6..gone.x1 + 6 {
+    let paper = *cards.get_pixel(gone.x0.saturating_sub(8), gone.y0.saturating_sub(8));
+    for y in gone.y0.saturating_sub(6)..(gone.y1 + 6).min(cards.height()) {
+        for x in gone.x0.saturating_sub(6)..(gone.x1 + 6).min(cards.width()) {
             cards.put_pixel(x, y, paper);
         }
     }

@@ -92,11 +92,12 @@ pub struct PageEvaluation {
     /// Photos read wrong with no symbol flagged unsure, no card that gave no arrow and no
     /// warning that cards may be missing: the child would trust a wrong program.
     pub wrong_unflagged: usize,
-    /// Photos read wrong with no symbol flagged unsure, told only that the cards lay on a
-    /// patterned table where some may have gone unfound (`Reading::busy_table`).
+    /// Photos read wrong with no symbol flagged unsure and no card that gave no arrow, told
+    /// only that the cards lay on a patterned table where some may have gone unfound
+    /// (`Reading::busy_table`).
     pub wrong_told_by_table: usize,
-    /// Photos read exactly but with a symbol flagged unsure, or told that cards may be
-    /// missing: a needless "check this one".
+    /// Photos read exactly but with a symbol flagged unsure, a card that gave no arrow, or
+    /// told that cards may be missing: a needless "check this one".
     pub right_flagged: usize,
     /// Photos that could not be read at all, with the reason.
     pub failures: Vec<(String, String)>,
@@ -159,11 +160,12 @@ pub fn evaluate_pages(
         eval.right_mode += (reading.mode == truth.mode) as usize;
         let exact = reading.program() == truth.program();
         // A card that gave no arrow points at a place to check, as an unsure symbol does.
-        let unsure = reading.symbols.iter().any(|s| s.unsure) || !reading.blank_cards.is_empty();
-        let flagged = unsure || reading.busy_table;
+        let pointed_at =
+            reading.symbols.iter().any(|s| s.unsure) || !reading.blank_cards.is_empty();
+        let flagged = pointed_at || reading.busy_table;
         eval.exact += exact as usize;
         eval.wrong_unflagged += (!exact && !flagged) as usize;
-        eval.wrong_told_by_table += (!exact && !unsure && reading.busy_table) as usize;
+        eval.wrong_told_by_table += (!exact && !pointed_at && reading.busy_table) as usize;
         eval.right_flagged += (exact && flagged) as usize;
         eval.right_count += (reading.symbols.len() == truth.symbols.len()) as usize;
         let truth_boxes: Vec<BBox> = truth.symbols.iter().map(|s| s.bbox).collect();

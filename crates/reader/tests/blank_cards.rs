@@ -4,7 +4,7 @@ use hpl_core::LayoutMode;
 use hpl_reader::{Model, Reader};
 use image::{Rgb, RgbImage};
 
-/// A synthetic page of cards (first hand) as a JPEG, the way a phone sends it.
+/// A picture as a JPEG, the way a phone sends it.
 fn jpeg(img: &RgbImage) -> Vec<u8> {
     let mut out = Vec::new();
     image::codecs::jpeg::JpegEncoder::new_with_quality(&mut out, 92)

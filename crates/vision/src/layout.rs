@@ -17,11 +17,13 @@
 //!   that fill ≥ 75 % of their minimum-area rectangle (imageproc's `min_area_rect`, so rotated
 //!   cards count). A card touching an equally bright part of the table (the white checks of a
 //!   tablecloth) leaks into it and fills its rectangle badly: such a region (fill < 85 %) is
-//!   opened by a square a fifth (then three tenths) of its size wide, which cuts the leaks off,
-//!   and judged on its largest remaining piece if that fills ≥ 80 %. A card joined by long pale
-//!   stripes makes a region so large that those squares are wider than the card itself: when
-//!   the first opening leaves nothing of card size, a square a tenth of the region's size wide
-//!   cuts the stripes and keeps the card. The other pieces that fill
+//!   opened by a square whose half-width is a fifth (then three tenths) of the region's side
+//!   (the square root of its area), which cuts the leaks off, and judged on its largest
+//!   remaining piece if that fills ≥ 80 %. A card joined by long pale stripes makes a region so
+//!   large that those squares are wider than the card itself: when the first opening leaves
+//!   nothing of card size, a square of half-width a tenth of the region's side cuts the stripes
+//!   and keeps the card. Of that opening, pieces at the frame's border are left out (a stripe's
+//!   end cut off by the frame stays as a thin piece; a card the frame cuts is not judged). The other pieces that fill
 //!   ≥ 80 % of their rectangle are candidates too: cards joined by the same pale stripe of a
 //!   tablecloth are one region until the opening parts them. A card must be clearly brighter
 //!   than the frame's median block (the table: +30 levels), or, on a bright patterned table
@@ -431,11 +433,12 @@ fn card_candidates(regions: &mut Regions) -> Vec<Candidate> {
 }
 
 /// A card whose edge touches an equally bright part of the table (the white checks of a
-/// tablecloth) leaks into it: an opening as wide as a fifth (then three tenths) of the card
-/// cuts the leaks off, and the card is judged on its largest piece when that fills its
-/// rectangle (≥ 80 %) better than the region did (`fill`). When the first opening leaves
-/// nothing of card size (pale stripes joined the card into a region many times its size), one
-/// a tenth as wide is tried instead.
+/// tablecloth) leaks into it: an opening by a square of half-width a fifth (then three tenths)
+/// of the region's side (√area) cuts the leaks off, and the card is judged on its largest piece
+/// when that fills its rectangle (≥ 80 %) better than the region did (`fill`). When the first
+/// opening leaves nothing of card size (pale stripes joined the card into a region many times
+/// its size), one of half-width a tenth of the side is tried instead, without the pieces at the
+/// frame's border.
 fn repair_leak(regions: &Regions, cells: &[usize], fill: f64) -> Option<Repair> {
     let a = cells.len() as f64;
     let opening = |frac: f64| {
@@ -611,8 +614,8 @@ fn find_sheet(regions: &Regions, cards: &[Card]) -> (Plane<u8>, bool) {
 }
 
 /// The ink evidence of a card interior (in blocks) against the card's own paper level: the
-/// pixels whose strength exceeds the interior's median by [`INK_EVIDENCE`], and the number of
-/// pixels looked at. Most of a card is paper, so the median is its paper's strength.
+/// pixels whose strength exceeds the interior's median by at least [`INK_EVIDENCE`], and the
+/// number of pixels looked at. Most of a card is paper, so the median is its paper's strength.
 fn ink_against_own_paper(interior: &Plane<u8>, strength: &Plane<u8>, block: usize) -> (u64, u64) {
     let (w, h) = strength.dimensions();
     let mut hist = [0u64; 256];
@@ -745,7 +748,8 @@ fn open_cells(cells: &[usize], bw: usize, rad: usize) -> Vec<Vec<usize>> {
 mod tests {
     use super::*;
 
-    /// The layout of block maps over a photo without ink (every pixel's strength 0).
+    /// The layout of block maps, the photo's per-pixel strength all 0 (what a candidate inked
+    /// all over is judged on again).
     fn layout_of(maps: &BlockMaps) -> Layout {
         let (bw, bh) = maps.luma.dimensions();
         analyse_layout(maps, &Plane::new(bw * maps.block, bh * maps.block, 0u8))

@@ -31,8 +31,8 @@ pub struct Page {
     /// Cards read on a patterned table (a checked or striped tablecloth), where cards as
     /// bright as its light parts can go unfound: the glyphs may not be all there are.
     pub busy_table: bool,
-    /// Cards found on the table that gave no glyph, in working pixels: a card whose arrow was
-    /// too faint or too small to read, so the program may lack an arrow there.
+    /// Cards found on the table that gave no glyph, in working pixels: a blank card, or one
+    /// whose arrow was too faint or too small to read, so the program may lack an arrow there.
     pub blank_cards: Vec<BBox>,
 }
 

@@ -433,5 +433,10 @@ fn a_blank_card_among_drawn_ones_gives_no_glyph() {
         .encode_image(&img)
         .unwrap();
     let img = image::load_from_memory(&jpeg).unwrap().to_rgb8();
+    let page = analyse(&photo(img.clone()), None).unwrap();
+    // The blank card is found and said to hold no arrow: it lies between the other two.
+    assert_eq!(page.blank_cards.len(), 1, "{:?}", page.blank_cards);
+    let (cx, _) = page.blank_cards[0].center();
+    assert!((620.0..900.0).contains(&cx), "{:?}", page.blank_cards);
     assert_cards_read(img, &truth, 0.5);
 }
