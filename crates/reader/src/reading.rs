@@ -175,9 +175,9 @@ pub struct Reader {
     pub load_options: LoadOptions,
     /// A large photo is first read smaller: halved while its long side stays at least this
     /// long (as [`LoadOptions::min_long_side`]). When that reading is sure enough of every
-    /// symbol (see [`Reader::look_again_below`]) it is the answer; otherwise (a symbol in doubt,
-    /// a card that gave no arrow, no arrows found, the page not analysed) the photo is read
-    /// again at the default working size. `None` reads every photo once, at the default size.
+    /// symbol (see [`Reader::look_again_below`]) it is the answer, cards that gave no arrow
+    /// and all; otherwise (a symbol in doubt, no arrows found, the page not analysed) the photo
+    /// is read again at the default working size. `None` reads every photo once, at the default size.
     ///
     /// Why: a phone photo decoded at 1/4 is read in a fraction of the time it takes at the
     /// default size, but alone that size reads fewer programs exactly; the classifier's doubt
@@ -265,11 +265,10 @@ impl Reader {
         if let Ok(page) = first.page {
             match self.read_analysed(first.photo, page) {
                 Ok(reading)
-                    if reading.blank_cards.is_empty()
-                        && reading
-                            .symbols
-                            .iter()
-                            .all(|s| s.classifier_confidence >= self.look_again_below) =>
+                    if reading
+                        .symbols
+                        .iter()
+                        .all(|s| s.classifier_confidence >= self.look_again_below) =>
                 {
                     return self.upright(reading, mode);
                 }
