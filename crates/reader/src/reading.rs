@@ -177,7 +177,8 @@ pub struct Reader {
     /// long (as [`LoadOptions::min_long_side`]). When that reading is sure enough of every
     /// symbol (see [`Reader::look_again_below`]) it is the answer, cards that gave no arrow
     /// and all; otherwise (a symbol in doubt, no arrows found, the page not analysed) the photo
-    /// is read again at the default working size. `None` reads every photo once, at the default size.
+    /// is read again at the default working size. `None` reads every photo once, at the
+    /// default size.
     ///
     /// Why: a phone photo decoded at 1/4 is read in a fraction of the time it takes at the
     /// default size, but alone that size reads fewer programs exactly; the classifier's doubt

@@ -23,9 +23,10 @@
 //!   large that those squares are wider than the card itself: when the first opening leaves
 //!   nothing of card size, a square of half-width a tenth of the region's side cuts the stripes
 //!   and keeps the card. Of that opening, pieces at the frame's border are left out (a stripe's
-//!   end cut off by the frame stays as a thin piece; a card the frame cuts is not judged). The other pieces that fill
-//!   ≥ 80 % of their rectangle are candidates too: cards joined by the same pale stripe of a
-//!   tablecloth are one region until the opening parts them. A card must be clearly brighter
+//!   end cut off by the frame stays as a thin piece; a card the frame cuts is not judged).
+//!   The other pieces that fill ≥ 80 % of their rectangle are candidates too: cards joined by
+//!   the same pale stripe of a tablecloth are one region until the opening parts them. A card
+//!   must be clearly brighter
 //!   than the frame's median block (the table: +30 levels), or, on a bright patterned table
 //!   whose median is paper-like, a clean rectangle (fill ≥ 85 %) at least as bright as the
 //!   median − 10. It must hold ink (≥ 15 pixels of strength ≥ 32 in its interior: blank checks
