@@ -1,6 +1,7 @@
 //! Debugging aid: a contact sheet of the glyphs on synthetic photos that `hpl read` reads wrong,
 //! each as cropped from the photo beside the page's mask of it, with a caption line on stderr.
-//! `cargo run --release -p hpl-lab --example wrong_glyphs -- DIR OUT.png`
+//! With `UNSURE_LOOPS` set, the ↻ and ↺ it reads right but flags unsure instead.
+//! `[UNSURE_LOOPS=1] cargo run --release -p hpl-lab --example wrong_glyphs -- DIR OUT.png`
 use hpl_core::GroundTruth;
 use hpl_reader::{Model, Reader};
 use image::{Rgb, RgbImage};
@@ -10,6 +11,7 @@ fn main() {
     let dir = std::path::PathBuf::from(args.next().expect("DIR"));
     let out = args.next().expect("OUT.png");
     let reader = Reader::new(Model::shipped().expect("model"));
+    let unsure_loops = std::env::var_os("UNSURE_LOOPS").is_some();
     let mut cells: Vec<(RgbImage, RgbImage)> = Vec::new();
     let mut files: Vec<_> = std::fs::read_dir(&dir)
         .expect("dir")
@@ -29,7 +31,17 @@ fn main() {
             let Some(t) = truth.symbols.iter().find(|t| t.bbox.iou(&s.bbox) >= 0.5) else {
                 continue;
             };
-            if s.class == t.class {
+            if unsure_loops {
+                if s.class != t.class
+                    || !s.unsure
+                    || !matches!(
+                        s.class,
+                        hpl_core::Symbol::RotateLeft | hpl_core::Symbol::RotateRight
+                    )
+                {
+                    continue;
+                }
+            } else if s.class == t.class {
                 continue;
             }
             eprintln!(

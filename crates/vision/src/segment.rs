@@ -27,6 +27,13 @@
 //!   group (width ≥ 2.5 × height, height < 0.7·S) made of at least 3 separate marks, or a
 //!   line of ≥ 3 small marks with aligned tops and bottoms (title letters grouped one by one)
 //!   — and solid masses filling > 60 % of their box (smudges, blots) are rejected.
+//! * **Broken strokes**: a faint pencil arrow binarises as its head and a few dashes of its
+//!   shaft, each too small to be a glyph and too far apart for the gap rule, which scales by
+//!   the pieces' own sizes. The small groups are joined once more across gaps of
+//!   `FRAGMENT_GAP` (0.15) × `S`; a joined group is a glyph when it reaches `0.45·S`, holds at
+//!   most 8 pieces, its largest piece that is not a thin dash (shorter side ≥ `0.08·S`) is at
+//!   least `0.25·S` (a head), and it passes the tests above. Dashes of one small size (a
+//!   sheet's shadowed edge, grid remnants) stay rejected.
 
 use crate::filters::components::{Component, Labels};
 use crate::filters::runs::Run;
@@ -232,23 +239,82 @@ fn judge_groups(groups: Vec<Group>, span: f64) -> (Vec<Group>, Vec<BBox>) {
     let text = text_line_members(&groups, s);
     let mut glyphs = Vec::new();
     let mut rejected = Vec::new();
+    let mut small = Vec::new();
     for (gi, g) in groups.into_iter().enumerate() {
         let sz = size(&g.bbox);
-        let (w, h) = (g.bbox.width() as f64, g.bbox.height() as f64);
-        let elongated = w.max(h) / w.min(h).max(1.0) > ELONGATED_RATIO || w > FLAT_RATIO * h;
-        let title = (w >= 2.5 * h && h < 0.7 * s && g.members.len() >= 3) || text[gi];
-        // A smudge or blot: a solid mass (strokes of an arrow fill far less of their box).
-        let solid = g.area as f64 > 0.6 * g.bbox.area() as f64 && sz > 0.2 * s;
-        // A group spanning a large share of the sheet is never a glyph (grid or ruling
-        // remnants chained together, a shadow's edge, a hand).
-        let giant = sz > GIANT_FRAC * span;
-        if sz < 0.35 * s || sz > 3.5 * s || elongated || title || solid || giant {
+        let title = text[gi] || {
+            let (w, h) = (g.bbox.width() as f64, g.bbox.height() as f64);
+            w >= 2.5 * h && h < 0.7 * s && g.members.len() >= 3
+        };
+        if title {
             rejected.push(g.bbox);
-        } else {
+        } else if sz < 0.35 * s {
+            small.push(g);
+        } else if is_glyph_shaped(&g, s, span) {
             glyphs.push(g);
+        } else {
+            rejected.push(g.bbox);
+        }
+    }
+    // Pieces too small to be a glyph may be one glyph broken up (a faint pencil shaft
+    // binarised in dashes below its head): joined across gaps scaled by the typical size, not
+    // by the pieces' own small sizes, they are a glyph when they make one of glyph size around
+    // a piece as big as a head. A sheet's shadowed edge breaks into dashes too, but into
+    // pieces of one small size.
+    let pieces: Vec<BBox> = small.iter().map(|g| g.bbox).collect();
+    for g in merge_groups(small, f64::INFINITY, Some(FRAGMENT_GAP * s + 1.0)) {
+        let inside: Vec<&BBox> = pieces
+            .iter()
+            .filter(|p| g.bbox.intersection_area(p) == p.area())
+            .collect();
+        // The largest piece that is not a thin dash, by its longer side.
+        let largest = inside
+            .iter()
+            .filter(|p| p.width().min(p.height()) as f64 >= FRAGMENT_PIECE_WIDTH * s)
+            .map(|p| size(p))
+            .fold(0.0, f64::max);
+        if size(&g.bbox) >= FRAGMENT_MIN * s
+            && largest >= FRAGMENT_PIECE * s
+            && inside.len() <= FRAGMENT_MAX_PIECES
+            && is_glyph_shaped(&g, s, span)
+        {
+            glyphs.push(g);
+        } else {
+            rejected.push(g.bbox);
         }
     }
     (glyphs, rejected)
+}
+
+/// Gap, in typical glyph sizes, across which small pieces are joined (see [`judge_groups`]).
+const FRAGMENT_GAP: f64 = 0.15;
+
+/// Size, in typical glyph sizes, that joined pieces must reach to be a glyph.
+const FRAGMENT_MIN: f64 = 0.45;
+
+/// Size, in typical glyph sizes, of the largest of the joined pieces (an arrow's head, or a
+/// stretch of its stroke).
+const FRAGMENT_PIECE: f64 = 0.25;
+
+/// Shorter side, in typical glyph sizes, below which a piece is a dash (of a stroke, or of a
+/// sheet's edge) and cannot be the largest piece.
+const FRAGMENT_PIECE_WIDTH: f64 = 0.08;
+
+/// Most pieces joined into one glyph.
+const FRAGMENT_MAX_PIECES: usize = 8;
+
+/// Whether a group of size at least `0.35·s` passes the other distractor tests (see the module
+/// docs): not too big, not a line, not solid, not a giant.
+fn is_glyph_shaped(g: &Group, s: f64, span: f64) -> bool {
+    let sz = size(&g.bbox);
+    let (w, h) = (g.bbox.width() as f64, g.bbox.height() as f64);
+    let elongated = w.max(h) / w.min(h).max(1.0) > ELONGATED_RATIO || w > FLAT_RATIO * h;
+    // A smudge or blot: a solid mass (strokes of an arrow fill far less of their box).
+    let solid = g.area as f64 > 0.6 * g.bbox.area() as f64 && sz > 0.2 * s;
+    // A group spanning a large share of the sheet is never a glyph (grid or ruling remnants
+    // chained together, a shadow's edge, a hand).
+    let giant = sz > GIANT_FRAC * span;
+    !(sz > 3.5 * s || elongated || solid || giant)
 }
 
 /// Groups the members of `g` again, merging two groups when their gap is at most `k` times the
@@ -639,6 +705,70 @@ mod tests {
         xs.sort_unstable();
         assert_eq!(xs.len(), 2, "two glyphs, found at x {xs:?}");
         assert!(xs[0] <= 20 && xs[1] >= 240, "{xs:?}");
+    }
+
+    #[test]
+    fn a_head_over_a_dashed_shaft_is_one_glyph_and_even_dashes_are_not() {
+        // Three outlined 40 × 60 glyphs set the typical size (60). Beside them an ↑ whose
+        // shaft binarised in three 3 × 8 dashes 7 px apart below its 20 × 18 head: each piece
+        // is too small to be a glyph and too far from the next for the pieces' own gap. Further
+        // right, four hollow 10 × 14 dashes 6 px apart in a column, as a shadowed edge breaks up.
+        let (w, h) = (700, 300);
+        let mut ink = Plane::new(w, h, 0u8);
+        let mut put = |x: usize, y: usize| ink[(x, y)] = 1;
+        for x0 in [40, 120, 200] {
+            for t in 0..40 {
+                for d in 0..3 {
+                    put(x0 + t, 100 + d);
+                    put(x0 + t, 157 + d);
+                }
+            }
+            for t in 0..60 {
+                for d in 0..3 {
+                    put(x0 + d, 100 + t);
+                    put(x0 + 37 + d, 100 + t);
+                }
+            }
+        }
+        // The head: a filled triangle, tip up, 20 wide at its base.
+        let (ax, ay) = (340usize, 100usize);
+        for t in 0..18 {
+            let half = t * 10 / 18;
+            for x in ax + 10 - half..=ax + 10 + half {
+                put(x, ay + t);
+            }
+        }
+        for k in 0..3 {
+            for y in 0..8 {
+                for d in 0..3 {
+                    put(ax + 9 + d, ay + 18 + 7 + k * 15 + y);
+                }
+            }
+        }
+        for k in 0..4 {
+            for y in 0..14 {
+                for x in 0..10 {
+                    if !(2..8).contains(&x) || !(2..12).contains(&y) {
+                        put(500 + x, 100 + k * 20 + y);
+                    }
+                }
+            }
+        }
+        let labels = crate::filters::components::label(&ink);
+        let seg = segment_sheet(&labels, 1.0, (w as u32, h as u32), 0.15, &[]);
+        let arrow = seg
+            .glyphs
+            .iter()
+            .find(|g| g.bbox.x0 >= 300 && g.bbox.x1 < 400)
+            .expect("the broken ↑ is a glyph");
+        assert_eq!(arrow.members.len(), 4, "the head and its three dashes");
+        assert_eq!((arrow.bbox.y0, arrow.bbox.y1), (100, 163));
+        assert!(
+            seg.glyphs.iter().all(|g| g.bbox.x0 < 450),
+            "the even dashes are not a glyph"
+        );
+        assert_eq!(seg.rejected.iter().filter(|b| b.x0 >= 450).count(), 1);
+        assert_eq!(seg.glyphs.len(), 4);
     }
 
     #[test]
