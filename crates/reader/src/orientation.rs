@@ -19,7 +19,9 @@
 //!   ([`TURN_MARGIN`]): the photo's own way up is the likelier, so a near tie stays as it is.
 //!   The turned photo is then read afresh (its rows are not the upright rows), and that reading
 //!   is kept only if its symbols are, on average, surer than the first reading's and it is a
-//!   different program (a lone ↻ reads as ↻ every way up: nothing to turn).
+//!   different program (a lone ↻ reads as ↻ every way up: nothing to turn). Upside down, it
+//!   must also hold a ↱ or ↰ ([`says_which_way_up`]): a page of ↑, ↓, ↻ and ↺ reads as a
+//!   program both ways up, so surer symbols alone do not turn it.
 //! * A photo that is sideways is read both ways round (turned left and turned right), and the
 //!   surer reading tells which way. When both read surer than the photo as it is, the surer by
 //!   less than the reader's tie margin, and as different programs, the photo is refused: it is
@@ -28,10 +30,11 @@
 //!   to take the photo again, upright.
 //!
 //! What it cannot do: a page of only ↑, ↓, ↻ and ↺ turned upside down is still a valid
-//! program (↑ becomes ↓, the order reverses, ↻ stays ↻); only the drawings' own habits then
-//! tell it from the upright page, and it is read as it is unless they do.
+//! program (↑ becomes ↓, the order reverses, ↻ stays ↻); only the drawings' own habits could
+//! tell it from the upright page, and it is read as it is.
 
 use crate::Model;
+use hpl_core::{Program, Symbol};
 use image::GrayImage;
 use rayon::prelude::*;
 use serde::Serialize;
@@ -149,6 +152,18 @@ pub fn verdict(scores: &[f64; 4]) -> Option<Turn> {
     (best != Turn::None && scores[best.quarters()] - scores[0] > TURN_MARGIN).then_some(best)
 }
 
+/// Whether a reading of the photo turned by `turn` that gives `program` is evidence that the
+/// photo was not upright. Turned a quarter, any reading is (→ and ← are no symbols). Upside
+/// down, only one with a ↱ or ↰ is: ↱ upside down is ↲, no symbol, while ↑, ↓, ↻ and ↺ read as
+/// symbols both ways up, so a page of only those says nothing of its way up.
+pub fn says_which_way_up(turn: Turn, program: &Program) -> bool {
+    turn != Turn::Half
+        || program
+            .symbols
+            .iter()
+            .any(|&s| matches!(s, Symbol::ForwardRight | Symbol::ForwardLeft))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -174,6 +189,20 @@ mod tests {
                 );
             }
         }
+    }
+
+    #[test]
+    fn upside_down_only_an_arc_arrow_says_which_way_up() {
+        let program = |text: &str| text.parse::<Program>().unwrap();
+        assert!(!says_which_way_up(
+            Turn::Half,
+            &program("up down rotate_left")
+        ));
+        assert!(says_which_way_up(Turn::Half, &program("up forward_left")));
+        assert!(says_which_way_up(Turn::Half, &program("forward_right")));
+        // Turned a quarter, ↑ and ↓ are → and ←: any reading says the photo was sideways.
+        assert!(says_which_way_up(Turn::Right, &program("up down")));
+        assert!(says_which_way_up(Turn::Left, &program("rotate_right")));
     }
 
     #[test]

@@ -9,7 +9,7 @@
 //! although the work is done on a downscaled copy: a program of a dozen arrows does not need 12
 //! megapixels, and decoding at reduced scale is most of the speed-up.
 
-use crate::orientation::{Turn, turn_scores, verdict};
+use crate::orientation::{Turn, says_which_way_up, turn_scores, verdict};
 use crate::{Model, ReadError};
 use hpl_core::{BBox, LayoutMode, Program, Symbol};
 use hpl_vision::{LoadOptions, Page, Photo};
@@ -320,6 +320,11 @@ impl Reader {
         // Turned, the page reads no surer than as it is, or reads as the same program (a
         // single ↻ reads as ↻ every way up): it stands as it is.
         if sure <= as_it_is || again.program() == reading.program() {
+            return Ok(reading);
+        }
+        // Upside down, a page of ↑, ↓, ↻ and ↺ is a program both ways up: only its confidences
+        // would turn it, and the photo's own way up is the likelier.
+        if !says_which_way_up(turn, &again.program()) {
             return Ok(reading);
         }
         // Both ways round read surer than as it is, about as sure as each other, and as
