@@ -3,10 +3,12 @@
 //! Rows are not ruled: they drift, slope a little, and arrows differ in height. Rows are built
 //! by *chaining*: the top-most unassigned glyph seeds a row, which then grows to the right and
 //! to the left, one nearest neighbour at a time, accepting the closest glyph (in x) whose
-//! centre lies within half a typical glyph height of the row's line predicted at that x. The
-//! line is a least-squares fit through the centres already in the row, so a sloping or drifting
-//! row is followed step by step instead of being cut by a fixed horizontal band. Rows are then
-//! sorted by the height of their fitted line at the middle of the page, and each row by x.
+//! centre lies within half a typical glyph height of the row's line predicted at that x, or of
+//! the row's end glyph (cards laid unevenly zigzag, and a line through two of them can slope
+//! past the next). The line is a least-squares fit through the centres already in the row, so
+//! a sloping or drifting row is followed step by step instead of being cut by a fixed
+//! horizontal band. Rows are then sorted by the height of their fitted line at the middle of
+//! the page, and each row by x.
 
 use hpl_core::BBox;
 
@@ -73,7 +75,7 @@ impl Layout<'_> {
             .max_by(|&&a, &&b| (dir * centres[a].0).total_cmp(&(dir * centres[b].0)))
             .expect("row is not empty");
         let (slope, icpt) = fit(row, centres);
-        let (ex, _) = centres[end];
+        let (ex, ey) = centres[end];
         let mut best: Option<(usize, f64)> = None;
         for j in 0..boxes.len() {
             if assigned[j] {
@@ -89,7 +91,10 @@ impl Layout<'_> {
                 * self
                     .median_height
                     .max((boxes[end].height() + boxes[j].height()) as f64 / 2.0);
-            if (cy - pred).abs() <= tol && best.is_none_or(|(_, d)| dx < d) {
+            // On the row's line, or level with the row's end: a line fitted through two
+            // cards laid unevenly (one higher, the next lower) can slope past the third.
+            let off = (cy - pred).abs().min((cy - ey).abs());
+            if off <= tol && best.is_none_or(|(_, d)| dx < d) {
                 best = Some((j, dx));
             }
         }
@@ -216,6 +221,30 @@ mod tests {
     #[test]
     fn hundred_glyphs() {
         check(10, 10, 0.03, true);
+    }
+
+    #[test]
+    fn cards_laid_unevenly_are_one_row() {
+        // Four 200 × 150 cards in one row, each laid a little higher or lower than the last:
+        // the line through the first two found (the highest and the one after it) slopes past
+        // the card before them, which is still level with its neighbour.
+        let cards: Vec<BBox> = [
+            (280.0, 460.0),
+            (620.0, 500.0),
+            (980.0, 455.0),
+            (1320.0, 495.0),
+        ]
+        .iter()
+        .map(|&(x, y): &(f64, f64)| {
+            BBox::new(
+                (x - 100.0) as u32,
+                (y - 75.0) as u32,
+                (x + 100.0) as u32,
+                (y + 75.0) as u32,
+            )
+        })
+        .collect();
+        assert_eq!(reading_order(&cards), vec![(0, 0), (1, 0), (2, 0), (3, 0)]);
     }
 
     #[test]
