@@ -155,7 +155,8 @@ pub fn verdict(scores: &[f64; 4]) -> Option<Turn> {
 /// Whether a reading of the photo turned by `turn` that gives `program` is evidence that the
 /// photo was not upright. Turned a quarter, any reading is (→ and ← are no symbols). Upside
 /// down, only one with a ↱ or ↰ is: ↱ upside down is ↲, no symbol, while ↑, ↓, ↻ and ↺ read as
-/// symbols both ways up, so a page of only those says nothing of its way up.
+/// symbols both ways up, so a page of only those says nothing of its way up. (No turn needs no
+/// evidence: true.)
 pub fn says_which_way_up(turn: Turn, program: &Program) -> bool {
     turn != Turn::Half
         || program

@@ -4,8 +4,8 @@
 //! by *chaining*: the top-most unassigned glyph seeds a row, which then grows to the right and
 //! to the left, one nearest neighbour at a time, accepting the closest glyph (in x) whose
 //! centre lies within half a typical glyph height of the row's line predicted at that x, or of
-//! the row's end glyph (cards laid unevenly zigzag, and a line through two of them can slope
-//! past the next). The line is a least-squares fit through the centres already in the row, so
+//! the row's end glyph when it is next to it (cards laid unevenly zigzag, and a line through
+//! two of them can slope past the next). The line is a least-squares fit through the centres already in the row, so
 //! a sloping or drifting row is followed step by step instead of being cut by a fixed
 //! horizontal band. Rows are then sorted by the height of their fitted line at the middle of
 //! the page, and each row by x.
@@ -51,7 +51,7 @@ impl Layout<'_> {
 
     /// The row that `seed` starts: grown to the right, then to the left, one nearest neighbour
     /// at a time (the closest glyph in x whose centre lies within half a typical height of the
-    /// row's fitted line there), sorted by x.
+    /// row's fitted line there, or of the row's end glyph when next to it), sorted by x.
     fn chain_row(&self, seed: usize, assigned: &mut [bool]) -> Vec<usize> {
         let centres = &self.centres;
         assigned[seed] = true;
@@ -67,7 +67,8 @@ impl Layout<'_> {
     }
 
     /// The unassigned glyph nearest beyond the row's end in direction `dir` whose centre lies
-    /// on the row's line.
+    /// on the row's line, or level with the row's end glyph when next to it (at most the two
+    /// boxes' widths further on).
     fn next_in_row(&self, row: &[usize], dir: f64, assigned: &[bool]) -> Option<usize> {
         let (centres, boxes) = (&self.centres, self.boxes);
         let end = *row
@@ -91,9 +92,17 @@ impl Layout<'_> {
                 * self
                     .median_height
                     .max((boxes[end].height() + boxes[j].height()) as f64 / 2.0);
-            // On the row's line, or level with the row's end: a line fitted through two
-            // cards laid unevenly (one higher, the next lower) can slope past the third.
-            let off = (cy - pred).abs().min((cy - ey).abs());
+            // On the row's line, or level with the row's end and next to it: a line fitted
+            // through two cards laid unevenly (one higher, the next lower) can slope past the
+            // third. Only next to the end: further on, a tilted sheet's next row can be level
+            // with it.
+            let next_to_end = dx <= (boxes[end].width() + boxes[j].width()) as f64;
+            let level = if next_to_end {
+                (cy - ey).abs()
+            } else {
+                f64::INFINITY
+            };
+            let off = (cy - pred).abs().min(level);
             if off <= tol && best.is_none_or(|(_, d)| dx < d) {
                 best = Some((j, dx));
             }
@@ -245,6 +254,39 @@ mod tests {
         })
         .collect();
         assert_eq!(reading_order(&cards), vec![(0, 0), (1, 0), (2, 0), (3, 0)]);
+    }
+
+    #[test]
+    fn a_tilted_sheet_keeps_its_rows_apart() {
+        // Two rows of 40 × 40 glyphs falling 0.2 to the right (11°), 52 px apart vertically,
+        // the first one starting four pitches further right: growing left, the first row's end
+        // is level with the second row's first glyphs, which are far from it.
+        let glyph = |x: f64, y: f64| {
+            BBox::new(
+                (x - 20.0) as u32,
+                (y - 20.0) as u32,
+                (x + 20.0) as u32,
+                (y + 20.0) as u32,
+            )
+        };
+        let pitch = 60.0;
+        let mut boxes = Vec::new();
+        for k in 0..4 {
+            let x = 100.0 + (4 + k) as f64 * pitch;
+            boxes.push(glyph(x, 200.0 + 0.2 * x));
+        }
+        for k in 0..4 {
+            let x = 100.0 + k as f64 * pitch;
+            boxes.push(glyph(x, 252.0 + 0.2 * x));
+        }
+        let rows: Vec<usize> = {
+            let mut by_box = vec![0; boxes.len()];
+            for (i, row) in reading_order(&boxes) {
+                by_box[i] = row;
+            }
+            by_box
+        };
+        assert_eq!(rows, vec![0, 0, 0, 0, 1, 1, 1, 1]);
     }
 
     #[test]

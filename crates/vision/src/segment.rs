@@ -32,8 +32,10 @@
 //!   the pieces' own sizes. The small groups are joined once more across gaps of
 //!   `FRAGMENT_GAP` (0.15) × `S`; a joined group is a glyph when it reaches `0.45·S`, holds at
 //!   most 8 pieces, its largest piece that is not a thin dash (shorter side ≥ `0.08·S`) is at
-//!   least `0.25·S` (a head), and it passes the tests above. Dashes of one small size (a
-//!   sheet's shadowed edge, grid remnants) stay rejected.
+//!   least `0.25·S` (a head), it lies no nearer than that gap to a glyph (pieces there are
+//!   the glyph's own detached bits), it is not a word (the title rule) and it passes the tests
+//!   above. Dashes smaller than a head (a sheet's shadowed edge, grid remnants) stay rejected,
+//!   each piece on its own.
 
 use crate::filters::components::{Component, Labels};
 use crate::filters::runs::Run;
@@ -260,27 +262,38 @@ fn judge_groups(groups: Vec<Group>, span: f64) -> (Vec<Group>, Vec<BBox>) {
     // binarised in dashes below its head): joined across gaps scaled by the typical size, not
     // by the pieces' own small sizes, they are a glyph when they make one of glyph size around
     // a piece as big as a head. A sheet's shadowed edge breaks into dashes too, but into
-    // pieces of one small size.
+    // pieces smaller than a head. Pieces within that gap of a glyph are its detached bits,
+    // not a glyph of their own, and a row of small pieces is a word.
     let pieces: Vec<BBox> = small.iter().map(|g| g.bbox).collect();
-    for g in merge_groups(small, f64::INFINITY, Some(FRAGMENT_GAP * s + 1.0)) {
-        let inside: Vec<&BBox> = pieces
+    let reach = FRAGMENT_GAP * s + 1.0;
+    // A gap factor of infinity leaves the cap alone as the gap.
+    let joined = merge_groups(small, f64::INFINITY, Some(reach));
+    let accepted: Vec<BBox> = glyphs.iter().map(|g| g.bbox).collect();
+    for g in joined {
+        let inside: Vec<BBox> = pieces
             .iter()
             .filter(|p| g.bbox.intersection_area(p) == p.area())
+            .copied()
             .collect();
         // The largest piece that is not a thin dash, by its longer side.
         let largest = inside
             .iter()
             .filter(|p| p.width().min(p.height()) as f64 >= FRAGMENT_PIECE_WIDTH * s)
-            .map(|p| size(p))
+            .map(size)
             .fold(0.0, f64::max);
+        let (w, h) = (g.bbox.width() as f64, g.bbox.height() as f64);
+        let word = w >= 2.5 * h && h < 0.7 * s && inside.len() >= 3;
+        let beside_a_glyph = accepted.iter().any(|a| gap(a, &g.bbox) <= reach);
         if size(&g.bbox) >= FRAGMENT_MIN * s
             && largest >= FRAGMENT_PIECE * s
             && inside.len() <= FRAGMENT_MAX_PIECES
+            && !word
+            && !beside_a_glyph
             && is_glyph_shaped(&g, s, span)
         {
             glyphs.push(g);
         } else {
-            rejected.push(g.bbox);
+            rejected.extend(inside);
         }
     }
     (glyphs, rejected)
@@ -292,8 +305,8 @@ const FRAGMENT_GAP: f64 = 0.15;
 /// Size, in typical glyph sizes, that joined pieces must reach to be a glyph.
 const FRAGMENT_MIN: f64 = 0.45;
 
-/// Size, in typical glyph sizes, of the largest of the joined pieces (an arrow's head, or a
-/// stretch of its stroke).
+/// Least size, in typical glyph sizes, that the largest joined piece that is not a thin dash
+/// must reach (an arrow's head, or a stretch of its stroke).
 const FRAGMENT_PIECE: f64 = 0.25;
 
 /// Shorter side, in typical glyph sizes, below which a piece is a dash (of a stroke, or of a
@@ -304,7 +317,7 @@ const FRAGMENT_PIECE_WIDTH: f64 = 0.08;
 const FRAGMENT_MAX_PIECES: usize = 8;
 
 /// Whether a group of size at least `0.35·s` passes the other distractor tests (see the module
-/// docs): not too big, not a line, not solid, not a giant.
+/// docs): not too big, not a line, not solid, not a giant. The title tests are the caller's.
 fn is_glyph_shaped(g: &Group, s: f64, span: f64) -> bool {
     let sz = size(&g.bbox);
     let (w, h) = (g.bbox.width() as f64, g.bbox.height() as f64);
@@ -712,7 +725,8 @@ mod tests {
         // Three outlined 40 × 60 glyphs set the typical size (60). Beside them an ↑ whose
         // shaft binarised in three 3 × 8 dashes 7 px apart below its 20 × 18 head: each piece
         // is too small to be a glyph and too far from the next for the pieces' own gap. Further
-        // right, four hollow 10 × 14 dashes 6 px apart in a column, as a shadowed edge breaks up.
+        // right, four hollow 10 × 14 dashes 6 px apart in a column, as a shadowed edge breaks up,
+        // and a word.
         let (w, h) = (700, 300);
         let mut ink = Plane::new(w, h, 0u8);
         let mut put = |x: usize, y: usize| ink[(x, y)] = 1;
@@ -754,6 +768,18 @@ mod tests {
                 }
             }
         }
+        // A handwritten word: three hollow letters 14 px wide, 12, 16 and 20 px tall, 6 px
+        // apart.
+        for (k, lh) in [12usize, 16, 20].into_iter().enumerate() {
+            let x0 = 580 + k * 20;
+            for y in 220 - lh..220 {
+                for x in x0..x0 + 14 {
+                    if !(x0 + 2..x0 + 12).contains(&x) || !(222 - lh..218).contains(&y) {
+                        put(x, y);
+                    }
+                }
+            }
+        }
         let labels = crate::filters::components::label(&ink);
         let seg = segment_sheet(&labels, 1.0, (w as u32, h as u32), 0.15, &[]);
         let arrow = seg
@@ -765,9 +791,17 @@ mod tests {
         assert_eq!((arrow.bbox.y0, arrow.bbox.y1), (100, 163));
         assert!(
             seg.glyphs.iter().all(|g| g.bbox.x0 < 450),
-            "the even dashes are not a glyph"
+            "neither the even dashes nor the word is a glyph"
         );
-        assert_eq!(seg.rejected.iter().filter(|b| b.x0 >= 450).count(), 1);
+        // Each dash and each letter is left out on its own.
+        let left_out = |x0: u32, x1: u32| {
+            seg.rejected
+                .iter()
+                .filter(|b| b.x0 >= x0 && b.x1 <= x1)
+                .count()
+        };
+        assert_eq!(left_out(450, 560), 4);
+        assert_eq!(left_out(560, 700), 3);
         assert_eq!(seg.glyphs.len(), 4);
     }
 
