@@ -720,16 +720,8 @@ mod tests {
         assert!(xs[0] <= 20 && xs[1] >= 240, "{xs:?}");
     }
 
-    #[test]
-    fn a_head_over_a_dashed_shaft_is_one_glyph_and_even_dashes_are_not() {
-        // Three outlined 40 × 60 glyphs set the typical size (60). Beside them an ↑ whose
-        // shaft binarised in three 3 × 8 dashes 7 px apart below its 20 × 18 head: each piece
-        // is too small to be a glyph and too far from the next for the pieces' own gap. Further
-        // right, four hollow 10 × 14 dashes 6 px apart in a column, as a shadowed edge breaks up,
-        // and a word.
-        let (w, h) = (700, 300);
-        let mut ink = Plane::new(w, h, 0u8);
-        let mut put = |x: usize, y: usize| ink[(x, y)] = 1;
+    /// Three outlined 40 × 60 glyphs at x 40, 120 and 200, y 100: they set the typical size.
+    fn outlined_glyphs(put: &mut impl FnMut(usize, usize)) {
         for x0 in [40, 120, 200] {
             for t in 0..40 {
                 for d in 0..3 {
@@ -744,6 +736,19 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn a_head_over_a_dashed_shaft_is_one_glyph_and_even_dashes_are_not() {
+        // Three outlined 40 × 60 glyphs set the typical size (60). Beside them an ↑ whose
+        // shaft binarised in three 3 × 8 dashes 7 px apart below its 20 × 18 head: each piece
+        // is too small to be a glyph and too far from the next for the pieces' own gap. Further
+        // right, four hollow 10 × 14 dashes 6 px apart in a column, as a shadowed edge breaks up,
+        // and a word.
+        let (w, h) = (700, 300);
+        let mut ink = Plane::new(w, h, 0u8);
+        let mut put = |x: usize, y: usize| ink[(x, y)] = 1;
+        outlined_glyphs(&mut put);
         // The head: a filled triangle, tip up, 20 wide at its base.
         let (ax, ay) = (340usize, 100usize);
         for t in 0..18 {
@@ -813,20 +818,7 @@ mod tests {
         let (w, h) = (600, 300);
         let mut ink = Plane::new(w, h, 0u8);
         let mut put = |x: usize, y: usize| ink[(x, y)] = 1;
-        for x0 in [40, 120, 200] {
-            for t in 0..40 {
-                for d in 0..3 {
-                    put(x0 + t, 100 + d);
-                    put(x0 + t, 157 + d);
-                }
-            }
-            for t in 0..60 {
-                for d in 0..3 {
-                    put(x0 + d, 100 + t);
-                    put(x0 + 37 + d, 100 + t);
-                }
-            }
-        }
+        outlined_glyphs(&mut put);
         let (ax, ay) = (320usize, 80usize);
         for t in 0..110 {
             for d in 0..3 {
