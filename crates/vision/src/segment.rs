@@ -811,6 +811,50 @@ mod tests {
     }
 
     #[test]
+    fn joined_pieces_need_a_head_that_is_no_dash_and_few_pieces() {
+        // The typical size is 60 again. At x 340, a 3 × 20 dash over three 10 × 3 dashes 7 px
+        // apart: big enough together, but no piece is thicker than a dash. At x 500, a 20 × 18
+        // head over nine 3 × 6 dashes 7 px apart: ten pieces, more than a broken stroke has.
+        let (w, h) = (700, 300);
+        let mut ink = Plane::new(w, h, 0u8);
+        let mut put = |x: usize, y: usize| ink[(x, y)] = 1;
+        outlined_glyphs(&mut put);
+        for y in 100..120 {
+            for x in 340..343 {
+                put(x, y);
+            }
+        }
+        for k in 0..3 {
+            for y in 0..3 {
+                for x in 336..346 {
+                    put(x, 127 + k * 10 + y);
+                }
+            }
+        }
+        for t in 0..18 {
+            let half = t * 10 / 18;
+            for x in 510 - half..=510 + half {
+                put(x, 100 + t);
+            }
+        }
+        for k in 0..9 {
+            for y in 0..6 {
+                for x in 509..512 {
+                    put(x, 125 + k * 13 + y);
+                }
+            }
+        }
+        let labels = crate::filters::components::label(&ink);
+        let seg = segment_sheet(&labels, 1.0, (w as u32, h as u32), 0.15, &[]);
+        let xs: Vec<u32> = seg.glyphs.iter().map(|g| g.bbox.x0).collect();
+        assert_eq!(
+            seg.glyphs.len(),
+            3,
+            "only the outlined glyphs, found at x {xs:?}"
+        );
+    }
+
+    #[test]
     fn a_long_thin_down_arrow_is_kept_and_a_stray_line_is_not() {
         // Three outlined 40 × 60 glyphs set the typical size; beside them a ↓ 110 px long whose
         // narrow head makes its box 11:1 (children's narrow heads and faint barbs do that), and
