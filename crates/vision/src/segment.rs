@@ -244,10 +244,7 @@ fn judge_groups(groups: Vec<Group>, span: f64) -> (Vec<Group>, Vec<BBox>) {
     let mut small = Vec::new();
     for (gi, g) in groups.into_iter().enumerate() {
         let sz = size(&g.bbox);
-        let title = text[gi] || {
-            let (w, h) = (g.bbox.width() as f64, g.bbox.height() as f64);
-            w >= 2.5 * h && h < 0.7 * s && g.members.len() >= 3
-        };
+        let title = text[gi] || is_word(&g.bbox, g.members.len(), s);
         if title {
             rejected.push(g.bbox);
         } else if sz < 0.35 * s {
@@ -281,8 +278,7 @@ fn judge_groups(groups: Vec<Group>, span: f64) -> (Vec<Group>, Vec<BBox>) {
             .filter(|p| p.width().min(p.height()) as f64 >= FRAGMENT_PIECE_WIDTH * s)
             .map(size)
             .fold(0.0, f64::max);
-        let (w, h) = (g.bbox.width() as f64, g.bbox.height() as f64);
-        let word = w >= 2.5 * h && h < 0.7 * s && inside.len() >= 3;
+        let word = is_word(&g.bbox, inside.len(), s);
         let beside_a_glyph = accepted.iter().any(|a| gap(a, &g.bbox) <= reach);
         if size(&g.bbox) >= FRAGMENT_MIN * s
             && largest >= FRAGMENT_PIECE * s
@@ -297,6 +293,13 @@ fn judge_groups(groups: Vec<Group>, span: f64) -> (Vec<Group>, Vec<BBox>) {
         }
     }
     (glyphs, rejected)
+}
+
+/// Whether a group of `marks` separate marks in box `b` is a word of a title: wide, low (under
+/// `0.7·s`) and made of at least 3 marks (see the module docs).
+fn is_word(b: &BBox, marks: usize, s: f64) -> bool {
+    let (w, h) = (b.width() as f64, b.height() as f64);
+    w >= 2.5 * h && h < 0.7 * s && marks >= 3
 }
 
 /// Gap, in typical glyph sizes, across which small pieces are joined (see [`judge_groups`]).
