@@ -68,6 +68,28 @@ pub struct SynthArgs {
     /// independently of the first), or both (in turn for glyphs, a coin per glyph on pages)
     #[arg(long, value_enum, default_value = "first")]
     hand: HandArg,
+    /// For photos of cards: cards lying apart, or crowded (touching, or one lying over the
+    /// next, as on a small table)
+    #[arg(long, value_enum, default_value = "apart")]
+    spacing: SpacingArg,
+}
+
+/// How the cards of a photo of cards lie (`--spacing`).
+#[derive(Clone, Copy, ValueEnum)]
+enum SpacingArg {
+    /// 5–30 mm apart
+    Apart,
+    /// Edge to edge, or one lying over the next by up to 6 mm
+    Crowded,
+}
+
+impl SpacingArg {
+    fn spacing(self) -> hpl_synth::CardSpacing {
+        match self {
+            SpacingArg::Apart => hpl_synth::CardSpacing::Apart,
+            SpacingArg::Crowded => hpl_synth::CardSpacing::Crowded,
+        }
+    }
 }
 
 impl SynthArgs {
@@ -80,6 +102,7 @@ impl SynthArgs {
             seed,
             mode,
             hand,
+            spacing,
         } = self;
         if count == 0 {
             bail!("--count must be at least 1");
@@ -91,7 +114,9 @@ impl SynthArgs {
         let (mode, hand) = (mode.layout(), hand.hand());
         match kind {
             SynthKind::Glyphs => hpl_synth::write_glyphs(&out, count, seed, hand, &progress)?,
-            SynthKind::Sheets => hpl_synth::write_pages(&out, count, seed, mode, hand, &progress)?,
+            SynthKind::Sheets => {
+                hpl_synth::write_pages(&out, count, seed, mode, hand, spacing.spacing(), &progress)?
+            }
         }
         bar.finish_and_clear();
         note!("wrote {count} files to {}", out.display());

@@ -74,6 +74,18 @@ pub enum Hand {
     Both,
 }
 
+/// How the cards of a photo of cards lie on the table.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum CardSpacing {
+    /// Apart, 5–30 mm between neighbours (what [`render_page`] draws).
+    #[default]
+    Apart,
+    /// Crowded: neighbours edge to edge or one lying over the next by up to 6 mm (of a 50 mm
+    /// card), the one on top casting its shadow on the one below, as children push cards
+    /// together on a small table. No glyph is covered. Sheets are drawn as with `Apart`.
+    Crowded,
+}
+
 /// [`render_glyph`] with the strokes of `hand` ([`Hand::Both`] picks by the seed's lowest bit).
 /// The ink, paper, size and photo effects are drawn the same way for both generators.
 pub fn render_glyph_by(hand: Hand, symbol: Symbol, seed: u64) -> RgbImage {
@@ -95,9 +107,20 @@ pub fn render_page(seed: u64, mode: Option<LayoutMode>) -> (RgbImage, GroundTrut
 /// [`render_page`] gives) stays the same for a seed, and data sets made from seeds can be made
 /// again.
 pub fn render_page_by(hand: Hand, seed: u64, mode: Option<LayoutMode>) -> (RgbImage, GroundTruth) {
+    render_page_spaced(hand, seed, mode, CardSpacing::Apart)
+}
+
+/// [`render_page_by`] with the cards of a photo of cards laid as `spacing` says. With
+/// [`CardSpacing::Apart`] it is [`render_page_by`].
+pub fn render_page_spaced(
+    hand: Hand,
+    seed: u64,
+    mode: Option<LayoutMode>,
+    spacing: CardSpacing,
+) -> (RgbImage, GroundTruth) {
     let portrait = util::mix(seed, 0x0f1e) & 1 == 1;
     let (w, h) = if portrait { (1200, 1600) } else { (1600, 1200) };
-    page::render_page_sized(seed, mode, w, h, hand)
+    page::render_page_sized(seed, mode, w, h, hand, spacing)
 }
 
 /// Same as [`render_page`] with an explicit output size.
@@ -107,7 +130,7 @@ pub fn render_page_sized(
     width: u32,
     height: u32,
 ) -> (RgbImage, GroundTruth) {
-    page::render_page_sized(seed, mode, width, height, Hand::First)
+    page::render_page_sized(seed, mode, width, height, Hand::First, CardSpacing::Apart)
 }
 
 /// A phone's photo of a page: [`render_page_sized`] at 4032 × 3024, the size a phone takes,
@@ -166,20 +189,22 @@ pub fn page_quality(page_seed: u64) -> u8 {
 }
 
 /// Writes `out/page_NNNNN.jpg` and `out/page_NNNNN.json` (the [`GroundTruth`]) for `count`
-/// pages, JPEG quality 75–92, reproducible for a seed, their glyphs drawn by `hand`.
+/// pages, JPEG quality 75–92, reproducible for a seed, their glyphs drawn by `hand` and their
+/// cards laid as `spacing` says.
 pub fn write_pages(
     out: &Path,
     count: usize,
     seed: u64,
     mode: Option<LayoutMode>,
     hand: Hand,
+    spacing: CardSpacing,
     progress: &(dyn Fn(usize) + Sync),
 ) -> Result<(), SynthError> {
     std::fs::create_dir_all(out)?;
     let done = AtomicUsize::new(0);
     (0..count).into_par_iter().try_for_each(|i| {
         let page_seed = page_seed(seed, i);
-        let (img, mut truth) = render_page_by(hand, page_seed, mode);
+        let (img, mut truth) = render_page_spaced(hand, page_seed, mode, spacing);
         let name = format!("page_{i:05}.jpg");
         truth.image = name.clone();
         let quality = page_quality(page_seed);

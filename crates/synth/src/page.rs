@@ -188,6 +188,8 @@ struct Scene {
     rects: Vec<Rect>,
     shadow: Shadow,
     h: Homography,
+    /// Rects may overlap: each is shaded by the shadows of the rects drawn after it (on top).
+    stacked: bool,
 }
 
 impl Scene {
@@ -210,21 +212,10 @@ impl Scene {
                         None => [0.5; 3],
                     };
                     if self.table.is_some() {
-                        let mut lit = 1.0;
-                        for r in &self.rects {
-                            let (sx, sy) = (x - self.shadow.dx, y - self.shadow.dy);
-                            if (sx - r.center.0).abs() > r.reach() + 3.0 * self.shadow.blur
-                                || (sy - r.center.1).abs() > r.reach() + 3.0 * self.shadow.blur
-                            {
-                                continue;
-                            }
-                            let d = r.sdf(sx, sy);
-                            let t = (0.5 - d / (2.0 * self.shadow.blur)).clamp(0.0, 1.0);
-                            lit *= 1.0 - self.shadow.dark * t * t * (3.0 - 2.0 * t);
-                        }
+                        let lit = self.lit(x, y, &self.rects);
                         col = col.map(|v| v * lit);
                     }
-                    for r in &self.rects {
+                    for (i, r) in self.rects.iter().enumerate() {
                         if (x - r.center.0).abs() > r.reach() + 1.0
                             || (y - r.center.1).abs() > r.reach() + 1.0
                         {
@@ -234,7 +225,11 @@ impl Scene {
                         let a = (0.5 - d / aa).clamp(0.0, 1.0);
                         if a > 0.0 {
                             let (u, v) = r.to_local(x, y);
-                            let p = r.paper.color_at(u, v, px_mm);
+                            let mut p = r.paper.color_at(u, v, px_mm);
+                            if self.stacked {
+                                let lit = self.lit(x, y, &self.rects[i + 1..]);
+                                p = p.map(|v| v * lit);
+                            }
                             for k in 0..3 {
                                 col[k] = col[k] * (1.0 - a) + p[k] * a;
                             }
@@ -245,6 +240,23 @@ impl Scene {
                 }
             });
         c
+    }
+
+    /// The light left at world `(x, y)` under the shadows of `rects`: 1 in full light.
+    fn lit(&self, x: f32, y: f32, rects: &[Rect]) -> f32 {
+        let mut lit = 1.0;
+        for r in rects {
+            let (sx, sy) = (x - self.shadow.dx, y - self.shadow.dy);
+            if (sx - r.center.0).abs() > r.reach() + 3.0 * self.shadow.blur
+                || (sy - r.center.1).abs() > r.reach() + 3.0 * self.shadow.blur
+            {
+                continue;
+            }
+            let d = r.sdf(sx, sy);
+            let t = (0.5 - d / (2.0 * self.shadow.blur)).clamp(0.0, 1.0);
+            lit *= 1.0 - self.shadow.dark * t * t * (3.0 - 2.0 * t);
+        }
+        lit
     }
 
     /// Draws a glyph placed at world `center` with `size_mm` per unit; returns its mask.
@@ -416,6 +428,7 @@ fn attempt(
     w: u32,
     h: u32,
     hand: crate::Hand,
+    spacing: crate::CardSpacing,
 ) -> Option<(RgbImage, GroundTruth)> {
     let mut rng = Rng::seed_from_u64(seed);
     let long = w.max(h) as f32;
@@ -424,7 +437,7 @@ fn attempt(
     let mut marks: Vec<Mark> = vec![];
     let scene = match mode {
         LayoutMode::Sheet => sheet(&mut rng, w, h, &mut inks, &mut placed, &mut marks, hand)?,
-        LayoutMode::Cards => cards(&mut rng, w, h, &mut inks, &mut placed, hand)?,
+        LayoutMode::Cards => cards(&mut rng, w, h, &mut inks, &mut placed, hand, spacing)?,
     };
     let mut canvas = scene.render_background(w, h);
     for (g, c, s, ink, alpha) in &marks {
@@ -505,6 +518,9 @@ fn scene_tags(scene: &Scene, inks: &[Ink], effects: &Effects) -> Vec<String> {
     if let Some(t) = &scene.table {
         let kind = ["wood", "grey", "coloured", "dark", "patterned"];
         tags.push(format!("table:{}", kind.get(t.kind).unwrap_or(&"other")));
+    }
+    if scene.stacked {
+        tags.push("cards:crowded".to_string());
     }
     if effects.shadow.is_some() {
         tags.push("shadow".to_string());
@@ -812,6 +828,7 @@ fn sheet(
         rects: vec![rect],
         shadow,
         h: cam,
+        stacked: false,
     })
 }
 
@@ -822,7 +839,9 @@ fn cards(
     inks: &mut Vec<Ink>,
     placed: &mut Vec<Placed>,
     hand: crate::Hand,
+    spacing: crate::CardSpacing,
 ) -> Option<Scene> {
+    let crowded = spacing == crate::CardSpacing::Crowded;
     let n = int(rng, 2, 10);
     let n_rows = if n <= 3 {
         if chance(rng, 0.85) { 1 } else { 2 }
@@ -847,9 +866,21 @@ fn cards(
     let max_tilt = 8f32.to_radians();
     let ext_w = cw * max_tilt.cos() + ch * max_tilt.sin();
     let ext_h = cw * max_tilt.sin() + ch * max_tilt.cos();
-    let gap_x = uni(rng, 5.0, 30.0);
-    let gap_y = uni(rng, 5.0, 30.0);
-    let pitch = (ext_w + gap_x, ext_h + gap_y);
+    let mut gap_x = uni(rng, 5.0, 30.0);
+    let mut gap_y = uni(rng, 5.0, 30.0);
+    let mut pitch = (ext_w + gap_x, ext_h + gap_y);
+    let mut jitter = (gap_x * 0.3, gap_y * 0.3);
+    if crowded {
+        // Negative gaps: the next card (drawn later, so on top) lies over this one.
+        gap_x = uni(rng, -6.0, 1.5);
+        gap_y = uni(rng, -5.0, 3.0);
+        pitch = (cw + gap_x, ch + gap_y);
+        jitter = (0.8, 0.8);
+    }
+    // What the neighbour to the right and the row below may cover of a card, with room for
+    // the jitter and the tilt of two cards.
+    let covered_right = (-gap_x).max(0.0) + 2.0 * jitter.0 + 0.15 * ch;
+    let covered_below = (-gap_y).max(0.0) + 2.0 * jitter.1 + 0.15 * cw;
     let layout_w = cols as f32 * pitch.0;
     let layout_h = n_rows as f32 * pitch.1;
     let fill = uni(rng, 0.6, 0.95);
@@ -870,8 +901,8 @@ fn cards(
         let in_row = if r + 1 == n_rows { n - k } else { cols };
         let row_w = in_row as f32 * pitch.0;
         for c in 0..in_row {
-            let jx = uni(rng, -1.0, 1.0) * gap_x * 0.3;
-            let jy = uni(rng, -1.0, 1.0) * gap_y * 0.3;
+            let jx = uni(rng, -1.0, 1.0) * jitter.0;
+            let jy = uni(rng, -1.0, 1.0) * jitter.1;
             let shift = if r > 0 {
                 row_shift.clamp(-(layout_w - row_w) / 2.0, (layout_w - row_w) / 2.0)
             } else {
@@ -881,26 +912,35 @@ fn cards(
                 -row_w / 2.0 + (c as f32 + 0.5) * pitch.0 + jx + shift,
                 -layout_h / 2.0 + (r as f32 + 0.5) * pitch.1 + jy,
             );
+            let tilt = clamped_normal(rng, 3.5f32.to_radians(), max_tilt);
             let rect = Rect {
                 center,
                 half: (cw / 2.0, ch / 2.0),
-                angle: clamped_normal(rng, 3.5f32.to_radians(), max_tilt),
+                angle: if crowded { tilt / 2.0 } else { tilt },
                 radius: corner,
                 paper: Paper::random_card(rng),
             };
             let symbol = random_symbol(rng);
             let glyph = draw_glyph(hand, symbol, rng);
             let (x0, y0, x1, y1) = glyph.bounds();
+            // The part of the card no neighbour covers (all of it when the cards lie apart).
+            let (open_w, open_h) = if crowded {
+                let right = if c + 1 < in_row { covered_right } else { 0.0 };
+                let below = if r + 1 < n_rows { covered_below } else { 0.0 };
+                (cw - right, ch - below)
+            } else {
+                (cw, ch)
+            };
             let size = (cw * uni(rng, 0.5, 0.8))
-                .min(0.8 * cw / (x1 - x0).max(0.05))
-                .min(0.8 * ch / (y1 - y0).max(0.05));
+                .min(0.8 * open_w / (x1 - x0).max(0.05))
+                .min(0.8 * open_h / (y1 - y0).max(0.05));
             let free = (
-                (cw - (x1 - x0) * size) / 2.0 * 0.6,
-                (ch - (y1 - y0) * size) / 2.0 * 0.6,
+                (open_w - (x1 - x0) * size) / 2.0 * 0.6,
+                (open_h - (y1 - y0) * size) / 2.0 * 0.6,
             );
             let local = (
-                cw / 2.0 + uni(rng, -free.0, free.0) - (x0 + x1) / 2.0 * size,
-                ch / 2.0 + uni(rng, -free.1, free.1) - (y0 + y1) / 2.0 * size,
+                open_w / 2.0 + uni(rng, -free.0, free.0) - (x0 + x1) / 2.0 * size,
+                open_h / 2.0 + uni(rng, -free.1, free.1) - (y0 + y1) / 2.0 * size,
             );
             let ink = if same_pen || k == 0 {
                 0
@@ -921,6 +961,14 @@ fn cards(
             k += 1;
         }
     }
+    // A card lying over the one before it must leave that card's glyph in view.
+    if crowded {
+        for (k, p) in placed.iter().enumerate() {
+            if covered(&p.glyph, p.center, p.size, &rects[k + 1..], 1.0) {
+                return None;
+            }
+        }
+    }
     let table = Table::random(rng, &[0.3, 0.25, 0.1, 0.2, 0.15]);
     let focus = (uni(rng, -10.0, 10.0), uni(rng, -10.0, 10.0));
     let cam = camera(rng, w, h, scale, focus, 0.08);
@@ -935,6 +983,21 @@ fn cards(
         rects,
         shadow,
         h: cam,
+        stacked: crowded,
+    })
+}
+
+/// Whether any point of `glyph`, placed at `center` with `size` mm per unit, lies under one of
+/// `rects` (or within `margin` mm of its edge).
+fn covered(glyph: &Glyph, center: (f32, f32), size: f32, rects: &[Rect], margin: f32) -> bool {
+    let points = glyph
+        .strokes
+        .iter()
+        .flat_map(|s| s.points.iter().map(|p| (p.x, p.y)))
+        .chain(glyph.fills.iter().flatten().copied());
+    points.into_iter().any(|(x, y)| {
+        let (wx, wy) = (center.0 + x * size, center.1 + y * size);
+        rects.iter().any(|r| r.sdf(wx, wy) < margin)
     })
 }
 
@@ -945,6 +1008,7 @@ pub(crate) fn render_page_sized(
     w: u32,
     h: u32,
     hand: crate::Hand,
+    spacing: crate::CardSpacing,
 ) -> (RgbImage, GroundTruth) {
     let (w, h) = (w.max(64), h.max(64));
     let mut rng = Rng::seed_from_u64(mix(seed, 0x9a9e));
@@ -954,7 +1018,7 @@ pub(crate) fn render_page_sized(
         LayoutMode::Cards
     });
     for attempt_no in 0..32u64 {
-        if let Some(r) = attempt(mix(seed, 1000 + attempt_no), mode, w, h, hand) {
+        if let Some(r) = attempt(mix(seed, 1000 + attempt_no), mode, w, h, hand, spacing) {
             return r;
         }
     }
@@ -1029,6 +1093,7 @@ pub(crate) fn render_glyph(symbol: Symbol, seed: u64, hand: crate::Hand) -> RgbI
             dark: 0.0,
         },
         h: cam,
+        stacked: false,
     };
     let mut canvas = scene.render_background(w, h);
     scene.draw(&mut canvas, &glyph, (0.0, 0.0), size_mm, &ink);

@@ -107,6 +107,7 @@ fn write_pages_writes_jpeg_and_truth() {
         9,
         Some(LayoutMode::Cards),
         hpl_synth::Hand::First,
+        hpl_synth::CardSpacing::Apart,
         &|_| {},
     )
     .unwrap();
@@ -204,5 +205,30 @@ fn pages_of_the_second_hand_are_other_pages_with_their_own_truth() {
             let (lo, hi) = (levels.iter().min().unwrap(), levels.iter().max().unwrap());
             assert!(hi - lo > 60, "seed {seed}: no ink in {b:?} ({lo}..{hi})");
         }
+    }
+}
+
+#[test]
+fn crowded_cards_are_their_own_pages_and_apart_ones_stay_as_they_were() {
+    use hpl_synth::{CardSpacing, Hand};
+    for seed in 0..8u64 {
+        let cards = Some(LayoutMode::Cards);
+        let (apart, apart_truth) =
+            hpl_synth::render_page_spaced(Hand::First, seed, cards, CardSpacing::Apart);
+        let (plain, _) = hpl_synth::render_page_by(Hand::First, seed, cards);
+        assert!(
+            apart == plain,
+            "seed {seed}: apart is what render_page_by draws"
+        );
+        assert!(!apart_truth.tags.iter().any(|t| t == "cards:crowded"));
+        let (crowded, truth) =
+            hpl_synth::render_page_spaced(Hand::First, seed, cards, CardSpacing::Crowded);
+        assert!(crowded != apart, "seed {seed}");
+        assert!(
+            truth.tags.iter().any(|t| t == "cards:crowded"),
+            "{:?}",
+            truth.tags
+        );
+        assert!(truth.symbols.len() >= 2, "seed {seed}: a layout was found");
     }
 }
