@@ -1,5 +1,5 @@
 //! Reading a photo of cards: each card the layout found is redone at pixel resolution, and
-//! gives at most one glyph.
+//! gives one glyph, or one per card when it is several cards pushed together.
 //!
 //! The layout finds cards as block regions; a block-level interior (the region eroded by one
 //! block, itself already short of the edge blocks) loses two blocks per side, which on a small
@@ -35,6 +35,13 @@
 //!    dropped; the rest grouped by gaps
 //!    (as on crops), and the group with the most ink is the card's glyph. No "long thin" rule:
 //!    the pixel mask keeps the card's edge out, and a pencil shaft is long and thin.
+//! 5. **Cards pushed together** are one region for the layout. A region of at least
+//!    [`SEVERAL_CARDS_AREA`] times the median region's area (or any, when the layout found one
+//!    or two) may be several cards: the seams where they meet are taken out of its ink before
+//!    step 4 (`crate::seams`), and the other groups nearly as large as the main glyph are read
+//!    as glyphs of their own ([`ALONE`], [`SEAMED`]), each put in reading order by its part of
+//!    the region. Cards lying apart are regions of one size and keep one glyph each, so a
+//!    glyph's detached head is never read as a second arrow there.
 
 use crate::filters::binomial::blur121;
 use crate::filters::components::{Labels, label};
@@ -49,6 +56,7 @@ use crate::page::{Page, found_page};
 use crate::plane::Plane;
 use crate::preprocess::binarise::{RELAXED_FLOORS, thresholds, thresholds_clean_side};
 use crate::rulings::remove_rulings_with;
+use crate::seams::remove_seams;
 use crate::segment::{Group, merge_groups, on_outline};
 use hpl_core::{BBox, LayoutMode};
 use image::{GrayImage, RgbImage};
@@ -73,10 +81,11 @@ pub(crate) fn read_cards(rgb: &RgbImage, look: &FirstLook) -> Page {
     let mut rejected = Vec::new();
     let mut found = Vec::new();
     let mut blank_cards = Vec::new();
-    for card in &look.layout.cards {
+    let several = may_hold_several(&look.layout.cards);
+    for (card, several) in look.layout.cards.iter().zip(several) {
         let strength = &look.strength.strength;
-        let Some(cg) = card_glyph(rgb, strength, card, look.strength.blocks.block, look.unit)
-        else {
+        let block = look.strength.blocks.block;
+        let Some(cg) = card_glyph(rgb, strength, card, block, look.unit, several) else {
             blank_cards.push(card.bbox);
             continue;
         };
@@ -89,7 +98,10 @@ pub(crate) fn read_cards(rgb: &RgbImage, look: &FirstLook) -> Page {
             }
         }
         rejected.extend(cg.rejected.iter().copied());
-        found.push((card.bbox, cg.bbox, cg.mask));
+        let order_boxes = split_along(card.bbox, &cg.glyphs);
+        for ((bbox, mask), order_box) in cg.glyphs.into_iter().zip(order_boxes) {
+            found.push((order_box, bbox, mask));
+        }
     }
     let mut page = found_page(LayoutMode::Cards, found, &ink, rejected);
     page.busy_table = look.layout.busy_table;
@@ -97,28 +109,47 @@ pub(crate) fn read_cards(rgb: &RgbImage, look: &FirstLook) -> Page {
     page
 }
 
-/// The glyph of one card.
+/// The glyph of one card, or the glyphs of cards pushed together into one region.
 pub(crate) struct CardGlyph {
-    /// Working-image box of the glyph's ink.
-    pub bbox: BBox,
-    /// Tight mask (255 = ink).
-    pub mask: GrayImage,
+    /// Each glyph's working-image box and tight mask (255 = ink), the card's main glyph first.
+    pub glyphs: Vec<(BBox, GrayImage)>,
     /// Rejected marks (working-image boxes).
     pub rejected: Vec<BBox>,
-    /// The glyph's ink over the card's crop (1 = ink).
+    /// The glyphs' ink over the card's crop (1 = ink).
     pub ink: Plane<u8>,
     /// The crop (working-image box) that `ink` covers.
     pub crop: BBox,
 }
 
+/// A card region this many times the median one's area may be several cards pushed together.
+pub(crate) const SEVERAL_CARDS_AREA: f64 = 1.6;
+
+/// Which card regions may be several cards pushed together (see [`crate::seams`]): those of
+/// at least [`SEVERAL_CARDS_AREA`] times the median region's area, or every region when there
+/// are one or two (then the cards may all be one region, or two rows). Cards lying apart are
+/// regions of one size, and are read one glyph each.
+fn may_hold_several(cards: &[Card]) -> Vec<bool> {
+    let areas: Vec<usize> = cards.iter().map(|c| c.region.count_set()).collect();
+    let mut sorted = areas.clone();
+    sorted.sort_unstable();
+    let median = sorted.get(sorted.len() / 2).copied().unwrap_or(0) as f64;
+    areas
+        .iter()
+        .map(|&a| cards.len() <= 2 || a as f64 >= SEVERAL_CARDS_AREA * median)
+        .collect()
+}
+
 /// Extracts the glyph of `card` (its maps in blocks of `block` px) from the photo and its ink
-/// strength; `None` when the card holds no ink. `unit` is the photo's long side / 1600.
+/// strength; `None` when the card holds no ink. `unit` is the photo's long side / 1600. When
+/// the card region may be `several` cards pushed together, the seams where they meet are
+/// taken out of its ink, and each card's arrow is read.
 pub(crate) fn card_glyph(
     rgb: &RgbImage,
     strength: &Plane<u8>,
     card: &Card,
     block: usize,
     unit: f64,
+    several: bool,
 ) -> Option<CardGlyph> {
     let near = dilate3(&card.region);
     let crop = card_crop(&near, block, rgb)?;
@@ -126,7 +157,25 @@ pub(crate) fn card_glyph(
     let (x0, y0) = (crop.x0 as usize, crop.y0 as usize);
     let st = blur121(&strength.crop(x0, y0, crop.width() as usize, crop.height() as usize));
     let ink = binarise_card(&st, &mask, unit)?;
-    glyph_on_card(&ink, &mask, block, unit, crop)
+    // Cards pushed together are one region: the seams where they meet are not ink.
+    let seamed = if several {
+        remove_seams(&ink, &mask, block)
+    } else {
+        None
+    };
+    let Some((ink, seams)) = seamed else {
+        return glyph_on_card(&ink, &mask, block, unit, crop, &ALONE);
+    };
+    let mut cg = glyph_on_card(&ink, &mask, block, unit, crop, &SEAMED)?;
+    cg.rejected.extend(seams.iter().map(|b| {
+        BBox::new(
+            b.x0 + crop.x0,
+            b.y0 + crop.y0,
+            b.x1 + crop.x0,
+            b.y1 + crop.y0,
+        )
+    }));
+    Some(cg)
 }
 
 /// The working-image box of the blocks set in `near` (the card's region dilated by one block),
@@ -313,6 +362,7 @@ fn glyph_on_card(
     block: usize,
     unit: f64,
     crop: BBox,
+    another: &AnotherGlyph,
 ) -> Option<CardGlyph> {
     let shift = |b: &BBox| {
         BBox::new(
@@ -357,24 +407,110 @@ fn glyph_on_card(
     // card's glyph is the group with the most ink (the last of equals).
     let groups = merge_groups(groups, 0.3, None);
     let best = (0..groups.len()).max_by_key(|&i| groups[i].area)?;
-    let mut keep = vec![false; labels.components.len() + 1];
+    let mut chosen = vec![best];
     for (i, g) in groups.iter().enumerate() {
-        if i == best {
-            for &m in &g.members {
-                keep[m as usize] = true;
-            }
-        } else {
+        if i != best && is_another_cards_glyph(g, &groups[best], another) {
+            chosen.push(i);
+        } else if i != best {
             rejected.push(shift(&g.bbox));
         }
     }
-    let b = groups[best].bbox;
+    let mut keep_any = vec![false; labels.components.len() + 1];
+    let glyphs = chosen
+        .iter()
+        .map(|&i| {
+            let mut keep = vec![false; labels.components.len() + 1];
+            for &m in &groups[i].members {
+                keep[m as usize] = true;
+                keep_any[m as usize] = true;
+            }
+            let b = groups[i].bbox;
+            (shift(&b), kept_mask(&labels, &keep, b))
+        })
+        .collect();
     Some(CardGlyph {
-        bbox: shift(&b),
-        mask: kept_mask(&labels, &keep, b),
+        glyphs,
         rejected,
-        ink: labels.labels.map(|&l| u8::from(l != 0 && keep[l as usize])),
+        ink: labels
+            .labels
+            .map(|&l| u8::from(l != 0 && keep_any[l as usize])),
         crop,
     })
+}
+
+/// How like the main glyph of a card region another group of its ink must be to be read as a
+/// glyph of its own (see [`is_another_cards_glyph`]).
+struct AnotherGlyph {
+    /// Share of the main glyph's size (its box's longer side) the group must reach.
+    size: f64,
+    /// Share of the main glyph's ink the group must hold.
+    ink: f64,
+}
+
+/// A region with no seams: most likely one card, whose glyph's detached pieces and stray marks
+/// must stay out, so another glyph must be nearly as large as the main one and hold a good
+/// share of its ink.
+const ALONE: AnotherGlyph = AnotherGlyph {
+    size: 0.6,
+    ink: 0.25,
+};
+
+/// A region whose seams show that cards meet in it: each holds an arrow, and a thin ballpoint
+/// arrow beside a thick felt-tip one holds a tenth of its ink.
+const SEAMED: AnotherGlyph = AnotherGlyph {
+    size: 0.5,
+    ink: 0.08,
+};
+
+/// Whether `group`, on the card whose main glyph (the group with the most ink) is `main`, is
+/// the glyph of another card: cards pushed edge to edge, or one lying over the next, are one
+/// bright region, each still holding its own arrow. It must be nearly as large as the main
+/// glyph and hold a good share of its ink (a stray mark, a speck of grid or a detached piece
+/// of the main glyph does not), and not be a line (the edge of a card lying on this one).
+fn is_another_cards_glyph(group: &Group, main: &Group, like: &AnotherGlyph) -> bool {
+    let size = |g: &Group| g.bbox.width().max(g.bbox.height()) as f64;
+    let short = group.bbox.width().min(group.bbox.height()) as f64;
+    size(group) >= like.size * size(main)
+        && group.area as f64 >= like.ink * main.area as f64
+        && short >= 0.1 * size(group)
+}
+
+/// The boxes the glyphs of one card region are put in reading order by: the card's box when
+/// it holds one glyph; for cards pushed together, the region's box cut between neighbouring
+/// glyphs along its longer side (so each glyph is ordered as the card it is on).
+fn split_along(card: BBox, glyphs: &[(BBox, GrayImage)]) -> Vec<BBox> {
+    if glyphs.len() < 2 {
+        return vec![card; glyphs.len()];
+    }
+    let across = card.width() >= card.height();
+    let centre = |b: &BBox| {
+        if across {
+            (b.x0 + b.x1) / 2
+        } else {
+            (b.y0 + b.y1) / 2
+        }
+    };
+    let mut order: Vec<usize> = (0..glyphs.len()).collect();
+    order.sort_by_key(|&i| centre(&glyphs[i].0));
+    let mut boxes = vec![card; glyphs.len()];
+    for (k, &i) in order.iter().enumerate() {
+        let lo = if k == 0 {
+            if across { card.x0 } else { card.y0 }
+        } else {
+            (centre(&glyphs[order[k - 1]].0) + centre(&glyphs[i].0)) / 2
+        };
+        let hi = if k + 1 == order.len() {
+            if across { card.x1 } else { card.y1 }
+        } else {
+            (centre(&glyphs[i].0) + centre(&glyphs[order[k + 1]].0)) / 2
+        };
+        boxes[i] = if across {
+            BBox::new(lo, card.y0, hi.max(lo + 1), card.y1)
+        } else {
+            BBox::new(card.x0, lo, card.x1, hi.max(lo + 1))
+        };
+    }
+    boxes
 }
 
 /// The card's ink without the solid patches that reach into it from its outline: a shadow

@@ -45,6 +45,7 @@ mod photo;
 mod plane;
 mod preprocess;
 mod rulings;
+mod seams;
 mod segment;
 mod sheet;
 mod single_glyph;
