@@ -79,7 +79,7 @@ pub struct SynthArgs {
 enum SpacingArg {
     /// 5–30 mm apart
     Apart,
-    /// Edge to edge, or one lying over the next by up to 6 mm
+    /// Touching, or one lying over the next by up to 6 mm
     Crowded,
 }
 

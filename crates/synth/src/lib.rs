@@ -80,9 +80,10 @@ pub enum CardSpacing {
     /// Apart, 5–30 mm between neighbours (what [`render_page`] draws).
     #[default]
     Apart,
-    /// Crowded: neighbours edge to edge or one lying over the next by up to 6 mm (of a 50 mm
-    /// card), the one on top casting its shadow on the one below, as children push cards
-    /// together on a small table. No glyph is covered. Sheets are drawn as with `Apart`.
+    /// Crowded: neighbours at most 1.5 mm apart (3 mm between rows), mostly touching or one
+    /// lying over the next by up to 6 mm (of a 50 mm card), the one on top casting its shadow on
+    /// the one below, as children push cards together on a small table. No glyph is covered.
+    /// Sheets are drawn as with `Apart`.
     Crowded,
 }
 

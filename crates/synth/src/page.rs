@@ -901,8 +901,19 @@ fn cards(
         let in_row = if r + 1 == n_rows { n - k } else { cols };
         let row_w = in_row as f32 * pitch.0;
         for c in 0..in_row {
-            let jx = uni(rng, -1.0, 1.0) * jitter.0;
-            let jy = uni(rng, -1.0, 1.0) * jitter.1;
+            // Apart, the jitter is computed as it always was, so that seeded pages stay the same
+            // to the last bit.
+            let (jx, jy) = if crowded {
+                (
+                    uni(rng, -1.0, 1.0) * jitter.0,
+                    uni(rng, -1.0, 1.0) * jitter.1,
+                )
+            } else {
+                (
+                    uni(rng, -1.0, 1.0) * gap_x * 0.3,
+                    uni(rng, -1.0, 1.0) * gap_y * 0.3,
+                )
+            };
             let shift = if r > 0 {
                 row_shift.clamp(-(layout_w - row_w) / 2.0, (layout_w - row_w) / 2.0)
             } else {

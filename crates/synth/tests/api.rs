@@ -232,3 +232,31 @@ fn crowded_cards_are_their_own_pages_and_apart_ones_stay_as_they_were() {
         assert!(truth.symbols.len() >= 2, "seed {seed}: a layout was found");
     }
 }
+
+/// FNV-1a of a picture's bytes.
+fn fnv(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &b| {
+        (h ^ b as u64).wrapping_mul(0x0100_0000_01b3)
+    })
+}
+
+#[test]
+fn photos_of_cards_apart_are_the_ones_the_figures_were_measured_on() {
+    // Pinned when crowded layouts were added (the build before wrote the same 200 photos of
+    // seed 6, byte for byte): a change to the cards' draws or arithmetic would remake every
+    // seeded set of card photos the figures were measured on.
+    let hashes: Vec<u64> = (0..3u64)
+        .map(|seed| {
+            let (img, _) =
+                hpl_synth::render_page_by(hpl_synth::Hand::First, seed, Some(LayoutMode::Cards));
+            fnv(img.as_raw())
+        })
+        .collect();
+    assert_eq!(hashes, PINNED, "{hashes:#x?}");
+}
+
+const PINNED: [u64; 3] = [
+    0x368a_b4f7_0e01_204a,
+    0x9128_f8ea_07a3_bbf9,
+    0x5388_cfde_4a7c_abd2,
+];

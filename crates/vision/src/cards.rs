@@ -35,13 +35,16 @@
 //!    dropped; the rest grouped by gaps
 //!    (as on crops), and the group with the most ink is the card's glyph. No "long thin" rule:
 //!    the pixel mask keeps the card's edge out, and a pencil shaft is long and thin.
-//! 5. **Cards pushed together** are one region for the layout. A region of at least
-//!    [`SEVERAL_CARDS_AREA`] times the median region's area (or any, when the layout found one
-//!    or two) may be several cards: the seams where they meet are taken out of its ink before
-//!    step 4 (`crate::seams`), and the other groups nearly as large as the main glyph are read
-//!    as glyphs of their own ([`ALONE`], [`SEAMED`]), each put in reading order by its part of
-//!    the region. Cards lying apart are regions of one size and keep one glyph each, so a
-//!    glyph's detached head is never read as a second arrow there.
+//! 5. **Cards pushed together** are one region for the layout, each card still holding its
+//!    arrow. In step 4 another group of a region's ink is a glyph of its own when it is nearly
+//!    as large as the main glyph and holds a good share of its ink ([`ALONE`]: a detached head
+//!    or a stray mark is not). A region of at least [`SEVERAL_CARDS_AREA`] times the median
+//!    region's area (or any, when the layout found one or two) may be several cards: the
+//!    seams where they meet are looked for and taken out of its ink before step 4
+//!    (`crate::seams`), and where there are seams the limits are looser ([`SEAMED`]). The
+//!    glyphs of a region are put in reading order by its box cut into one cell per glyph.
+//!    Seams are not looked for on cards lying apart (regions of one size): there they would
+//!    cut the shaft of an arrow drawn up to a small card's edge.
 
 use crate::filters::binomial::blur121;
 use crate::filters::components::{Labels, label};
@@ -124,10 +127,10 @@ pub(crate) struct CardGlyph {
 /// A card region this many times the median one's area may be several cards pushed together.
 pub(crate) const SEVERAL_CARDS_AREA: f64 = 1.6;
 
-/// Which card regions may be several cards pushed together (see [`crate::seams`]): those of
-/// at least [`SEVERAL_CARDS_AREA`] times the median region's area, or every region when there
-/// are one or two (then the cards may all be one region, or two rows). Cards lying apart are
-/// regions of one size, and are read one glyph each.
+/// Which card regions are looked at for seams (see [`crate::seams`]): those of at least
+/// [`SEVERAL_CARDS_AREA`] times the median region's area, or every region when there are one
+/// or two (then the cards may all be one region, or two rows). Cards lying apart are regions of
+/// one size.
 fn may_hold_several(cards: &[Card]) -> Vec<bool> {
     let areas: Vec<usize> = cards.iter().map(|c| c.region.count_set()).collect();
     let mut sorted = areas.clone();
@@ -157,16 +160,17 @@ pub(crate) fn card_glyph(
     let (x0, y0) = (crop.x0 as usize, crop.y0 as usize);
     let st = blur121(&strength.crop(x0, y0, crop.width() as usize, crop.height() as usize));
     let ink = binarise_card(&st, &mask, unit)?;
+    if !several {
+        return glyph_on_card(&ink, &mask, block, unit, crop, &ALONE);
+    }
     // Cards pushed together are one region: the seams where they meet are not ink.
-    let seamed = if several {
-        remove_seams(&ink, &mask, block)
-    } else {
-        None
-    };
-    let Some((ink, seams)) = seamed else {
+    let Some((seamless, seams)) = remove_seams(&ink, &mask, block) else {
         return glyph_on_card(&ink, &mask, block, unit, crop, &ALONE);
     };
-    let mut cg = glyph_on_card(&ink, &mask, block, unit, crop, &SEAMED)?;
+    // Seams that took all the ink were the card's own marks after all.
+    let Some(mut cg) = glyph_on_card(&seamless, &mask, block, unit, crop, &SEAMED) else {
+        return glyph_on_card(&ink, &mask, block, unit, crop, &ALONE);
+    };
     cg.rejected.extend(seams.iter().map(|b| {
         BBox::new(
             b.x0 + crop.x0,
@@ -355,7 +359,8 @@ fn lowered_threshold(threshold: u8, floor: f64) -> u8 {
 }
 
 /// Step 4: the card's glyph among the marks of its `ink`, in the working image (the card's
-/// crop is `crop`); `None` when no mark is left.
+/// crop is `crop`); `None` when no mark is left. Other groups as like the main glyph as
+/// `another` says are glyphs too (of cards pushed into the same region).
 fn glyph_on_card(
     ink: &Plane<u8>,
     mask: &Plane<u8>,
@@ -447,9 +452,9 @@ struct AnotherGlyph {
     ink: f64,
 }
 
-/// A region with no seams: most likely one card, whose glyph's detached pieces and stray marks
-/// must stay out, so another glyph must be nearly as large as the main one and hold a good
-/// share of its ink.
+/// A region with no seams (or not looked at for them): most likely one card, whose glyph's
+/// detached pieces and stray marks must stay out, so another glyph must be nearly as large as
+/// the main one and hold a good share of its ink.
 const ALONE: AnotherGlyph = AnotherGlyph {
     size: 0.6,
     ink: 0.25,
@@ -464,9 +469,9 @@ const SEAMED: AnotherGlyph = AnotherGlyph {
 
 /// Whether `group`, on the card whose main glyph (the group with the most ink) is `main`, is
 /// the glyph of another card: cards pushed edge to edge, or one lying over the next, are one
-/// bright region, each still holding its own arrow. It must be nearly as large as the main
-/// glyph and hold a good share of its ink (a stray mark, a speck of grid or a detached piece
-/// of the main glyph does not), and not be a line (the edge of a card lying on this one).
+/// bright region, each still holding its own arrow. It must reach `like`'s shares of the main
+/// glyph's size and ink (a stray mark or a speck of grid does not), and not be a line (the
+/// edge of a card lying on this one).
 fn is_another_cards_glyph(group: &Group, main: &Group, like: &AnotherGlyph) -> bool {
     let size = |g: &Group| g.bbox.width().max(g.bbox.height()) as f64;
     let short = group.bbox.width().min(group.bbox.height()) as f64;
@@ -476,41 +481,68 @@ fn is_another_cards_glyph(group: &Group, main: &Group, like: &AnotherGlyph) -> b
 }
 
 /// The boxes the glyphs of one card region are put in reading order by: the card's box when
-/// it holds one glyph; for cards pushed together, the region's box cut between neighbouring
-/// glyphs along its longer side (so each glyph is ordered as the card it is on).
+/// it holds one glyph; for cards pushed together, the region's box cut into one cell per
+/// glyph, so that each glyph is ordered as the card it is on. The glyphs are taken in rows
+/// (a centre more than [`ROW_STEP`] glyph heights below its row's starts the next), the box is
+/// cut between rows and, within a row, between neighbouring glyphs.
 fn split_along(card: BBox, glyphs: &[(BBox, GrayImage)]) -> Vec<BBox> {
     if glyphs.len() < 2 {
         return vec![card; glyphs.len()];
     }
-    let across = card.width() >= card.height();
-    let centre = |b: &BBox| {
-        if across {
-            (b.x0 + b.x1) / 2
-        } else {
-            (b.y0 + b.y1) / 2
+    let centre = |i: usize| glyphs[i].0.center();
+    let mut heights: Vec<u32> = glyphs.iter().map(|(b, _)| b.height()).collect();
+    heights.sort_unstable();
+    let height = heights[heights.len() / 2] as f64;
+    let mut by_y: Vec<usize> = (0..glyphs.len()).collect();
+    by_y.sort_by(|&a, &b| centre(a).1.total_cmp(&centre(b).1));
+    let mut rows: Vec<Vec<usize>> = Vec::new();
+    for i in by_y {
+        match rows.last_mut() {
+            Some(row) if centre(i).1 - mean_y(row, &centre) <= ROW_STEP * height => row.push(i),
+            _ => rows.push(vec![i]),
         }
-    };
-    let mut order: Vec<usize> = (0..glyphs.len()).collect();
-    order.sort_by_key(|&i| centre(&glyphs[i].0));
+    }
+    // A cut halfway between two centres, as a pixel of the card's box.
+    let cut = |a: f64, b: f64| ((a + b) / 2.0).round().max(0.0) as u32;
     let mut boxes = vec![card; glyphs.len()];
-    for (k, &i) in order.iter().enumerate() {
-        let lo = if k == 0 {
-            if across { card.x0 } else { card.y0 }
+    for (r, row) in rows.iter().enumerate() {
+        let y0 = if r == 0 {
+            card.y0
         } else {
-            (centre(&glyphs[order[k - 1]].0) + centre(&glyphs[i].0)) / 2
+            cut(mean_y(&rows[r - 1], &centre), mean_y(row, &centre))
         };
-        let hi = if k + 1 == order.len() {
-            if across { card.x1 } else { card.y1 }
+        let y1 = if r + 1 == rows.len() {
+            card.y1
         } else {
-            (centre(&glyphs[i].0) + centre(&glyphs[order[k + 1]].0)) / 2
+            cut(mean_y(row, &centre), mean_y(&rows[r + 1], &centre))
         };
-        boxes[i] = if across {
-            BBox::new(lo, card.y0, hi.max(lo + 1), card.y1)
-        } else {
-            BBox::new(card.x0, lo, card.x1, hi.max(lo + 1))
-        };
+        let mut row = row.clone();
+        row.sort_by(|&a, &b| centre(a).0.total_cmp(&centre(b).0));
+        for (k, &i) in row.iter().enumerate() {
+            let x0 = if k == 0 {
+                card.x0
+            } else {
+                cut(centre(row[k - 1]).0, centre(i).0)
+            };
+            let x1 = if k + 1 == row.len() {
+                card.x1
+            } else {
+                cut(centre(i).0, centre(row[k + 1]).0)
+            };
+            boxes[i] = BBox::new(x0, y0, x1.max(x0 + 1), y1.max(y0 + 1));
+        }
     }
     boxes
+}
+
+/// How far below its row's centre line, in glyph heights, a glyph's centre starts the next row
+/// of cards in a region of cards pushed together: rows of cards lie a card's height apart,
+/// well over a glyph's.
+const ROW_STEP: f64 = 0.6;
+
+/// The mean `y` of the centres of the glyphs `row` (their indices) by `centre`.
+fn mean_y(row: &[usize], centre: &impl Fn(usize) -> (f64, f64)) -> f64 {
+    row.iter().map(|&i| centre(i).1).sum::<f64>() / row.len() as f64
 }
 
 /// The card's ink without the solid patches that reach into it from its outline: a shadow
@@ -672,6 +704,41 @@ fn largest_component(mask: &Plane<u8>) -> Plane<u8> {
 
 #[cfg(test)]
 mod tests {
+
+    /// Glyph boxes with empty masks, for the reading order of a region.
+    fn glyphs_at(boxes: &[BBox]) -> Vec<(BBox, GrayImage)> {
+        boxes.iter().map(|&b| (b, GrayImage::new(1, 1))).collect()
+    }
+
+    #[test]
+    fn a_region_of_two_rows_of_cards_is_read_row_by_row() {
+        // Four cards pushed into one region, two rows of two, each right glyph drawn a little
+        // higher than its left neighbour: the order is top-left, top-right, bottom-left,
+        // bottom-right, not by height alone.
+        let region = BBox::new(0, 0, 400, 560);
+        let glyphs = glyphs_at(&[
+            BBox::new(260, 330, 340, 460),
+            BBox::new(60, 80, 150, 200),
+            BBox::new(50, 350, 140, 460),
+            BBox::new(250, 60, 330, 190),
+        ]);
+        let boxes = split_along(region, &glyphs);
+        let order: Vec<usize> = crate::order::reading_order(&boxes)
+            .into_iter()
+            .map(|(i, _)| i)
+            .collect();
+        assert_eq!(order, vec![1, 3, 2, 0], "{boxes:?}");
+    }
+
+    #[test]
+    fn one_glyph_is_ordered_by_its_card() {
+        let card = BBox::new(10, 20, 110, 160);
+        assert_eq!(
+            split_along(card, &glyphs_at(&[BBox::new(30, 40, 90, 140)])),
+            vec![card]
+        );
+    }
+
     use super::*;
 
     #[test]

@@ -10,13 +10,16 @@
 //! rows). An arrow lies inside its card, with paper around it, so neither end of its shaft
 //! reaches the outline.
 //!
-//! The lines are looked for along every tilt in steps of [`TILT_STEP_DEG`]: each straight line
-//! of pixels through the region is walked, and its runs of ink (gaps of up to [`RUN_GAP`] px
-//! bridged) of at least [`MIN_SEAM_SHARE`] of the region's shorter side are kept when both ends
-//! are anchored. Seams are only looked for when one mark spans nearly the whole region
-//! ([`SPANNING_SHARE`] of its width or height), which no arrow on a card of its own does, so a
-//! card read alone costs nothing more. Written by hand: imageproc's Hough transform finds
-//! lines, not the runs along them and where they end.
+//! The lines are looked for along every tilt in steps of [`TILT_STEP_DEG`]: every ink pixel
+//! extends the run of the straight line it lies on, and runs of ink (gaps of up to [`RUN_GAP`]
+//! px bridged) of at least [`MIN_SEAM_SHARE`] of the region's shorter side (and a block) are
+//! candidates. A candidate stays while each of its ends reaches past the outline or onto a
+//! candidate across it, until none is dropped; once seams are found, what is left of one the
+//! binarisation broke (a long run from the outline that ends inside) goes too. A line along the
+//! outline is the card's own edge, not a seam. The card reading looks for seams only in regions
+//! that may be several cards, and there only when one mark spans nearly the whole region
+//! ([`SPANNING_SHARE`] of its width or height). Written by hand: imageproc's Hough transform
+//! finds lines, not the runs along them and where they end.
 
 use crate::filters::components::label;
 use crate::filters::morphology::{dilate3, erode_square};
