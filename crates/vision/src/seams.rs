@@ -381,8 +381,11 @@ mod tests {
         let (ink, card) = card_with(400, 280, |x, y| {
             let upright = x.abs_diff(60) <= 2 && (90..240).contains(&y);
             let across = y.abs_diff(90) <= 2 && (60..170).contains(&x);
-            let head =
-                (150..172).contains(&x) && y.abs_diff(90) <= 172 - x && y.abs_diff(90) >= 168 - x;
+            // A V head at the right end: two barbs 4 px thick, opening to the left.
+            let head = (150..172).contains(&x) && {
+                let reach = 172 - x;
+                y.abs_diff(90) <= reach && y.abs_diff(90) >= reach.saturating_sub(4)
+            };
             x.abs_diff(200) <= 2 || upright || across || head || arrow(x, y, 300, 70, 150)
         });
         let (kept, boxes) = remove_seams(&ink, &card, 8).expect("the seam");
