@@ -242,9 +242,8 @@ fn fnv(bytes: &[u8]) -> u64 {
 
 #[test]
 fn photos_of_cards_apart_are_the_ones_the_figures_were_measured_on() {
-    // Pinned when crowded layouts were added (the build before wrote the same 200 photos of
-    // seed 6, byte for byte): a change to the cards' draws or arithmetic would remake every
-    // seeded set of card photos the figures were measured on.
+    // The card photos the seeded sets (and the figures measured on them) are made of: a change
+    // to the cards' draws or arithmetic remakes them.
     let hashes: Vec<u64> = (0..3u64)
         .map(|seed| {
             let (img, _) =
