@@ -325,6 +325,15 @@ mod tests {
         )
     }
 
+    /// The marks of more than 100 px left in `ink` (the arrows, not a seam's crumbs).
+    fn marks_left(ink: &Plane<u8>) -> Vec<crate::filters::components::Component> {
+        label(ink)
+            .components
+            .into_iter()
+            .filter(|c| c.area > 100)
+            .collect()
+    }
+
     /// An arrow-like mark inside the card: a shaft with a V head, clear of the outline.
     fn arrow(x: usize, y: usize, cx: usize, top: usize, len: usize) -> bool {
         let shaft = x.abs_diff(cx) <= 2 && (top..top + len).contains(&y);
@@ -348,8 +357,7 @@ mod tests {
         let (kept, boxes) = remove_seams(&ink, &card, 8).expect("a seam");
         assert_eq!(boxes.len(), 1, "one seam: {boxes:?}");
         assert!(boxes[0].height() >= 270, "{:?}", boxes[0]);
-        let marks = label(&kept);
-        let big: Vec<_> = marks.components.iter().filter(|c| c.area > 100).collect();
+        let big = marks_left(&kept);
         assert_eq!(big.len(), 2, "two arrows left: {big:?}");
         assert!(big.iter().all(|c| c.bbox.height() >= 140));
     }
@@ -366,11 +374,7 @@ mod tests {
         });
         let (kept, boxes) = remove_seams(&ink, &card, 8).expect("seams");
         assert!(!boxes.is_empty());
-        let big: Vec<_> = label(&kept)
-            .components
-            .into_iter()
-            .filter(|c| c.area > 100)
-            .collect();
+        let big = marks_left(&kept);
         assert_eq!(big.len(), 2, "only the arrows are left: {big:?}");
     }
 
@@ -390,11 +394,7 @@ mod tests {
         });
         let (kept, boxes) = remove_seams(&ink, &card, 8).expect("the seam");
         assert_eq!(boxes.len(), 1, "only the seam: {boxes:?}");
-        let big: Vec<_> = label(&kept)
-            .components
-            .into_iter()
-            .filter(|c| c.area > 100)
-            .collect();
+        let big = marks_left(&kept);
         assert_eq!(big.len(), 2, "{big:?}");
         assert!(
             big.iter()
