@@ -4,7 +4,7 @@ use hpl_reader::{ReadSymbol, Reading};
 use serde::Serialize;
 
 /// One photo's reading: `{"path", "mode", "program", "symbols", "unsure", "ignored",
-/// "turned", "busy_table", "blank_cards"}`.
+/// "turned", "busy_table", "blank_cards", "cards_touch"}`.
 ///
 /// `program` is the symbols' ids in program order; `symbols` each symbol with its `class`,
 /// `confidence`, `box` (pixels of the photo as stored, EXIF applied), `unsure` and `row`;
@@ -15,7 +15,8 @@ use serde::Serialize;
 /// `hpl_reader::orientation`); `busy_table` whether the cards lay on a patterned table, where
 /// some may have gone unfound (check that every card was read); `blank_cards` the boxes of the
 /// cards found that gave no arrow (blank, or drawn too faint or too small to read: check each
-/// of them).
+/// of them); `cards_touch` whether cards lay pushed together (edge to edge, or one over the
+/// next), where arrows are often missed or misread (lay them apart and take the photo again).
 #[derive(Debug, Clone, Serialize)]
 pub struct ReadReport<'a> {
     /// The photo as the caller names it (a path given on the command line, or the stored
@@ -40,6 +41,9 @@ pub struct ReadReport<'a> {
     /// Cards found that gave no arrow, in pixels of the photo as stored: the program may lack
     /// an arrow at each.
     pub blank_cards: &'a [hpl_core::BBox],
+    /// Cards lay pushed together (edge to edge, or one over the next): arrows may be missing
+    /// or misread, so the cards should be laid apart and the photo taken again.
+    pub cards_touch: bool,
 }
 
 impl<'a> ReadReport<'a> {
@@ -55,6 +59,7 @@ impl<'a> ReadReport<'a> {
             turned: reading.turned.degrees(),
             busy_table: reading.busy_table,
             blank_cards: &reading.blank_cards,
+            cards_touch: reading.cards_touch,
         }
     }
 
@@ -102,6 +107,7 @@ mod tests {
             turned: hpl_reader::orientation::Turn::None,
             busy_table: true,
             blank_cards: vec![BBox::new(5, 6, 7, 8)],
+            cards_touch: true,
         };
         let json = ReadReport::new("a.jpg", &reading).to_json();
         assert_eq!(json["unsure"], serde_json::json!([2, 4]));
@@ -111,5 +117,6 @@ mod tests {
         assert_eq!(json["turned"], 0);
         assert_eq!(json["busy_table"], true);
         assert_eq!(json["blank_cards"], serde_json::json!([[5, 6, 7, 8]]));
+        assert_eq!(json["cards_touch"], true);
     }
 }

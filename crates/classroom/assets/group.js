@@ -171,6 +171,7 @@
     });
     var note = anyUnsure ? W['web-unsure'] : W['web-tap-to-change'];
     if (attempt.reading.busy_table) { note = W['web-busy-table'] + ' ' + note; }
+    if (attempt.reading.cards_touch) { note = W['web-cards-touch'] + ' ' + note; }
     if ((attempt.reading.blank_cards || []).length > 0) { note = W['web-card-without-arrow'] + ' ' + note; }
     $('reading-note').textContent = note;
     return anyUnsure;

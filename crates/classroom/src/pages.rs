@@ -187,6 +187,7 @@ const SCRIPT_WORDS: &[&str] = &[
     "web-no-arrows",
     "web-sideways",
     "web-busy-table",
+    "web-cards-touch",
     "web-card-without-arrow",
     "web-unsure",
     "web-ignored",

@@ -155,10 +155,12 @@ async fn a_photo_is_read_as_hpl_read_reads_it_and_kept_by_its_content() {
         "turned",
         "busy_table",
         "blank_cards",
+        "cards_touch",
     ] {
         assert_eq!(answer[key], expected[key], "{key}");
     }
     assert_eq!(answer["busy_table"], false, "a sheet on a plain table");
+    assert_eq!(answer["cards_touch"], false, "a sheet has no cards");
     assert_eq!(
         answer["blank_cards"],
         serde_json::json!([]),
@@ -229,6 +231,31 @@ async fn cards_on_a_checked_tablecloth_are_read_with_a_warning() {
     assert_eq!(status, StatusCode::OK, "{answer}");
     assert_eq!(answer["mode"], "cards");
     assert_eq!(answer["busy_table"], true, "{answer}");
+    assert_eq!(answer["cards_touch"], false, "{answer}");
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn cards_pushed_together_are_read_with_a_warning() {
+    // Cards edge to edge and overlapping on a small table (generated, first hand, as `hpl
+    // synth sheets --mode cards --spacing crowded --seed 8` writes its page 3).
+    let class = class(1);
+    let (cards, truth) = hpl_synth::render_page_spaced(
+        hpl_synth::Hand::First,
+        hpl_synth::page_seed(8, 3),
+        Some(hpl_core::LayoutMode::Cards),
+        hpl_synth::CardSpacing::Crowded,
+    );
+    assert!(
+        truth.tags.iter().any(|t| t == "cards:crowded"),
+        "{:?}",
+        truth.tags
+    );
+    let mut jpeg = std::io::Cursor::new(Vec::new());
+    cards.write_to(&mut jpeg, image::ImageFormat::Jpeg).unwrap();
+    let (status, answer) = upload(&class, &class.codes[0], jpeg.get_ref()).await;
+    assert_eq!(status, StatusCode::OK, "{answer}");
+    assert_eq!(answer["mode"], "cards");
+    assert_eq!(answer["cards_touch"], true, "{answer}");
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]

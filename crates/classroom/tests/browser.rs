@@ -504,6 +504,27 @@ async fn a_group_photographs_corrects_previews_and_runs_and_the_teacher_stops_al
     )
     .await;
     shot(&phone, "9b-tablecloth").await;
+    // Cards pushed together: the page asks, in French, to lay them apart.
+    let (crowded, _) = hpl_synth::render_page_spaced(
+        hpl_synth::Hand::First,
+        hpl_synth::page_seed(8, 3),
+        Some(hpl_core::LayoutMode::Cards),
+        hpl_synth::CardSpacing::Crowded,
+    );
+    let pushed = data.path().join("pushed-together.jpg");
+    crowded.save(&pushed).unwrap();
+    assert!(photograph(&phone, &pushed).await > 0);
+    let touch = hpl_words::message(hpl_words::Language::Fr, "web-cards-touch", &[]);
+    until(
+        &phone,
+        &format!(
+            "return document.getElementById('reading-note').textContent.includes({})",
+            json!(touch)
+        ),
+        60,
+    )
+    .await;
+    shot(&phone, "9b-cards-touch").await;
     // A card whose arrow is rubbed out: the page boxes the card with a `?` and asks, in
     // French, to draw its arrow darker and bigger.
     let (mut cards, truth) =

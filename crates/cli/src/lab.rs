@@ -332,6 +332,7 @@ impl EvalArgs {
                     "missed": result.missed, "extra": result.extra,
                     "wrong_unflagged": result.wrong_unflagged,
                     "wrong_told_by_table": result.wrong_told_by_table,
+                    "wrong_told_by_touching": result.wrong_told_by_touching,
                     "right_flagged": result.right_flagged,
                     "failures": result.failures, "matched_symbols": result.matrix.to_json(),
                     "calibration": result.calibration,
@@ -355,11 +356,12 @@ impl EvalArgs {
             out!("symbols missed: {}, extra: {}", result.missed, result.extra)?;
             out!(
                 "wrong with nothing flagged: {}/{} ({:.1}%), {} more told only that the \
-                 tablecloth can hide cards; exact but flagged: {}/{}",
+                 tablecloth can hide cards, {} only that cards touch; exact but flagged: {}/{}",
                 result.wrong_unflagged,
                 result.pages,
                 result.wrong_unflagged as f64 / result.pages.max(1) as f64 * 100.0,
                 result.wrong_told_by_table,
+                result.wrong_told_by_touching,
                 result.right_flagged,
                 result.exact
             )?;

@@ -94,6 +94,13 @@ impl ReadArgs {
                 path.display()
             );
         }
+        if reading.cards_touch {
+            note!(
+                "{}: some cards touch or lie over each other, so arrows may be missing or \
+                 misread: lay the cards a finger's width apart and take the photo again",
+                path.display()
+            );
+        }
         for card in &reading.blank_cards {
             note!(
                 "{}: the card around ({}, {}) gave no arrow: check that its arrow is drawn \

@@ -96,6 +96,10 @@ pub struct PageEvaluation {
     /// only that the cards lay on a patterned table where some may have gone unfound
     /// (`Reading::busy_table`).
     pub wrong_told_by_table: usize,
+    /// Photos read wrong with no symbol flagged unsure, no card that gave no arrow and no
+    /// patterned table, told only that the cards lay pushed together
+    /// (`Reading::cards_touch`).
+    pub wrong_told_by_touching: usize,
     /// Photos read exactly but with a symbol flagged unsure, a card that gave no arrow, or
     /// told that cards may be missing: a needless "check this one".
     pub right_flagged: usize,
@@ -162,10 +166,12 @@ pub fn evaluate_pages(
         // A card that gave no arrow points at a place to check, as an unsure symbol does.
         let pointed_at =
             reading.symbols.iter().any(|s| s.unsure) || !reading.blank_cards.is_empty();
-        let flagged = pointed_at || reading.busy_table;
+        let flagged = pointed_at || reading.busy_table || reading.cards_touch;
         eval.exact += exact as usize;
         eval.wrong_unflagged += (!exact && !flagged) as usize;
         eval.wrong_told_by_table += (!exact && !pointed_at && reading.busy_table) as usize;
+        eval.wrong_told_by_touching +=
+            (!exact && !pointed_at && !reading.busy_table && reading.cards_touch) as usize;
         eval.right_flagged += (exact && flagged) as usize;
         eval.right_count += (reading.symbols.len() == truth.symbols.len()) as usize;
         let truth_boxes: Vec<BBox> = truth.symbols.iter().map(|s| s.bbox).collect();

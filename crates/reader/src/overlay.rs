@@ -191,6 +191,10 @@ pub fn draw(reading: &Reading) -> RgbImage {
             "; check that every card has a box"
         } else {
             ""
+        } + if reading.cards_touch {
+            "; cards touch: lay them apart"
+        } else {
+            ""
         } + match reading.blank_cards.len() {
             0 => String::new(),
             1 => "; 1 card gave no arrow".to_string(),

@@ -63,6 +63,9 @@ pub struct Reading {
     /// read), in photo coordinates: the program may lack an arrow at each, so whoever took the
     /// photo should check them.
     pub blank_cards: Vec<BBox>,
+    /// The cards lay pushed together (edge to edge, or one over the next), where arrows are
+    /// often missed or misread: whoever took the photo should lay them apart and take it again.
+    pub cards_touch: bool,
 }
 
 /// The mask inverted (ink black) inside a white margin of a fifth of its long side, the way a
@@ -364,6 +367,7 @@ impl Reader {
             turned: turn,
             busy_table: again.busy_table,
             blank_cards,
+            cards_touch: again.cards_touch,
         })
     }
 
@@ -465,6 +469,7 @@ impl Reader {
             turned: Turn::None,
             busy_table: page.busy_table,
             blank_cards,
+            cards_touch: page.cards_touch,
         };
         if reading.symbols.is_empty() {
             return Err(ReadError::NoArrows(Box::new(reading)));

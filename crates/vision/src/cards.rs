@@ -45,6 +45,10 @@
 //!    glyphs of a region are put in reading order by its box cut into one cell per glyph.
 //!    Seams are not looked for on cards lying apart (regions of one size): there they would
 //!    cut the shaft of an arrow drawn up to a small card's edge.
+//! 6. **Saying that cards touch** ([`Page::cards_touch`]): a region with seams, a region that
+//!    gave several glyphs, or a region the layout saw as cards pushed together and did not
+//!    read (`Layout::merged_cards`). Many arrows of cards pushed together are still missed or
+//!    misread, so the reading asks to lay the cards apart.
 
 use crate::filters::binomial::blur121;
 use crate::filters::components::{Labels, label};
@@ -84,6 +88,7 @@ pub(crate) fn read_cards(rgb: &RgbImage, look: &FirstLook) -> Page {
     let mut rejected = Vec::new();
     let mut found = Vec::new();
     let mut blank_cards = Vec::new();
+    let mut cards_touch = look.layout.merged_cards;
     let several = may_hold_several(&look.layout.cards);
     for (card, several) in look.layout.cards.iter().zip(several) {
         let strength = &look.strength.strength;
@@ -101,6 +106,7 @@ pub(crate) fn read_cards(rgb: &RgbImage, look: &FirstLook) -> Page {
             }
         }
         rejected.extend(cg.rejected.iter().copied());
+        cards_touch |= cg.seamed || cg.glyphs.len() > 1;
         let order_boxes = split_along(card.bbox, &cg.glyphs);
         for ((bbox, mask), order_box) in cg.glyphs.into_iter().zip(order_boxes) {
             found.push((order_box, bbox, mask));
@@ -109,6 +115,7 @@ pub(crate) fn read_cards(rgb: &RgbImage, look: &FirstLook) -> Page {
     let mut page = found_page(LayoutMode::Cards, found, &ink, rejected);
     page.busy_table = look.layout.busy_table;
     page.blank_cards = blank_cards;
+    page.cards_touch = cards_touch;
     page
 }
 
@@ -122,6 +129,8 @@ pub(crate) struct CardGlyph {
     pub ink: Plane<u8>,
     /// The crop (working-image box) that `ink` covers.
     pub crop: BBox,
+    /// Whether seams where cards meet were found and taken out of the region's ink.
+    pub seamed: bool,
 }
 
 /// A card region this many times the median one's area may be several cards pushed together.
@@ -171,6 +180,7 @@ pub(crate) fn card_glyph(
     let Some(mut cg) = glyph_on_card(&seamless, &mask, block, unit, crop, &SEAMED) else {
         return glyph_on_card(&ink, &mask, block, unit, crop, &ALONE);
     };
+    cg.seamed = true;
     cg.rejected.extend(seams.iter().map(|b| {
         BBox::new(
             b.x0 + crop.x0,
@@ -440,6 +450,7 @@ fn glyph_on_card(
             .labels
             .map(|&l| u8::from(l != 0 && keep_any[l as usize])),
         crop,
+        seamed: false,
     })
 }
 

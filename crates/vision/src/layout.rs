@@ -45,6 +45,10 @@
 //!   eroded by one block, which keeps the card's edge and shadow out. A table with many edge
 //!   blocks away from the cards found is *busy* (a checked or striped tablecloth): there a
 //!   card can merge with a light check or stripe and go unfound, and the reading says so.
+//!   A region as bright as a card that holds ink but is not one, because it is at least 1.5
+//!   times the median card's region or over a fifth of the frame, is most likely cards pushed
+//!   together into one (too large, or filling its rectangle too badly, to be a card): its
+//!   arrows go unread, and the reading says that cards touch.
 //! * **Sheet**: the brightest region covering ≥ 8 % of the frame (and at least as bright as the
 //!   median block minus 10 levels; a dark table can be larger than the sheet), holes filled,
 //!   eroded by one block (paper edge, shadow). When no such region exists (the sheet fills the
@@ -93,6 +97,9 @@ pub(crate) struct Layout {
     /// The table around the cards is patterned (see [`BUSY_TABLE_EDGE_SHARE`]): cards on it
     /// may have gone unfound.
     pub busy_table: bool,
+    /// A region as bright as a card, holding ink, but too large for one card (see
+    /// [`MERGED_CARDS_AREA`]) was not read as a card: most likely cards pushed together.
+    pub merged_cards: bool,
 }
 
 const EDGE_STEP: i32 = 16;
@@ -128,6 +135,7 @@ pub(crate) fn analyse_layout(maps: &BlockMaps, strength: &Plane<u8>) -> Layout {
         >= BUSY_TABLE_EDGE_SHARE;
     let card_ink = cards.iter().map(|(_, ink)| ink).sum();
     let cards: Vec<Card> = cards.into_iter().map(|(card, _)| card).collect();
+    let merged_cards = holds_merged_cards(&regions, &cards, maps);
     let (sheet, sheet_found) = find_sheet(&regions, &cards);
     let ink = maps.ink.as_slice();
     let sheet_ink = (0..regions.n)
@@ -141,7 +149,45 @@ pub(crate) fn analyse_layout(maps: &BlockMaps, strength: &Plane<u8>) -> Layout {
         card_ink,
         sheet_ink,
         busy_table,
+        merged_cards,
     }
+}
+
+/// A bright region this many times the median card's region (or over a fifth of the frame,
+/// which no card is) that is not a card is taken for several cards pushed together.
+pub(crate) const MERGED_CARDS_AREA: f64 = 1.5;
+
+/// Whether a region the layout did not take as a card looks like cards pushed together: as
+/// bright as a card must be (+30 levels over the table), holding ink (a glyph's worth of
+/// evidence in its interior), and at least [`MERGED_CARDS_AREA`] times the median card's
+/// region or over a fifth of the frame. Cards meeting edge to edge, or one lying over the next,
+/// make one bright region that is too large, or fills its rectangle too badly, to be a card,
+/// and their arrows go unread.
+fn holds_merged_cards(regions: &Regions, cards: &[Card], maps: &BlockMaps) -> bool {
+    let mut areas: Vec<usize> = cards.iter().map(|c| c.region.count_set()).collect();
+    areas.sort_unstable();
+    let Some(&median) = areas.get(areas.len() / 2) else {
+        return false;
+    };
+    let frame = regions.n as f64;
+    regions.list.iter().enumerate().any(|(ri, r)| {
+        let a = r.filled.len() as f64;
+        if !regions.alive[ri]
+            || r.mean < regions.median + 30.0
+            || (a < MERGED_CARDS_AREA * median as f64 && a <= 0.2 * frame)
+        {
+            return false;
+        }
+        let in_cards = r
+            .filled
+            .iter()
+            .filter(|&&i| cards.iter().any(|c| c.region.as_slice()[i] != 0))
+            .count();
+        if 2 * in_cards >= r.filled.len() {
+            return false;
+        }
+        ink_in(&erode_cross(&regions.mask(ri)), &maps.ink) >= MIN_CARD_INK
+    })
 }
 
 /// The share of edge blocks among the blocks more than two blocks away from every card's
@@ -1020,6 +1066,46 @@ mod tests {
             (b.y0 as i64 - 71 * 8).abs() <= 8 && (b.y1 as i64 - 89 * 8).abs() <= 8,
             "{b:?}"
         );
+    }
+
+    /// Three cards apart, each with a stroke, beside a bright region over a fifth of the frame
+    /// (`big_ink`: the ink evidence in each of its blocks on one column).
+    fn cards_beside_a_bright_region(big_ink: u16) -> Layout {
+        let (bw, bh) = (200, 100);
+        let card = |x: usize, y: usize| {
+            (10..38).contains(&y) && [10, 40, 70].iter().any(|&x0| (x0..x0 + 20).contains(&x))
+        };
+        let big = |x: usize, y: usize| (100..190).contains(&x) && (10..90).contains(&y);
+        let luma = Plane::from_fn(
+            bw,
+            bh,
+            |x, y| {
+                if card(x, y) || big(x, y) { 200 } else { 100 }
+            },
+        );
+        let ink = Plane::from_fn(bw, bh, |x, y| {
+            if card(x, y) && x % 30 == 20 {
+                3
+            } else if big(x, y) && x == 140 && (30..60).contains(&y) {
+                big_ink
+            } else {
+                0
+            }
+        });
+        layout_of(&grey_maps(luma, ink))
+    }
+
+    #[test]
+    fn an_inked_bright_region_too_large_for_a_card_is_cards_pushed_together() {
+        let merged = cards_beside_a_bright_region(3);
+        assert_eq!(merged.cards.len(), 3, "the region is not read as a card");
+        assert!(merged.merged_cards);
+        // Without ink it is a blank patch of table (or paper), not cards.
+        let blank = cards_beside_a_bright_region(0);
+        assert_eq!(blank.cards.len(), 3);
+        assert!(!blank.merged_cards);
+        // Cards of one size lying apart are not pushed together.
+        assert!(!two_squares(100, 200).merged_cards);
     }
 
     #[test]

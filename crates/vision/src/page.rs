@@ -34,6 +34,10 @@ pub struct Page {
     /// Cards found on the table that gave no glyph, in working pixels: a blank card, or one
     /// whose arrow was too faint or too small to read, so the program may lack an arrow there.
     pub blank_cards: Vec<BBox>,
+    /// Cards found pushed together (edge to edge, or one lying over the next): a card region
+    /// held the seams where cards meet, or the arrows of several cards. Cards that touch are
+    /// often misread or missed, so the reading may be short of arrows or hold wrong ones.
+    pub cards_touch: bool,
 }
 
 /// The page a reading ends with: the glyphs found, each as the box it is ordered by, its own
@@ -64,5 +68,6 @@ pub(crate) fn found_page(
         rejected,
         busy_table: false,
         blank_cards: Vec::new(),
+        cards_touch: false,
     }
 }

@@ -244,6 +244,7 @@ web-not-photo = Das ist kein Foto. Fotografiert eure Pfeile.
 web-no-arrows = Keine Pfeile gefunden. Ist die ganze Zeichnung auf dem Foto?
 web-sideways = Das Foto liegt auf der Seite. Haltet das Handy so, dass die Pfeile nach oben zeigen, und macht es noch einmal.
 web-busy-table = Das Muster der Tischdecke kann Karten verstecken. Schaut nach, ob jede Karte ihre Nummer hat, oder legt die Karten auf einen einfarbigen Tisch.
+web-cards-touch = Einige Karten berühren sich oder liegen übereinander, dann können Pfeile fehlen. Lasst einen Finger breit Platz zwischen den Karten und macht das Foto noch einmal.
 web-card-without-arrow = Auf der Karte mit dem ? wurde kein Pfeil gefunden. Zeichnet den Pfeil dunkler und grösser und macht das Foto noch einmal.
 web-read-heading = Das macht der Roboter
 web-arrows-count = { $count ->

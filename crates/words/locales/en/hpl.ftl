@@ -252,6 +252,7 @@ web-not-photo = This is not a photo. Take a photo of your arrows.
 web-no-arrows = No arrows found. Is the whole drawing in the photo?
 web-sideways = The photo is on its side. Hold the phone so the arrows point up, and take it again.
 web-busy-table = The tablecloth's pattern can hide cards. Check that every card has its number, or put the cards on a plain table.
+web-cards-touch = Some cards touch or lie on each other, so arrows can go missing. Leave a finger's width between the cards and take the photo again.
 web-card-without-arrow = No arrow was found on the card marked ?. Draw its arrow darker and bigger, then take the photo again.
 web-read-heading = What the robot will do
 web-arrows-count = { $count ->

@@ -245,6 +245,7 @@ web-not-photo = Ce n'est pas une photo. Prenez vos flèches en photo.
 web-no-arrows = Aucune flèche trouvée. Tout le dessin est-il bien sur la photo ?
 web-sideways = La photo est couchée. Tenez le téléphone pour que les flèches pointent vers le haut, et reprenez-la.
 web-busy-table = Les motifs de la nappe peuvent cacher des cartes. Vérifiez que chaque carte a son numéro, ou posez les cartes sur une table unie.
+web-cards-touch = Des cartes se touchent ou se chevauchent : des flèches peuvent manquer. Laissez un doigt d'espace entre les cartes et reprenez la photo.
 web-card-without-arrow = Aucune flèche n'a été trouvée sur la carte marquée d'un ?. Dessinez sa flèche plus foncée et plus grande, puis reprenez la photo.
 web-read-heading = Ce que le robot va faire
 web-arrows-count = { $count ->

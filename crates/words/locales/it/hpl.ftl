@@ -244,6 +244,7 @@ web-not-photo = Questa non è una foto. Fotografate le vostre frecce.
 web-no-arrows = Nessuna freccia trovata. Tutto il disegno è nella foto?
 web-sideways = La foto è di lato. Tenete il telefono in modo che le frecce puntino in alto e rifatela.
 web-busy-table = I quadretti o le righe della tovaglia possono nascondere delle carte. Controllate che ogni carta abbia il suo numero, o mettete le carte su un tavolo a tinta unita.
+web-cards-touch = Alcune carte si toccano o si sovrappongono: qualche freccia può mancare. Lasciate lo spazio di un dito tra le carte e rifate la foto.
 web-card-without-arrow = Sulla carta con il ? non è stata trovata nessuna freccia. Disegnate la freccia più scura e più grande, poi rifate la foto.
 web-read-heading = Che cosa farà il robot
 web-arrows-count = { $count ->
