@@ -239,9 +239,10 @@ async fn cards_pushed_together_are_read_with_a_warning() {
     // Cards edge to edge and overlapping on a small table (generated, first hand, as `hpl
     // synth sheets --mode cards --spacing crowded --seed 8` writes its page 3).
     let class = class(1);
+    let seed = hpl_synth::page_seed(8, 3);
     let (cards, truth) = hpl_synth::render_page_spaced(
         hpl_synth::Hand::First,
-        hpl_synth::page_seed(8, 3),
+        seed,
         Some(hpl_core::LayoutMode::Cards),
         hpl_synth::CardSpacing::Crowded,
     );
@@ -250,9 +251,12 @@ async fn cards_pushed_together_are_read_with_a_warning() {
         "{:?}",
         truth.tags
     );
-    let mut jpeg = std::io::Cursor::new(Vec::new());
-    cards.write_to(&mut jpeg, image::ImageFormat::Jpeg).unwrap();
-    let (status, answer) = upload(&class, &class.codes[0], jpeg.get_ref()).await;
+    // Encoded as `hpl synth sheets` writes the page.
+    let mut jpeg = Vec::new();
+    image::codecs::jpeg::JpegEncoder::new_with_quality(&mut jpeg, hpl_synth::page_quality(seed))
+        .encode_image(&cards)
+        .unwrap();
+    let (status, answer) = upload(&class, &class.codes[0], &jpeg).await;
     assert_eq!(status, StatusCode::OK, "{answer}");
     assert_eq!(answer["mode"], "cards");
     assert_eq!(answer["cards_touch"], true, "{answer}");

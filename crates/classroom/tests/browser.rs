@@ -504,15 +504,21 @@ async fn a_group_photographs_corrects_previews_and_runs_and_the_teacher_stops_al
     )
     .await;
     shot(&phone, "9b-tablecloth").await;
-    // Cards pushed together: the page asks, in French, to lay them apart.
+    // Cards pushed together (as `hpl synth sheets --mode cards --spacing crowded --seed 8`
+    // writes its page 3): the page asks, in French, to lay them apart.
+    let seed = hpl_synth::page_seed(8, 3);
     let (crowded, _) = hpl_synth::render_page_spaced(
         hpl_synth::Hand::First,
-        hpl_synth::page_seed(8, 3),
+        seed,
         Some(hpl_core::LayoutMode::Cards),
         hpl_synth::CardSpacing::Crowded,
     );
+    let mut jpeg = Vec::new();
+    image::codecs::jpeg::JpegEncoder::new_with_quality(&mut jpeg, hpl_synth::page_quality(seed))
+        .encode_image(&crowded)
+        .unwrap();
     let pushed = data.path().join("pushed-together.jpg");
-    crowded.save(&pushed).unwrap();
+    std::fs::write(&pushed, &jpeg).unwrap();
     assert!(photograph(&phone, &pushed).await > 0);
     let touch = hpl_words::message(hpl_words::Language::Fr, "web-cards-touch", &[]);
     until(

@@ -356,7 +356,7 @@ impl EvalArgs {
             out!("symbols missed: {}, extra: {}", result.missed, result.extra)?;
             out!(
                 "wrong with nothing flagged: {}/{} ({:.1}%), {} more told only that the \
-                 tablecloth can hide cards, {} only that cards touch; exact but flagged: {}/{}",
+                 tablecloth can hide cards, {} that cards touch; exact but flagged: {}/{}",
                 result.wrong_unflagged,
                 result.pages,
                 result.wrong_unflagged as f64 / result.pages.max(1) as f64 * 100.0,

@@ -94,11 +94,11 @@ pub struct PageEvaluation {
     pub wrong_unflagged: usize,
     /// Photos read wrong with no symbol flagged unsure and no card that gave no arrow, told
     /// only that the cards lay on a patterned table where some may have gone unfound
-    /// (`Reading::busy_table`).
+    /// (`Reading::busy_table`), not that they touch.
     pub wrong_told_by_table: usize,
-    /// Photos read wrong with no symbol flagged unsure, no card that gave no arrow and no
-    /// patterned table, told only that the cards lay pushed together
-    /// (`Reading::cards_touch`).
+    /// Photos read wrong with no symbol flagged unsure and no card that gave no arrow, told
+    /// that the cards lay pushed together (`Reading::cards_touch`), on a patterned table or
+    /// not.
     pub wrong_told_by_touching: usize,
     /// Photos read exactly but with a symbol flagged unsure, a card that gave no arrow, or
     /// told that cards may be missing: a needless "check this one".
@@ -169,9 +169,9 @@ pub fn evaluate_pages(
         let flagged = pointed_at || reading.busy_table || reading.cards_touch;
         eval.exact += exact as usize;
         eval.wrong_unflagged += (!exact && !flagged) as usize;
-        eval.wrong_told_by_table += (!exact && !pointed_at && reading.busy_table) as usize;
-        eval.wrong_told_by_touching +=
-            (!exact && !pointed_at && !reading.busy_table && reading.cards_touch) as usize;
+        eval.wrong_told_by_table +=
+            (!exact && !pointed_at && reading.busy_table && !reading.cards_touch) as usize;
+        eval.wrong_told_by_touching += (!exact && !pointed_at && reading.cards_touch) as usize;
         eval.right_flagged += (exact && flagged) as usize;
         eval.right_count += (reading.symbols.len() == truth.symbols.len()) as usize;
         let truth_boxes: Vec<BBox> = truth.symbols.iter().map(|s| s.bbox).collect();

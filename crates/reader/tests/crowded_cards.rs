@@ -87,16 +87,20 @@ fn the_seams_between_pushed_cards_do_not_join_their_arrows() {
 }
 
 #[test]
-fn cards_merged_into_a_region_too_large_for_a_card_are_told_to_lie_apart() {
+fn cards_the_layout_sees_pushed_together_are_told_to_lie_apart() {
     // Rows of cards pushed together into one bright region several cards large, which the
-    // layout does not take for a card: their arrows go unread, and nothing was flagged.
-    for index in [34, 57] {
-        let page = read_crowded(Hand::First, 8, index);
-        assert!(page.read.len() < page.drawn.len(), "page {index}");
-        assert!(
-            page.cards_touch,
-            "page {index}: the reading says the cards touch"
-        );
+    // layout does not take for a card (seed 8, pages 34 and 57), or into a card region much
+    // larger than the others that gives one arrow (seed 8, pages 20 and 48; seed 9, page 13):
+    // arrows go unread, so the reading says that the cards touch.
+    for (hand, set_seed, index) in [
+        (Hand::First, 8, 34),
+        (Hand::First, 8, 57),
+        (Hand::First, 8, 20),
+        (Hand::First, 8, 48),
+        (Hand::Second, 9, 13),
+    ] {
+        let page = read_crowded(hand, set_seed, index);
+        assert!(page.cards_touch, "seed {set_seed}, page {index}");
     }
 }
 

@@ -46,8 +46,9 @@
 //!    Seams are not looked for on cards lying apart (regions of one size): there they would
 //!    cut the shaft of an arrow drawn up to a small card's edge.
 //! 6. **Saying that cards touch** ([`Page::cards_touch`]): a region with seams, a region that
-//!    gave several glyphs, or a region the layout saw as cards pushed together and did not
-//!    read (`Layout::merged_cards`). Many arrows of cards pushed together are still missed or
+//!    gave several glyphs, a region of at least [`SEVERAL_CARDS_AREA`] times the median one
+//!    (on a page of three or more), or a region the layout saw as cards pushed together and did
+//!    not read (`Layout::merged_cards`). Many arrows of cards pushed together are still missed or
 //!    misread, so the reading asks to lay the cards apart.
 
 use crate::filters::binomial::blur121;
@@ -89,8 +90,12 @@ pub(crate) fn read_cards(rgb: &RgbImage, look: &FirstLook) -> Page {
     let mut found = Vec::new();
     let mut blank_cards = Vec::new();
     let mut cards_touch = look.layout.merged_cards;
-    let several = may_hold_several(&look.layout.cards);
-    for (card, several) in look.layout.cards.iter().zip(several) {
+    let large = larger_than_one_card(&look.layout.cards);
+    for (card, large) in look.layout.cards.iter().zip(large) {
+        // A region much larger than the others is cards pushed together; on a page of one or
+        // two regions the cards may all be one region, or two rows.
+        let several = large || look.layout.cards.len() <= 2;
+        cards_touch |= large;
         let strength = &look.strength.strength;
         let block = look.strength.blocks.block;
         let Some(cg) = card_glyph(rgb, strength, card, block, look.unit, several) else {
@@ -136,18 +141,18 @@ pub(crate) struct CardGlyph {
 /// A card region this many times the median one's area may be several cards pushed together.
 pub(crate) const SEVERAL_CARDS_AREA: f64 = 1.6;
 
-/// Which card regions are looked at for seams (see [`crate::seams`]): those of at least
-/// [`SEVERAL_CARDS_AREA`] times the median region's area, or every region when there are one
-/// or two (then the cards may all be one region, or two rows). Cards lying apart are regions of
-/// one size.
-fn may_hold_several(cards: &[Card]) -> Vec<bool> {
+/// Which card regions are larger than one card, and so several cards pushed together: those of
+/// at least [`SEVERAL_CARDS_AREA`] times the median region's area, on a page of three regions or
+/// more (the median of one or two regions says nothing of a card's size). Cards lying apart
+/// are regions of one size.
+fn larger_than_one_card(cards: &[Card]) -> Vec<bool> {
     let areas: Vec<usize> = cards.iter().map(|c| c.region.count_set()).collect();
     let mut sorted = areas.clone();
     sorted.sort_unstable();
     let median = sorted.get(sorted.len() / 2).copied().unwrap_or(0) as f64;
     areas
         .iter()
-        .map(|&a| cards.len() <= 2 || a as f64 >= SEVERAL_CARDS_AREA * median)
+        .map(|&a| cards.len() >= 3 && a as f64 >= SEVERAL_CARDS_AREA * median)
         .collect()
 }
 

@@ -45,10 +45,11 @@
 //!   eroded by one block, which keeps the card's edge and shadow out. A table with many edge
 //!   blocks away from the cards found is *busy* (a checked or striped tablecloth): there a
 //!   card can merge with a light check or stripe and go unfound, and the reading says so.
-//!   A region as bright as a card that holds ink but is not one, because it is at least 1.5
-//!   times the median card's region or over a fifth of the frame, is most likely cards pushed
-//!   together into one (too large, or filling its rectangle too badly, to be a card): its
-//!   arrows go unread, and the reading says that cards touch.
+//!   A region that is not a card but whose part away from the cards found is clearly brighter
+//!   than the table, holds ink as a card does, and is at least 1.5 times the median card's
+//!   region or over a fifth of the frame, is most likely cards pushed together into one (too
+//!   large, or filling its rectangle too badly, to be a card): its arrows go unread, and the
+//!   reading says that cards touch.
 //! * **Sheet**: the brightest region covering ≥ 8 % of the frame (and at least as bright as the
 //!   median block minus 10 levels; a dark table can be larger than the sheet), holes filled,
 //!   eroded by one block (paper edge, shadow). When no such region exists (the sheet fills the
@@ -59,7 +60,7 @@
 
 use crate::filters::components::label;
 use crate::filters::flood::{fill_holes, label4};
-use crate::filters::morphology::{dilate_square, erode_cross, open_square};
+use crate::filters::morphology::{dilate_square, dilate3, erode_cross, open_square};
 use crate::plane::Plane;
 use crate::preprocess::strength::{BlockMaps, INK_EVIDENCE};
 use hpl_core::BBox;
@@ -157,36 +158,56 @@ pub(crate) fn analyse_layout(maps: &BlockMaps, strength: &Plane<u8>) -> Layout {
 /// which no card is) that is not a card is taken for several cards pushed together.
 pub(crate) const MERGED_CARDS_AREA: f64 = 1.5;
 
-/// Whether a region the layout did not take as a card looks like cards pushed together: as
-/// bright as a card must be (+30 levels over the table), holding ink (a glyph's worth of
-/// evidence in its interior), and at least [`MERGED_CARDS_AREA`] times the median card's
-/// region or over a fifth of the frame. Cards meeting edge to edge, or one lying over the next,
-/// make one bright region that is too large, or fills its rectangle too badly, to be a card,
-/// and their arrows go unread.
+/// Whether a region the layout did not take as a card looks like cards pushed together: its
+/// part away from the cards found (more than one block from their regions: a pale tray or
+/// board the cards lie on holds them in its holes) is clearly brighter than the table (+30
+/// levels), at least [`MERGED_CARDS_AREA`] times the median card's region or over a fifth of
+/// the frame, and holds ink as a card does (a glyph's worth of evidence in its interior, on
+/// under half of its pixels). Cards meeting edge to edge, or one lying over the next, make one
+/// bright region that is too large, or fills its rectangle too badly, to be a card, and their
+/// arrows go unread.
 fn holds_merged_cards(regions: &Regions, cards: &[Card], maps: &BlockMaps) -> bool {
     let mut areas: Vec<usize> = cards.iter().map(|c| c.region.count_set()).collect();
     areas.sort_unstable();
     let Some(&median) = areas.get(areas.len() / 2) else {
         return false;
     };
-    let frame = regions.n as f64;
-    regions.list.iter().enumerate().any(|(ri, r)| {
-        let a = r.filled.len() as f64;
-        if !regions.alive[ri]
-            || r.mean < regions.median + 30.0
-            || (a < MERGED_CARDS_AREA * median as f64 && a <= 0.2 * frame)
+    let (bw, bh) = regions.luma.dimensions();
+    let mut near_cards = Plane::new(bw, bh, 0u8);
+    for c in cards {
+        for (n, &v) in near_cards
+            .as_mut_slice()
+            .iter_mut()
+            .zip(c.region.as_slice())
         {
+            *n |= v;
+        }
+    }
+    let near_cards = dilate3(&near_cards);
+    let frame = regions.n as f64;
+    let block_area = (maps.block * maps.block) as f64;
+    regions.list.iter().enumerate().any(|(ri, r)| {
+        if !regions.alive[ri] || r.mean < regions.median + 30.0 {
             return false;
         }
-        let in_cards = r
+        let away: Vec<usize> = r
             .filled
             .iter()
-            .filter(|&&i| cards.iter().any(|c| c.region.as_slice()[i] != 0))
-            .count();
-        if 2 * in_cards >= r.filled.len() {
+            .copied()
+            .filter(|&i| near_cards.as_slice()[i] == 0)
+            .collect();
+        let a = away.len() as f64;
+        if a < MERGED_CARDS_AREA * median as f64 && a <= 0.2 * frame {
             return false;
         }
-        ink_in(&erode_cross(&regions.mask(ri)), &maps.ink) >= MIN_CARD_INK
+        let mut mask = Plane::new(bw, bh, 0u8);
+        for &i in &away {
+            mask.as_mut_slice()[i] = 1;
+        }
+        let interior = erode_cross(&mask);
+        let evidence = ink_in(&interior, &maps.ink);
+        evidence >= MIN_CARD_INK
+            && (evidence as f64) < MAX_CARD_INK_SHARE * interior.count_set() as f64 * block_area
     })
 }
 
@@ -1106,6 +1127,58 @@ mod tests {
         assert!(!blank.merged_cards);
         // Cards of one size lying apart are not pushed together.
         assert!(!two_squares(100, 200).merged_cards);
+    }
+
+    #[test]
+    fn two_offset_rows_of_pushed_cards_are_cards_that_touch() {
+        // Three cards apart, and two rows of two cards pushed together with an offset: a
+        // staircase of four cards' area (a ninth of the frame) that fills its rectangle too
+        // badly to be a card, holding the strokes of its cards.
+        let (bw, bh) = (200, 100);
+        let card = |x: usize, y: usize| {
+            (10..38).contains(&y) && [10, 40, 70].iter().any(|&x0| (x0..x0 + 20).contains(&x))
+        };
+        let stairs = |x: usize, y: usize| {
+            ((10..38).contains(&y) && (100..140).contains(&x))
+                || ((38..66).contains(&y) && (120..160).contains(&x))
+        };
+        let luma = Plane::from_fn(
+            bw,
+            bh,
+            |x, y| {
+                if card(x, y) || stairs(x, y) { 200 } else { 100 }
+            },
+        );
+        let ink = Plane::from_fn(bw, bh, |x, y| {
+            u16::from((card(x, y) || stairs(x, y)) && x % 30 == 20 && y % 28 > 5) * 3
+        });
+        let lay = layout_of(&grey_maps(luma, ink));
+        assert_eq!(lay.cards.len(), 3, "the staircase is not read as a card");
+        assert!(lay.merged_cards);
+    }
+
+    #[test]
+    fn cards_lying_apart_on_a_pale_tray_do_not_touch() {
+        // A tray clearly brighter than the table, as large as a sixth of the frame, with three
+        // brighter cards on it: the tray holds the cards in its holes, but not their ink.
+        let (bw, bh) = (200, 100);
+        let card = |x: usize, y: usize| {
+            (20..48).contains(&y) && [20, 50, 80].iter().any(|&x0| (x0..x0 + 20).contains(&x))
+        };
+        let tray = |x: usize, y: usize| (10..110).contains(&x) && (10..58).contains(&y);
+        let luma = Plane::from_fn(bw, bh, |x, y| {
+            if card(x, y) {
+                230
+            } else if tray(x, y) {
+                170
+            } else {
+                100
+            }
+        });
+        let ink = Plane::from_fn(bw, bh, |x, y| u16::from(card(x, y) && x % 30 == 0) * 3);
+        let lay = layout_of(&grey_maps(luma, ink));
+        assert_eq!(lay.cards.len(), 3);
+        assert!(!lay.merged_cards);
     }
 
     #[test]

@@ -35,8 +35,10 @@ pub struct Page {
     /// whose arrow was too faint or too small to read, so the program may lack an arrow there.
     pub blank_cards: Vec<BBox>,
     /// Cards found pushed together (edge to edge, or one lying over the next): a card region
-    /// held the seams where cards meet, or the arrows of several cards. Cards that touch are
-    /// often misread or missed, so the reading may be short of arrows or hold wrong ones.
+    /// held the seams where cards meet or the arrows of several cards, was much larger than the
+    /// others, or the layout saw a bright inked region too large for one card that it did not
+    /// read. Cards that touch are often misread or missed, so the reading may be short of
+    /// arrows or hold wrong ones.
     pub cards_touch: bool,
 }
 
