@@ -4,7 +4,7 @@ use hpl_reader::{ReadSymbol, Reading};
 use serde::Serialize;
 
 /// One photo's reading: `{"path", "mode", "program", "symbols", "unsure", "ignored",
-/// "turned", "busy_table", "blank_cards", "cards_touch"}`.
+/// "turned", "busy_table", "blank_cards", "cards_touch", "unfound_cards"}`.
 ///
 /// `program` is the symbols' ids in program order; `symbols` each symbol with its `class`,
 /// `confidence`, `box` (pixels of the photo as stored, EXIF applied), `unsure` and `row`;
@@ -16,7 +16,10 @@ use serde::Serialize;
 /// some may have gone unfound (check that every card was read); `blank_cards` the boxes of the
 /// cards found that gave no arrow (blank, or drawn too faint or too small to read: check each
 /// of them); `cards_touch` whether cards lay pushed together (edge to edge, or one over the
-/// next), where arrows are often missed or misread (lay them apart and take the photo again).
+/// next), where arrows are often missed or misread (lay them apart and take the photo again);
+/// `unfound_cards` the boxes of places in the rows where a card lies that was not found, because
+/// it barely stands out from the table (its arrow is not in the program: lay the cards on a
+/// plain table darker than them, out of shadows, and take the photo again).
 #[derive(Debug, Clone, Serialize)]
 pub struct ReadReport<'a> {
     /// The photo as the caller names it (a path given on the command line, or the stored
@@ -44,6 +47,9 @@ pub struct ReadReport<'a> {
     /// Cards lay pushed together (edge to edge, or one over the next): arrows may be missing
     /// or misread, so the cards should be laid apart and the photo taken again.
     pub cards_touch: bool,
+    /// Places where a card lies that was not found, in pixels of the photo as stored: its
+    /// arrow is missing from the program.
+    pub unfound_cards: &'a [hpl_core::BBox],
 }
 
 impl<'a> ReadReport<'a> {
@@ -60,6 +66,7 @@ impl<'a> ReadReport<'a> {
             busy_table: reading.busy_table,
             blank_cards: &reading.blank_cards,
             cards_touch: reading.cards_touch,
+            unfound_cards: &reading.unfound_cards,
         }
     }
 
@@ -108,6 +115,7 @@ mod tests {
             busy_table: true,
             blank_cards: vec![BBox::new(5, 6, 7, 8)],
             cards_touch: true,
+            unfound_cards: vec![BBox::new(9, 10, 11, 12)],
         };
         let json = ReadReport::new("a.jpg", &reading).to_json();
         assert_eq!(json["unsure"], serde_json::json!([2, 4]));
@@ -118,5 +126,6 @@ mod tests {
         assert_eq!(json["busy_table"], true);
         assert_eq!(json["blank_cards"], serde_json::json!([[5, 6, 7, 8]]));
         assert_eq!(json["cards_touch"], true);
+        assert_eq!(json["unfound_cards"], serde_json::json!([[9, 10, 11, 12]]));
     }
 }

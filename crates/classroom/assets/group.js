@@ -105,11 +105,11 @@
         stroke: '#888', 'stroke-width': unit * 0.4, 'stroke-dasharray': unit + ' ' + unit
       }));
     });
-    // A card that gave no arrow: an orange box with a question mark, to check.
-    (reading.blank_cards || []).forEach(function (b) {
+    // A card that gave no arrow, or one not found: an orange box with a question mark, to check.
+    (reading.blank_cards || []).concat(reading.unfound_cards || []).forEach(function (b) {
       boxes.appendChild(svgEl('rect', {
         x: b[0], y: b[1], width: b[2] - b[0], height: b[3] - b[1], fill: 'none',
-        stroke: '#e0a000', 'stroke-width': unit * 0.8, 'class': 'blank-card'
+        stroke: '#e0a000', 'stroke-width': unit * 0.8, 'class': 'card-to-check'
       }));
       var q = svgEl('text', {
         x: (b[0] + b[2]) / 2, y: (b[1] + b[3]) / 2 + unit * 2, 'text-anchor': 'middle',
@@ -173,6 +173,7 @@
     if (attempt.reading.busy_table) { note = W['web-busy-table'] + ' ' + note; }
     if (attempt.reading.cards_touch) { note = W['web-cards-touch'] + ' ' + note; }
     if ((attempt.reading.blank_cards || []).length > 0) { note = W['web-card-without-arrow'] + ' ' + note; }
+    if ((attempt.reading.unfound_cards || []).length > 0) { note = W['web-card-not-found'] + ' ' + note; }
     $('reading-note').textContent = note;
     return anyUnsure;
   }

@@ -189,6 +189,7 @@ const SCRIPT_WORDS: &[&str] = &[
     "web-busy-table",
     "web-cards-touch",
     "web-card-without-arrow",
+    "web-card-not-found",
     "web-unsure",
     "web-ignored",
     "web-choose-title",

@@ -156,11 +156,17 @@ async fn a_photo_is_read_as_hpl_read_reads_it_and_kept_by_its_content() {
         "busy_table",
         "blank_cards",
         "cards_touch",
+        "unfound_cards",
     ] {
         assert_eq!(answer[key], expected[key], "{key}");
     }
     assert_eq!(answer["busy_table"], false, "a sheet on a plain table");
     assert_eq!(answer["cards_touch"], false, "a sheet has no cards");
+    assert_eq!(
+        answer["unfound_cards"],
+        serde_json::json!([]),
+        "a sheet has no cards"
+    );
     assert_eq!(
         answer["blank_cards"],
         serde_json::json!([]),
@@ -260,6 +266,33 @@ async fn cards_pushed_together_are_read_with_a_warning() {
     assert_eq!(status, StatusCode::OK, "{answer}");
     assert_eq!(answer["mode"], "cards");
     assert_eq!(answer["cards_touch"], true, "{answer}");
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_card_that_barely_stands_out_from_the_table_is_pointed_at() {
+    // A yellow card on light wood beside white ones (generated, first hand, as `hpl synth
+    // sheets --seed 6` writes its page 116): the layout does not find it.
+    let class = class(1);
+    let seed = hpl_synth::page_seed(6, 116);
+    let (cards, truth) = hpl_synth::render_page_spaced(
+        hpl_synth::Hand::First,
+        seed,
+        None,
+        hpl_synth::CardSpacing::Apart,
+    );
+    assert_eq!(truth.mode, hpl_core::LayoutMode::Cards);
+    let mut jpeg = Vec::new();
+    image::codecs::jpeg::JpegEncoder::new_with_quality(&mut jpeg, hpl_synth::page_quality(seed))
+        .encode_image(&cards)
+        .unwrap();
+    let (status, answer) = upload(&class, &class.codes[0], &jpeg).await;
+    assert_eq!(status, StatusCode::OK, "{answer}");
+    assert_eq!(answer["mode"], "cards");
+    assert_eq!(
+        answer["unfound_cards"].as_array().map(Vec::len),
+        Some(1),
+        "{answer}"
+    );
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]

@@ -550,13 +550,42 @@ async fn a_group_photographs_corrects_previews_and_runs_and_the_teacher_stops_al
         &phone,
         &format!(
             "return document.getElementById('reading-note').textContent.startsWith({}) \
-             && document.querySelectorAll('#photo-boxes rect.blank-card').length === 1",
+             && document.querySelectorAll('#photo-boxes rect.card-to-check').length === 1",
             json!(blank)
         ),
         60,
     )
     .await;
     shot(&phone, "9c-card-without-arrow").await;
+    // A yellow card on light wood the layout does not find (as `hpl synth sheets --seed 6`
+    // writes its page 116): the page boxes its place with a `?` and asks, in French, to lay
+    // the cards on a darker table.
+    let seed = hpl_synth::page_seed(6, 116);
+    let (unseen, _) = hpl_synth::render_page_spaced(
+        hpl_synth::Hand::First,
+        seed,
+        None,
+        hpl_synth::CardSpacing::Apart,
+    );
+    let mut jpeg = Vec::new();
+    image::codecs::jpeg::JpegEncoder::new_with_quality(&mut jpeg, hpl_synth::page_quality(seed))
+        .encode_image(&unseen)
+        .unwrap();
+    let unseen_path = data.path().join("yellow-on-wood.jpg");
+    std::fs::write(&unseen_path, &jpeg).unwrap();
+    assert!(photograph(&phone, &unseen_path).await > 0);
+    let not_found = hpl_words::message(hpl_words::Language::Fr, "web-card-not-found", &[]);
+    until(
+        &phone,
+        &format!(
+            "return document.getElementById('reading-note').textContent.startsWith({}) \
+             && document.querySelectorAll('#photo-boxes rect.card-to-check').length === 1",
+            json!(not_found)
+        ),
+        60,
+    )
+    .await;
+    shot(&phone, "9d-card-not-found").await;
 
     // 8. Progress over time: red's run is a dot of the first task's chart.
     teacher

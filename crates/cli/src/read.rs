@@ -110,6 +110,16 @@ impl ReadArgs {
                 (card.y0 + card.y1) / 2
             );
         }
+        for card in &reading.unfound_cards {
+            note!(
+                "{}: the card around ({}, {}) barely stands out from the table and was not \
+                 found, so its arrow is missing; lay the cards on a plain table darker than \
+                 them, out of shadows, and take the photo again",
+                path.display(),
+                (card.x0 + card.x1) / 2,
+                (card.y0 + card.y1) / 2
+            );
+        }
         for &i in &unsure {
             let s = &reading.symbols[i];
             note!(

@@ -89,19 +89,21 @@ pub struct PageEvaluation {
     pub missed: usize,
     /// Read symbols with no matching ground-truth symbol.
     pub extra: usize,
-    /// Photos read wrong with no symbol flagged unsure, no card that gave no arrow and no
-    /// warning that cards may be missing: the child would trust a wrong program.
+    /// Photos read wrong with no symbol flagged unsure, no card pointed at (one that gave no
+    /// arrow, or one not found) and no warning that cards may be missing: the child would
+    /// trust a wrong program.
     pub wrong_unflagged: usize,
-    /// Photos read wrong with no symbol flagged unsure and no card that gave no arrow, told
+    /// Photos read wrong with no symbol flagged unsure and no card pointed at, told
     /// only that the cards lay on a patterned table where some may have gone unfound
     /// (`Reading::busy_table`), not that they touch.
     pub wrong_told_by_table: usize,
-    /// Photos read wrong with no symbol flagged unsure and no card that gave no arrow, told
+    /// Photos read wrong with no symbol flagged unsure and no card pointed at, told
     /// that the cards lay pushed together (`Reading::cards_touch`), on a patterned table or
     /// not.
     pub wrong_told_by_touching: usize,
-    /// Photos read exactly but with a symbol flagged unsure, a card that gave no arrow, or
-    /// told that cards may be missing: a needless "check this one".
+    /// Photos read exactly but with a symbol flagged unsure, a card pointed at (one that gave
+    /// no arrow, or one not found), or told that cards may be missing: a needless "check this
+    /// one".
     pub right_flagged: usize,
     /// Photos that could not be read at all, with the reason.
     pub failures: Vec<(String, String)>,
@@ -163,9 +165,11 @@ pub fn evaluate_pages(
         };
         eval.right_mode += (reading.mode == truth.mode) as usize;
         let exact = reading.program() == truth.program();
-        // A card that gave no arrow points at a place to check, as an unsure symbol does.
-        let pointed_at =
-            reading.symbols.iter().any(|s| s.unsure) || !reading.blank_cards.is_empty();
+        // A card that gave no arrow, or one not found, points at a place to check, as an
+        // unsure symbol does.
+        let pointed_at = reading.symbols.iter().any(|s| s.unsure)
+            || !reading.blank_cards.is_empty()
+            || !reading.unfound_cards.is_empty();
         let flagged = pointed_at || reading.busy_table || reading.cards_touch;
         eval.exact += exact as usize;
         eval.wrong_unflagged += (!exact && !flagged) as usize;

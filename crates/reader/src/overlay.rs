@@ -3,8 +3,8 @@
 //! Each glyph gets a box and a label with its position in the program, its arrow and its
 //! confidence: green when sure, orange (and a `?`) when the child should redraw it. Ignored marks
 //! get a thin grey box so a teacher can see that the smudge was seen and skipped; a card that
-//! gave no arrow gets an orange box of its own. A banner at the
-//! top spells the whole program in arrows. The picture is drawn on the working copy of the photo
+//! gave no arrow, and the place of a card that was not found, get an orange box of their own. A
+//! banner at the top spells the whole program in arrows and says what to check. The picture is drawn on the working copy of the photo
 //! (long side about 1600 px), which is plenty for a phone screen.
 //!
 //! Labels are placed, in program order, at the first of a few spots around their box (above,
@@ -173,7 +173,7 @@ pub fn draw(reading: &Reading) -> RgbImage {
         let colour = if s.unsure { UNSURE } else { SURE };
         thick_box(&mut image, b, thickness, colour);
     }
-    for card in &reading.blank_cards {
+    for card in reading.blank_cards.iter().chain(&reading.unfound_cards) {
         thick_box(&mut image, &to_working(card), thickness, UNSURE);
     }
     let banner = if reading.symbols.is_empty() {
@@ -201,6 +201,12 @@ pub fn draw(reading: &Reading) -> RgbImage {
             n => format!("; {n} cards gave no arrow"),
         }
         .as_str()
+            + match reading.unfound_cards.len() {
+                0 => String::new(),
+                1 => "; 1 card not found: use a darker table".to_string(),
+                n => format!("; {n} cards not found: use a darker table"),
+            }
+            .as_str()
     };
     let (banner_w, banner_h, _) = label_size(&banner, scale);
     let sizes: Vec<(u32, u32)> = texts

@@ -66,6 +66,10 @@ pub struct Reading {
     /// The cards lay pushed together (edge to edge, or one over the next), where arrows are
     /// often missed or misread: whoever took the photo should lay them apart and take it again.
     pub cards_touch: bool,
+    /// Places in the rows of cards where a card lies that was not found (it barely stands out
+    /// from the table), in photo coordinates: its arrow is not in the program, so whoever took
+    /// the photo should lay the cards on a table they stand out from and take it again.
+    pub unfound_cards: Vec<BBox>,
 }
 
 /// The mask inverted (ink black) inside a white margin of a fifth of its long side, the way a
@@ -354,11 +358,9 @@ impl Reader {
             .iter()
             .map(|b| turn.unturn_box(*b, w, h))
             .collect();
-        let blank_cards = again
-            .blank_cards
-            .iter()
-            .map(|b| turn.unturn_box(*b, w, h))
-            .collect();
+        let unturn = |boxes: &[BBox]| boxes.iter().map(|b| turn.unturn_box(*b, w, h)).collect();
+        let blank_cards = unturn(&again.blank_cards);
+        let unfound_cards = unturn(&again.unfound_cards);
         Ok(Reading {
             mode: again.mode,
             symbols,
@@ -368,6 +370,7 @@ impl Reader {
             busy_table: again.busy_table,
             blank_cards,
             cards_touch: again.cards_touch,
+            unfound_cards,
         })
     }
 
@@ -447,6 +450,7 @@ impl Reader {
         };
         let rejected = page.rejected.iter().map(to_photo).collect();
         let blank_cards = page.blank_cards.iter().map(to_photo).collect();
+        let unfound_cards = page.unfound_cards.iter().map(to_photo).collect();
         let symbols = page
             .glyphs
             .into_iter()
@@ -470,6 +474,7 @@ impl Reader {
             busy_table: page.busy_table,
             blank_cards,
             cards_touch: page.cards_touch,
+            unfound_cards,
         };
         if reading.symbols.is_empty() {
             return Err(ReadError::NoArrows(Box::new(reading)));

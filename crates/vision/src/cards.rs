@@ -50,6 +50,9 @@
 //!    (on a page of three or more), or a region the layout saw as cards pushed together and did
 //!    not read (`Layout::merged_cards`). Many arrows of cards pushed together are still missed or
 //!    misread, so the reading asks to lay the cards apart.
+//! 7. **Cards the layout did not find** ([`Page::unfound_cards`], `crate::unfound`): places in
+//!    the rows where a card of the others' size stands out from the table by its edges but not
+//!    by its brightness. Not looked for on a patterned table.
 
 use crate::filters::binomial::blur121;
 use crate::filters::components::{Labels, label};
@@ -66,6 +69,7 @@ use crate::preprocess::binarise::{RELAXED_FLOORS, thresholds, thresholds_clean_s
 use crate::rulings::remove_rulings_with;
 use crate::seams::remove_seams;
 use crate::segment::{Group, merge_groups, on_outline};
+use crate::unfound::unfound_cards;
 use hpl_core::{BBox, LayoutMode};
 use image::{GrayImage, RgbImage};
 use imageproc::drawing::draw_polygon_mut;
@@ -118,6 +122,12 @@ pub(crate) fn read_cards(rgb: &RgbImage, look: &FirstLook) -> Page {
         }
     }
     let mut page = found_page(LayoutMode::Cards, found, &ink, rejected);
+    // On a patterned table the checks and stripes have edges as straight as a card's: the
+    // reading says there that cards may be unfound, without pointing at places.
+    if !look.layout.busy_table {
+        let block = look.strength.blocks.block;
+        page.unfound_cards = unfound_cards(rgb, &look.layout.cards, block);
+    }
     page.busy_table = look.layout.busy_table;
     page.blank_cards = blank_cards;
     page.cards_touch = cards_touch;

@@ -14,7 +14,8 @@
 //!    divided out (`rulings`: restricted Hough, cross-runs no thicker than the line's own), then
 //!    segmented (`segment`: stroke grouping, distractor rejection); each card is redone at pixel
 //!    resolution (card pixels and their convex hull, per-card thresholds, grid removal, the
-//!    card's glyph).
+//!    card's glyph), and the places in the rows where a card lies that the layout missed are
+//!    looked at by the edges a card has (`unfound`).
 //! 5. `order` — reading order by row chaining ([`reading_order`]).
 //!
 //! Beside the page: `crop_mask` makes the mask of one glyph from a colour crop around it
@@ -49,6 +50,7 @@ mod seams;
 mod segment;
 mod sheet;
 mod single_glyph;
+mod unfound;
 
 pub use analyse::analyse;
 pub use crop_mask::{glyph_mask_in_crop, ink_strength};

@@ -40,6 +40,10 @@ pub struct Page {
     /// read. Cards that touch are often misread or missed, so the reading may be short of
     /// arrows or hold wrong ones.
     pub cards_touch: bool,
+    /// Places in the rows of cards, in working pixels, where a card of the others' size lies
+    /// that the layout did not find (it barely stands out from the table): its arrow is not in
+    /// the reading. Empty on a sheet and on a patterned table.
+    pub unfound_cards: Vec<BBox>,
 }
 
 /// The page a reading ends with: the glyphs found, each as the box it is ordered by, its own
@@ -71,5 +75,6 @@ pub(crate) fn found_page(
         busy_table: false,
         blank_cards: Vec::new(),
         cards_touch: false,
+        unfound_cards: Vec::new(),
     }
 }

@@ -246,6 +246,7 @@ web-sideways = Das Foto liegt auf der Seite. Haltet das Handy so, dass die Pfeil
 web-busy-table = Das Muster der Tischdecke kann Karten verstecken. Schaut nach, ob jede Karte ihre Nummer hat, oder legt die Karten auf einen einfarbigen Tisch.
 web-cards-touch = Einige Karten berühren sich oder liegen übereinander. Dann können Pfeile fehlen. Lasst einen Finger breit Platz zwischen den Karten und macht das Foto noch einmal.
 web-card-without-arrow = Auf der Karte mit dem ? wurde kein Pfeil gefunden. Zeichnet den Pfeil dunkler und grösser und macht das Foto noch einmal.
+web-card-not-found = Die Karte mit dem ? ist auf dem Tisch schlecht zu sehen, darum fehlt ihr Pfeil. Legt die Karten auf einen dunkleren, einfarbigen Tisch, nicht in den Schatten, und macht das Foto noch einmal.
 web-read-heading = Das macht der Roboter
 web-arrows-count = { $count ->
     [one] Ein Pfeil

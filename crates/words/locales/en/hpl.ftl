@@ -254,6 +254,7 @@ web-sideways = The photo is on its side. Hold the phone so the arrows point up, 
 web-busy-table = The tablecloth's pattern can hide cards. Check that every card has its number, or put the cards on a plain table.
 web-cards-touch = Some cards touch or lie on top of each other, so arrows can go missing. Leave a finger's gap between the cards and take the photo again.
 web-card-without-arrow = No arrow was found on the card marked ?. Draw its arrow darker and bigger, then take the photo again.
+web-card-not-found = The card marked ? is hard to see on the table, so its arrow is missing. Put the cards on a darker table with no pattern, out of shadows, then take the photo again.
 web-read-heading = What the robot will do
 web-arrows-count = { $count ->
     [one] One arrow

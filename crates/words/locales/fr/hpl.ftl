@@ -247,6 +247,7 @@ web-sideways = La photo est couchée. Tenez le téléphone pour que les flèches
 web-busy-table = Les motifs de la nappe peuvent cacher des cartes. Vérifiez que chaque carte a son numéro, ou posez les cartes sur une table unie.
 web-cards-touch = Des cartes se touchent ou se chevauchent : des flèches peuvent manquer. Laissez un doigt d'espace entre les cartes et reprenez la photo.
 web-card-without-arrow = Aucune flèche n'a été trouvée sur la carte marquée d'un ?. Dessinez sa flèche plus foncée et plus grande, puis reprenez la photo.
+web-card-not-found = La carte marquée d'un ? se voit mal sur la table : sa flèche manque. Posez les cartes sur une table plus foncée et unie, hors de l'ombre, puis reprenez la photo.
 web-read-heading = Ce que le robot va faire
 web-arrows-count = { $count ->
     [one] { $count } flèche

@@ -246,6 +246,7 @@ web-sideways = La foto è di lato. Tenete il telefono in modo che le frecce punt
 web-busy-table = I quadretti o le righe della tovaglia possono nascondere delle carte. Controllate che ogni carta abbia il suo numero, o mettete le carte su un tavolo a tinta unita.
 web-cards-touch = Alcune carte si toccano o si sovrappongono: qualche freccia può mancare. Lasciate lo spazio di un dito tra le carte e rifate la foto.
 web-card-without-arrow = Sulla carta con il ? non è stata trovata nessuna freccia. Disegnate la freccia più scura e più grande, poi rifate la foto.
+web-card-not-found = La carta con il ? si vede poco sul tavolo, quindi manca la sua freccia. Mettete le carte su un tavolo più scuro e a tinta unita, non all'ombra, poi rifate la foto.
 web-read-heading = Che cosa farà il robot
 web-arrows-count = { $count ->
     [one] Una freccia
