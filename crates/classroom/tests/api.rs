@@ -240,6 +240,15 @@ async fn cards_on_a_checked_tablecloth_are_read_with_a_warning() {
     assert_eq!(answer["cards_touch"], false, "{answer}");
 }
 
+/// A generated page encoded as `hpl synth sheets` writes it (its seed's JPEG quality).
+fn as_generated(seed: u64, page: &image::RgbImage) -> Vec<u8> {
+    let mut jpeg = Vec::new();
+    image::codecs::jpeg::JpegEncoder::new_with_quality(&mut jpeg, hpl_synth::page_quality(seed))
+        .encode_image(page)
+        .unwrap();
+    jpeg
+}
+
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn cards_pushed_together_are_read_with_a_warning() {
     // Cards edge to edge and overlapping on a small table (generated, first hand, as `hpl
@@ -257,11 +266,7 @@ async fn cards_pushed_together_are_read_with_a_warning() {
         "{:?}",
         truth.tags
     );
-    // Encoded as `hpl synth sheets` writes the page.
-    let mut jpeg = Vec::new();
-    image::codecs::jpeg::JpegEncoder::new_with_quality(&mut jpeg, hpl_synth::page_quality(seed))
-        .encode_image(&cards)
-        .unwrap();
+    let jpeg = as_generated(seed, &cards);
     let (status, answer) = upload(&class, &class.codes[0], &jpeg).await;
     assert_eq!(status, StatusCode::OK, "{answer}");
     assert_eq!(answer["mode"], "cards");
@@ -281,10 +286,7 @@ async fn a_card_that_barely_stands_out_from_the_table_is_pointed_at() {
         hpl_synth::CardSpacing::Apart,
     );
     assert_eq!(truth.mode, hpl_core::LayoutMode::Cards);
-    let mut jpeg = Vec::new();
-    image::codecs::jpeg::JpegEncoder::new_with_quality(&mut jpeg, hpl_synth::page_quality(seed))
-        .encode_image(&cards)
-        .unwrap();
+    let jpeg = as_generated(seed, &cards);
     let (status, answer) = upload(&class, &class.codes[0], &jpeg).await;
     assert_eq!(status, StatusCode::OK, "{answer}");
     assert_eq!(answer["mode"], "cards");

@@ -59,8 +59,8 @@ const SEARCH_STEP: f64 = 0.08;
 const SHARE_OF_FOUND: f64 = 0.15;
 /// …and at least this many levels (Euclidean distance in RGB).
 const MIN_STEP: f64 = 14.0;
-/// A card's paper is uniform: the colours of its middle stray from their median by at most
-/// this share of its edge's step (a check of a tablecloth or the grain of wood does not).
+/// A card's paper is uniform: three in four samples over its middle lie within this share of
+/// its edge's step of their median colour (the checks of a tablecloth do not).
 const UNIFORM_SHARE: f64 = 0.25;
 /// Samples per side of the grid over a place's middle.
 const INTERIOR_GRID: usize = 7;
